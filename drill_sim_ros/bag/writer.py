@@ -1,0 +1,327 @@
+"""Telemetry → rosbag2 bag (``metadata.yaml`` + ``.mcap``), written with rosbags, no DDS.
+
+The bag is rosbag2 version 9 with the MCAP storage plugin and the Jazzy message definitions
+embedded, so ``ros2 bag info/play``, Foxglove, rosbags and the ``mcap`` libraries all read it.
+Every topic is recorded with its offered QoS (reliable, keep last 10, volatile; the well path
+transient local), which ``ros2 bag play`` reuses.
+
+Compression, when asked for, is zstd per MCAP chunk (``CompressionMode.STORAGE``), the only mode
+Jazzy's MCAP plugin accepts; per-message compression would not play back there.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from types import MappingProxyType, TracebackType
+from typing import Literal, Self
+
+import numpy as np
+from rosbags.interfaces import (
+    Connection,
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+from rosbags.rosbag2 import Writer, WriterError
+from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
+from rosbags.rosbag2.storage_mcap import McapWriter
+from rosbags.typesys import TypesysError
+
+from drill_sim_ros.bag.messages import (
+    TOPIC_DIAGNOSTICS,
+    TOPIC_WELL_PATH,
+    DiagnosticStatusTuple,
+    TelemetryMessages,
+    TopicSpec,
+)
+from drill_sim_ros.core.errors import BagError
+from drill_sim_ros.core.telemetry import TelemetrySample
+
+__all__ = [
+    "DEFAULT_CHUNK_SIZE_BYTES",
+    "ROSBAG2_VERSION",
+    "TelemetryBagWriter",
+    "qos_profile",
+]
+
+ROSBAG2_VERSION: Literal[9] = 9
+"""rosbag2 metadata version written (Jazzy's)."""
+
+DEFAULT_CHUNK_SIZE_BYTES = 1 << 20
+"""Uncompressed MCAP chunk size (bytes) at which a chunk is closed and written out."""
+
+_MESSAGE_HEADER = struct.Struct("<BQHIQQ")
+_UNSPECIFIED = QosTime(0, 0)  # RMW_DURATION_UNSPECIFIED: the rmw default (infinite)
+
+
+def qos_profile(*, transient_local: bool = False, depth: int = 10) -> Qos:
+    """The offered QoS recorded for a topic.
+
+    Args:
+        transient_local: durability transient local (late joiners get the last message) instead
+            of volatile.
+        depth: keep-last history depth.
+
+    Returns:
+        Reliable, keep-last ``depth``, volatile or transient local, automatic liveliness,
+        deadline / lifespan / lease unspecified (the rmw defaults, infinite).
+    """
+    return Qos(
+        history=QosHistory.KEEP_LAST,
+        depth=depth,
+        reliability=QosReliability.RELIABLE,
+        durability=QosDurability.TRANSIENT_LOCAL if transient_local else QosDurability.VOLATILE,
+        deadline=_UNSPECIFIED,
+        lifespan=_UNSPECIFIED,
+        liveliness=QosLiveliness.AUTOMATIC,
+        liveliness_lease_duration=_UNSPECIFIED,
+        avoid_ros_namespace_conventions=False,
+    )
+
+
+class _ChunkedMcapWriter(McapWriter):
+    """rosbags' MCAP storage with a configurable chunk size (rosbags fixes it at 1 MiB).
+
+    Smaller chunks lose less when a writer is killed before ``close()`` (the open chunk is
+    lost); larger ones compress better.
+    """
+
+    chunk_size_bytes: int = DEFAULT_CHUNK_SIZE_BYTES
+
+    def write(self, connection: Connection, timestamp: int, data: bytes | memoryview) -> None:
+        # Same records as McapWriter.write; only the chunk-size test differs.
+        self.message_start_time = min(timestamp, self.message_start_time)
+        self.message_end_time = max(timestamp, self.message_end_time)
+        self.channel_stats[connection.id] += 1
+        chunk = self.chunk
+        chunk.message_start_time = min(timestamp, chunk.message_start_time)
+        chunk.message_end_time = max(timestamp, chunk.message_end_time)
+        chunk.msgs[connection.id].append((timestamp, chunk.bio.tell()))
+
+        # Message record: opcode, record length, channel id, sequence (unused), log time,
+        # publish time, data (MCAP spec, as rosbags writes it).
+        chunk.bio.write(
+            _MESSAGE_HEADER.pack(0x05, 22 + len(data), connection.id, 0, timestamp, timestamp)
+        )
+        chunk.bio.write(data)
+
+        if chunk.bio.tell() > self.chunk_size_bytes:
+            self.close_chunk()
+
+
+class _Rosbag2Writer(Writer):
+    """rosbags' Writer with the chunk-size-aware MCAP storage."""
+
+    STORAGE_PLUGINS = MappingProxyType(
+        {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: _ChunkedMcapWriter}
+    )
+
+
+class TelemetryBagWriter:
+    """Writes telemetry samples, the well path and diagnostics to a new rosbag2 MCAP bag.
+
+    The bag directory is created when the writer is constructed; use it in a ``with`` block,
+    which closes the bag (``metadata.yaml`` written, MCAP summary complete) on leaving, also
+    when the block raises (a diverged solver, Ctrl-C), so what was recorded stays readable.
+
+    Topics are registered on their first message, each with its offered QoS; see
+    ``docs/topics.md`` for the message mapping. Log time of every message = its stamp
+    (simulation time, ns).
+
+    Args:
+        path: bag directory to create; it must not exist (never overwritten).
+        point_names: telemetry point names, in the order of :attr:`TelemetrySample.points`.
+        blade_count: per-blade depths of cut in each sample (0 for none).
+        compression: zstd-compress each MCAP chunk.
+        chunk_size_bytes: uncompressed chunk size (bytes) at which a chunk is written out.
+        custom_data: string key → value pairs stored in ``metadata.yaml``'s ``custom_data``
+            (e.g. the command that produced the bag).
+
+    Raises:
+        BagError: the path exists, cannot be created, a point name cannot be a topic name, or
+            the chunk size is not positive.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        point_names: Sequence[str],
+        blade_count: int,
+        compression: bool = False,
+        *,
+        chunk_size_bytes: int = DEFAULT_CHUNK_SIZE_BYTES,
+        custom_data: Mapping[str, str] | None = None,
+    ) -> None:
+        self.path = Path(path)
+        if self.path.exists():
+            msg = f"{self.path} exists already, not overwriting."
+            raise BagError(msg)
+        if chunk_size_bytes <= 0:
+            msg = f"chunk_size_bytes must be positive, got {chunk_size_bytes}"
+            raise BagError(msg)
+        self.messages = TelemetryMessages(point_names, blade_count)
+        self._specs: dict[str, TopicSpec] = {s.topic: s for s in self.messages.topic_specs()}
+        self._connections: dict[str, Connection] = {}
+        self._counts: dict[str, int] = {}
+        self._serialize = self.messages.typestore.serialize_cdr
+
+        writer = _Rosbag2Writer(
+            self.path, version=ROSBAG2_VERSION, storage_plugin=StoragePlugin.MCAP
+        )
+        if compression:
+            writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        for key, value in (custom_data or {}).items():
+            writer.set_custom_data(str(key), str(value))
+        try:
+            writer.open()
+        except (WriterError, OSError) as exc:
+            msg = f"cannot create bag {self.path}: {exc}"
+            raise BagError(msg) from exc
+        assert isinstance(writer.storage, _ChunkedMcapWriter)
+        writer.storage.chunk_size_bytes = chunk_size_bytes
+        self._writer: _Rosbag2Writer | None = writer
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc_val: BaseException | None,
+        exc_tb: TracebackType | None,
+    ) -> None:
+        # Close also on an exception: a run that ended badly keeps a readable bag.
+        self.close()
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has run."""
+        return self._writer is None
+
+    @property
+    def message_counts(self) -> dict[str, int]:
+        """Messages written so far, per topic."""
+        return dict(self._counts)
+
+    def write_sample(self, sample: TelemetrySample) -> None:
+        """Write every telemetry topic of one sample, log time = ``sample.time_ns``.
+
+        Args:
+            sample: the telemetry sample (points and blades as given to the constructor).
+
+        Raises:
+            BagError: the bag is closed, or the sample does not match the points / blades.
+        """
+        time_ns = sample.time_ns
+        serialize = self._serialize
+        for topic, (msgtype, message) in self.messages.build(sample).items():
+            self.write_raw(topic, msgtype, time_ns, serialize(message, msgtype))
+
+    def write_well_path(self, time_ns: int, positions_ned_m: np.ndarray) -> None:
+        """Write the well path (``nav_msgs/msg/Path`` on ``/drill/well_path``, transient local).
+
+        Args:
+            time_ns: stamp and log time (ns).
+            positions_ned_m: (n, 3) hole-axis positions in frame ``well``: x = north, y = east,
+                z = down (m).
+
+        Raises:
+            BagError: the bag is closed or the positions are not a finite (n, 3) array.
+        """
+        message = self.messages.well_path(time_ns, positions_ned_m)
+        msgtype = self._specs[TOPIC_WELL_PATH].msgtype
+        self.write_raw(TOPIC_WELL_PATH, msgtype, time_ns, self._serialize(message, msgtype))
+
+    def write_diagnostics(self, time_ns: int, status: Sequence[DiagnosticStatusTuple]) -> None:
+        """Write a ``diagnostic_msgs/msg/DiagnosticArray`` on ``/diagnostics``.
+
+        Args:
+            time_ns: stamp and log time (ns).
+            status: (name, level, message, values) per status; level 0 OK, 1 WARN, 2 ERROR,
+                3 STALE; values: key → value strings.
+
+        Raises:
+            BagError: the bag is closed or a level is out of range.
+        """
+        message = self.messages.diagnostics(time_ns, status)
+        msgtype = self._specs[TOPIC_DIAGNOSTICS].msgtype
+        self.write_raw(TOPIC_DIAGNOSTICS, msgtype, time_ns, self._serialize(message, msgtype))
+
+    def write_raw(
+        self,
+        topic: str,
+        msgtype: str,
+        time_ns: int,
+        rawdata: bytes | memoryview,
+        *,
+        transient_local: bool | None = None,
+    ) -> None:
+        """Write one already CDR-serialised message (as rclpy publishes it).
+
+        Args:
+            topic: topic name.
+            msgtype: ROS 2 message type, e.g. ``sensor_msgs/msg/Imu``; must be in the Jazzy
+                typestore (its definition is embedded in the bag).
+            time_ns: log time (ns).
+            rawdata: CDR bytes including the 4-byte encapsulation header.
+            transient_local: offered durability when this message registers the topic; ``None``
+                uses the telemetry table's (transient local for the well path only).
+
+        Raises:
+            BagError: the bag is closed, the topic was registered with another type, or the
+                type is unknown.
+        """
+        connection = self._connections.get(topic)
+        if connection is None:
+            connection = self._add_connection(topic, msgtype, transient_local)
+        elif connection.msgtype != msgtype:
+            msg = f"topic {topic} is recorded as {connection.msgtype}, cannot write {msgtype}"
+            raise BagError(msg)
+        writer = self._writer
+        if writer is None:
+            msg = f"bag {self.path} is closed"
+            raise BagError(msg)
+        writer.write(connection, int(time_ns), rawdata)
+        self._counts[topic] += 1
+
+    def close(self) -> None:
+        """Finish the MCAP file and write ``metadata.yaml``; idempotent."""
+        writer, self._writer = self._writer, None
+        if writer is None:
+            return
+        try:
+            writer.close()
+        except Exception as exc:
+            writer.abort()
+            msg = f"cannot close bag {self.path}: {exc}"
+            raise BagError(msg) from exc
+
+    def _add_connection(self, topic: str, msgtype: str, transient_local: bool | None) -> Connection:
+        writer = self._writer
+        if writer is None:
+            msg = f"bag {self.path} is closed"
+            raise BagError(msg)
+        spec = self._specs.get(topic)
+        if spec is not None and spec.msgtype != msgtype:
+            msg = f"topic {topic} carries {spec.msgtype}, not {msgtype}"
+            raise BagError(msg)
+        if transient_local is None:
+            transient_local = spec.transient_local if spec is not None else False
+        try:
+            connection = writer.add_connection(
+                topic,
+                msgtype,
+                typestore=self.messages.typestore,
+                offered_qos_profiles=[qos_profile(transient_local=transient_local)],
+            )
+        except (KeyError, TypesysError) as exc:
+            msg = f"message type {msgtype} of topic {topic} is not in the ROS 2 Jazzy typestore"
+            raise BagError(msg) from exc
+        self._connections[topic] = connection
+        self._counts[topic] = 0
+        return connection

@@ -1,0 +1,413 @@
+"""``drill-sim``: command-line entry of the simulator (no ROS needed).
+
+Subcommands::
+
+    drill-sim simulate --duration S [--rpm R] [--wob N | --wob-kn KN] [--bag DIR | --no-bag]
+                       [--case FILE] [--rate HZ] [--settle S] [--compress] [--no-progress] [--json]
+    drill-sim bench [--case FILE] [--duration S] [--rpm R] [--wob N | --wob-kn KN]
+                    [--repeats K] [--scale-length F]
+    drill-sim convergence [--case FILE] [--duration S] [--dt S] [--rpm R] [--wob N | --wob-kn KN]
+    drill-sim case (--dump | --check FILE)
+
+Setpoint units are converted here and only here: ``--rpm`` is rev/min, ``--wob`` is N and
+``--wob-kn`` is kN; everything below the CLI is SI (except the rpm setpoint, rev/min by name).
+
+Exit codes: 0 success; 2 invalid input (argparse errors, any :class:`DrillSimError` such as a
+bad case file or setpoint, printed as one ``drill-sim: error: ...`` line, never a traceback);
+3 solver divergence (the partial bag is closed and readable); 130 interrupted by Ctrl-C (bag
+closed, partial summary printed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from drill_sim_ros.core.errors import CaseError, DrillSimError, SolverDivergedError
+
+__all__ = ["DEFAULT_BAG_DIR", "build_parser", "default_bag_path", "main"]
+
+PROG = "drill-sim"
+DEFAULT_BAG_DIR = "bags"
+"""Parent directory of bags written without ``--bag``."""
+
+EXIT_OK = 0
+EXIT_USAGE = 2
+EXIT_DIVERGED = 3
+EXIT_INTERRUPTED = 130
+
+
+def _positive_float(text: str) -> float:
+    """argparse type: a finite float > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def _nonnegative_float(text: str) -> float:
+    """argparse type: a finite float >= 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"must be a non-negative number, got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    """argparse type: an int >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
+    return value
+
+
+def default_bag_path(now: datetime | None = None) -> Path:
+    """Default bag directory ``bags/run_<UTC timestamp>`` (relative to the working directory).
+
+    Args:
+        now: the time to stamp (defaults to the current UTC time).
+
+    Returns:
+        e.g. ``bags/run_20250101T120000Z``.
+    """
+    stamp = (now or datetime.now(UTC)).strftime("%Y%m%dT%H%M%SZ")
+    return Path(DEFAULT_BAG_DIR) / f"run_{stamp}"
+
+
+def _add_case(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--case",
+        metavar="FILE",
+        default=None,
+        help="case YAML file (default: the embedded paper case; see 'drill-sim case --dump')",
+    )
+
+
+def _add_setpoints(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--rpm",
+        type=_nonnegative_float,
+        default=None,
+        metavar="R",
+        help="surface speed setpoint (rev/min); default: the case's operation.rpm",
+    )
+    wob = p.add_mutually_exclusive_group()
+    wob.add_argument(
+        "--wob",
+        type=_nonnegative_float,
+        default=None,
+        metavar="N",
+        help="weight-on-bit setpoint (N); default: the case's operation.wob_n",
+    )
+    wob.add_argument(
+        "--wob-kn",
+        type=_nonnegative_float,
+        default=None,
+        metavar="KN",
+        help="weight-on-bit setpoint (kN)",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``drill-sim`` argument parser."""
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="Finite-element drillstring simulator: headless runs, benchmarks, "
+        "time-step convergence and case files.",
+        epilog="exit codes: 0 ok, 2 invalid input, 3 solver diverged, 130 interrupted",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    sim = sub.add_parser(
+        "simulate",
+        help="run a case headless and record an MCAP bag",
+        description="Run a case as fast as possible, record telemetry to a rosbag2 (MCAP) bag "
+        "and print a summary.",
+    )
+    sim.add_argument(
+        "--duration",
+        type=_positive_float,
+        required=True,
+        metavar="S",
+        help="simulated time (s)",
+    )
+    _add_setpoints(sim)
+    bag = sim.add_mutually_exclusive_group()
+    bag.add_argument(
+        "--bag",
+        metavar="DIR",
+        default=None,
+        help=f"bag directory to create (default: {DEFAULT_BAG_DIR}/run_<UTC timestamp>); "
+        "an existing path is refused",
+    )
+    bag.add_argument("--no-bag", action="store_true", help="do not record a bag")
+    _add_case(sim)
+    sim.add_argument(
+        "--rate",
+        type=_positive_float,
+        default=200.0,
+        metavar="HZ",
+        help="telemetry rate in sim time (Hz, default 200), by step decimation",
+    )
+    sim.add_argument(
+        "--settle",
+        type=_nonnegative_float,
+        default=None,
+        metavar="S",
+        help="start of the statistics window (s); default min(operation.statistics_start_s, "
+        "duration/2)",
+    )
+    sim.add_argument("--compress", action="store_true", help="zstd-compress the bag chunks")
+    sim.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    sim.set_defaults(func=_cmd_simulate)
+
+    bench = sub.add_parser(
+        "bench",
+        help="time pure solver stepping (no output)",
+        description="Time pure solver stepping after a 200-step warm-up; the last output line "
+        "is a JSON object (rtf, us_per_step, dt_s, dofs, nodes, peak_rss_mb, ...).",
+    )
+    _add_case(bench)
+    bench.add_argument(
+        "--duration",
+        type=_positive_float,
+        default=2.0,
+        metavar="S",
+        help="timed simulated time per repeat (s, default 2)",
+    )
+    _add_setpoints(bench)
+    bench.add_argument(
+        "--repeats",
+        type=_positive_int,
+        default=1,
+        metavar="K",
+        help="timed repeats; the median is reported (default 1)",
+    )
+    bench.add_argument(
+        "--scale-length",
+        type=_positive_float,
+        default=None,
+        metavar="F",
+        help="make the string F times as long (drill pipe and survey TD scaled, BHA kept)",
+    )
+    bench.set_defaults(func=_cmd_bench)
+
+    conv = sub.add_parser(
+        "convergence",
+        help="time-step convergence study (dt, dt/2, dt/4)",
+        description="Rerun the case at dt, dt/2 and dt/4 and compare RMS lateral accelerations, "
+        "surface torque, hook load, bit speed range and ROP (pass: < 5 % change per halving). "
+        "The last output line is a JSON object.",
+    )
+    _add_case(conv)
+    conv.add_argument(
+        "--duration",
+        type=_positive_float,
+        default=2.0,
+        metavar="S",
+        help="simulated time per run (s, default 2)",
+    )
+    conv.add_argument(
+        "--dt",
+        type=_positive_float,
+        default=None,
+        metavar="S",
+        help="coarsest time step (s, whole ns; default: the case's solver.dt_s)",
+    )
+    _add_setpoints(conv)
+    conv.set_defaults(func=_cmd_convergence)
+
+    case = sub.add_parser(
+        "case",
+        help="dump the embedded default case or check a case file",
+        description="Print the embedded default case YAML, or validate a case file.",
+    )
+    what = case.add_mutually_exclusive_group(required=True)
+    what.add_argument("--dump", action="store_true", help="print the embedded default case YAML")
+    what.add_argument("--check", metavar="FILE", help="validate a case file; prints one OK line")
+    case.set_defaults(func=_cmd_case)
+    return parser
+
+
+def _wob_n(args: argparse.Namespace) -> float | None:
+    """The WOB setpoint in N from ``--wob`` (N) or ``--wob-kn`` (kN)."""
+    if args.wob_kn is not None:
+        return float(args.wob_kn) * 1e3
+    return None if args.wob is None else float(args.wob)
+
+
+def _load(path: str | None) -> Any:
+    from drill_sim_ros.core.case import load_case
+
+    return load_case(path)
+
+
+def _err(message: str) -> None:
+    print(f"{PROG}: error: {message}", file=sys.stderr)
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from drill_sim_ros.headless import format_summary, run_headless, summary_to_dict
+
+    case = _load(args.case)
+    bag_path: Path | None = None
+    if not args.no_bag:
+        bag_path = Path(args.bag) if args.bag is not None else default_bag_path()
+        if bag_path.parent != Path(""):
+            bag_path.parent.mkdir(parents=True, exist_ok=True)
+
+    def show(summary: Any) -> None:
+        if args.json:
+            print(json.dumps(summary_to_dict(summary), allow_nan=False))
+        else:
+            print(format_summary(summary))
+
+    try:
+        summary = run_headless(
+            case,
+            args.duration,
+            rpm=args.rpm,
+            wob_n=_wob_n(args),
+            bag_path=bag_path,
+            telemetry_rate_hz=args.rate,
+            progress=not args.no_progress,
+            settle_s=args.settle,
+            compression=args.compress,
+        )
+    except SolverDivergedError as err:
+        partial = getattr(err, "summary", None)
+        where = ""
+        if partial is not None:  # else it diverged while building the model: no bag yet
+            show(partial)
+            if partial.bag_path is not None:
+                where = f"; partial bag (closed, readable): {partial.bag_path}"
+        _err(f"solver diverged at t = {err.time_s:.6f} s: {err.what}{where}")
+        return EXIT_DIVERGED
+    except KeyboardInterrupt as err:
+        partial = getattr(err, "summary", None)
+        if partial is not None:
+            show(partial)
+            where = f"; bag closed: {bag_path}" if bag_path is not None else ""
+            print(f"{PROG}: interrupted at t = {partial.sim_time_s:.3f} s{where}", file=sys.stderr)
+        else:
+            print(f"{PROG}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    show(summary)
+    return EXIT_OK
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from drill_sim_ros.bench import run_bench, scale_string_length
+
+    case = _load(args.case)
+    if args.scale_length is not None:
+        case = scale_string_length(case, args.scale_length)
+    result = run_bench(
+        case, duration_s=args.duration, rpm=args.rpm, wob_n=_wob_n(args), repeats=args.repeats
+    )
+    if args.scale_length is not None:
+        result["scale_length"] = args.scale_length
+    print(
+        f"case {result['case']!r}: {result['nodes']} nodes, {result['dofs']} dofs, "
+        f"dt {result['dt_s'] * 1e6:g} us, setup {result['setup_s']:.2f} s"
+    )
+    for k, (rtf, us) in enumerate(zip(result["rtf_runs"], result["us_per_step_runs"], strict=True)):
+        print(f"  run {k + 1}: {result['steps']} steps, RTF {rtf:.4g}, {us:.2f} us/step")
+    print(
+        f"median RTF {result['rtf']:.4g}, {result['us_per_step']:.2f} us/step, "
+        f"peak RSS {result['peak_rss_mb']:.0f} MiB"
+    )
+    print(json.dumps(result, allow_nan=False))
+    return EXIT_OK
+
+
+def _cmd_convergence(args: argparse.Namespace) -> int:
+    from drill_sim_ros.convergence import format_convergence, run_convergence
+
+    case = _load(args.case)
+    dts = None if args.dt is None else (args.dt, args.dt / 2.0, args.dt / 4.0)
+    report = run_convergence(
+        case, args.duration, dts=dts, rpm=args.rpm, wob_n=_wob_n(args), progress=False
+    )
+    print(format_convergence(report))
+    return EXIT_OK
+
+
+def default_case_text() -> str:
+    """The embedded default case YAML, verbatim (package data ``core/data/default_case.yaml``).
+
+    Raises:
+        CaseError: if the data file is missing from the installation.
+    """
+    from drill_sim_ros.core import case as case_module
+
+    try:
+        return str(case_module.default_case_text())
+    except (FileNotFoundError, ModuleNotFoundError) as exc:
+        raise CaseError(
+            "<embedded>", "<file>", f"default case data file is missing ({exc})"
+        ) from None
+
+
+def _cmd_case(args: argparse.Namespace) -> int:
+    if args.dump:
+        text = default_case_text()
+        sys.stdout.write(text if text.endswith("\n") else text + "\n")
+        return EXIT_OK
+    case = _load(args.check)
+    length = sum(float(s.length_m) for s in case.string.sections)
+    print(
+        f"OK: {args.check}: case {case.name!r}, {len(case.string.sections)} string sections, "
+        f"{length:.1f} m string, {len(case.telemetry_points)} telemetry points, "
+        f"dt {case.solver.dt_s * 1e6:g} us"
+    )
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``drill-sim`` command line.
+
+    Args:
+        argv: arguments without the program name (default: ``sys.argv[1:]``).
+
+    Returns:
+        The exit code (0 ok, 2 invalid input, 3 diverged, 130 interrupted).
+    """
+    parser = build_parser()
+    try:
+        args = parser.parse_args(None if argv is None else list(argv))
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+        return int(exc.code) if isinstance(exc.code, int) else EXIT_USAGE
+    try:
+        return int(args.func(args))
+    except SolverDivergedError as err:  # outside simulate (bench): no bag involved
+        _err(f"solver diverged at t = {err.time_s:.6f} s: {err.what}")
+        return EXIT_DIVERGED
+    except DrillSimError as err:
+        _err(str(err))
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:  # e.g. `drill-sim case --dump | head`
+        return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

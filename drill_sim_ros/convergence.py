@@ -1,0 +1,375 @@
+"""Time-step convergence study: rerun a case at successively smaller dt and compare indicators.
+
+:func:`run_convergence` runs the same case at each time step of ``dts`` (default dt, dt/2, dt/4)
+with :func:`~drill_sim_ros.headless.run_headless` (no bag), over the same duration and the same
+statistics window (reset at ``settle_s``, same rule as ``drill-sim simulate``), and compares
+between successive refinements:
+
+* RMS lateral acceleration y and z at each telemetry point (g),
+* mean surface torque (N·m), mean hook load (N),
+* bit speed range max − min (rad/s), mean ROP (m/s).
+
+The relative change of a refinement is ``|fine − coarse| / |fine|`` in %, the finer run being
+the better estimate. A refinement "passes" for a metric when the change is below
+:data:`TOLERANCE_PCT` (5 %) **or** the absolute change is below that metric's noise floor
+(:data:`ABSOLUTE_FLOORS`), so that near-zero indicators (e.g. a bit-speed range of a few mrad/s
+without stick-slip) do not fail on meaningless relative changes.
+
+Every dt must be a whole number of nanoseconds (the simulation clock is integer ns); others are
+refused with :class:`CaseError`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING, Any
+
+from drill_sim_ros.core.errors import CaseError, SolverDivergedError
+from drill_sim_ros.core.statistics import G_M_S2, RunStatistics
+from drill_sim_ros.headless import default_settle_s, run_headless
+
+if TYPE_CHECKING:
+    from drill_sim_ros.core.case import Case
+
+__all__ = [
+    "ABSOLUTE_FLOORS",
+    "TOLERANCE_PCT",
+    "ConvergenceReport",
+    "case_with_dt",
+    "dt_to_ns",
+    "format_convergence",
+    "metrics_from_statistics",
+    "relative_change_pct",
+    "run_convergence",
+]
+
+TOLERANCE_PCT = 5.0
+"""A refinement passes when it changes a metric by less than this (%)."""
+
+ABSOLUTE_FLOORS: dict[str, float] = {
+    "rms_lat_g": 1e-3,
+    "mean_surface_torque_n_m": 10.0,
+    "mean_hook_load_n": 100.0,
+    "bit_speed_range_rad_s": 0.05,
+    "mean_rop_m_s": 1e-6,
+}
+"""Absolute changes below these count as converged, by metric kind (units of the metric)."""
+
+
+def dt_to_ns(dt_s: float) -> int:
+    """Convert a time step to integer ns, refusing steps that are not a whole number of ns.
+
+    Args:
+        dt_s: time step (s).
+
+    Returns:
+        ``round(dt_s · 1e9)``.
+
+    Raises:
+        CaseError: if dt is not positive and finite, or not a whole number of ns (to 1e-6 ns).
+    """
+    if not (math.isfinite(dt_s) and dt_s > 0.0):
+        raise CaseError(
+            "<convergence>", "solver.dt_s", f"must be a positive number of seconds, got {dt_s!r}"
+        )
+    ns = dt_s * 1e9
+    dt_ns = round(ns)
+    if dt_ns < 1 or abs(ns - dt_ns) > 1e-6:
+        raise CaseError(
+            "<convergence>",
+            "solver.dt_s",
+            f"{dt_s!r} s is not a whole number of nanoseconds ({ns!r} ns); "
+            "the simulation clock is integer ns",
+        )
+    return dt_ns
+
+
+def case_with_dt(case: Case, dt_s: float) -> Case:
+    """A copy of ``case`` with solver time step ``dt_s`` (``solver.dt_ns`` stays consistent).
+
+    Args:
+        case: the case.
+        dt_s: new time step (s), a whole number of ns.
+
+    Returns:
+        The modified case.
+
+    Raises:
+        CaseError: if dt is not a whole number of ns.
+    """
+    dt_ns = dt_to_ns(dt_s)
+    changes: dict[str, Any] = {"dt_s": dt_ns * 1e-9}
+    if "dt_ns" in {f.name for f in fields(case.solver)}:  # a field, not a derived property
+        changes["dt_ns"] = dt_ns
+    return replace(case, solver=replace(case.solver, **changes))
+
+
+def metrics_from_statistics(stats: RunStatistics) -> dict[str, float]:
+    """The compared indicators of one run.
+
+    Args:
+        stats: statistics of the window after settling.
+
+    Returns:
+        Ordered ``metric name → value``: ``<point>.rms_lat_y_g``, ``<point>.rms_lat_z_g`` (g)
+        for each point, then ``mean_surface_torque_n_m`` (N·m), ``mean_hook_load_n`` (N),
+        ``bit_speed_range_rad_s`` (rad/s), ``mean_rop_m_s`` (m/s).
+    """
+    out: dict[str, float] = {}
+    for p in stats.points:
+        out[f"{p.name}.rms_lat_y_g"] = p.rms_acceleration_m_s2[1] / G_M_S2
+        out[f"{p.name}.rms_lat_z_g"] = p.rms_acceleration_m_s2[2] / G_M_S2
+    out["mean_surface_torque_n_m"] = stats.mean_surface_torque_n_m
+    out["mean_hook_load_n"] = stats.mean_hook_load_n
+    out["bit_speed_range_rad_s"] = stats.bit_speed_max_rad_s - stats.bit_speed_min_rad_s
+    out["mean_rop_m_s"] = stats.mean_rop_m_s
+    return out
+
+
+def _floor(metric: str) -> float:
+    """Absolute noise floor of a metric name (see :data:`ABSOLUTE_FLOORS`)."""
+    if metric.endswith(("rms_lat_y_g", "rms_lat_z_g")):
+        return ABSOLUTE_FLOORS["rms_lat_g"]
+    return ABSOLUTE_FLOORS[metric]
+
+
+def relative_change_pct(coarse: float, fine: float) -> float:
+    """Relative change ``|fine − coarse| / |fine|`` in %.
+
+    Args:
+        coarse: value at the larger dt.
+        fine: value at the smaller dt.
+
+    Returns:
+        The change in %; 0 when both are 0, ``inf`` when only ``fine`` is 0, ``nan`` when either
+        value is not finite.
+    """
+    if not (math.isfinite(coarse) and math.isfinite(fine)):
+        return math.nan
+    diff = abs(fine - coarse)
+    if diff == 0.0:
+        return 0.0
+    if fine == 0.0:
+        return math.inf
+    return 100.0 * diff / abs(fine)
+
+
+@dataclass(frozen=True, slots=True)
+class ConvergenceReport:
+    """Outcome of a time-step convergence study.
+
+    Attributes:
+        case_name: case name.
+        duration_s: simulated duration of each run (s).
+        settle_s: start of the statistics window (s).
+        dts_s: time steps, coarse to fine (s).
+        wall_s: wall-clock stepping time of each run (s); ``nan`` for diverged runs.
+        diverged: divergence message of each run, ``None`` when it completed.
+        metrics: metric names, in table order.
+        values: ``values[i][j]`` = metric ``j`` at ``dts_s[i]``; ``nan`` for diverged runs.
+        changes_pct: ``changes_pct[k][j]`` = relative change (%) of metric ``j`` from
+            ``dts_s[k]`` to ``dts_s[k + 1]``.
+        passed: ``passed[k][j]``: refinement ``k`` changed metric ``j`` by less than the
+            tolerance (or by less than its absolute floor).
+        tolerance_pct: the relative tolerance (%).
+    """
+
+    case_name: str
+    duration_s: float
+    settle_s: float
+    dts_s: tuple[float, ...]
+    wall_s: tuple[float, ...]
+    diverged: tuple[str | None, ...]
+    metrics: tuple[str, ...]
+    values: tuple[tuple[float, ...], ...]
+    changes_pct: tuple[tuple[float, ...], ...]
+    passed: tuple[tuple[bool, ...], ...]
+    tolerance_pct: float = TOLERANCE_PCT
+
+    @property
+    def refinement_passed(self) -> tuple[bool, ...]:
+        """Per refinement: every metric passed."""
+        return tuple(all(row) for row in self.passed)
+
+    @property
+    def converged(self) -> bool:
+        """Every refinement passed for every metric (and no run diverged)."""
+        return bool(self.passed) and all(self.refinement_passed)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-safe dict (nan / inf → ``None``)."""
+
+        def clean(v: float) -> float | None:
+            return v if math.isfinite(v) else None
+
+        return {
+            "case": self.case_name,
+            "duration_s": self.duration_s,
+            "settle_s": self.settle_s,
+            "dts_s": list(self.dts_s),
+            "wall_s": [clean(w) for w in self.wall_s],
+            "diverged": list(self.diverged),
+            "tolerance_pct": self.tolerance_pct,
+            "values": {
+                m: [clean(row[j]) for row in self.values] for j, m in enumerate(self.metrics)
+            },
+            "changes_pct": {
+                m: [clean(row[j]) for row in self.changes_pct] for j, m in enumerate(self.metrics)
+            },
+            "refinement_passed": list(self.refinement_passed),
+            "converged": self.converged,
+        }
+
+
+def run_convergence(
+    case: Case,
+    duration_s: float,
+    dts: Sequence[float] | None = None,
+    rpm: float | None = None,
+    wob_n: float | None = None,
+    settle_s: float | None = None,
+    progress: bool = False,
+) -> ConvergenceReport:
+    """Rerun a case at each time step and compare indicators between successive refinements.
+
+    Args:
+        case: the case.
+        duration_s: simulated duration of each run (s).
+        dts: time steps (s), coarse to fine, each a whole number of ns; ``None`` uses
+            ``(dt, dt/2, dt/4)`` with the case's dt (refused if dt/4 is not whole ns).
+        rpm: surface speed setpoint (rev/min); ``None`` uses the case's.
+        wob_n: weight-on-bit setpoint (N); ``None`` uses the case's.
+        settle_s: start of the statistics window (s); ``None`` uses the headless rule
+            ``min(statistics_start_s, duration / 2)``.
+        progress: show a progress bar per run (only on a terminal).
+
+    Returns:
+        The :class:`ConvergenceReport`. A run that diverges is recorded (``diverged``) and its
+        values are ``nan``; the refinements involving it fail.
+
+    Raises:
+        CaseError: if fewer than two dts are given or a dt is not a whole number of ns.
+    """
+    if dts is None:
+        base_ns = int(case.solver.dt_ns)
+        dts = (base_ns * 1e-9, base_ns * 0.5e-9, base_ns * 0.25e-9)
+    dts_ns = [dt_to_ns(float(dt)) for dt in dts]
+    if len(dts_ns) < 2:
+        raise CaseError("<convergence>", "dts", "a convergence study needs at least two time steps")
+    if settle_s is None:
+        settle_s = default_settle_s(case, duration_s)
+
+    all_metrics: list[dict[str, float] | None] = []
+    walls: list[float] = []
+    diverged: list[str | None] = []
+    for dt_ns in dts_ns:
+        run_case = case_with_dt(case, dt_ns * 1e-9)
+        try:
+            summary = run_headless(
+                run_case,
+                duration_s,
+                rpm=rpm,
+                wob_n=wob_n,
+                bag_path=None,
+                progress=progress,
+                settle_s=settle_s,
+            )
+        except SolverDivergedError as err:
+            all_metrics.append(None)
+            walls.append(math.nan)
+            diverged.append(str(err))
+            continue
+        all_metrics.append(metrics_from_statistics(summary.statistics))
+        walls.append(summary.wall_time_s)
+        diverged.append(None)
+
+    names: list[str] = []
+    for m in all_metrics:
+        if m is not None:
+            names = list(m)
+            break
+    values = tuple(
+        tuple(math.nan if m is None else m.get(n, math.nan) for n in names) for m in all_metrics
+    )
+    changes: list[tuple[float, ...]] = []
+    passed: list[tuple[bool, ...]] = []
+    for k in range(len(values) - 1):
+        row_c: list[float] = []
+        row_p: list[bool] = []
+        for j, name in enumerate(names):
+            a, b = values[k][j], values[k + 1][j]
+            pct = relative_change_pct(a, b)
+            ok = math.isfinite(pct) and pct < TOLERANCE_PCT
+            if not ok and math.isfinite(a) and math.isfinite(b):
+                ok = abs(b - a) < _floor(name)
+            row_c.append(pct)
+            row_p.append(bool(ok))
+        changes.append(tuple(row_c))
+        passed.append(tuple(row_p))
+    return ConvergenceReport(
+        case_name=str(case.name),
+        duration_s=float(duration_s),
+        settle_s=float(settle_s),
+        dts_s=tuple(ns * 1e-9 for ns in dts_ns),
+        wall_s=tuple(walls),
+        diverged=tuple(diverged),
+        metrics=tuple(names),
+        values=values,
+        changes_pct=tuple(changes),
+        passed=tuple(passed),
+    )
+
+
+def _cell(v: float, spec: str = ".5g") -> str:
+    """Format a value compactly (``n/a`` for nan / inf)."""
+    if not math.isfinite(v):
+        return "n/a"
+    return format(v, spec)
+
+
+def format_convergence(report: ConvergenceReport) -> str:
+    """A table of the study; the last line is the report as one JSON object.
+
+    Args:
+        report: the convergence report.
+
+    Returns:
+        Multi-line text: one row per metric with its value at each dt and the change (%) of
+        each refinement marked ``ok`` / ``FAIL``, then a verdict line, then the JSON line.
+    """
+    lines = [
+        f"case {report.case_name!r}: {report.duration_s:g} s per run, statistics from "
+        f"{report.settle_s:g} s, tolerance {report.tolerance_pct:g} %",
+    ]
+    for dt, wall, div in zip(report.dts_s, report.wall_s, report.diverged, strict=True):
+        tail = f"DIVERGED: {div}" if div is not None else f"wall {wall:.2f} s"
+        lines.append(f"  dt {dt * 1e6:g} us: {tail}")
+    dt_heads = [f"dt={dt * 1e6:g}us" for dt in report.dts_s]
+    ch_heads = [
+        f"{a * 1e6:g}->{b * 1e6:g} %"
+        for a, b in zip(report.dts_s[:-1], report.dts_s[1:], strict=True)
+    ]
+    width = max([len("metric"), *(len(m) for m in report.metrics)])
+    head = f"  {'metric':<{width}}" + "".join(f"{h:>14}" for h in dt_heads)
+    head += "".join(f"{h:>18}" for h in ch_heads)
+    lines.append(head)
+    for j, name in enumerate(report.metrics):
+        row = f"  {name:<{width}}" + "".join(f"{_cell(v[j]):>14}" for v in report.values)
+        for k in range(len(report.changes_pct)):
+            pct = report.changes_pct[k][j]
+            mark = "ok" if report.passed[k][j] else "FAIL"
+            row += f"{_cell(pct, '.3g') + ' ' + mark:>18}"
+        lines.append(row)
+    verdict = "CONVERGED" if report.converged else "NOT CONVERGED"
+    per = ", ".join(
+        f"{a * 1e6:g}->{b * 1e6:g} us {'ok' if ok else 'FAIL'}"
+        for a, b, ok in zip(
+            report.dts_s[:-1], report.dts_s[1:], report.refinement_passed, strict=True
+        )
+    )
+    lines.append(f"{verdict} ({per})")
+    lines.append(json.dumps(report.to_dict(), allow_nan=False))
+    return "\n".join(lines)

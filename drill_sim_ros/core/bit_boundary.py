@@ -1,0 +1,177 @@
+"""The bit end of the string: the boundary between the FE string and a bit–rock model.
+
+The interface is the one the paper uses for its coupling (§1, §3): the string's terminal node
+drives the bit model with its axial position and rotation (and rates), the bit model returns
+the weight and torque on bit as boundary forces, with its history advanced only when a step is
+accepted. Models here:
+
+* ``off_bottom`` — the bit end is free (no rock).
+* ``quasi_static`` — a simple documented reaction for a bit resting on bottom: a stiff
+  contact spring–damper against the hole bottom, which the bit removes at the rate given by the
+  Detournay (2008) bit relations without any delay: W = W_c + W_f with the wear-flat friction
+  part W_f = min(W, σ a l) and cutting part W_c = ζ ε a d, so d = W_c / (ζ ε a) per
+  revolution and T = ε a² d / 2 + μ γ a W_f / 2. The bit–rock issue replaces this with the
+  state-dependent-delay PDC and the roller-cone models.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+from .case import OffBottomBitConfig, QuasiStaticBitConfig
+
+__all__ = [
+    "BitForces",
+    "BitKinematics",
+    "BitModel",
+    "BitState",
+    "OffBottomBit",
+    "QuasiStaticBit",
+    "make_bit",
+]
+
+STUCK_SPEED_RAD_S = 0.1
+"""Bit speed below which the bit counts as stuck (≈ 1 rpm)."""
+TORQUE_REGULARISATION_RAD_S = 0.05
+"""Bit torque is T · tanh-like(ω / ω_r) so the static torque is reached within ±0.05 rad/s."""
+
+
+@dataclass(frozen=True, slots=True)
+class BitKinematics:
+    """The terminal node's motion, in the bit's borehole frame.
+
+    Attributes:
+        md_m: current bit MD = reference MD + axial displacement (m).
+        axial_velocity_m_s: downhole positive (m/s).
+        angle_rad: twist angle of the bit (rad), unbounded.
+        angular_velocity_rad_s: rotation rate (rad/s).
+    """
+
+    md_m: float
+    axial_velocity_m_s: float
+    angle_rad: float
+    angular_velocity_rad_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class BitForces:
+    """What the rock does to the bit.
+
+    Attributes:
+        wob_n: weight on bit, compressive positive (N) — acts uphole on the string.
+        tob_n_m: torque on bit, resisting drilling rotation positive (N·m).
+        depth_of_cut_m: depth of cut per revolution (m).
+        depth_of_cut_per_blade_m: per-blade depth of cut (m).
+        on_bottom: whether the bit touches the rock.
+    """
+
+    wob_n: float
+    tob_n_m: float
+    depth_of_cut_m: float
+    depth_of_cut_per_blade_m: tuple[float, ...]
+    on_bottom: bool
+
+
+@dataclass(frozen=True, slots=True)
+class BitState:
+    """Bit-model state carried between steps.
+
+    Attributes:
+        hole_depth_m: MD of the hole bottom (m).
+        rop_m_s: rate at which the hole bottom advanced in the last step (m/s).
+    """
+
+    hole_depth_m: float
+    rop_m_s: float = 0.0
+
+
+class BitModel(Protocol):
+    """What the string needs from a bit model."""
+
+    blade_count: int
+
+    def forces(self, state: BitState, kin: BitKinematics) -> BitForces:
+        """Forces for a trial motion (called at every Newton iteration; must not mutate)."""
+        ...
+
+    def commit(self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float) -> BitState:
+        """Advance the bit's history with an accepted step."""
+        ...
+
+    def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
+        """Whether the bit is in its stick phase."""
+        ...
+
+
+class OffBottomBit:
+    """A free bit end: no rock, no forces."""
+
+    blade_count = 0
+
+    def forces(self, state: BitState, kin: BitKinematics) -> BitForces:
+        """No forces."""
+        return BitForces(0.0, 0.0, 0.0, (), False)
+
+    def commit(self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float) -> BitState:
+        """Nothing to remember."""
+        return state
+
+    def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
+        """A free bit is never stuck by rock."""
+        return False
+
+
+class QuasiStaticBit:
+    """Bit on a bottom that it removes by the delay-free Detournay relations.
+
+    Args:
+        config: bit parameters from the case.
+    """
+
+    def __init__(self, config: QuasiStaticBitConfig) -> None:
+        self.radius_m = config.radius_m
+        self.stiffness_n_m = config.contact_stiffness_n_m
+        self.damping_n_s_m = config.contact_damping_n_s_m
+        self.epsilon_pa = config.intrinsic_specific_energy_pa
+        self.zeta = config.zeta
+        self.sigma_pa = config.contact_strength_pa
+        self.wear_flat_m = config.wear_flat_length_m
+        self.mu = config.friction_coefficient
+        self.gamma = config.gamma
+        self.blade_count = config.blades
+
+    def forces(self, state: BitState, kin: BitKinematics) -> BitForces:
+        """WOB from the bottom contact, TOB and depth of cut from the Detournay relations."""
+        penetration = kin.md_m - state.hole_depth_m
+        if penetration <= 0.0:
+            return BitForces(0.0, 0.0, 0.0, (0.0,) * self.blade_count, False)
+        wob = self.stiffness_n_m * penetration + self.damping_n_s_m * kin.axial_velocity_m_s
+        wob = max(wob, 0.0)
+        a = self.radius_m
+        w_friction = min(wob, self.sigma_pa * a * self.wear_flat_m)
+        w_cutting = wob - w_friction
+        depth = w_cutting / (self.zeta * self.epsilon_pa * a)
+        torque_static = self.epsilon_pa * a * a * depth / 2.0 + self.mu * self.gamma * a * w_friction / 2.0
+        omega = kin.angular_velocity_rad_s
+        torque = torque_static * omega / math.sqrt(omega * omega + TORQUE_REGULARISATION_RAD_S**2)
+        per_blade = (depth / self.blade_count,) * self.blade_count
+        return BitForces(wob, torque, depth, per_blade, wob > 0.0)
+
+    def commit(self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float) -> BitState:
+        """The hole bottom advances by d · Ω / 2π while the bit turns forward on bottom."""
+        omega = max(kin.angular_velocity_rad_s, 0.0)
+        rop = forces.depth_of_cut_m * omega / (2.0 * math.pi) if forces.on_bottom else 0.0
+        return BitState(state.hole_depth_m + rop * dt_s, rop)
+
+    def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
+        """Stuck: on bottom and turning slower than about 1 rpm."""
+        return forces.on_bottom and abs(kin.angular_velocity_rad_s) < STUCK_SPEED_RAD_S
+
+
+def make_bit(config: OffBottomBitConfig | QuasiStaticBitConfig) -> BitModel:
+    """Build the bit model a case asks for."""
+    if isinstance(config, QuasiStaticBitConfig):
+        return QuasiStaticBit(config)
+    return OffBottomBit()

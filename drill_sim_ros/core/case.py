@@ -1,0 +1,1148 @@
+"""The case file: one YAML document that fixes a simulation (well, string, rig, bit, solver).
+
+Loading validates everything once and returns frozen, typed objects (:class:`Case` and its
+parts); nothing downstream re-checks or reads YAML. Every unknown key is refused, every
+missing, mistyped (``true`` is not a number), non-finite or impossible value raises
+:class:`~drill_sim_ros.core.errors.CaseError` naming the file and the dotted key
+(``string.sections[2].length_m``). The format is documented in ``docs/case_format.md``; the
+embedded default (the paper's case) is ``drill_sim_ros/core/data/default_case.yaml``.
+
+Typical use::
+
+    case = load_case()                       # the embedded default
+    case = load_case("my_case.yaml")
+    raw = load_case_mapping(None)            # sweeps: edit the raw mapping, then validate
+    case = case_from_mapping(apply_overrides(raw, {"operation.rpm": 120.0}), "sweep[3]")
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from importlib import resources
+from numbers import Real
+from pathlib import Path
+from typing import Any, ClassVar, Literal, cast
+
+import yaml
+
+from drill_sim_ros.core.errors import CaseError
+from drill_sim_ros.core.survey import (
+    Survey,
+    build_and_turn_survey,
+    load_survey_csv,
+    survey_from_stations,
+)
+
+__all__ = [
+    "BitConfig",
+    "Case",
+    "ContactConfig",
+    "DampingConfig",
+    "FluidConfig",
+    "HoistConfig",
+    "MaterialConfig",
+    "MeshConfig",
+    "OffBottomBitConfig",
+    "OperationConfig",
+    "QuasiStaticBitConfig",
+    "SectionConfig",
+    "SolverConfig",
+    "StringConfig",
+    "TelemetryPointConfig",
+    "TopDriveConfig",
+    "WellConfig",
+    "apply_overrides",
+    "case_from_mapping",
+    "default_case_text",
+    "load_case",
+    "load_case_mapping",
+]
+
+_DEFAULT_RESOURCE = "default_case.yaml"
+
+# Telemetry point names become ROS topic tokens and frame ids (borehole_<name>); a topic token
+# must not start with a digit, so names start with a letter.
+_POINT_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+
+
+# ------------------------------------------------------------------------------ dataclasses
+
+
+@dataclass(frozen=True, slots=True)
+class WellConfig:
+    """The borehole.
+
+    Attributes:
+        hole_diameter_m: hole (= bit) diameter (m).
+        survey: the well path (minimum curvature), see :class:`Survey`.
+    """
+
+    hole_diameter_m: float
+    survey: Survey
+
+
+@dataclass(frozen=True, slots=True)
+class MaterialConfig:
+    """Drill-string steel.
+
+    Attributes:
+        density_kg_m3: density (kg/m³).
+        youngs_modulus_pa: Young's modulus E (Pa).
+        poisson_ratio: Poisson's ratio ν (-), in (-1, 0.5).
+    """
+
+    density_kg_m3: float
+    youngs_modulus_pa: float
+    poisson_ratio: float
+
+    @property
+    def shear_modulus_pa(self) -> float:
+        """Shear modulus G = E / (2 (1 + ν)) (Pa)."""
+        return self.youngs_modulus_pa / (2.0 * (1.0 + self.poisson_ratio))
+
+
+@dataclass(frozen=True, slots=True)
+class SectionConfig:
+    """One section of the string (top to bottom).
+
+    Attributes:
+        name: unique section name.
+        length_m: section length (m).
+        outer_diameter_m: body outer diameter (m).
+        inner_diameter_m: bore (m); 0 for a solid section.
+        contact_diameter_m: diameter that touches the wall (m); the outer diameter unless the
+            case gives one (e.g. tool joints).
+        element_length_m: element length for this section (m), or None to use the mesh's
+            vertical / deviated lengths.
+    """
+
+    name: str
+    length_m: float
+    outer_diameter_m: float
+    inner_diameter_m: float
+    contact_diameter_m: float
+    element_length_m: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class StringConfig:
+    """The drill string.
+
+    Attributes:
+        material: steel properties.
+        eccentricity_m: mass-imbalance eccentricity e (m).
+        sections: sections top to bottom; the last one is the bit.
+    """
+
+    material: MaterialConfig
+    eccentricity_m: float
+    sections: tuple[SectionConfig, ...]
+
+    @property
+    def total_length_m(self) -> float:
+        """Sum of the section lengths (m)."""
+        return math.fsum(section.length_m for section in self.sections)
+
+
+@dataclass(frozen=True, slots=True)
+class MeshConfig:
+    """Default element lengths.
+
+    Attributes:
+        vertical_element_length_m: element length where the hole is near-vertical (m).
+        deviated_element_length_m: element length in build and tangent (m).
+        vertical_limit_deg: inclination below which the vertical length applies (°).
+    """
+
+    vertical_element_length_m: float
+    deviated_element_length_m: float
+    vertical_limit_deg: float
+
+
+@dataclass(frozen=True, slots=True)
+class FluidConfig:
+    """Drilling fluid.
+
+    Attributes:
+        density_kg_m3: mud density (kg/m³) (buoyancy, added mass).
+        added_mass_coefficient: lateral added-mass coefficient C_a (-) on the displaced volume.
+        lateral_damping_n_s_m2: viscous lateral damping per length (N·s/m²).
+        torsional_damping_n_m_s_m: viscous torsional damping per length (N·m·s/m).
+    """
+
+    density_kg_m3: float
+    added_mass_coefficient: float
+    lateral_damping_n_s_m2: float
+    torsional_damping_n_m_s_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class ContactConfig:
+    """Wall contact and friction.
+
+    Attributes:
+        stiffness_n_m: wall contact stiffness k_c (N/m).
+        damping_n_s_m: contact damping (N·s/m).
+        mu_static: static friction coefficient (-).
+        mu_kinetic: kinetic friction coefficient (-), ≤ mu_static.
+        stribeck_velocity_m_s: slip speed of the static → kinetic decay (m/s).
+        regularisation_velocity_m_s: slip speed below which friction is regularised (m/s).
+    """
+
+    stiffness_n_m: float
+    damping_n_s_m: float
+    mu_static: float
+    mu_kinetic: float
+    stribeck_velocity_m_s: float
+    regularisation_velocity_m_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class DampingConfig:
+    """Rayleigh-type structural damping.
+
+    Attributes:
+        lateral_alpha_1_s: mass-proportional damping on lateral DOFs (1/s).
+        axial_alpha_1_s: mass-proportional damping on axial DOFs (1/s).
+        torsional_alpha_1_s: mass-proportional damping on twist DOFs (1/s).
+        stiffness_beta_s: stiffness-proportional coefficient β (s).
+    """
+
+    lateral_alpha_1_s: float
+    axial_alpha_1_s: float
+    torsional_alpha_1_s: float
+    stiffness_beta_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class TopDriveConfig:
+    """PI speed-controlled top drive.
+
+    Attributes:
+        inertia_kg_m2: rotor + gearbox inertia (kg·m²).
+        kp_n_m_s_rad: proportional gain (N·m·s/rad).
+        ki_n_m_rad: integral gain (N·m/rad), ≥ 0.
+        ramp_rpm_per_s: setpoint rate limit (rpm/s).
+        max_torque_n_m: motor torque limit (N·m).
+        max_rpm: highest accepted RPM setpoint (rpm).
+    """
+
+    inertia_kg_m2: float
+    kp_n_m_s_rad: float
+    ki_n_m_rad: float
+    ramp_rpm_per_s: float
+    max_torque_n_m: float
+    max_rpm: float
+
+
+@dataclass(frozen=True, slots=True)
+class HoistConfig:
+    """Hook and autodriller.
+
+    Attributes:
+        hook_stiffness_n_m: drill-line / derrick stiffness between block and string (N/m).
+        hook_damping_n_s_m: its damping (N·s/m).
+        kp_m_s_per_n: autodriller proportional gain, block speed per WOB error (m/s/N).
+        ki_1_s_per_n: autodriller integral gain (1/(s·N)).
+        wob_ramp_n_per_s: WOB setpoint rate limit (N/s).
+        tag_speed_m_s: lowering speed while tagging bottom (m/s).
+        max_block_speed_m_s: block speed limit (m/s).
+        max_wob_n: highest accepted WOB setpoint (N).
+        off_bottom_m: bit distance off bottom at start (m).
+    """
+
+    hook_stiffness_n_m: float
+    hook_damping_n_s_m: float
+    kp_m_s_per_n: float
+    ki_1_s_per_n: float
+    wob_ramp_n_per_s: float
+    tag_speed_m_s: float
+    max_block_speed_m_s: float
+    max_wob_n: float
+    off_bottom_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class OffBottomBitConfig:
+    """No bit–rock interaction: the bit end of the string is free."""
+
+    type_name: ClassVar[str] = "off_bottom"
+
+
+@dataclass(frozen=True, slots=True)
+class QuasiStaticBitConfig:
+    """PDC bit, Richard–Germay–Detournay cutting + wear-flat friction with a delayed depth of cut.
+
+    Attributes:
+        radius_m: bit radius (m).
+        contact_stiffness_n_m: axial rock contact stiffness (N/m).
+        contact_damping_n_s_m: axial rock contact damping (N·s/m).
+        intrinsic_specific_energy_pa: rock intrinsic specific energy ε (Pa).
+        zeta: cutting-force orientation ζ (-).
+        contact_strength_pa: wear-flat contact strength σ (Pa).
+        wear_flat_length_m: total wear-flat length (m).
+        friction_coefficient: bit–rock friction coefficient μ (-).
+        gamma: bit geometry factor γ (-).
+        blades: number of blades (-).
+    """
+
+    type_name: ClassVar[str] = "quasi_static"
+
+    radius_m: float
+    contact_stiffness_n_m: float
+    contact_damping_n_s_m: float
+    intrinsic_specific_energy_pa: float
+    zeta: float
+    contact_strength_pa: float
+    wear_flat_length_m: float
+    friction_coefficient: float
+    gamma: float
+    blades: int
+
+
+BitConfig = OffBottomBitConfig | QuasiStaticBitConfig
+
+
+@dataclass(frozen=True, slots=True)
+class SolverConfig:
+    """Newmark time integration with modified Newton iterations.
+
+    Attributes:
+        dt_s: time step (s), an integer number of nanoseconds.
+        newmark_gamma: Newmark γ (-).
+        newmark_beta: Newmark β (-).
+        max_iterations: Newton iterations per step (-).
+        tolerance: relative convergence tolerance on the step increment (-).
+        jacobian: ``reuse`` (factorisation kept across steps) or ``per_step``.
+    """
+
+    dt_s: float
+    newmark_gamma: float
+    newmark_beta: float
+    max_iterations: int
+    tolerance: float
+    jacobian: Literal["reuse", "per_step"]
+
+    @property
+    def dt_ns(self) -> int:
+        """Time step in integer nanoseconds (exact: validated at load)."""
+        return round(self.dt_s * 1e9)
+
+
+@dataclass(frozen=True, slots=True)
+class OperationConfig:
+    """Initial operator setpoints.
+
+    Attributes:
+        rpm: rotary speed setpoint (rpm).
+        wob_n: surface weight-on-bit setpoint (N).
+        statistics_start_s: simulated time from which statistics are accumulated (s).
+    """
+
+    rpm: float
+    wob_n: float
+    statistics_start_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class TelemetryPointConfig:
+    """A point of the string whose motion is reported; exactly one of the two positions is set.
+
+    Attributes:
+        name: unique point name (letters, digits, ``_``; starts with a letter).
+        md_m: distance from the top of the string (m), or None.
+        above_bit_m: distance above the bit end of the string (m), or None.
+    """
+
+    name: str
+    md_m: float | None
+    above_bit_m: float | None
+
+    def along_string_m(self, string_length_m: float) -> float:
+        """Distance of the point from the top of the string (m).
+
+        Args:
+            string_length_m: total string length (m).
+        """
+        if self.md_m is not None:
+            return self.md_m
+        assert self.above_bit_m is not None  # guaranteed by the loader
+        return string_length_m - self.above_bit_m
+
+
+@dataclass(frozen=True, slots=True)
+class Case:
+    """A complete, validated simulation case.
+
+    Attributes:
+        name: case name.
+        description: free text.
+        gravity_m_s2: gravitational acceleration (m/s²).
+        well: hole diameter and survey.
+        string: material and sections.
+        mesh: default element lengths.
+        fluid: drilling fluid.
+        contact: wall contact and friction.
+        damping: structural damping.
+        top_drive: rotary drive.
+        hoist: hook and autodriller.
+        bit: bit–rock interaction model.
+        solver: time integration.
+        operation: initial setpoints.
+        telemetry_points: reported points.
+        source: file (or label) the case was read from.
+    """
+
+    name: str
+    description: str
+    gravity_m_s2: float
+    well: WellConfig
+    string: StringConfig
+    mesh: MeshConfig
+    fluid: FluidConfig
+    contact: ContactConfig
+    damping: DampingConfig
+    top_drive: TopDriveConfig
+    hoist: HoistConfig
+    bit: BitConfig
+    solver: SolverConfig
+    operation: OperationConfig
+    telemetry_points: tuple[TelemetryPointConfig, ...]
+    source: str
+
+
+# ------------------------------------------------------------------------------ YAML loading
+
+# YAML 1.1 (PyYAML) reads 2.0e8 and 1e-5 as strings: its float pattern wants a dot and a
+# signed exponent. Case files are written by people who expect YAML 1.2 / JSON numbers, so
+# the loader also resolves those as floats. Everything else is plain SafeLoader.
+_FLOAT_12 = re.compile(
+    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""",
+    re.VERBOSE,
+)
+
+
+def _construct_unique_mapping(loader: Any, node: Any, deep: bool = False) -> Any:
+    """SafeLoader mapping constructor that refuses duplicate keys (YAML keeps the last)."""
+    seen: set[object] = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        try:
+            duplicate = key in seen
+            seen.add(key)
+        except TypeError:
+            continue  # unhashable keys: SafeLoader reports them itself
+        if duplicate:
+            raise yaml.constructor.ConstructorError(
+                "while constructing a mapping",
+                node.start_mark,
+                f"found duplicate key {key!r}",
+                key_node.start_mark,
+            )
+    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+
+# Built with type() rather than a class statement: PyYAML has no type stubs here, and
+# subclassing an Any-typed class is an error under mypy --strict.
+_CaseLoader: Any = type("_CaseLoader", (yaml.SafeLoader,), {})
+_CaseLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-+0123456789."))
+_CaseLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_unique_mapping
+)
+
+
+def default_case_text() -> str:
+    """The embedded default case file, verbatim (comments included)."""
+    resource = resources.files("drill_sim_ros.core.data").joinpath(_DEFAULT_RESOURCE)
+    return resource.read_text(encoding="utf-8")
+
+
+def _default_source() -> str:
+    return str(resources.files("drill_sim_ros.core.data").joinpath(_DEFAULT_RESOURCE))
+
+
+def _parse_yaml(text: str, source: str) -> dict[str, Any]:
+    try:
+        data = yaml.load(text, Loader=_CaseLoader)  # a SafeLoader subclass: safe
+    except yaml.YAMLError as exc:
+        raise CaseError(source, "<file>", f"not valid YAML: {exc}") from exc
+    if not isinstance(data, dict):
+        msg = f"the case file must be a YAML mapping, got {type(data).__name__}"
+        raise CaseError(source, "<file>", msg)
+    return data
+
+
+def load_case_mapping(path: str | Path | None = None) -> dict[str, Any]:
+    """Read a case file as a raw YAML mapping (not validated).
+
+    Args:
+        path: case file, or None for the embedded default.
+
+    Returns:
+        The parsed mapping.
+
+    Raises:
+        CaseError: key ``<file>`` if the file is missing, unreadable, not YAML or not a
+            mapping.
+    """
+    if path is None:
+        return _parse_yaml(default_case_text(), _default_source())
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError as exc:
+        raise CaseError(source, "<file>", "no such file") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CaseError(source, "<file>", f"cannot read: {exc}") from exc
+    return _parse_yaml(text, source)
+
+
+def load_case(path: str | Path | None = None) -> Case:
+    """Read and validate a case file.
+
+    Args:
+        path: case file, or None for the embedded default
+            (``drill_sim_ros/core/data/default_case.yaml``). A CSV survey path in the file is
+            relative to the file's directory.
+
+    Returns:
+        The validated case.
+
+    Raises:
+        CaseError: (or its subclass SurveyError) naming the file and the dotted key.
+    """
+    mapping = load_case_mapping(path)
+    source = _default_source() if path is None else str(path)
+    base_dir = None if path is None else Path(path).resolve().parent
+    return case_from_mapping(mapping, source, base_dir=base_dir)
+
+
+# ----------------------------------------------------------------------------- validation
+
+
+def _join(prefix: str, name: str) -> str:
+    return f"{prefix}.{name}" if prefix else name
+
+
+def _describe(value: object) -> str:
+    return f"{type(value).__name__} {value!r}"
+
+
+class _Fields:
+    """One YAML mapping being validated: refuses unknown keys, reports missing ones."""
+
+    def __init__(
+        self,
+        value: object,
+        source: str,
+        key: str,
+        required: Sequence[str],
+        optional: Sequence[str] = (),
+    ) -> None:
+        if not isinstance(value, Mapping):
+            raise CaseError(source, key or "<file>", f"must be a mapping, got {_describe(value)}")
+        allowed = (*required, *optional)
+        for name in value:
+            if name not in allowed:
+                msg = f"unknown key (expected one of: {', '.join(allowed)})"
+                raise CaseError(source, _join(key, str(name)), msg)
+        for name in required:
+            if name not in value:
+                raise CaseError(source, _join(key, name), "missing required key")
+        self.mapping: Mapping[str, Any] = value
+        self.source = source
+        self.key = key
+
+    def path(self, name: str) -> str:
+        return _join(self.key, name)
+
+    def has(self, name: str) -> bool:
+        return name in self.mapping
+
+    def raw(self, name: str) -> object:
+        return self.mapping[name]
+
+    def error(self, name: str, message: str) -> CaseError:
+        return CaseError(self.source, self.path(name), message)
+
+    def number(
+        self,
+        name: str,
+        *,
+        gt: float | None = None,
+        ge: float | None = None,
+        lt: float | None = None,
+        le: float | None = None,
+        default: float | None = None,
+    ) -> float:
+        """A finite real (int or float, never bool) within the given bounds."""
+        if name not in self.mapping and default is not None:
+            return default
+        value = self.mapping[name]
+        if isinstance(value, bool) or not isinstance(value, Real):
+            raise self.error(name, f"must be a number, got {_describe(value)}")
+        number = float(value)
+        if not math.isfinite(number):
+            raise self.error(name, f"must be finite, got {number}")
+        for bound, ok, words in (
+            (gt, gt is None or number > gt, "> {}"),
+            (ge, ge is None or number >= ge, ">= {}"),
+            (lt, lt is None or number < lt, "< {}"),
+            (le, le is None or number <= le, "<= {}"),
+        ):
+            if not ok:
+                raise self.error(name, f"must be {words.format(bound)}, got {number:g}")
+        return number
+
+    def integer(self, name: str, *, ge: int) -> int:
+        value = self.mapping[name]
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(name, f"must be an integer, got {_describe(value)}")
+        if value < ge:
+            raise self.error(name, f"must be >= {ge}, got {value}")
+        return value
+
+    def string(self, name: str, *, default: str | None = None) -> str:
+        if name not in self.mapping and default is not None:
+            return default
+        value = self.mapping[name]
+        if not isinstance(value, str):
+            raise self.error(name, f"must be a string, got {_describe(value)}")
+        return value
+
+    def choice(self, name: str, choices: Sequence[str]) -> str:
+        value = self.string(name)
+        if value not in choices:
+            msg = f"unknown value {value!r} (expected one of: {', '.join(choices)})"
+            raise self.error(name, msg)
+        return value
+
+
+def _discriminator(value: object, source: str, key: str, choices: Sequence[str]) -> str:
+    """The ``type`` of a discriminated mapping, checked before its other keys."""
+    if not isinstance(value, Mapping):
+        raise CaseError(source, key, f"must be a mapping, got {_describe(value)}")
+    if "type" not in value:
+        msg = f"missing required key (expected one of: {', '.join(choices)})"
+        raise CaseError(source, _join(key, "type"), msg)
+    kind = value["type"]
+    if not isinstance(kind, str) or kind not in choices:
+        msg = f"unknown type {kind!r} (expected one of: {', '.join(choices)})"
+        raise CaseError(source, _join(key, "type"), msg)
+    return kind
+
+
+_BUILD_AND_TURN_KEYS = (
+    "kop_md_m",
+    "build_rate_deg_per_30m",
+    "final_inclination_deg",
+    "azimuth_start_deg",
+    "azimuth_end_deg",
+    "td_md_m",
+)
+
+
+def _survey(value: object, source: str, key: str, base_dir: Path | None) -> Survey:
+    kind = _discriminator(value, source, key, ("build_and_turn", "stations", "csv"))
+    if kind == "build_and_turn":
+        fields = _Fields(
+            value, source, key, ("type", *_BUILD_AND_TURN_KEYS), ("station_spacing_m",)
+        )
+        kop = fields.number("kop_md_m", ge=0.0)
+        return build_and_turn_survey(
+            kop,
+            fields.number("build_rate_deg_per_30m", gt=0.0),
+            fields.number("final_inclination_deg", gt=0.0, le=180.0),
+            fields.number("azimuth_start_deg"),
+            fields.number("azimuth_end_deg"),
+            fields.number("td_md_m", gt=kop),
+            fields.number("station_spacing_m", gt=0.0, default=30.0),
+            source=source,
+            key=key,
+        )
+    if kind == "stations":
+        fields = _Fields(value, source, key, ("type", "stations"))
+        stations = fields.raw("stations")
+        if isinstance(stations, (str, bytes)) or not isinstance(stations, Sequence):
+            raise fields.error("stations", f"must be a list of stations, got {_describe(stations)}")
+        return survey_from_stations(stations, source, fields.path("stations"))
+    fields = _Fields(value, source, key, ("type", "path"))
+    relative = Path(fields.string("path"))
+    path = relative if relative.is_absolute() or base_dir is None else base_dir / relative
+    if not path.is_file():
+        raise fields.error("path", f"survey CSV not found: {path}")
+    return load_survey_csv(path)
+
+
+def _well(value: object, source: str, base_dir: Path | None) -> WellConfig:
+    fields = _Fields(value, source, "well", ("hole_diameter_m", "survey"))
+    return WellConfig(
+        hole_diameter_m=fields.number("hole_diameter_m", gt=0.0),
+        survey=_survey(fields.raw("survey"), source, fields.path("survey"), base_dir),
+    )
+
+
+def _section(value: object, source: str, key: str) -> SectionConfig:
+    fields = _Fields(
+        value,
+        source,
+        key,
+        ("name", "length_m", "outer_diameter_m", "inner_diameter_m"),
+        ("element_length_m", "contact_diameter_m"),
+    )
+    name = fields.string("name")
+    if not name.strip():
+        raise fields.error("name", "must not be empty")
+    outer = fields.number("outer_diameter_m", gt=0.0)
+    inner = fields.number("inner_diameter_m", ge=0.0)
+    if inner >= outer:
+        msg = f"must be smaller than outer_diameter_m ({outer:g} m), got {inner:g}"
+        raise fields.error("inner_diameter_m", msg)
+    element = fields.number("element_length_m", gt=0.0) if fields.has("element_length_m") else None
+    contact = (
+        fields.number("contact_diameter_m", gt=0.0) if fields.has("contact_diameter_m") else outer
+    )
+    return SectionConfig(
+        name=name,
+        length_m=fields.number("length_m", gt=0.0),
+        outer_diameter_m=outer,
+        inner_diameter_m=inner,
+        contact_diameter_m=contact,
+        element_length_m=element,
+    )
+
+
+def _string(value: object, source: str, hole_diameter_m: float) -> StringConfig:
+    fields = _Fields(value, source, "string", ("material", "eccentricity_m", "sections"))
+    material_fields = _Fields(
+        fields.raw("material"),
+        source,
+        fields.path("material"),
+        ("density_kg_m3", "youngs_modulus_pa", "poisson_ratio"),
+    )
+    material = MaterialConfig(
+        density_kg_m3=material_fields.number("density_kg_m3", gt=0.0),
+        youngs_modulus_pa=material_fields.number("youngs_modulus_pa", gt=0.0),
+        poisson_ratio=material_fields.number("poisson_ratio", gt=-1.0, lt=0.5),
+    )
+    raw_sections = fields.raw("sections")
+    if isinstance(raw_sections, (str, bytes)) or not isinstance(raw_sections, Sequence):
+        raise fields.error("sections", f"must be a list, got {_describe(raw_sections)}")
+    if not raw_sections:
+        raise fields.error("sections", "at least one section is required")
+    sections: list[SectionConfig] = []
+    for i, raw in enumerate(raw_sections):
+        key = f"string.sections[{i}]"
+        section = _section(raw, source, key)
+        if any(other.name == section.name for other in sections):
+            raise CaseError(source, f"{key}.name", f"duplicate section name {section.name!r}")
+        # The bottom section is the bit: it may be full gauge. Anything above must clear the
+        # hole, or it could never move laterally (and the contact law would start in overlap).
+        last = i == len(raw_sections) - 1
+        for name, diameter in (
+            ("outer_diameter_m", section.outer_diameter_m),
+            ("contact_diameter_m", section.contact_diameter_m),
+        ):
+            too_big = diameter > hole_diameter_m if last else diameter >= hole_diameter_m
+            if too_big:
+                relation = "<=" if last else "<"
+                msg = (
+                    f"{diameter:g} m must be {relation} well.hole_diameter_m "
+                    f"({hole_diameter_m:g} m)"
+                )
+                raise CaseError(source, f"{key}.{name}", msg)
+        sections.append(section)
+    return StringConfig(
+        material=material,
+        eccentricity_m=fields.number("eccentricity_m", ge=0.0),
+        sections=tuple(sections),
+    )
+
+
+def _mesh(value: object, source: str) -> MeshConfig:
+    fields = _Fields(
+        value,
+        source,
+        "mesh",
+        ("vertical_element_length_m", "deviated_element_length_m", "vertical_limit_deg"),
+    )
+    return MeshConfig(
+        vertical_element_length_m=fields.number("vertical_element_length_m", gt=0.0),
+        deviated_element_length_m=fields.number("deviated_element_length_m", gt=0.0),
+        vertical_limit_deg=fields.number("vertical_limit_deg", ge=0.0, le=90.0),
+    )
+
+
+def _fluid(value: object, source: str) -> FluidConfig:
+    fields = _Fields(
+        value,
+        source,
+        "fluid",
+        (
+            "density_kg_m3",
+            "added_mass_coefficient",
+            "lateral_damping_n_s_m2",
+            "torsional_damping_n_m_s_m",
+        ),
+    )
+    return FluidConfig(
+        density_kg_m3=fields.number("density_kg_m3", ge=0.0),
+        added_mass_coefficient=fields.number("added_mass_coefficient", ge=0.0),
+        lateral_damping_n_s_m2=fields.number("lateral_damping_n_s_m2", ge=0.0),
+        torsional_damping_n_m_s_m=fields.number("torsional_damping_n_m_s_m", ge=0.0),
+    )
+
+
+def _contact(value: object, source: str) -> ContactConfig:
+    fields = _Fields(
+        value,
+        source,
+        "contact",
+        (
+            "stiffness_n_m",
+            "damping_n_s_m",
+            "mu_static",
+            "mu_kinetic",
+            "stribeck_velocity_m_s",
+            "regularisation_velocity_m_s",
+        ),
+    )
+    mu_static = fields.number("mu_static", ge=0.0)
+    return ContactConfig(
+        stiffness_n_m=fields.number("stiffness_n_m", gt=0.0),
+        damping_n_s_m=fields.number("damping_n_s_m", ge=0.0),
+        mu_static=mu_static,
+        mu_kinetic=fields.number("mu_kinetic", ge=0.0, le=mu_static),
+        stribeck_velocity_m_s=fields.number("stribeck_velocity_m_s", gt=0.0),
+        regularisation_velocity_m_s=fields.number("regularisation_velocity_m_s", gt=0.0),
+    )
+
+
+def _damping(value: object, source: str) -> DampingConfig:
+    names = ("lateral_alpha_1_s", "axial_alpha_1_s", "torsional_alpha_1_s", "stiffness_beta_s")
+    fields = _Fields(value, source, "damping", names)
+    return DampingConfig(*(fields.number(name, ge=0.0) for name in names))
+
+
+def _top_drive(value: object, source: str) -> TopDriveConfig:
+    fields = _Fields(
+        value,
+        source,
+        "top_drive",
+        (
+            "inertia_kg_m2",
+            "kp_n_m_s_rad",
+            "ki_n_m_rad",
+            "ramp_rpm_per_s",
+            "max_torque_n_m",
+            "max_rpm",
+        ),
+    )
+    return TopDriveConfig(
+        inertia_kg_m2=fields.number("inertia_kg_m2", gt=0.0),
+        kp_n_m_s_rad=fields.number("kp_n_m_s_rad", gt=0.0),
+        ki_n_m_rad=fields.number("ki_n_m_rad", ge=0.0),
+        ramp_rpm_per_s=fields.number("ramp_rpm_per_s", gt=0.0),
+        max_torque_n_m=fields.number("max_torque_n_m", gt=0.0),
+        max_rpm=fields.number("max_rpm", gt=0.0),
+    )
+
+
+def _hoist(value: object, source: str) -> HoistConfig:
+    fields = _Fields(
+        value,
+        source,
+        "hoist",
+        (
+            "hook_stiffness_n_m",
+            "hook_damping_n_s_m",
+            "kp_m_s_per_n",
+            "ki_1_s_per_n",
+            "wob_ramp_n_per_s",
+            "tag_speed_m_s",
+            "max_block_speed_m_s",
+            "max_wob_n",
+            "off_bottom_m",
+        ),
+    )
+    max_block_speed = fields.number("max_block_speed_m_s", gt=0.0)
+    return HoistConfig(
+        hook_stiffness_n_m=fields.number("hook_stiffness_n_m", gt=0.0),
+        hook_damping_n_s_m=fields.number("hook_damping_n_s_m", ge=0.0),
+        kp_m_s_per_n=fields.number("kp_m_s_per_n", ge=0.0),
+        ki_1_s_per_n=fields.number("ki_1_s_per_n", ge=0.0),
+        wob_ramp_n_per_s=fields.number("wob_ramp_n_per_s", gt=0.0),
+        tag_speed_m_s=fields.number("tag_speed_m_s", gt=0.0, le=max_block_speed),
+        max_block_speed_m_s=max_block_speed,
+        max_wob_n=fields.number("max_wob_n", gt=0.0),
+        off_bottom_m=fields.number("off_bottom_m", ge=0.0),
+    )
+
+
+_QUASI_STATIC_KEYS = (
+    "radius_m",
+    "contact_stiffness_n_m",
+    "contact_damping_n_s_m",
+    "intrinsic_specific_energy_pa",
+    "zeta",
+    "contact_strength_pa",
+    "wear_flat_length_m",
+    "friction_coefficient",
+    "gamma",
+    "blades",
+)
+
+
+def _bit(value: object, source: str, hole_diameter_m: float) -> BitConfig:
+    kind = _discriminator(value, source, "bit", ("quasi_static", "off_bottom"))
+    if kind == "off_bottom":
+        _Fields(value, source, "bit", ("type",))
+        return OffBottomBitConfig()
+    fields = _Fields(value, source, "bit", ("type", *_QUASI_STATIC_KEYS))
+    # 1e-9 relative slack: radius 0.0825 against hole 0.165 / 2 must pass whatever rounding.
+    return QuasiStaticBitConfig(
+        radius_m=fields.number("radius_m", gt=0.0, le=0.5 * hole_diameter_m * (1.0 + 1e-9)),
+        contact_stiffness_n_m=fields.number("contact_stiffness_n_m", gt=0.0),
+        contact_damping_n_s_m=fields.number("contact_damping_n_s_m", ge=0.0),
+        intrinsic_specific_energy_pa=fields.number("intrinsic_specific_energy_pa", gt=0.0),
+        zeta=fields.number("zeta", gt=0.0),
+        contact_strength_pa=fields.number("contact_strength_pa", ge=0.0),
+        wear_flat_length_m=fields.number("wear_flat_length_m", ge=0.0),
+        friction_coefficient=fields.number("friction_coefficient", ge=0.0),
+        gamma=fields.number("gamma", gt=0.0),
+        blades=fields.integer("blades", ge=1),
+    )
+
+
+def _solver(value: object, source: str) -> SolverConfig:
+    fields = _Fields(
+        value,
+        source,
+        "solver",
+        ("dt_s", "newmark_gamma", "newmark_beta", "max_iterations", "tolerance", "jacobian"),
+    )
+    dt_s = fields.number("dt_s", gt=0.0)
+    # Stamps are integer ns and time is step count × dt_ns (STYLE.md habit 4): dt must be a
+    # whole number of nanoseconds or stamps and simulated time drift apart.
+    nanoseconds = dt_s * 1e9
+    if round(nanoseconds) < 1 or abs(nanoseconds - round(nanoseconds)) > 1e-6 * nanoseconds:
+        raise fields.error("dt_s", f"must be a whole number of nanoseconds, got {dt_s!r} s")
+    return SolverConfig(
+        dt_s=round(nanoseconds) * 1e-9,
+        newmark_gamma=fields.number("newmark_gamma", gt=0.0),
+        newmark_beta=fields.number("newmark_beta", gt=0.0),
+        max_iterations=fields.integer("max_iterations", ge=1),
+        tolerance=fields.number("tolerance", gt=0.0),
+        jacobian=cast(
+            Literal["reuse", "per_step"], fields.choice("jacobian", ("reuse", "per_step"))
+        ),
+    )
+
+
+def _operation(
+    value: object, source: str, top_drive: TopDriveConfig, hoist: HoistConfig
+) -> OperationConfig:
+    fields = _Fields(value, source, "operation", ("rpm", "wob_n", "statistics_start_s"))
+    return OperationConfig(
+        rpm=fields.number("rpm", ge=0.0, le=top_drive.max_rpm),
+        wob_n=fields.number("wob_n", ge=0.0, le=hoist.max_wob_n),
+        statistics_start_s=fields.number("statistics_start_s", ge=0.0),
+    )
+
+
+def _telemetry(
+    value: object, source: str, string_length_m: float
+) -> tuple[TelemetryPointConfig, ...]:
+    fields = _Fields(value, source, "telemetry", ("points",))
+    raw_points = fields.raw("points")
+    if raw_points is None:
+        return ()
+    if isinstance(raw_points, (str, bytes)) or not isinstance(raw_points, Sequence):
+        raise fields.error("points", f"must be a list, got {_describe(raw_points)}")
+    points: list[TelemetryPointConfig] = []
+    for i, raw in enumerate(raw_points):
+        key = f"telemetry.points[{i}]"
+        point = _Fields(raw, source, key, ("name",), ("md_m", "above_bit_m"))
+        name = point.string("name")
+        if not _POINT_NAME.match(name):
+            msg = f"{name!r}: use letters, digits and _, starting with a letter"
+            raise point.error("name", msg)
+        if any(other.name == name for other in points):
+            raise point.error("name", f"duplicate telemetry point name {name!r}")
+        if point.has("md_m") == point.has("above_bit_m"):
+            raise CaseError(source, key, "give exactly one of md_m / above_bit_m")
+        limit = f"must be within the string [0, {string_length_m:g}] m"
+        position = "md_m" if point.has("md_m") else "above_bit_m"
+        distance = point.number(position)
+        if not 0.0 <= distance <= string_length_m:
+            raise point.error(position, f"{limit}, got {distance:g}")
+        points.append(
+            TelemetryPointConfig(
+                name=name,
+                md_m=distance if position == "md_m" else None,
+                above_bit_m=distance if position == "above_bit_m" else None,
+            )
+        )
+    return tuple(points)
+
+
+_TOP_LEVEL_REQUIRED = (
+    "name",
+    "well",
+    "string",
+    "mesh",
+    "fluid",
+    "contact",
+    "damping",
+    "top_drive",
+    "hoist",
+    "bit",
+    "solver",
+    "operation",
+    "telemetry",
+)
+_TOP_LEVEL_OPTIONAL = ("description", "gravity_m_s2")
+
+
+def case_from_mapping(
+    mapping: Mapping[str, Any], source: str, *, base_dir: Path | None = None
+) -> Case:
+    """Validate a raw case mapping (e.g. after :func:`apply_overrides`).
+
+    Args:
+        mapping: the parsed YAML document.
+        source: file or label used in error messages and kept as ``Case.source``.
+        base_dir: directory that a relative CSV survey path is relative to; defaults to the
+            directory of ``source`` when that is an existing file, else the current directory.
+
+    Returns:
+        The validated case.
+
+    Raises:
+        CaseError: naming ``source`` and the dotted key of the first problem found.
+    """
+    if base_dir is None:
+        source_path = Path(source)
+        base_dir = source_path.resolve().parent if source_path.is_file() else None
+    fields = _Fields(mapping, source, "", _TOP_LEVEL_REQUIRED, _TOP_LEVEL_OPTIONAL)
+    name = fields.string("name")
+    if not name.strip():
+        raise fields.error("name", "must not be empty")
+    well = _well(fields.raw("well"), source, base_dir)
+    string = _string(fields.raw("string"), source, well.hole_diameter_m)
+    total_length = string.total_length_m
+    if total_length > well.survey.total_depth_m * (1.0 + 1e-12):
+        msg = (
+            f"total string length {total_length:g} m exceeds the survey's total depth "
+            f"{well.survey.total_depth_m:g} m"
+        )
+        raise CaseError(source, "string.sections", msg)
+    top_drive = _top_drive(fields.raw("top_drive"), source)
+    hoist = _hoist(fields.raw("hoist"), source)
+    return Case(
+        name=name,
+        description=fields.string("description", default=""),
+        gravity_m_s2=fields.number("gravity_m_s2", gt=0.0, default=9.81),
+        well=well,
+        string=string,
+        mesh=_mesh(fields.raw("mesh"), source),
+        fluid=_fluid(fields.raw("fluid"), source),
+        contact=_contact(fields.raw("contact"), source),
+        damping=_damping(fields.raw("damping"), source),
+        top_drive=top_drive,
+        hoist=hoist,
+        bit=_bit(fields.raw("bit"), source, well.hole_diameter_m),
+        solver=_solver(fields.raw("solver"), source),
+        operation=_operation(fields.raw("operation"), source, top_drive, hoist),
+        telemetry_points=_telemetry(fields.raw("telemetry"), source, total_length),
+        source=source,
+    )
+
+
+# ------------------------------------------------------------------------------ overrides
+
+_OVERRIDE_SOURCE = "<overrides>"
+_PATH_TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
+
+# Keys that are optional in the schema, so an override may add them where they are absent.
+_ADDABLE: dict[tuple[str, ...], tuple[str, ...]] = {
+    (): _TOP_LEVEL_OPTIONAL,
+    ("well", "survey"): ("station_spacing_m",),
+    ("string", "sections"): ("element_length_m", "contact_diameter_m"),
+    ("telemetry", "points"): ("md_m", "above_bit_m"),
+}
+# Setting one of these removes the other: a telemetry point has exactly one position.
+_EXCLUSIVE = {"md_m": "above_bit_m", "above_bit_m": "md_m"}
+
+
+def _parse_path(dotted: str) -> list[str | int]:
+    tokens: list[str | int] = []
+    for part in dotted.split("."):
+        match = _PATH_TOKEN.fullmatch(part)
+        if match is None:
+            raise CaseError(_OVERRIDE_SOURCE, dotted, f"malformed key path (at {part!r})")
+        tokens.append(match.group(1))
+        tokens.extend(int(index) for index in re.findall(r"\[(\d+)\]", match.group(2)))
+    return tokens
+
+
+def apply_overrides(mapping: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """Return a deep copy of a raw case mapping with dotted-key overrides applied.
+
+    Keys are dotted paths with list indices, e.g. ``operation.rpm`` or
+    ``string.sections[2].length_m``. Every container on the path must exist; the last key
+    must exist already, unless it is an optional schema key (``description``,
+    ``gravity_m_s2``, ``well.survey.station_spacing_m``, a section's ``element_length_m`` /
+    ``contact_diameter_m``, a telemetry point's ``md_m`` / ``above_bit_m``). Setting a
+    telemetry point's ``md_m`` removes its ``above_bit_m`` and vice versa. Values are not
+    validated here: pass the result to :func:`case_from_mapping`.
+
+    Args:
+        mapping: raw case mapping (not modified).
+        overrides: dotted key → new value.
+
+    Returns:
+        The updated copy.
+
+    Raises:
+        CaseError: source ``<overrides>``, key = the dotted path, if the path does not exist.
+    """
+    result: dict[str, Any] = copy.deepcopy(dict(mapping))
+    for dotted, value in overrides.items():
+        tokens = _parse_path(dotted)
+        container: Any = result
+        names: list[str] = []
+        for depth, token in enumerate(tokens[:-1]):
+            where = ".".join(str(t) for t in tokens[: depth + 1])
+            if isinstance(token, int):
+                if not isinstance(container, list) or not 0 <= token < len(container):
+                    raise CaseError(_OVERRIDE_SOURCE, dotted, f"no list element at {where}")
+            elif not isinstance(container, dict) or token not in container:
+                raise CaseError(_OVERRIDE_SOURCE, dotted, f"unknown key path (at {token!r})")
+            else:
+                names.append(token)
+            container = container[token]
+        last = tokens[-1]
+        if isinstance(last, int):
+            if not isinstance(container, list) or not 0 <= last < len(container):
+                raise CaseError(_OVERRIDE_SOURCE, dotted, "no such list element")
+            container[last] = copy.deepcopy(value)
+            continue
+        if not isinstance(container, dict):
+            raise CaseError(_OVERRIDE_SOURCE, dotted, "parent is not a mapping")
+        if last not in container and last not in _ADDABLE.get(tuple(names), ()):
+            known = ", ".join(str(k) for k in container)
+            msg = f"unknown key path (at {last!r}; existing keys: {known})"
+            raise CaseError(_OVERRIDE_SOURCE, dotted, msg)
+        if tuple(names) == ("telemetry", "points") and last in _EXCLUSIVE:
+            container.pop(_EXCLUSIVE[last], None)
+        container[last] = copy.deepcopy(value)
+    return result

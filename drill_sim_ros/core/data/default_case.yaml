@@ -1,0 +1,140 @@
+# drill_sim_ros default case: the paper's horizontal-well drill string (see docs/case_format.md).
+#
+# Copy this file to start your own case. Units are SI and named in every key (m, s, kg, N, Pa,
+# rad only inside the solver; deg, rpm and /30 m appear where the key says so).
+# Sources: paper Table 1 (string, materials, contact) and /work/shared/spec/MODEL.md §1, §2, §6.
+# Exponents carry a sign (2.0e+8) so that any YAML 1.1 reader sees numbers, not strings.
+
+name: paper_default
+description: >-
+  Horizontal well of the paper (Fig. 5 shape; geometry numbers are ours, MODEL.md §1):
+  vertical to 1200 m, build and turn at 4 deg/30 m to 90 deg while the azimuth turns
+  0 -> 20 deg, horizontal to TD 2175 m; 165 mm hole; string of paper Table 1.
+gravity_m_s2: 9.81
+
+well:
+  hole_diameter_m: 0.165            # = bit diameter, 165 mm (paper Table 1)
+  survey:
+    # Our default well (the paper gives no survey numbers), MODEL.md §1.
+    type: build_and_turn
+    kop_md_m: 1200.0                # kick-off point (m MD)
+    build_rate_deg_per_30m: 4.0     # build rate (deg / 30 m): end of build at 1875 m MD
+    final_inclination_deg: 90.0     # horizontal
+    azimuth_start_deg: 0.0          # north at the kick-off ...
+    azimuth_end_deg: 20.0           # ... turning to N20E by the end of build (a 3-D well)
+    td_md_m: 2175.0                 # total depth (m MD) = string length
+    station_spacing_m: 30.0         # survey station spacing (m)
+
+string:
+  material:                         # steel, paper Table 1
+    density_kg_m3: 7850.0
+    # Table 1 prints 210x10^8 Pa: a typo for steel's 210 GPa. G = E / (2 (1 + nu)).
+    youngs_modulus_pa: 2.1e+11
+    poisson_ratio: 0.3
+  eccentricity_m: 0.003             # mass imbalance, 3 mm (paper Table 1)
+  sections:                         # top to bottom (paper Table 1); total 2175 m
+    - name: drill_pipe
+      length_m: 1650.0
+      outer_diameter_m: 0.101
+      inner_diameter_m: 0.082
+      # no element_length_m: mesh.vertical / deviated lengths apply (10 m / 4 m, paper §5)
+    - name: hwdp
+      length_m: 320.0
+      outer_diameter_m: 0.101
+      inner_diameter_m: 0.065
+      element_length_m: 10.0
+    - name: drill_collar
+      length_m: 200.0
+      outer_diameter_m: 0.121
+      inner_diameter_m: 0.057
+      element_length_m: 10.0
+    - name: stabilizer
+      length_m: 3.0
+      outer_diameter_m: 0.160
+      inner_diameter_m: 0.057         # Table 1 gives none: the collar ID is taken
+      element_length_m: 3.0
+    - name: bit
+      length_m: 2.0
+      outer_diameter_m: 0.165         # full gauge (only the bottom section may equal the hole)
+      inner_diameter_m: 0.057         # our choice: the collar bore (a bit is hollow for mud)
+      element_length_m: 2.0
+
+mesh:
+  vertical_element_length_m: 10.0   # paper §5: drill pipe elements 10 m in the vertical part
+  deviated_element_length_m: 4.0    # ... and 4 m in the build and horizontal parts
+  vertical_limit_deg: 1.0           # inclination below which the vertical length applies
+
+fluid:
+  density_kg_m3: 1200.0             # drilling fluid (paper Table 1)
+  added_mass_coefficient: 1.0       # lateral added mass = C_a x displaced fluid mass
+  lateral_damping_n_s_m2: 30.0      # viscous lateral damping per metre of string
+  torsional_damping_n_m_s_m: 0.05   # viscous torsional damping per metre of string
+
+contact:                            # wall contact (paper Table 1, eq. 5)
+  stiffness_n_m: 2.0e+8
+  damping_n_s_m: 2.0e+4
+  mu_static: 0.3
+  mu_kinetic: 0.2
+  stribeck_velocity_m_s: 0.05       # slip speed of the static -> kinetic decay
+  regularisation_velocity_m_s: 0.005  # friction is regularised below this slip speed
+
+damping:                            # Rayleigh-type structural damping
+  lateral_alpha_1_s: 0.1
+  axial_alpha_1_s: 0.0
+  torsional_alpha_1_s: 0.0
+  stiffness_beta_s: 1.0e-4
+
+top_drive:                          # PI speed controller (MODEL.md §5): stiff by default
+  inertia_kg_m2: 500.0
+  kp_n_m_s_rad: 2.0e+4
+  ki_n_m_rad: 2.0e+4
+  ramp_rpm_per_s: 20.0              # setpoint rate limit
+  max_torque_n_m: 60000.0
+  max_rpm: 250.0
+
+hoist:                              # hook + autodriller (MODEL.md §5)
+  hook_stiffness_n_m: 1.0e+8
+  hook_damping_n_s_m: 1.0e+5
+  kp_m_s_per_n: 2.0e-6              # block speed per newton of WOB error
+  ki_1_s_per_n: 1.0e-6
+  wob_ramp_n_per_s: 10000.0         # WOB setpoint rate limit
+  tag_speed_m_s: 0.05               # lowering speed when tagging bottom
+  max_block_speed_m_s: 0.2
+  max_wob_n: 200000.0
+  off_bottom_m: 0.3                 # bit distance off bottom at the static start
+
+bit:
+  # PDC bit, Richard-Germay-Detournay-type cutting + wear-flat friction with the delayed depth
+  # of cut (paper eqs. 6-8). Rock and bit values: the RGD-type set quoted in MODEL.md §6.
+  type: quasi_static
+  radius_m: 0.0825                  # 165 mm bit
+  contact_stiffness_n_m: 2.0e+8     # bit-rock axial contact
+  contact_damping_n_s_m: 1.0e+5
+  intrinsic_specific_energy_pa: 60.0e+6   # epsilon
+  zeta: 0.6
+  contact_strength_pa: 60.0e+6      # sigma
+  wear_flat_length_m: 1.0e-3
+  friction_coefficient: 0.6         # mu
+  gamma: 1.0
+  blades: 4
+  # type: off_bottom                # alternative: no bit-rock contact (free bit end)
+
+solver:                             # Newmark + modified Newton (paper §4, MODEL.md §7)
+  dt_s: 2.0e-4                      # must be a whole number of nanoseconds
+  newmark_gamma: 0.5
+  newmark_beta: 0.25
+  max_iterations: 3
+  tolerance: 1.0e-5
+  jacobian: reuse                   # reuse | per_step
+
+operation:                          # initial setpoints
+  rpm: 60.0
+  wob_n: 40000.0
+  statistics_start_s: 2.0           # statistics ignore the start-up before this time
+
+telemetry:
+  points:                           # the paper's monitored nodes 100, 200, 250, 280 (MODEL.md §2)
+    - {name: md1000, md_m: 1000.0}  # vertical section
+    - {name: md1530, md_m: 1530.0}  # build
+    - {name: md1840, md_m: 1840.0}  # late build
+    - {name: md2140, md_m: 2140.0}  # near the bit (35 m above it)

@@ -1,0 +1,394 @@
+"""The simulation: case → model → static start → stepping → telemetry (no ROS here).
+
+``Simulation`` wires the model, the rig (top drive, hoist/autodriller), the bit and the
+integrator, and keeps time as an integer step count (stamps are ``step × dt_ns``: never an
+accumulated float). ``step()`` advances one solver step; ``sample()`` and ``statistics()``
+read what the adapters publish.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .bit_boundary import BitForces, BitKinematics, BitState, OffBottomBit, make_bit
+from .case import Case
+from .contact import wall_contact_forces
+from .errors import SetpointError
+from .hoist import Hoist, HoistPhase, HoistState
+from .integrator import MechanicalState, NewmarkSolver, StepReport
+from .model import DOF_PER_NODE, HALF_BANDWIDTH, FEModel, build_model
+from .static_equilibrium import StaticSolution, add_element_band, contact_tangent_band, solve_static
+from .statistics import RunStatistics, StatisticsAccumulator
+from .string_forces import string_nonlinear_forces
+from .telemetry import BitSample, PointSample, SurfaceSample, TelemetrySample
+from .top_drive import TopDrive, TopDriveState, rpm_to_rad_s
+
+__all__ = ["Simulation", "TelemetryPointInfo"]
+
+FloatArray = NDArray[np.float64]
+_U0 = 0
+_PHI0 = 3
+
+
+@dataclass(frozen=True, slots=True)
+class TelemetryPointInfo:
+    """Where a telemetry point sits in the mesh.
+
+    Attributes:
+        name: point name from the case.
+        md_m: MD of the node the point is attached to (m).
+        node_index: that node's index.
+        frame_id: ROS frame id of its borehole frame.
+    """
+
+    name: str
+    md_m: float
+    node_index: int
+    frame_id: str
+
+
+class Simulation:
+    """A running virtual rig.
+
+    Args:
+        case: the validated case.
+
+    Raises:
+        SolverDivergedError: if the static start cannot be found.
+    """
+
+    def __init__(self, case: Case) -> None:
+        self.case = case
+        self.model: FEModel = build_model(case)
+        model = self.model
+        self.dt_s = case.solver.dt_s
+        self.dt_ns = case.solver.dt_ns
+        self.top_drive = TopDrive(case.top_drive)
+        self.hoist = Hoist(case.hoist)
+        self.bit = make_bit(case.bit)
+        self.blade_count = int(self.bit.blade_count)
+        kd = HALF_BANDWIDTH
+        n = model.n_dofs
+        self.n_nodes = model.n_nodes
+        self.n_dofs = n
+        self._bit_dof = DOF_PER_NODE * (model.n_nodes - 1)
+
+        mass = model.mass_band.copy()
+        mass[kd, _PHI0] += self.top_drive.inertia_kg_m2
+        damping = model.damping_diagonal.copy()
+        damping[_PHI0] += self.top_drive.kp_n_m_s
+        damping[_U0] += self.hoist.damping_n_s_m
+        stiffness = model.stiffness_band.copy()
+        stiffness[kd, _U0] += self.hoist.stiffness_n_m
+
+        self.static: StaticSolution = solve_static(
+            model, stiffness, model.gravity_load, case.contact.stiffness_n_m, mass
+        )
+        self._reference_tension = self.static.element_tension_n.copy()
+        k0 = stiffness.copy()
+        add_element_band(k0, model.geometric_axial, self._reference_tension)
+        self._k0 = k0
+        solver_cfg = case.solver
+        self.solver = NewmarkSolver(
+            mass, k0, damping, model.stiffness_beta_s, self.dt_s,
+            gamma=solver_cfg.newmark_gamma, beta=solver_cfg.newmark_beta,
+            max_iterations=solver_cfg.max_iterations, tolerance=solver_cfg.tolerance,
+            jacobian=solver_cfg.jacobian,
+        )
+
+        self.telemetry_points = tuple(
+            self._point_info(p.name, p.along_string_m(case.string.total_length_m))
+            for p in case.telemetry_points
+        )
+        self._point_nodes = np.array([p.node_index for p in self.telemetry_points], dtype=np.int64)
+        self._stats = StatisticsAccumulator(
+            tuple(p.name for p in self.telemetry_points),
+            tuple(p.md_m for p in self.telemetry_points),
+            self.dt_s,
+        )
+        self._axial_force = np.zeros(model.n_elements)
+        self._torque = np.zeros(model.n_elements)
+        self._normal_force = np.zeros(model.n_nodes)
+        self._f_ext = np.empty(n)
+        self._rpm_setpoint = case.operation.rpm
+        self._wob_setpoint_n = case.operation.wob_n
+        self.reset()
+
+    # ----------------------------------------------------------------------------- set-up
+
+    def _point_info(self, name: str, md_m: float) -> TelemetryPointInfo:
+        node = self.model.mesh.nearest_node(md_m)
+        return TelemetryPointInfo(name, float(self.model.node_md_m[node]), node, f"borehole_{name}")
+
+    def reset(self) -> None:
+        """Return to the static initial state (setpoints are kept)."""
+        static = self.static
+        n = self.n_dofs
+        self.state = MechanicalState(static.q.copy(), np.zeros(n), np.zeros(n))
+        self.solver.invalidate()
+        self.step_count = 0
+        self._normal_force[:] = static.contact_force_n
+        self._contact_count = int((static.contact_force_n > 0).sum())
+        hook = self.hoist.hook_load(
+            HoistState(HoistPhase.HOLD, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), float(static.q[_U0]), 0.0
+        )
+        on_rock = not isinstance(self.bit, OffBottomBit)
+        self.hoist_state = HoistState(
+            phase=HoistPhase.TAGGING if on_rock else HoistPhase.HOLD,
+            block_position_m=0.0,
+            block_velocity_m_s=0.0,
+            integral_m_s=0.0,
+            wob_reference_n=0.0,
+            off_bottom_hook_load_n=hook,
+            filtered_hook_load_n=hook,
+        )
+        self._hook_load_n = hook
+        self.top_drive_state = TopDriveState()
+        bit_md = float(self.model.node_md_m[-1] + static.q[self._bit_dof])
+        self.bit_state = BitState(hole_depth_m=bit_md + self.case.hoist.off_bottom_m)
+        self._bit_forces = BitForces(0.0, 0.0, 0.0, (0.0,) * self.blade_count, False)
+        self._last_report = StepReport(0, True, 0.0)
+        self._stats.reset()
+
+    # ----------------------------------------------------------------------------- setpoints
+
+    def set_setpoints(self, rpm: float | None = None, wob_n: float | None = None) -> None:
+        """Change the operator setpoints.
+
+        Args:
+            rpm: rotary speed setpoint (rev/min), or None to keep.
+            wob_n: surface WOB setpoint (N), or None to keep.
+
+        Raises:
+            SetpointError: for NaN, ±inf, negative or beyond the rig's limits; nothing changes.
+        """
+        if rpm is not None:
+            _check_setpoint("rpm", rpm, self.case.top_drive.max_rpm)
+        if wob_n is not None:
+            _check_setpoint("wob_n", wob_n, self.case.hoist.max_wob_n)
+        if rpm is not None:
+            self._rpm_setpoint = float(rpm)
+        if wob_n is not None:
+            self._wob_setpoint_n = float(wob_n)
+
+    @property
+    def rpm_setpoint(self) -> float:
+        """Current RPM setpoint (rev/min)."""
+        return self._rpm_setpoint
+
+    @property
+    def wob_setpoint_n(self) -> float:
+        """Current WOB setpoint (N)."""
+        return self._wob_setpoint_n
+
+    # ----------------------------------------------------------------------------- stepping
+
+    @property
+    def time_ns(self) -> int:
+        """Simulation time (integer ns)."""
+        return self.step_count * self.dt_ns
+
+    @property
+    def time_s(self) -> float:
+        """Simulation time (s)."""
+        return self.step_count * self.dt_s
+
+    def _bit_kinematics(self, q: FloatArray, v: FloatArray) -> BitKinematics:
+        b = self._bit_dof
+        return BitKinematics(
+            md_m=float(self.model.node_md_m[-1] + q[b]),
+            axial_velocity_m_s=float(v[b]),
+            angle_rad=float(q[b + 3]),
+            angular_velocity_rad_s=float(v[b + 3]),
+        )
+
+    def _nonlinear(self, q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
+        model = self.model
+        contact = self.case.contact
+        out[:] = 0.0
+        string_nonlinear_forces(
+            q, v, a, model.axial_force_row, model.torque_row, self._reference_tension,
+            model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
+            model.gyroscopic_4, model.imbalance_mass_m, True, out, self._axial_force, self._torque,
+        )
+        self._contact_count = wall_contact_forces(
+            q, v, model.clearance_m, model.contact_radius_m, contact.stiffness_n_m,
+            contact.damping_n_s_m, contact.mu_static, contact.mu_kinetic,
+            contact.stribeck_velocity_m_s, contact.regularisation_velocity_m_s,
+            out, self._normal_force,
+        )
+        forces = self.bit.forces(self.bit_state, self._bit_kinematics(q, v))
+        b = self._bit_dof
+        out[b] -= forces.wob_n
+        out[b + 3] -= forces.tob_n_m
+        self._bit_forces = forces
+        td = self.top_drive
+        linear = td.unsaturated_torque(self.top_drive_state, float(v[_PHI0]))
+        if abs(linear) > td.max_torque_n_m:
+            out[_PHI0] += math.copysign(td.max_torque_n_m, linear) - linear
+
+    def _tangent_extra(self, q: FloatArray, v: FloatArray) -> FloatArray:
+        model = self.model
+        extra = np.zeros_like(self._k0)
+        scale = 1.0 + self.solver.c4 * model.stiffness_beta_s
+        add_element_band(extra, model.geometric_axial, (self._axial_force - self._reference_tension) * scale)
+        add_element_band(extra, model.geometric_torque, self._torque * scale)
+        contact_tangent_band(
+            extra, q, model.clearance_m, self._normal_force, self.case.contact.stiffness_n_m, 1.0
+        )
+        return extra
+
+    def step(self) -> None:
+        """Advance one solver step.
+
+        Raises:
+            SolverDivergedError: if the step cannot be solved.
+        """
+        dt = self.dt_s
+        td = self.top_drive
+        self.top_drive_state = td.ramp(self.top_drive_state, rpm_to_rad_s(self._rpm_setpoint), dt)
+        self.hoist_state = self.hoist.command(
+            self.hoist_state, self._wob_setpoint_n, self._hook_load_n, self._bit_forces.on_bottom, dt
+        )
+        f = self._f_ext
+        f[:] = self.model.gravity_load
+        tds = self.top_drive_state
+        f[_PHI0] += td.kp_n_m_s * tds.reference_rad_s + td.ki_n_m * tds.integral_rad
+        f[_U0] += self.hoist.hook_force_constant(self.hoist_state, dt)
+        time_s = (self.step_count + 1) * dt
+        tangent = self._tangent_extra if self.case.solver.jacobian == "per_step" else None
+        state, report = self.solver.step(self.state, f, self._nonlinear, time_s, tangent)
+        self.state = state
+        self._last_report = report
+        q, v = state.q, state.v
+        self.step_count += 1
+        self.top_drive_state = td.commit(self.top_drive_state, float(v[_PHI0]), dt)
+        self.hoist_state = self.hoist.commit(self.hoist_state, dt)
+        self._hook_load_n = self.hoist.hook_load(self.hoist_state, float(q[_U0]), float(v[_U0]))
+        kin = self._bit_kinematics(q, v)
+        self._bit_forces = self.bit.forces(self.bit_state, kin)
+        self.bit_state = self.bit.commit(self.bit_state, kin, self._bit_forces, dt)
+        self._accumulate(kin, report)
+
+    def advance(self, n_steps: int) -> None:
+        """Advance ``n_steps`` solver steps."""
+        for _ in range(n_steps):
+            self.step()
+
+    def _accumulate(self, kin: BitKinematics, report: StepReport) -> None:
+        if self.time_s < self._stats_start_s:
+            return
+        st = self.state
+        stats = self._stats
+        if not report.converged:
+            stats.nonconverged_steps += 1
+        stats.add_state(
+            st.q, st.v, st.a, self._normal_force, self._point_nodes,
+            td_torque_n_m=self.top_drive_state.torque_n_m,
+            hook_load_n=self._hook_load_n,
+            surface_wob_n=self.hoist_state.surface_wob_n(self._hook_load_n),
+            wob_n=self._bit_forces.wob_n,
+            tob_n_m=self._bit_forces.tob_n_m,
+            rop_m_s=self.bit_state.rop_m_s,
+            bit_omega_rad_s=kin.angular_velocity_rad_s,
+            on_bottom=self._bit_forces.on_bottom,
+            stuck=self.bit.is_stuck(kin, self._bit_forces),
+            near_bit_axial_velocity_m_s=kin.axial_velocity_m_s,
+        )
+
+    _stats_start_s = 0.0
+
+    # ----------------------------------------------------------------------------- outputs
+
+    def statistics(self) -> RunStatistics:
+        """Indicators since the last :meth:`reset_statistics` (or the start)."""
+        stats = self._stats
+        stats.refactorizations = self.solver.factorizations
+        return stats.result()
+
+    def reset_statistics(self) -> None:
+        """Start a new statistics window now."""
+        self._stats.reset()
+
+    def sample(self) -> TelemetrySample:
+        """Snapshot of the current state for publishing."""
+        q, v, a = self.state.q, self.state.v, self.state.a
+        points = []
+        for info in self.telemetry_points:
+            b = DOF_PER_NODE * info.node_index
+            points.append(
+                PointSample(
+                    name=info.name,
+                    frame_id=info.frame_id,
+                    md_m=info.md_m,
+                    acceleration_m_s2=(float(a[b]), float(a[b + 1]), float(a[b + 2])),
+                    angular_velocity_rad_s=(float(v[b + 3]), float(v[b + 4]), float(v[b + 5])),
+                    lateral_displacement_m=(float(q[b + 1]), float(q[b + 2])),
+                    axial_displacement_m=float(q[b]),
+                    contact_force_n=float(self._normal_force[info.node_index]),
+                )
+            )
+        kin = self._bit_kinematics(q, v)
+        forces = self._bit_forces
+        bit = BitSample(
+            axial_velocity_m_s=kin.axial_velocity_m_s,
+            angular_velocity_rad_s=kin.angular_velocity_rad_s,
+            depth_of_cut_m=forces.depth_of_cut_m,
+            depth_of_cut_per_blade_m=forces.depth_of_cut_per_blade_m,
+            wob_n=forces.wob_n,
+            tob_n_m=forces.tob_n_m,
+            on_bottom=forces.on_bottom,
+            stuck=self.bit.is_stuck(kin, forces),
+            rop_m_s=self.bit_state.rop_m_s,
+            bit_depth_m=kin.md_m,
+            hole_depth_m=self.bit_state.hole_depth_m,
+        )
+        hs = self.hoist_state
+        surface = SurfaceSample(
+            top_drive_speed_rad_s=float(v[_PHI0]),
+            top_drive_torque_n_m=self.top_drive_state.torque_n_m,
+            hook_load_n=self._hook_load_n,
+            surface_wob_n=hs.surface_wob_n(self._hook_load_n),
+            block_position_m=hs.block_position_m,
+            block_velocity_m_s=hs.block_velocity_m_s,
+            rpm_setpoint=self.top_drive_state.reference_rad_s * 60.0 / (2.0 * math.pi),
+            wob_setpoint_n=hs.wob_reference_n,
+        )
+        report = self._last_report
+        return TelemetrySample(
+            step=self.step_count,
+            time_ns=self.time_ns,
+            points=tuple(points),
+            bit=bit,
+            surface=surface,
+            max_contact_force_n=float(self._normal_force.max()),
+            contact_count=self._contact_count,
+            newton_iterations=report.iterations,
+            converged=report.converged,
+        )
+
+    def well_path_ned_m(self) -> FloatArray:
+        """Hole-axis positions at the node MDs (n_nodes, 3), NED (m)."""
+        return self.model.node_position_ned_m.copy()
+
+    def string_shape_ned_m(self) -> FloatArray:
+        """Current pipe-centre positions (n_nodes, 3), NED (m)."""
+        q = self.state.q.reshape(-1, DOF_PER_NODE)
+        frames = self.model.node_frame
+        offset = np.einsum("nij,nj->ni", frames, q[:, 0:3])
+        return self.model.node_position_ned_m + offset
+
+
+def _check_setpoint(name: str, value: float, limit: float) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise SetpointError(name, value, "not a number")
+    if not math.isfinite(value):
+        raise SetpointError(name, value, "not finite")
+    if value < 0.0:
+        raise SetpointError(name, value, "negative")
+    if value > limit:
+        raise SetpointError(name, value, f"beyond the rig limit {limit:g}")

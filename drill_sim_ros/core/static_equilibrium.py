@@ -1,0 +1,262 @@
+"""The static equilibrium the run starts from (MODEL.md §5: t = 0 is not a drop test).
+
+The string hangs from the hook (block at its start position), off bottom, under buoyed gravity,
+resting on the wall where gravity and the tension in the curves push it. Solved by Newton's
+method on the banded tangent (linear + geometric stiffness of the current axial forces +
+contact stiffness) with a backtracking line search. Friction is zero at rest: a string at rest
+with zero friction force satisfies the friction law (|F_t| ≤ μ F_n), and it is the state a
+rotating string off bottom returns to, so its hook load is the rotating off-bottom weight.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import solve_banded
+
+from .banded import band_matvec2
+from .contact import wall_contact_forces
+from .errors import SolverDivergedError
+from .model import FEModel
+from .string_forces import string_nonlinear_forces
+
+__all__ = ["StaticSolution", "add_element_band", "contact_tangent_band", "solve_static"]
+
+FloatArray = NDArray[np.float64]
+_TWIST_ANCHOR_N_M_RAD = 1.0e6  # the twist is free at rest (velocity-controlled top drive)
+
+
+@dataclass(frozen=True, slots=True)
+class StaticSolution:
+    """The initial state.
+
+    Attributes:
+        q: static displacements (n,).
+        element_tension_n: axial force per element, tension positive (N).
+        contact_force_n: wall normal force per node (N).
+        iterations: Newton iterations used.
+        residual_n: final max-norm residual (N).
+    """
+
+    q: FloatArray
+    element_tension_n: FloatArray
+    contact_force_n: FloatArray
+    iterations: int
+    residual_n: float
+
+
+@numba.njit(cache=True)
+def add_element_band(ab: FloatArray, mats: FloatArray, scale: FloatArray) -> None:  # pragma: no cover
+    """ab += Σ_e scale[e] · mats[e] at element e's DOFs (6e … 6e+11), upper band storage."""
+    kd = ab.shape[0] - 1
+    for e in range(mats.shape[0]):
+        s = scale[e]
+        if s == 0.0:
+            continue
+        first = 6 * e
+        for j in range(12):
+            for i in range(j + 1):
+                ab[kd + i - j, first + j] += s * mats[e, i, j]
+
+
+@numba.njit(cache=True)
+def contact_tangent_band(
+    ab: FloatArray, q: FloatArray, clearance_m: FloatArray, normal_force_n: FloatArray,
+    stiffness_n_m: float, scale: float,
+) -> None:  # pragma: no cover
+    """ab += scale · ∂(fn n̂)/∂(v, w) for every node in contact (normal part only)."""
+    kd = ab.shape[0] - 1
+    for i in range(clearance_m.size):
+        fn = normal_force_n[i]
+        if fn <= 0.0:
+            continue
+        b = 6 * i
+        y = q[b + 1]
+        z = q[b + 2]
+        r = np.sqrt(y * y + z * z)
+        ny = y / r
+        nz = z / r
+        geo = fn / r
+        kyy = stiffness_n_m * ny * ny + geo * (1.0 - ny * ny)
+        kzz = stiffness_n_m * nz * nz + geo * (1.0 - nz * nz)
+        kyz = (stiffness_n_m - geo) * ny * nz
+        ab[kd, b + 1] += scale * kyy
+        ab[kd, b + 2] += scale * kzz
+        ab[kd - 1, b + 2] += scale * kyz
+
+
+@numba.njit(cache=True)
+def _add_tension_derivative(
+    full: FloatArray, q: FloatArray, geometric_axial: FloatArray, axial_force_row: FloatArray
+) -> None:  # pragma: no cover
+    """full += Σ_e (K_G,e q_e) ⊗ ∂N_e/∂q_e — the non-symmetric part of ∂(N(q) K_G q)/∂q."""
+    kd = (full.shape[0] - 1) // 2
+    for e in range(geometric_axial.shape[0]):
+        b = 6 * e
+        for i in range(12):
+            kq = 0.0
+            for k in range(12):
+                kq += geometric_axial[e, i, k] * q[b + k]
+            for j in range(12):
+                full[kd + i - j, b + j] += kq * axial_force_row[e, j]
+
+
+def _relax(
+    model: FEModel,
+    stiffness_band: FloatArray,
+    mass_band: FloatArray,
+    external_force: FloatArray,
+    contact_stiffness_n_m: float,
+    q_start: FloatArray,
+    dt_s: float = 5.0e-4,
+    damping_1_s: float = 8.0,
+    max_time_s: float = 12.0,
+) -> FloatArray:
+    """Damped dynamic relaxation toward the static state (pseudo-time, no friction)."""
+    from .integrator import MechanicalState, NewmarkSolver  # local: integrator imports banded
+
+    n = model.n_dofs
+    kd = mass_band.shape[0] - 1
+    damping = damping_1_s * mass_band[kd].copy()
+    solver = NewmarkSolver(mass_band, stiffness_band, damping, 0.0, dt_s, max_iterations=4)
+    n_el = model.n_elements
+    no_reference = np.zeros(n_el)
+    tension = np.zeros(n_el)
+    torque = np.zeros(n_el)
+    fn = np.zeros(model.n_nodes)
+
+    def nonlinear(x: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
+        out[:] = 0.0
+        string_nonlinear_forces(
+            x, v, a, model.axial_force_row, model.torque_row, no_reference,
+            model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
+            model.gyroscopic_4, model.imbalance_mass_m, False, out, tension, torque,
+        )
+        wall_contact_forces(
+            x, v, model.clearance_m, model.contact_radius_m, contact_stiffness_n_m, 2.0e4,
+            0.0, 0.0, 0.05, 0.005, out, fn,
+        )
+
+    state = MechanicalState(q_start.copy(), np.zeros(n), np.zeros(n))
+    steps = int(max_time_s / dt_s)
+    for k in range(1, steps + 1):
+        state, _ = solver.step(state, external_force, nonlinear, k * dt_s)
+        if k * dt_s > 1.0 and k % 200 == 0 and float(np.abs(state.v).max()) < 1e-5:
+            break
+    return state.q
+
+
+def _upper_to_general(ab: FloatArray) -> FloatArray:
+    kd = ab.shape[0] - 1
+    n = ab.shape[1]
+    full = np.zeros((2 * kd + 1, n))
+    full[: kd + 1] = ab
+    for k in range(1, kd + 1):
+        full[kd + k, : n - k] = ab[kd - k, k:]
+    return full
+
+
+def solve_static(
+    model: FEModel,
+    stiffness_band: FloatArray,
+    external_force: FloatArray,
+    contact_stiffness_n_m: float,
+    mass_band: FloatArray | None = None,
+    max_iterations: int = 200,
+) -> StaticSolution:
+    """Solve K q + N(q)·K_G q − f_contact(q) = f for the hanging string.
+
+    Args:
+        model: the assembled model.
+        stiffness_band: linear stiffness including the hook spring (banded).
+        external_force: gravity and the hook's block-side force (n,).
+        contact_stiffness_n_m: wall contact stiffness (N/m).
+        mass_band: mass matrix; when given, a damped dynamic relaxation first finds the
+            contact set, which Newton then polishes (Newton alone adds one contact per few
+            iterations on a long deviated string).
+        max_iterations: Newton iteration limit.
+
+    Returns:
+        The static solution.
+
+    Raises:
+        SolverDivergedError: if Newton does not converge.
+    """
+    n = model.n_dofs
+    kd = stiffness_band.shape[0] - 1
+    k_static = stiffness_band.copy()
+    k_static[kd, 3] += _TWIST_ANCHOR_N_M_RAD
+    zeros = np.zeros(n)
+    k_static_t = np.ascontiguousarray(k_static.T)
+    zero_mass_t = np.zeros_like(k_static_t)
+    n_el = model.n_elements
+    no_reference = np.zeros(n_el)
+    tension = np.zeros(n_el)
+    torque = np.zeros(n_el)
+    fn = np.zeros(model.n_nodes)
+
+    # Start on the low side: where gravity pushes each node, just touching the wall.
+    q = np.zeros(n)
+    for i in range(1, model.n_nodes):
+        g_local = model.node_frame[i].T @ np.array([0.0, 0.0, 1.0])
+        lateral = g_local[1:]
+        norm = float(np.hypot(*lateral))
+        if norm > 1e-3:
+            q[6 * i + 1 : 6 * i + 3] = model.clearance_m[i] * lateral / norm
+
+    def residual(x: FloatArray) -> FloatArray:
+        fnl = np.zeros(n)
+        string_nonlinear_forces(
+            x, zeros, zeros, model.axial_force_row, model.torque_row, no_reference,
+            model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
+            model.gyroscopic_4, model.imbalance_mass_m, False, fnl, tension, torque,
+        )
+        wall_contact_forces(
+            x, zeros, model.clearance_m, model.contact_radius_m, contact_stiffness_n_m, 0.0,
+            0.3, 0.2, 0.05, 0.005, fnl, fn,
+        )
+        r = np.empty(n)
+        band_matvec2(k_static_t, x, zero_mass_t, zeros, r)
+        return r - external_force - fnl
+
+    scale = max(float(np.abs(external_force).max()), 1.0)
+    if mass_band is not None:
+        q = _relax(model, k_static, mass_band, external_force, contact_stiffness_n_m, q)
+    r = residual(q)
+    norm = float(np.linalg.norm(r))
+    # Levenberg–Marquardt damping: the penalty contact makes the first Newton steps wild
+    # (a free horizontal string is a soft cantilever until it finds the wall); a diagonal
+    # shift λ that shrinks on success and grows on failure keeps every step a descent step.
+    shift = 1.0e5
+    for iteration in range(1, max_iterations + 1):
+        tangent = k_static.copy()
+        add_element_band(tangent, model.geometric_axial, tension.copy())
+        contact_tangent_band(tangent, q, model.clearance_m, fn, contact_stiffness_n_m, 1.0)
+        full = _upper_to_general(tangent)
+        _add_tension_derivative(full, q, model.geometric_axial, model.axial_force_row)
+        accepted = False
+        for _ in range(40):
+            shifted = full.copy()
+            shifted[kd] += shift
+            delta = solve_banded((kd, kd), shifted, -r)
+            trial = q + delta
+            r_trial = residual(trial)
+            norm_trial = float(np.linalg.norm(r_trial))
+            if np.isfinite(norm_trial) and norm_trial < norm:
+                accepted = True
+                shift = max(shift * 0.2, 1e-6)
+                break
+            shift *= 8.0
+        if not accepted:
+            break
+        q, r, norm = trial, r_trial, norm_trial
+        worst = float(np.abs(r).max())
+        if worst < 1e-6 * scale:
+            residual(q)
+            return StaticSolution(q, tension.copy(), fn.copy(), iteration, worst)
+    raise SolverDivergedError(
+        time_s=0.0, what=f"static equilibrium did not converge (residual {float(np.abs(r).max()):.3g} N)"
+    )

@@ -1,0 +1,139 @@
+"""Nonlinear forces of the string itself: geometric stiffness, gyroscopics, mass imbalance.
+
+These are the nonlinear terms of the paper's eqs. (2)–(3) that change during a run: the
+geometric stiffness from the dynamic change of each element's axial force and from its torque,
+the gyroscopic coupling at the current spin, and the mass-imbalance forcing whose phase is the
+string's own simulated twist angle (so it follows stick-slip).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["string_nonlinear_forces"]
+
+FloatArray = NDArray[np.float64]
+
+
+@numba.njit(cache=True, fastmath=True)
+def string_nonlinear_forces(
+    q: FloatArray,
+    vel: FloatArray,
+    acc: FloatArray,
+    axial_force_row: FloatArray,
+    torque_row: FloatArray,
+    reference_axial_force_n: FloatArray,
+    node_to_chord: FloatArray,
+    geometric_axial_4: FloatArray,
+    geometric_torque_4: FloatArray,
+    gyroscopic_4: FloatArray,
+    imbalance_mass_m: FloatArray,
+    include_gyroscopic: bool,
+    force: FloatArray,
+    axial_force_n: FloatArray,
+    torque_n_m: FloatArray,
+) -> None:  # pragma: no cover
+    """Subtract the nonlinear internal forces from ``force`` and add the imbalance forcing.
+
+    The part ``N_ref · K_G`` of the geometric stiffness is linear and lives in the iteration
+    matrix; here only ``(N − N_ref) K_G q + T K_T q + Ω G q̇`` is applied. Work is done in
+    each element's chord frame, where these matrices act on the two bending planes only
+    (4×4 blocks), which is ~2.5× cheaper than the 12×12 node-frame products.
+
+    Args:
+        q: displacements (n,).
+        vel: velocities (n,).
+        acc: accelerations (n,).
+        axial_force_row: (n_el, 12) element tension = row · q_e.
+        torque_row: (n_el, 12) element torque = row · q_e.
+        reference_axial_force_n: element tension already in the linear stiffness (N).
+        node_to_chord: (n_el, 2, 3, 3) chord ← node rotation of each end node.
+        geometric_axial_4: (n_el, 4, 4) unit geometric stiffness of the v–θz plane (per N).
+        geometric_torque_4: (n_el, 4, 4) unit torque coupling, v–θz rows × w–θy columns.
+        gyroscopic_4: (n_el, 4, 4) unit gyroscopic block P (w-plane rows, v-plane columns).
+        imbalance_mass_m: steel mass × eccentricity per node (kg·m).
+        include_gyroscopic: whether to apply the gyroscopic term.
+        force: external force vector (n,), accumulated into.
+        axial_force_n: output element tension (N).
+        torque_n_m: output element torque (N·m).
+    """
+    n_el = axial_force_row.shape[0]
+    sign = np.array([1.0, -1.0, 1.0, -1.0])
+    pa = np.empty(4)
+    pb = np.empty(4)
+    va = np.empty(4)
+    vb = np.empty(4)
+    fa = np.empty(4)
+    fb = np.empty(4)
+    for e in range(n_el):
+        base = 6 * e
+        tension = 0.0
+        torque = 0.0
+        for k in range(12):
+            tension += axial_force_row[e, k] * q[base + k]
+            torque += torque_row[e, k] * q[base + k]
+        axial_force_n[e] = tension
+        torque_n_m[e] = torque
+        dn = tension - reference_axial_force_n[e]
+        # chord-frame bending-plane DOFs: pa = (v1, θz1, v2, θz2), pb = (w1, θy1, w2, θy2)
+        for end in range(2):
+            b = base + 6 * end
+            r = node_to_chord[e, end]
+            pa[2 * end] = r[1, 0] * q[b] + r[1, 1] * q[b + 1] + r[1, 2] * q[b + 2]
+            pb[2 * end] = r[2, 0] * q[b] + r[2, 1] * q[b + 1] + r[2, 2] * q[b + 2]
+            pb[2 * end + 1] = r[1, 1] * q[b + 4] + r[1, 2] * q[b + 5]
+            pa[2 * end + 1] = r[2, 1] * q[b + 4] + r[2, 2] * q[b + 5]
+            va[2 * end] = r[1, 0] * vel[b] + r[1, 1] * vel[b + 1] + r[1, 2] * vel[b + 2]
+            vb[2 * end] = r[2, 0] * vel[b] + r[2, 1] * vel[b + 1] + r[2, 2] * vel[b + 2]
+            vb[2 * end + 1] = r[1, 1] * vel[b + 4] + r[1, 2] * vel[b + 5]
+            va[2 * end + 1] = r[2, 1] * vel[b + 4] + r[2, 2] * vel[b + 5]
+        spin = 0.5 * (vel[base + 3] + vel[base + 9]) if include_gyroscopic else 0.0
+        kg = geometric_axial_4[e]
+        kt = geometric_torque_4[e]
+        gp = gyroscopic_4[e]
+        for i in range(4):
+            sa = 0.0
+            sb = 0.0
+            for k in range(4):
+                sa += dn * kg[i, k] * pa[k] + torque * kt[i, k] * pb[k] - spin * gp[k, i] * vb[k]
+                sb += (
+                    dn * sign[i] * sign[k] * kg[i, k] * pb[k]
+                    + torque * kt[k, i] * pa[k]
+                    + spin * gp[i, k] * va[k]
+                )
+            fa[i] = sa
+            fb[i] = sb
+        for end in range(2):
+            b = base + 6 * end
+            r = node_to_chord[e, end]
+            fy = fa[2 * end]
+            fz = fb[2 * end]
+            my = fb[2 * end + 1]
+            mz = fa[2 * end + 1]
+            force[b] -= r[1, 0] * fy + r[2, 0] * fz
+            force[b + 1] -= r[1, 1] * fy + r[2, 1] * fz
+            force[b + 2] -= r[1, 2] * fy + r[2, 2] * fz
+            force[b + 4] -= r[1, 1] * my + r[2, 1] * mz
+            force[b + 5] -= r[1, 2] * my + r[2, 2] * mz
+    n_nodes = imbalance_mass_m.size
+    for i in range(n_nodes):
+        b = 6 * i
+        phi = q[b + 3]
+        rate = vel[b + 3]
+        alpha = acc[b + 3]
+        cphi = math.cos(phi)
+        sphi = math.sin(phi)
+        me = imbalance_mass_m[i]
+        force[b + 1] += me * (rate * rate * cphi + alpha * sphi)
+        force[b + 2] += me * (rate * rate * sphi - alpha * cphi)
+
+
+def element_axial_force(q: FloatArray, axial_force_row: FloatArray) -> FloatArray:
+    """Element tensions N = row · q_e (N), numpy reference."""
+    n_el = axial_force_row.shape[0]
+    idx = 6 * np.arange(n_el)[:, None] + np.arange(12)[None, :]
+    return np.einsum("ek,ek->e", axial_force_row, q[idx])

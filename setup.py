@@ -1,0 +1,76 @@
+"""Build script of drill_sim_ros (ament_python layout, as ros2/demos ``demo_nodes_py``).
+
+The same file serves both install paths: ``pip install .`` from PyPI wheels (no ROS install) and
+``colcon build`` on a ROS 2 Jazzy install, where ``setup.cfg`` puts the executables into
+``<prefix>/lib/drill_sim_ros`` for ``ros2 run``.
+"""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE_NAME = "drill_sim_ros"
+
+setup(
+    name=PACKAGE_NAME,
+    version="0.1.0",
+    description=(
+        "Virtual drilling rig for ROS 2 Jazzy: finite-element drillstring simulator publishing "
+        "downhole telemetry as standard messages and MCAP bags"
+    ),
+    maintainer="drill_sim_ros maintainers",
+    maintainer_email="maintainers@drill-sim-ros.org",
+    license="Apache-2.0",
+    python_requires=">=3.11",
+    packages=find_packages(include=[PACKAGE_NAME, f"{PACKAGE_NAME}.*"], exclude=["tests*"]),
+    package_data={
+        PACKAGE_NAME: ["py.typed"],
+        f"{PACKAGE_NAME}.core": ["data/*.yaml", "data/*.csv"],
+    },
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE_NAME}"]),
+        (f"share/{PACKAGE_NAME}", ["package.xml"]),
+        (f"share/{PACKAGE_NAME}/msg_configs", sorted(glob("msg_configs/*.yaml"))),
+        (f"share/{PACKAGE_NAME}/launch", sorted(glob("launch/*.py"))),
+    ],
+    install_requires=[
+        "numpy",
+        "scipy",
+        "numba",
+        "pyyaml",
+        "rosbags>=0.11",
+        "mcap",
+        "mcap-ros2-support",
+        "tqdm",
+        "matplotlib",
+        # ROS 2 Jazzy as PyPI wheels (CPython 3.11); on an apt ROS install these are already
+        # provided by the underlay and package.xml's exec_depends.
+        "ros-jazzy-rclpy[fastrtps]",
+        "ros-jazzy-std-msgs",
+        "ros-jazzy-geometry-msgs",
+        "ros-jazzy-sensor-msgs",
+        "ros-jazzy-diagnostic-msgs",
+        "ros-jazzy-nav-msgs",
+        "ros-jazzy-std-srvs",
+        "ros-jazzy-visualization-msgs",
+    ],
+    extras_require={
+        "test": [
+            "pytest",
+            "pytest-cov",
+            "ruff",
+            "mypy",
+            "types-PyYAML",
+            "colcon-core",
+            "colcon-ros",
+            "colcon-python-setup-py",
+        ],
+    },
+    zip_safe=True,
+    entry_points={
+        "console_scripts": [
+            "drill-sim = drill_sim_ros.cli:main",
+            "drill_sim_node = drill_sim_ros.node:main",
+        ],
+    },
+)

@@ -1,0 +1,378 @@
+"""Case file: the embedded default, validation errors that name their key, overrides."""
+
+from __future__ import annotations
+
+import math
+import pickle
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from drill_sim_ros.core.case import (
+    OffBottomBitConfig,
+    QuasiStaticBitConfig,
+    apply_overrides,
+    case_from_mapping,
+    default_case_text,
+    load_case,
+    load_case_mapping,
+)
+from drill_sim_ros.core.errors import (
+    BagError,
+    CaseError,
+    DrillSimError,
+    SetpointError,
+    SolverDivergedError,
+    SurveyError,
+)
+
+SOURCE = "test.yaml"
+
+
+def _raw() -> dict[str, Any]:
+    return load_case_mapping(None)
+
+
+def _stations(*rows: tuple[float, float, float]) -> dict[str, Any]:
+    return {
+        "type": "stations",
+        "stations": [
+            {"md_m": md, "inclination_deg": inc, "azimuth_deg": azi} for md, inc, azi in rows
+        ],
+    }
+
+
+# ---------------------------------------------------------------------------- the default
+
+
+def test_default_case_loads_with_the_paper_values() -> None:
+    case = load_case()
+    assert case.name == "paper_default"
+    assert case.source.endswith("default_case.yaml")
+    assert case.gravity_m_s2 == 9.81
+    assert case.well.hole_diameter_m == 0.165
+    assert case.well.survey.total_depth_m == 2175.0
+    # Paper Table 1, with the Young's modulus typo corrected (MODEL.md §2).
+    assert case.string.material.youngs_modulus_pa == 2.1e11
+    assert case.string.material.shear_modulus_pa == pytest.approx(2.1e11 / 2.6)
+    assert [s.name for s in case.string.sections] == [
+        "drill_pipe",
+        "hwdp",
+        "drill_collar",
+        "stabilizer",
+        "bit",
+    ]
+    assert [s.length_m for s in case.string.sections] == [1650.0, 320.0, 200.0, 3.0, 2.0]
+    assert case.string.total_length_m == 2175.0
+    drill_pipe = case.string.sections[0]
+    assert drill_pipe.element_length_m is None
+    assert drill_pipe.contact_diameter_m == drill_pipe.outer_diameter_m == 0.101
+    assert case.contact.stiffness_n_m == 2.0e8
+    assert (case.contact.mu_static, case.contact.mu_kinetic) == (0.3, 0.2)
+    assert isinstance(case.bit, QuasiStaticBitConfig)
+    assert case.bit.blades == 4
+    assert case.solver.dt_ns == 200_000
+    assert case.solver.jacobian == "reuse"
+    assert [p.name for p in case.telemetry_points] == ["md1000", "md1530", "md1840", "md2140"]
+    assert case.telemetry_points[3].along_string_m(case.string.total_length_m) == 2140.0
+
+
+def test_default_file_on_disk_is_the_embedded_one() -> None:
+    path = Path(__file__).resolve().parents[1] / "drill_sim_ros" / "core" / "data"
+    assert (path / "default_case.yaml").read_text(encoding="utf-8") == default_case_text()
+    assert load_case(path / "default_case.yaml").string == load_case().string
+
+
+def test_case_is_frozen() -> None:
+    case = load_case()
+    with pytest.raises(AttributeError):
+        case.operation.rpm = 1.0  # type: ignore[misc]
+
+
+# ------------------------------------------------------------------------- invalid inputs
+
+
+def _set(mapping: dict[str, Any], dotted: str, value: Any) -> dict[str, Any]:
+    return apply_overrides(mapping, {dotted: value})
+
+
+def _delete(mapping: dict[str, Any], section: str, key: str) -> dict[str, Any]:
+    del mapping[section][key]
+    return mapping
+
+
+BAD_CASES: list[tuple[str, Any, str, str]] = [
+    # (override path, value, expected key, expected words in the message)
+    ("fluid", {**_raw()["fluid"], "viscosity_pa_s": 0.01}, "fluid.viscosity_pa_s", "unknown key"),
+    (
+        "well.survey",
+        _stations((0, 0, 0), (100, 5, 0), (100, 6, 0)),
+        "well.survey.stations[2].md_m",
+        "increase",
+    ),
+    (
+        "well.survey",
+        _stations((0, 0, 0), (100, 190, 0)),
+        "well.survey.stations[1].inclination_deg",
+        "[0, 180]",
+    ),
+    ("string.sections[1].length_m", -5.0, "string.sections[1].length_m", "> 0"),
+    ("string.sections[0].outer_diameter_m", 0.0, "string.sections[0].outer_diameter_m", "> 0"),
+    (
+        "string.sections[3].outer_diameter_m",
+        0.165,
+        "string.sections[3].outer_diameter_m",
+        "hole_diameter_m",
+    ),
+    (
+        "string.sections[3].contact_diameter_m",
+        0.17,
+        "string.sections[3].contact_diameter_m",
+        "hole_diameter_m",
+    ),
+    (
+        "string.sections[4].outer_diameter_m",
+        0.17,
+        "string.sections[4].outer_diameter_m",
+        "hole_diameter_m",
+    ),
+    (
+        "string.sections[2].inner_diameter_m",
+        0.121,
+        "string.sections[2].inner_diameter_m",
+        "smaller than outer",
+    ),
+    ("string.sections[0].length_m", 1700.0, "string.sections", "exceeds"),
+    ("string.sections[1].name", "drill_pipe", "string.sections[1].name", "duplicate"),
+    ("telemetry.points[3].md_m", 3000.0, "telemetry.points[3].md_m", "within the string"),
+    ("telemetry.points[0].above_bit_m", -1.0, "telemetry.points[0].above_bit_m", "within"),
+    ("telemetry.points[1].name", "md1000", "telemetry.points[1].name", "duplicate"),
+    ("telemetry.points[1].name", "1530m", "telemetry.points[1].name", "starting with a letter"),
+    ("operation.rpm", True, "operation.rpm", "must be a number"),
+    ("operation.rpm", 300.0, "operation.rpm", "<= 250"),
+    ("operation.wob_n", float("nan"), "operation.wob_n", "finite"),
+    ("operation.wob_n", "40 kN", "operation.wob_n", "must be a number"),
+    ("bit.type", "roller_cone", "bit.type", "unknown type"),
+    ("bit.blades", 4.0, "bit.blades", "integer"),
+    ("bit.radius_m", 0.1, "bit.radius_m", "<="),
+    ("well.survey.type", "spline", "well.survey.type", "unknown type"),
+    ("well.survey.td_md_m", 1000.0, "well.survey.td_md_m", "> 1200"),
+    ("well.hole_diameter_m", 0.0, "well.hole_diameter_m", "> 0"),
+    ("string.material.poisson_ratio", 0.5, "string.material.poisson_ratio", "< 0.5"),
+    ("contact.mu_kinetic", 0.4, "contact.mu_kinetic", "<= 0.3"),
+    ("solver.dt_s", 1.5e-10, "solver.dt_s", "nanoseconds"),
+    ("solver.jacobian", "always", "solver.jacobian", "reuse, per_step"),
+    ("solver.max_iterations", 0, "solver.max_iterations", ">= 1"),
+    ("hoist.tag_speed_m_s", 0.5, "hoist.tag_speed_m_s", "<= 0.2"),
+    ("string.sections", [], "string.sections", "at least one"),
+    ("mesh", [1, 2], "mesh", "must be a mapping"),
+    ("name", 12, "name", "must be a string"),
+]
+
+
+@pytest.mark.parametrize(("path", "value", "key", "words"), BAD_CASES)
+def test_bad_values_raise_case_error_naming_the_key(
+    path: str, value: Any, key: str, words: str
+) -> None:
+    mapping = _set(_raw(), path, value)
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(mapping, SOURCE)
+    assert info.value.key == key
+    assert info.value.source == SOURCE
+    assert words in info.value.message
+    assert str(info.value) == f"{SOURCE}: {key}: {info.value.message}"
+
+
+@pytest.mark.parametrize(
+    ("section", "key"),
+    [("contact", "mu_static"), ("operation", "rpm"), ("solver", "dt_s"), ("bit", "type")],
+)
+def test_missing_keys_are_named(section: str, key: str) -> None:
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(_delete(_raw(), section, key), SOURCE)
+    assert info.value.key == f"{section}.{key}"
+    assert "missing" in info.value.message
+
+
+def test_missing_section_and_unknown_top_level_key() -> None:
+    mapping = _raw()
+    del mapping["hoist"]
+    with pytest.raises(CaseError, match=r"test\.yaml: hoist: missing required key"):
+        case_from_mapping(mapping, SOURCE)
+    mapping = _raw()
+    mapping["gravity"] = 9.81
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(mapping, SOURCE)
+    assert info.value.key == "gravity"
+    assert "expected one of: name, well" in info.value.message
+
+
+def test_unknown_key_in_a_survey_station_and_in_a_section() -> None:
+    mapping = _set(_raw(), "well.survey", _stations((0, 0, 0), (100, 5, 0)))
+    mapping["well"]["survey"]["stations"][1]["tvd_m"] = 99.0
+    with pytest.raises(SurveyError) as info:
+        case_from_mapping(mapping, SOURCE)
+    assert info.value.key == "well.survey.stations[1].tvd_m"
+    mapping = _raw()
+    mapping["string"]["sections"][2]["weight_kg_m"] = 99.0
+    with pytest.raises(CaseError) as info_case:
+        case_from_mapping(mapping, SOURCE)
+    assert info_case.value.key == "string.sections[2].weight_kg_m"
+
+
+def test_telemetry_point_needs_exactly_one_position() -> None:
+    mapping = _raw()
+    mapping["telemetry"]["points"][0]["above_bit_m"] = 10.0
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(mapping, SOURCE)
+    assert info.value.key == "telemetry.points[0]"
+
+
+def test_off_bottom_bit_takes_no_keys() -> None:
+    case = case_from_mapping(_set(_raw(), "bit", {"type": "off_bottom"}), SOURCE)
+    assert isinstance(case.bit, OffBottomBitConfig)
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(_set(_raw(), "bit", {"type": "off_bottom", "radius_m": 0.08}), SOURCE)
+    assert info.value.key == "bit.radius_m"
+
+
+def test_optional_keys_take_their_defaults() -> None:
+    mapping = _raw()
+    del mapping["description"]
+    del mapping["gravity_m_s2"]
+    del mapping["well"]["survey"]["station_spacing_m"]
+    case = case_from_mapping(mapping, SOURCE)
+    assert case.description == ""
+    assert case.gravity_m_s2 == 9.81
+    assert case.well.survey.md_m[1] == 30.0
+
+
+# ------------------------------------------------------------------------------ the files
+
+
+def test_file_level_errors(tmp_path: Path) -> None:
+    with pytest.raises(CaseError) as info:
+        load_case(tmp_path / "missing.yaml")
+    assert info.value.key == "<file>"
+    bad_yaml = tmp_path / "bad.yaml"
+    bad_yaml.write_text("name: [unclosed\n", encoding="utf-8")
+    with pytest.raises(CaseError, match="not valid YAML"):
+        load_case(bad_yaml)
+    not_mapping = tmp_path / "list.yaml"
+    not_mapping.write_text("- 1\n- 2\n", encoding="utf-8")
+    with pytest.raises(CaseError, match="must be a YAML mapping") as info:
+        load_case(not_mapping)
+    assert info.value.source == str(not_mapping)
+
+
+def test_duplicate_yaml_keys_are_refused(tmp_path: Path) -> None:
+    path = tmp_path / "dup.yaml"
+    path.write_text(default_case_text() + "\nname: second\n", encoding="utf-8")
+    with pytest.raises(CaseError, match="duplicate key 'name'"):
+        load_case(path)
+
+
+def test_yaml_12_style_exponents_are_numbers(tmp_path: Path) -> None:
+    # PyYAML alone would read 2e8 and 1e-4 as strings (YAML 1.1 wants a dot and a sign).
+    text = default_case_text().replace("stiffness_n_m: 2.0e+8", "stiffness_n_m: 3e8", 1)
+    text = text.replace("stiffness_beta_s: 1.0e-4", "stiffness_beta_s: 2E-4", 1)
+    path = tmp_path / "case.yaml"
+    path.write_text(text, encoding="utf-8")
+    case = load_case(path)
+    assert case.contact.stiffness_n_m == 3e8
+    assert case.damping.stiffness_beta_s == 2e-4
+
+
+def test_csv_survey_path_is_relative_to_the_case_file(tmp_path: Path) -> None:
+    (tmp_path / "surveys").mkdir()
+    csv_path = tmp_path / "surveys" / "well.csv"
+    csv_path.write_text("md,inc,azi\n0,0,0\n1000,0,0\n1500,60,30\n2500,60,30\n", encoding="utf-8")
+    mapping = _set(_raw(), "well.survey", {"type": "csv", "path": "surveys/well.csv"})
+    path = tmp_path / "case.yaml"
+    path.write_text(yaml.safe_dump(mapping), encoding="utf-8")
+    case = load_case(path)
+    assert case.well.survey.total_depth_m == 2500.0
+    assert case.well.survey.source == str(csv_path.resolve())
+    # A CSV problem names the CSV file and its row.
+    csv_path.write_text("md,inc,azi\n0,0,0\n1000,0,0\n900,60,30\n", encoding="utf-8")
+    with pytest.raises(SurveyError) as info:
+        load_case(path)
+    assert info.value.key == "row 4: md_m"
+    assert info.value.source == str(csv_path.resolve())
+    csv_path.unlink()
+    with pytest.raises(CaseError) as info_missing:
+        load_case(path)
+    assert info_missing.value.key == "well.survey.path"
+
+
+# ------------------------------------------------------------------------------ overrides
+
+
+def test_apply_overrides_changes_a_copy() -> None:
+    raw = _raw()
+    changed = apply_overrides(
+        raw,
+        {
+            "operation.rpm": 120.0,
+            "string.sections[2].length_m": 190.0,
+            "string.sections[0].element_length_m": 8.0,  # optional key, absent in the default
+            "telemetry.points[3].above_bit_m": 5.0,  # replaces that point's md_m
+        },
+    )
+    assert raw["operation"]["rpm"] == 60.0
+    assert "element_length_m" not in raw["string"]["sections"][0]
+    case = case_from_mapping(changed, "sweep[0]")
+    assert case.operation.rpm == 120.0
+    assert case.string.sections[2].length_m == 190.0
+    assert case.string.sections[0].element_length_m == 8.0
+    point = case.telemetry_points[3]
+    assert point.md_m is None
+    assert point.above_bit_m == 5.0
+    assert point.along_string_m(case.string.total_length_m) == 2165.0 - 5.0
+    assert case.source == "sweep[0]"
+
+
+@pytest.mark.parametrize(
+    "path",
+    [
+        "operation.rpmm",
+        "bogus.key",
+        "string.sections[9].length_m",
+        "string.sections.length_m",
+        "operation.rpm.value",
+        "operation..rpm",
+        "string.sections[x].length_m",
+    ],
+)
+def test_apply_overrides_refuses_unknown_paths(path: str) -> None:
+    with pytest.raises(CaseError) as info:
+        apply_overrides(_raw(), {path: 1.0})
+    assert info.value.key == path
+    assert info.value.source == "<overrides>"
+
+
+# --------------------------------------------------------------------------------- errors
+
+
+def test_error_family_messages_and_pickling() -> None:
+    errors: list[DrillSimError] = [
+        CaseError("a.yaml", "operation.rpm", "must be >= 0"),
+        SurveyError("s.csv", "row 5: md_m", "not a number"),
+        SetpointError("rpm", math.inf, "must be finite"),
+        SolverDivergedError(time_s=1.23456, what="non-finite displacement"),
+        BagError("out.mcap exists already, not overwriting."),
+    ]
+    assert str(errors[0]) == "a.yaml: operation.rpm: must be >= 0"
+    assert str(errors[3]) == "solver diverged at t = 1.2346 s: non-finite displacement"
+    assert isinstance(errors[1], CaseError)
+    assert "rpm" in str(errors[2])
+    for error in errors:
+        copy = pickle.loads(pickle.dumps(error))
+        assert type(copy) is type(error)
+        assert str(copy) == str(error)
+    setpoint = pickle.loads(pickle.dumps(errors[2]))
+    assert (setpoint.name, setpoint.value) == ("rpm", math.inf)
+    diverged = pickle.loads(pickle.dumps(errors[3]))
+    assert diverged.time_s == 1.23456

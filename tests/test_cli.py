@@ -1,0 +1,679 @@
+"""Tests of the ``drill-sim`` CLI, headless runs, bench and convergence plumbing.
+
+Most tests use :class:`FakeSimulation` (the Simulation API of docs/ARCHITECTURE.md with cheap
+synthetic telemetry) monkeypatched into the modules under test, so they check the run loop,
+decimation, bag writing and error paths in well under a second. Tests marked ``slow`` use the
+real solver and the embedded default case.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import math
+import subprocess
+import sys
+import types
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from drill_sim_ros import cli
+from drill_sim_ros.core.errors import BagError, CaseError, SolverDivergedError
+from drill_sim_ros.core.statistics import PointStatistics, RunStatistics, stick_slip_severity
+from drill_sim_ros.core.telemetry import BitSample, PointSample, SurfaceSample, TelemetrySample
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _importable(name: str) -> bool:
+    try:
+        importlib.import_module(name)
+    except ImportError:
+        return False
+    return True
+
+
+HAVE_SIMULATION = _importable("drill_sim_ros.core.simulation")
+HAVE_CASE = _importable("drill_sim_ros.core.case")
+needs_case = pytest.mark.skipif(not HAVE_CASE, reason="drill_sim_ros.core.case not available")
+needs_real_sim = pytest.mark.skipif(
+    not (HAVE_SIMULATION and HAVE_CASE), reason="real Simulation / case not available"
+)
+
+
+# --------------------------------------------------------------------------------------------
+# Fake simulation
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Solver:
+    dt_s: float
+    dt_ns: int
+
+
+@dataclass(frozen=True)
+class _Operation:
+    rpm: float = 60.0
+    wob_n: float = 100e3
+    statistics_start_s: float = 0.5
+
+
+@dataclass(frozen=True)
+class _Point:
+    name: str
+
+
+@dataclass(frozen=True)
+class FakeCase:
+    """The part of ``Case`` that headless / bench / convergence read."""
+
+    name: str = "fake"
+    solver: _Solver = _Solver(dt_s=2e-4, dt_ns=200_000)
+    operation: _Operation = _Operation()
+    telemetry_points: tuple[_Point, ...] = (_Point("md1000"), _Point("near_bit"))
+
+
+def _fake_case() -> Any:
+    """A :class:`FakeCase`, typed ``Any`` so it can stand in for ``Case``."""
+    return FakeCase()
+
+
+@dataclass(frozen=True)
+class _PointInfo:
+    name: str
+    md_m: float
+    node_index: int
+    frame_id: str
+
+
+class FakeSimulation:
+    """Cheap stand-in with the Simulation API; diverges at ``diverge_at_step`` if set."""
+
+    diverge_at_step: int | None = None
+    instances: list[FakeSimulation] = []  # noqa: RUF012 - test bookkeeping
+
+    def __init__(self, case: Any) -> None:
+        self.case = case
+        self.dt_s = float(case.solver.dt_s)
+        self.dt_ns = int(case.solver.dt_ns)
+        self.step_count = 0
+        self.n_nodes = 11
+        self.n_dofs = 66
+        self.blade_count = 3
+        self.telemetry_points = tuple(
+            _PointInfo(p.name, 1000.0 * (k + 1), k + 5, f"borehole_{p.name}")
+            for k, p in enumerate(case.telemetry_points)
+        )
+        self.setpoints: list[tuple[float | None, float | None]] = []
+        self.stat_resets: list[int] = []
+        self._reset_window()
+        FakeSimulation.instances.append(self)
+
+    @property
+    def time_ns(self) -> int:
+        return self.step_count * self.dt_ns
+
+    def well_path_ned_m(self) -> np.ndarray:
+        md = np.linspace(0.0, 1000.0, self.n_nodes)
+        return np.column_stack([np.zeros_like(md), np.zeros_like(md), md])
+
+    def set_setpoints(self, rpm: float | None = None, wob_n: float | None = None) -> None:
+        self.setpoints.append((rpm, wob_n))
+
+    def _reset_window(self) -> None:
+        self._steps = 0
+        self._sum_sq = np.zeros((len(self.telemetry_points), 3))
+        self._omega_min = math.inf
+        self._omega_max = -math.inf
+        self._omega_sum = 0.0
+
+    def reset_statistics(self) -> None:
+        self.stat_resets.append(self.step_count)
+        self._reset_window()
+
+    def reset(self) -> None:
+        self.step_count = 0
+        self._reset_window()
+
+    def _omega(self) -> float:
+        return 6.0 + 2.0 * math.sin(2.0 * math.pi * 0.5 * self.time_ns * 1e-9)
+
+    def step(self) -> None:
+        if self.diverge_at_step is not None and self.step_count >= self.diverge_at_step:
+            raise SolverDivergedError(time_s=self.time_ns * 1e-9, what="fake blow-up at node 3")
+        self.step_count += 1
+        t = self.time_ns * 1e-9
+        acc = np.array([0.1, 3.0 * math.sin(300 * t), 3.0 * math.cos(300 * t)])
+        self._steps += 1
+        self._sum_sq += acc * acc
+        omega = self._omega()
+        self._omega_min = min(self._omega_min, omega)
+        self._omega_max = max(self._omega_max, omega)
+        self._omega_sum += omega
+
+    def advance(self, n_steps: int) -> None:
+        for _ in range(n_steps):
+            self.step()
+
+    def sample(self) -> TelemetrySample:
+        points = tuple(
+            PointSample(
+                name=p.name,
+                frame_id=p.frame_id,
+                md_m=p.md_m,
+                acceleration_m_s2=(0.1, 0.2, 0.3),
+                angular_velocity_rad_s=(6.0, 0.0, 0.0),
+                lateral_displacement_m=(0.01, 0.0),
+                axial_displacement_m=0.0,
+                contact_force_n=500.0,
+            )
+            for p in self.telemetry_points
+        )
+        bit = BitSample(
+            axial_velocity_m_s=0.005,
+            angular_velocity_rad_s=self._omega(),
+            depth_of_cut_m=1e-3,
+            depth_of_cut_per_blade_m=(3e-4, 3e-4, 4e-4),
+            wob_n=95e3,
+            tob_n_m=4e3,
+            on_bottom=True,
+            stuck=False,
+            rop_m_s=20.0 / 3600.0,
+            bit_depth_m=1000.0,
+            hole_depth_m=1000.0,
+        )
+        surface = SurfaceSample(
+            top_drive_speed_rad_s=6.28,
+            top_drive_torque_n_m=10e3,
+            hook_load_n=1.2e6,
+            surface_wob_n=100e3,
+            block_position_m=0.0,
+            block_velocity_m_s=0.005,
+            rpm_setpoint=60.0,
+            wob_setpoint_n=100e3,
+        )
+        return TelemetrySample(
+            step=self.step_count,
+            time_ns=self.time_ns,
+            points=points,
+            bit=bit,
+            surface=surface,
+            max_contact_force_n=800.0,
+            contact_count=4,
+            newton_iterations=2,
+            converged=True,
+        )
+
+    def statistics(self) -> RunStatistics:
+        n = max(self._steps, 1)
+        rms = np.sqrt(self._sum_sq / n)
+        points = tuple(
+            PointStatistics(
+                name=p.name,
+                md_m=p.md_m,
+                rms_acceleration_m_s2=(float(r[0]), float(r[1]), float(r[2])),
+                peak_lateral_acceleration_m_s2=3.0,
+                shock_counts=((5.0, 0), (10.0, 0), (25.0, 0)),
+                max_contact_force_n=500.0,
+                contact_fraction=1.0,
+                whirl_coverage=0.5,
+                backward_whirl_fraction=0.0,
+            )
+            for p, r in zip(self.telemetry_points, rms, strict=True)
+        )
+        mean = self._omega_sum / n
+        omin = self._omega_min if self._steps else math.nan
+        omax = self._omega_max if self._steps else math.nan
+        return RunStatistics(
+            sim_time_s=self._steps * self.dt_s,
+            steps=self._steps,
+            points=points,
+            max_contact_force_n=800.0,
+            mean_surface_torque_n_m=10e3,
+            mean_hook_load_n=1.2e6,
+            mean_surface_wob_n=100e3,
+            mean_wob_n=95e3,
+            mean_tob_n_m=4e3,
+            mean_rop_m_s=20.0 / 3600.0,
+            bit_speed_min_rad_s=omin,
+            bit_speed_max_rad_s=omax,
+            bit_speed_mean_rad_s=mean,
+            stick_slip_severity=stick_slip_severity(omin, omax, mean),
+            stuck_fraction=0.0,
+            off_bottom_fraction=0.0,
+            bounce_count=0,
+            axial_stick_fraction=0.0,
+            nonconverged_steps=0,
+            refactorizations=1,
+        )
+
+
+@pytest.fixture
+def fake_sim(monkeypatch: pytest.MonkeyPatch) -> Iterator[type[FakeSimulation]]:
+    """Patch :class:`FakeSimulation` into headless and bench (importable without the solver)."""
+    if not HAVE_SIMULATION:
+        # The solver module is not there yet: give headless / bench something to import.
+        placeholder = types.ModuleType("drill_sim_ros.core.simulation")
+        placeholder.Simulation = FakeSimulation  # type: ignore[attr-defined]
+        monkeypatch.setitem(sys.modules, "drill_sim_ros.core.simulation", placeholder)
+        for mod in ("drill_sim_ros.headless", "drill_sim_ros.bench", "drill_sim_ros.convergence"):
+            monkeypatch.delitem(sys.modules, mod, raising=False)
+    headless = importlib.import_module("drill_sim_ros.headless")
+    bench = importlib.import_module("drill_sim_ros.bench")
+    importlib.import_module("drill_sim_ros.convergence")
+    monkeypatch.setattr(headless, "Simulation", FakeSimulation)
+    monkeypatch.setattr(bench, "Simulation", FakeSimulation)
+    monkeypatch.setattr(FakeSimulation, "diverge_at_step", None)
+    monkeypatch.setattr(FakeSimulation, "instances", [])
+    yield FakeSimulation
+    if not HAVE_SIMULATION:
+        for mod in ("drill_sim_ros.headless", "drill_sim_ros.bench", "drill_sim_ros.convergence"):
+            sys.modules.pop(mod, None)
+
+
+def _read_bag(path: Path) -> dict[str, list[int]]:
+    """topic → log times (ns) of a bag, read with rosbags."""
+    from rosbags.rosbag2 import Reader
+
+    out: dict[str, list[int]] = {}
+    with Reader(path) as reader:
+        for connection, timestamp, _raw in reader.messages():
+            out.setdefault(connection.topic, []).append(timestamp)
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Argument parsing
+# --------------------------------------------------------------------------------------------
+
+
+def test_parse_simulate_defaults() -> None:
+    args = cli.build_parser().parse_args(["simulate", "--duration", "1.5"])
+    assert args.command == "simulate"
+    assert args.duration == 1.5
+    assert args.rpm is None and cli._wob_n(args) is None
+    assert args.bag is None and not args.no_bag
+    assert args.rate == 200.0
+    assert not args.compress and not args.no_progress and not args.json
+
+
+def test_parse_wob_units() -> None:
+    parser = cli.build_parser()
+    args = parser.parse_args(["simulate", "--duration", "1", "--wob-kn", "120", "--rpm", "80"])
+    assert cli._wob_n(args) == pytest.approx(120e3)
+    assert args.rpm == 80.0
+    args = parser.parse_args(["simulate", "--duration", "1", "--wob", "5000"])
+    assert cli._wob_n(args) == 5000.0
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        [],
+        ["simulate"],  # --duration required
+        ["simulate", "--duration", "-1"],
+        ["simulate", "--duration", "nan"],
+        ["simulate", "--duration", "1", "--wob", "1", "--wob-kn", "1"],
+        ["simulate", "--duration", "1", "--bag", "x", "--no-bag"],
+        ["simulate", "--duration", "1", "--rate", "0"],
+        ["bench", "--repeats", "0"],
+        ["case"],  # --dump or --check required
+        ["case", "--dump", "--check", "x.yaml"],
+        ["frobnicate"],
+    ],
+)
+def test_usage_errors_exit_2(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert "usage:" in err and "Traceback" not in err
+
+
+def test_help_exits_0(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["--help"]) == 0
+    assert "simulate" in capsys.readouterr().out
+
+
+def test_default_bag_path() -> None:
+    from datetime import UTC, datetime
+
+    path = cli.default_bag_path(datetime(2025, 1, 2, 3, 4, 5, tzinfo=UTC))
+    assert path == Path("bags") / "run_20250102T030405Z"
+
+
+# --------------------------------------------------------------------------------------------
+# Error paths
+# --------------------------------------------------------------------------------------------
+
+
+def test_drill_sim_error_is_one_line_exit_2(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    def bad(path: str | None) -> Any:
+        raise CaseError(str(path), "solver.dt_s", "must be > 0 s, got -1")
+
+    monkeypatch.setattr(cli, "_load", bad)
+    assert cli.main(["case", "--check", "bad.yaml"]) == 2
+    err = capsys.readouterr().err
+    assert err == "drill-sim: error: bad.yaml: solver.dt_s: must be > 0 s, got -1\n"
+
+
+@needs_case
+def test_bad_case_file_subprocess(tmp_path: Path) -> None:
+    text = cli.default_case_text()
+    mapping = yaml.safe_load(text)
+    mapping["solver"]["dt_s"] = -1.0
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(mapping), encoding="utf-8")
+    proc = subprocess.run(
+        [sys.executable, "-m", "drill_sim_ros.cli", "case", "--check", str(bad)],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert proc.stderr.startswith("drill-sim: error: ")
+    assert "dt_s" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+@needs_case
+def test_missing_case_file_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["case", "--check", str(tmp_path / "nope.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("drill-sim: error: ") and "Traceback" not in err
+
+
+@needs_case
+def test_case_dump_round_trips(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from drill_sim_ros.core.case import load_case
+
+    assert cli.main(["case", "--dump"]) == 0
+    text = capsys.readouterr().out
+    mapping = yaml.safe_load(text)
+    assert isinstance(mapping, dict)
+    path = tmp_path / "dumped.yaml"
+    path.write_text(text, encoding="utf-8")
+    assert load_case(path).name == load_case(None).name
+    assert cli.main(["case", "--check", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("OK: ") and len(out.strip().splitlines()) == 1
+
+
+def test_python_dash_m_package_help() -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "drill_sim_ros", "--help"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "drill-sim" in proc.stdout and "convergence" in proc.stdout
+
+
+# --------------------------------------------------------------------------------------------
+# Headless runs (fake simulation)
+# --------------------------------------------------------------------------------------------
+
+
+def test_decimation_arithmetic(fake_sim: type[FakeSimulation]) -> None:
+    from drill_sim_ros.headless import steps_for_duration, telemetry_decimation
+
+    assert steps_for_duration(1.0, 200_000) == 5000
+    assert steps_for_duration(0.3, 200_000) == 1500  # 0.3 s is not exact in binary
+    assert telemetry_decimation(200.0, 2e-4) == 25
+    assert telemetry_decimation(1.0, 2e-4) == 5000
+    assert telemetry_decimation(1e6, 2e-4) == 1
+    with pytest.raises(ValueError):
+        telemetry_decimation(0.0, 2e-4)
+    with pytest.raises(ValueError):
+        steps_for_duration(-1.0, 200_000)
+
+
+def test_headless_bag_200_samples_per_topic(fake_sim: type[FakeSimulation], tmp_path: Path) -> None:
+    from drill_sim_ros.bag.messages import TOPIC_DIAGNOSTICS, TOPIC_WELL_PATH
+    from drill_sim_ros.headless import format_summary, run_headless
+
+    bag = tmp_path / "run"
+    summary = run_headless(_fake_case(), 1.0, bag_path=bag, telemetry_rate_hz=200.0, progress=False)
+    assert summary.steps == 5000
+    assert summary.sim_time_s == pytest.approx(1.0)
+    assert summary.telemetry_samples == 200
+    assert summary.diverged is None
+    assert summary.bag_path == str(bag)
+    sim = fake_sim.instances[-1]
+    assert sim.setpoints == [(60.0, 100e3)]  # None → the case's operation values
+    assert sim.stat_resets == [2500]  # min(statistics_start_s 0.5, duration / 2 = 0.5)
+    assert summary.statistics.steps == 2500
+
+    topics = _read_bag(bag)
+    assert len(topics[TOPIC_WELL_PATH]) == 1 and topics[TOPIC_WELL_PATH][0] == 0
+    assert len(topics[TOPIC_DIAGNOSTICS]) == 1  # 1 Hz over 1 s, at t = 1 s
+    telemetry = {k: v for k, v in topics.items() if k not in (TOPIC_WELL_PATH, TOPIC_DIAGNOSTICS)}
+    assert len(telemetry) == 2 * 3 + 7  # per point imu/lateral/contact, bit and surface topics
+    expected = [25 * k * 200_000 for k in range(1, 201)]
+    for topic, stamps in telemetry.items():
+        assert stamps == expected, topic
+    text = format_summary(summary)
+    for needle in ("real-time factor", "md1000", "near_bit", "ROP (m/h)", "stick-slip"):
+        assert needle in text
+
+
+def test_headless_settle_and_no_bag(fake_sim: type[FakeSimulation]) -> None:
+    from drill_sim_ros.headless import run_headless, summary_to_dict
+
+    summary = run_headless(_fake_case(), 0.4, rpm=90.0, wob_n=50e3, progress=False, settle_s=0.1)
+    sim = fake_sim.instances[-1]
+    assert sim.setpoints == [(90.0, 50e3)]
+    assert sim.stat_resets == [500]
+    assert summary.statistics.steps == 1500
+    assert summary.bag_path is None and summary.telemetry_samples == 0
+    json.dumps(summary_to_dict(summary), allow_nan=False)  # nan-free, serialisable
+
+
+def test_headless_refuses_existing_bag(fake_sim: type[FakeSimulation], tmp_path: Path) -> None:
+    from drill_sim_ros.headless import run_headless
+
+    with pytest.raises(BagError):
+        run_headless(_fake_case(), 0.1, bag_path=tmp_path, progress=False)
+    assert fake_sim.instances == []  # refused before building the model
+
+
+def test_headless_divergence_keeps_readable_bag(
+    fake_sim: type[FakeSimulation], tmp_path: Path
+) -> None:
+    from drill_sim_ros.bag.messages import TOPIC_DIAGNOSTICS, TOPIC_WELL_PATH
+    from drill_sim_ros.headless import run_headless
+
+    fake_sim.diverge_at_step = 1010
+    bag = tmp_path / "run"
+    with pytest.raises(SolverDivergedError) as info:
+        run_headless(_fake_case(), 1.0, bag_path=bag, progress=False)
+    summary = info.value.summary  # type: ignore[attr-defined]
+    assert summary.steps == 1010
+    assert summary.diverged is not None and "fake blow-up" in summary.diverged
+    assert summary.telemetry_samples == 40
+    topics = _read_bag(bag)
+    assert len(topics["/drill/bit/twist"]) == 40
+    assert len(topics[TOPIC_WELL_PATH]) == 1
+    assert len(topics[TOPIC_DIAGNOSTICS]) == 1  # the final ERROR status
+
+
+def test_cli_simulate_divergence_exit_3(
+    fake_sim: type[FakeSimulation],
+    monkeypatch: pytest.MonkeyPatch,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
+    fake_sim.diverge_at_step = 100
+    bag = tmp_path / "div"
+    code = cli.main(["simulate", "--duration", "1", "--bag", str(bag), "--no-progress"])
+    assert code == 3
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    assert "solver diverged at t = 0.020000 s" in captured.err
+    assert str(bag) in captured.err
+    assert "DIVERGED" in captured.out  # the partial summary
+    assert _read_bag(bag)["/drill/well_path"]
+
+
+def test_cli_simulate_interrupt_exit_130(
+    fake_sim: type[FakeSimulation],
+    monkeypatch: pytest.MonkeyPatch,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
+    original = FakeSimulation.step
+
+    def interrupted(self: FakeSimulation) -> None:
+        if self.step_count == 300:
+            raise KeyboardInterrupt
+        original(self)
+
+    monkeypatch.setattr(FakeSimulation, "step", interrupted)
+    bag = tmp_path / "int"
+    code = cli.main(["simulate", "--duration", "1", "--bag", str(bag), "--no-progress"])
+    assert code == 130
+    captured = capsys.readouterr()
+    assert "INTERRUPTED" in captured.out
+    assert "interrupted at t = 0.060 s" in captured.err
+    assert len(_read_bag(bag)["/drill/bit/twist"]) == 12  # closed, readable
+
+
+def test_cli_simulate_json(
+    fake_sim: type[FakeSimulation],
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
+    code = cli.main(["simulate", "--duration", "0.2", "--no-bag", "--json", "--rpm", "120"])
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["steps"] == 1000 and out["bag_path"] is None
+    assert fake_sim.instances[-1].setpoints == [(120.0, 100e3)]
+
+
+def test_cli_bench_last_line_json(
+    fake_sim: type[FakeSimulation],
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
+    assert cli.main(["bench", "--duration", "0.1", "--repeats", "3"]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    result = json.loads(last)
+    for key in ("rtf", "us_per_step", "dt_s", "dofs", "nodes", "peak_rss_mb", "median_rtf"):
+        assert key in result
+    assert result["steps"] == 500 and result["repeats"] == 3 and len(result["rtf_runs"]) == 3
+    assert result["dofs"] == 66 and result["nodes"] == 11
+    sim = fake_sim.instances[-1]
+    assert sim.step_count == 200 + 500  # reset before each repeat, then warm-up + timed
+
+
+def test_convergence_report(fake_sim: type[FakeSimulation]) -> None:
+    from drill_sim_ros.convergence import format_convergence, run_convergence
+
+    report = run_convergence(_fake_case(), 0.2)
+    assert report.dts_s == pytest.approx((2e-4, 1e-4, 5e-5))
+    assert [s.dt_ns for s in (sim.case.solver for sim in fake_sim.instances)] == [
+        200_000,
+        100_000,
+        50_000,
+    ]
+    assert "md1000.rms_lat_y_g" in report.metrics
+    assert len(report.changes_pct) == 2
+    text = format_convergence(report)
+    data = json.loads(text.strip().splitlines()[-1])
+    assert data["dts_s"] == pytest.approx([2e-4, 1e-4, 5e-5])
+    assert set(data["values"]) == set(report.metrics)
+
+
+def test_convergence_refuses_fractional_ns(fake_sim: type[FakeSimulation]) -> None:
+    from drill_sim_ros.convergence import dt_to_ns
+
+    assert dt_to_ns(2e-4) == 200_000
+    assert dt_to_ns(5e-5) == 50_000
+    with pytest.raises(CaseError):
+        dt_to_ns(1e-4 / 3.0)
+    with pytest.raises(CaseError):
+        dt_to_ns(0.0)
+
+
+def test_relative_change(fake_sim: type[FakeSimulation]) -> None:
+    from drill_sim_ros.convergence import relative_change_pct
+
+    assert relative_change_pct(1.0, 1.0) == 0.0
+    assert relative_change_pct(0.0, 0.0) == 0.0
+    assert relative_change_pct(0.9, 1.0) == pytest.approx(10.0)
+    assert math.isinf(relative_change_pct(1.0, 0.0))
+    assert math.isnan(relative_change_pct(math.nan, 1.0))
+
+
+# --------------------------------------------------------------------------------------------
+# Real solver (slow)
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.slow
+@needs_real_sim
+def test_real_headless_1s_200_samples(tmp_path: Path) -> None:
+    from dataclasses import replace
+
+    from drill_sim_ros.bag.messages import TOPIC_DIAGNOSTICS, TOPIC_WELL_PATH
+    from drill_sim_ros.core.case import load_case
+    from drill_sim_ros.headless import run_headless
+
+    case = load_case(None)
+    case = replace(case, solver=replace(case.solver, dt_s=2e-4))  # dt_ns derives from dt_s
+    bag = tmp_path / "real"
+    summary = run_headless(case, 1.0, bag_path=bag, telemetry_rate_hz=200.0, progress=False)
+    assert summary.steps == 5000 and summary.telemetry_samples == 200
+    topics = _read_bag(bag)
+    for topic, stamps in topics.items():
+        if topic in (TOPIC_WELL_PATH, TOPIC_DIAGNOSTICS):
+            assert len(stamps) == 1, topic
+        else:
+            assert len(stamps) == 200, topic
+
+
+@needs_case
+@pytest.mark.parametrize("factor", [0.5, 2.0])
+def test_scale_string_length(fake_sim: type[FakeSimulation], factor: float) -> None:
+    from drill_sim_ros.bench import scale_string_length
+    from drill_sim_ros.core.case import load_case
+
+    base = load_case(None)
+    scaled = scale_string_length(base, factor)
+    assert scaled.string.total_length_m == pytest.approx(factor * base.string.total_length_m)
+    assert scaled.string.sections[1:] == base.string.sections[1:]  # BHA kept
+    assert scaled.well.survey.total_depth_m == pytest.approx(
+        base.well.survey.total_depth_m + (factor - 1.0) * base.string.total_length_m
+    )
+    assert [p.name for p in scaled.telemetry_points] == [p.name for p in base.telemetry_points]
+    assert "length x" in scaled.source
+
+
+@needs_case
+def test_scale_string_length_refuses_no_pipe(fake_sim: type[FakeSimulation]) -> None:
+    from drill_sim_ros.bench import scale_case_mapping
+    from drill_sim_ros.core.case import load_case_mapping
+
+    with pytest.raises(CaseError, match=r"sections\[0\]\.length_m"):
+        scale_case_mapping(load_case_mapping(None), 0.2)
+    raw = load_case_mapping(None)
+    raw["well"]["survey"] = {"type": "csv", "path": "x.csv"}
+    with pytest.raises(CaseError, match="build_and_turn"):
+        scale_case_mapping(raw, 2.0)
