@@ -96,12 +96,24 @@ class BitModel(Protocol):
         """Forces for a trial motion (called at every Newton iteration; must not mutate)."""
         ...
 
-    def commit(self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float) -> BitState:
+    def commit(
+        self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float
+    ) -> BitState:
         """Advance the bit's history with an accepted step."""
         ...
 
     def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
         """Whether the bit is in its stick phase."""
+        ...
+
+    def tangent(
+        self, state: BitState, kin: BitKinematics, forces: BitForces, c4: float
+    ) -> tuple[float, float, float, float]:
+        """∂(WOB, TOB)/∂(u_b, φ_b) at a trial motion, velocity terms scaled by c4 = ∂q̇/∂q.
+
+        Returns:
+            (∂W/∂u, ∂W/∂φ, ∂T/∂u, ∂T/∂φ) in N/m, N/rad, N·m/m, N·m/rad.
+        """
         ...
 
 
@@ -114,13 +126,21 @@ class OffBottomBit:
         """No forces."""
         return BitForces(0.0, 0.0, 0.0, (), False)
 
-    def commit(self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float) -> BitState:
+    def commit(
+        self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float
+    ) -> BitState:
         """Nothing to remember."""
         return state
 
     def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
         """A free bit is never stuck by rock."""
         return False
+
+    def tangent(
+        self, state: BitState, kin: BitKinematics, forces: BitForces, c4: float
+    ) -> tuple[float, float, float, float]:
+        """No forces, no tangent."""
+        return (0.0, 0.0, 0.0, 0.0)
 
 
 class QuasiStaticBit:
@@ -153,17 +173,41 @@ class QuasiStaticBit:
         w_friction = min(wob, self.sigma_pa * a * self.wear_flat_m)
         w_cutting = wob - w_friction
         depth = w_cutting / (self.zeta * self.epsilon_pa * a)
-        torque_static = self.epsilon_pa * a * a * depth / 2.0 + self.mu * self.gamma * a * w_friction / 2.0
+        torque_static = (
+            self.epsilon_pa * a * a * depth / 2.0 + self.mu * self.gamma * a * w_friction / 2.0
+        )
         omega = kin.angular_velocity_rad_s
         torque = torque_static * omega / math.sqrt(omega * omega + TORQUE_REGULARISATION_RAD_S**2)
         per_blade = (depth / self.blade_count,) * self.blade_count
         return BitForces(wob, torque, depth, per_blade, wob > 0.0)
 
-    def commit(self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float) -> BitState:
+    def commit(
+        self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float
+    ) -> BitState:
         """The hole bottom advances by d · Ω / 2π while the bit turns forward on bottom."""
         omega = max(kin.angular_velocity_rad_s, 0.0)
         rop = forces.depth_of_cut_m * omega / (2.0 * math.pi) if forces.on_bottom else 0.0
         return BitState(state.hole_depth_m + rop * dt_s, rop)
+
+    def tangent(
+        self, state: BitState, kin: BitKinematics, forces: BitForces, c4: float
+    ) -> tuple[float, float, float, float]:
+        """Exact derivatives of :meth:`forces` (the contact spring–damper and the torque law)."""
+        if not forces.on_bottom:
+            return (0.0, 0.0, 0.0, 0.0)
+        dw_du = self.stiffness_n_m + c4 * self.damping_n_s_m
+        a = self.radius_m
+        if forces.wob_n > self.sigma_pa * a * self.wear_flat_m:
+            dts_dw = a / (2.0 * self.zeta)
+        else:
+            dts_dw = self.mu * self.gamma * a / 2.0
+        omega = kin.angular_velocity_rad_s
+        reg2 = TORQUE_REGULARISATION_RAD_S**2
+        root = math.sqrt(omega * omega + reg2)
+        shape = omega / root
+        slope = reg2 / root**3
+        torque_static = forces.tob_n_m / shape if shape != 0.0 else 0.0
+        return (dw_du, 0.0, dts_dw * dw_du * shape, torque_static * slope * c4)
 
     def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
         """Stuck: on bottom and turning slower than about 1 rpm."""

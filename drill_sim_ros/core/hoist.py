@@ -1,10 +1,13 @@
 """Hook, travelling block and autodriller (MODEL.md §5).
 
 The string's top hangs from the hook through a stiff spring–damper (drilling line and derrick).
-The autodriller moves the block: first down at the tagging speed until the bit takes weight,
-then with a PI law on the surface WOB = off-bottom hook load − hook load, whose reference ramps
-to the WOB setpoint. Surface WOB is what the rig can measure; downhole WOB differs from it by
-the friction along the string, which is why both are reported.
+The start-up is the driller's routine: hold the block while the string comes up to speed off
+bottom, "zero" the WOB there (the filtered hook load, rotating, block stationary, becomes the
+off-bottom reference — ``ZEROING``), lower at the tagging speed until the bit takes weight
+(``TAGGING``), then drill with a PI law on the surface WOB = off-bottom hook load − hook load,
+whose reference ramps to the WOB setpoint (``DRILLING``). Surface WOB is what the rig can
+measure; downhole WOB differs from it by the friction along the string, which is why both
+are reported.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ class HoistPhase(Enum):
     """What the autodriller is doing."""
 
     HOLD = "hold"
+    ZEROING = "zeroing"
     TAGGING = "tagging"
     DRILLING = "drilling"
 
@@ -68,6 +72,7 @@ class Hoist:
         self.tag_speed_m_s = config.tag_speed_m_s
         self.max_speed_m_s = config.max_block_speed_m_s
         self.filter_time_s = 0.2
+        self.zeroing_time_s = 1.0
 
     def hook_load(self, state: HoistState, top_u_m: float, top_udot_m_s: float) -> float:
         """Hook load (N): tension of the hook spring–damper, upward on the string."""
@@ -87,6 +92,7 @@ class Hoist:
         hook_load_n: float,
         bit_on_bottom: bool,
         dt_s: float,
+        rotation_settled_s: float = 0.0,
     ) -> HoistState:
         """Choose the block velocity for the coming step.
 
@@ -100,20 +106,34 @@ class Hoist:
             hook_load_n: hook load of the last accepted step (N).
             bit_on_bottom: whether the bit touched the rock in the last step.
             dt_s: step (s).
+            rotation_settled_s: how long the top drive has been at its speed setpoint (s).
         """
         if state.phase is HoistPhase.HOLD:
             return replace(state, block_velocity_m_s=0.0)
-        if state.phase is HoistPhase.TAGGING:
+        if state.phase is HoistPhase.ZEROING:
             weight = min(1.0, dt_s / self.filter_time_s)
-            filtered = state.filtered_hook_load_n + weight * (hook_load_n - state.filtered_hook_load_n)
+            filtered = state.filtered_hook_load_n + weight * (
+                hook_load_n - state.filtered_hook_load_n
+            )
+            phase = HoistPhase.ZEROING
+            if rotation_settled_s >= self.zeroing_time_s:
+                phase = HoistPhase.TAGGING
+            return HoistState(
+                phase,
+                state.block_position_m,
+                0.0,
+                state.integral_m_s,
+                state.wob_reference_n,
+                filtered,
+                filtered,
+            )
+        if state.phase is HoistPhase.TAGGING:
             if bit_on_bottom:
                 return replace(
                     state,
                     phase=HoistPhase.DRILLING,
-                    off_bottom_hook_load_n=filtered,
-                    filtered_hook_load_n=filtered,
                     integral_m_s=0.0,
-                    wob_reference_n=filtered - hook_load_n,
+                    wob_reference_n=max(state.surface_wob_n(hook_load_n), 0.0),
                     block_velocity_m_s=0.0,
                 )
             return HoistState(
@@ -123,7 +143,7 @@ class Hoist:
                 state.integral_m_s,
                 state.wob_reference_n,
                 state.off_bottom_hook_load_n,
-                filtered,
+                state.filtered_hook_load_n,
             )
         surface_wob = state.surface_wob_n(hook_load_n)
         delta = wob_setpoint_n - state.wob_reference_n

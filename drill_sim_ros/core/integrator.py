@@ -77,7 +77,9 @@ class StepReport:
 
 
 @numba.njit(cache=True)
-def _correction_ratio(delta: FloatArray, increment: FloatArray, tol: float) -> float:  # pragma: no cover
+def _correction_ratio(
+    delta: FloatArray, increment: FloatArray, tol: float
+) -> float:  # pragma: no cover
     sd_t = 0.0
     sd_r = 0.0
     si_t = 0.0
@@ -92,13 +94,21 @@ def _correction_ratio(delta: FloatArray, increment: FloatArray, tol: float) -> f
     floor = _FLOOR * np.sqrt(n / 2.0)
     rt = np.sqrt(sd_t) / (tol * np.sqrt(si_t) + floor)
     rr = np.sqrt(sd_r) / (tol * np.sqrt(si_r) + floor)
-    return max(rt, rr)
+    return float(max(rt, rr))
 
 
 @numba.njit(cache=True, fastmath=True)
 def _update(
-    delta: FloatArray, dq: FloatArray, q: FloatArray, v: FloatArray, a: FloatArray,
-    q0: FloatArray, c1: float, c4: float, linear: FloatArray, rhs: FloatArray,
+    delta: FloatArray,
+    dq: FloatArray,
+    q: FloatArray,
+    v: FloatArray,
+    a: FloatArray,
+    q0: FloatArray,
+    c1: float,
+    c4: float,
+    linear: FloatArray,
+    rhs: FloatArray,
 ) -> bool:  # pragma: no cover
     """Apply the correction −δ; track L += J0(−δ) = −R. Returns False on non-finite values."""
     ok = True
@@ -117,8 +127,16 @@ def _update(
 
 @numba.njit(cache=True, fastmath=True)
 def _predict(
-    q0: FloatArray, v0: FloatArray, a0: FloatArray, dt: float, beta_r: float,
-    q: FloatArray, v: FloatArray, a: FloatArray, dq: FloatArray, work: FloatArray,
+    q0: FloatArray,
+    v0: FloatArray,
+    a0: FloatArray,
+    dt: float,
+    beta_r: float,
+    q: FloatArray,
+    v: FloatArray,
+    a: FloatArray,
+    dq: FloatArray,
+    work: FloatArray,
 ) -> None:  # pragma: no cover
     """Constant-acceleration predictor; work = Δq + β_R Δv (what K0 multiplies)."""
     half = 0.5 * dt * dt
@@ -133,13 +151,51 @@ def _predict(
 
 @numba.njit(cache=True, fastmath=True)
 def _predicted_residual(
-    linear: FloatArray, k0_work: FloatArray, damping: FloatArray, a0: FloatArray, dt: float,
-    f_ext: FloatArray, fnl: FloatArray, rhs: FloatArray,
+    linear: FloatArray,
+    k0_work: FloatArray,
+    damping: FloatArray,
+    a0: FloatArray,
+    dt: float,
+    f_ext: FloatArray,
+    fnl: FloatArray,
+    rhs: FloatArray,
 ) -> None:  # pragma: no cover
     """L += K0 work + D Δv for the predictor; R = L − f_ext − f_nl."""
     for i in range(linear.size):
         linear[i] += k0_work[i] + damping[i] * dt * a0[i]
         rhs[i] = linear[i] - f_ext[i] - fnl[i]
+
+
+@numba.njit(cache=True, fastmath=True)
+def _low_rank_correct(
+    delta: FloatArray,
+    z: FloatArray,
+    s: FloatArray,
+    c: FloatArray,
+    dofs: NDArray[np.int64],
+    corr: FloatArray,
+) -> None:  # pragma: no cover
+    """Turn y = J0⁻¹ r into x = (J0 + U C Uᵀ)⁻¹ r (Woodbury); corr = C Uᵀ x.
+
+    With Z = J0⁻¹ U and S = Uᵀ Z: x = y − Z (I + C S)⁻¹ C Uᵀ y.
+    """
+    k = dofs.size
+    yb = np.empty(k)
+    for i in range(k):
+        yb[i] = delta[dofs[i]]
+    m = np.eye(k) + c @ s
+    w = np.linalg.solve(m, c @ yb)
+    n = delta.size
+    for i in range(n):
+        acc = 0.0
+        for j in range(k):
+            acc += z[i, j] * w[j]
+        delta[i] -= acc
+    for i in range(k):
+        yb[i] = delta[dofs[i]]
+    out = c @ yb
+    for i in range(k):
+        corr[i] = out[i]
 
 
 class NewmarkSolver:
@@ -193,6 +249,9 @@ class NewmarkSolver:
         self._linear = np.zeros(mass_band.shape[1])
         self._linear_valid = False
         self._steps_since_refresh = 0
+        self._boundary_dofs = np.zeros(0, dtype=np.int64)
+        self._z = np.zeros((mass_band.shape[1], 0))
+        self._s = np.zeros((0, 0))
         self.factorizations = 1
         n = mass_band.shape[1]
         self._rhs = np.empty(n)
@@ -200,6 +259,35 @@ class NewmarkSolver:
         self._fnl = np.empty(n)
         self._fnl_new = np.empty(n)
         self._work = np.empty(n)
+
+    def set_boundary_dofs(self, dofs: tuple[int, ...]) -> None:
+        """Declare the few DOFs whose tangent a boundary model supplies every iteration.
+
+        The bit's tangent (WOB and TOB against the bit's axial and twist motion) changes at
+        every iteration and is far stiffer than the frozen matrix on those DOFs near stick;
+        it enters the solve as a rank-k update of the factorised J0 (Woodbury), so no
+        refactorisation is needed.
+
+        Args:
+            dofs: global DOF indices.
+        """
+        self._boundary_dofs = np.asarray(dofs, dtype=np.int64)
+        self._z, self._s = self._woodbury_basis(self.factor, self._inv_diag)
+
+    def _woodbury_basis(
+        self, factor: FloatArray, inv_diag: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        dofs = self._boundary_dofs
+        n = factor.shape[0]
+        z = np.zeros((n, dofs.size))
+        unit = np.zeros(n)
+        col = np.empty(n)
+        for j, dof in enumerate(dofs):
+            unit[:] = 0.0
+            unit[dof] = 1.0
+            band_cholesky_solve(factor, inv_diag, unit, col)
+            z[:, j] = col
+        return np.ascontiguousarray(z), np.ascontiguousarray(z[dofs, :])
 
     def linear_residual(self, q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         """out = M a + D v + K0 (q + β_R v)."""
@@ -218,6 +306,7 @@ class NewmarkSolver:
         nonlinear: NonlinearForces,
         time_s: float,
         tangent_extra: TangentExtra | None = None,
+        boundary_tangent: Callable[[], FloatArray] | None = None,
     ) -> tuple[MechanicalState, StepReport]:
         """Advance one step.
 
@@ -229,6 +318,8 @@ class NewmarkSolver:
             time_s: end-of-step simulation time, for error messages (s).
             tangent_extra: in ``per_step`` mode, the banded tangent of −f_nl w.r.t. q to add to
                 J0 at the first iteration.
+            boundary_tangent: returns the (k, k) tangent ∂(−f_nl)/∂q on the boundary DOFs at
+                the state of the last ``nonlinear`` call (velocity terms scaled by c4).
 
         Returns:
             The new state and a report.
@@ -266,14 +357,25 @@ class NewmarkSolver:
             inv_diag = 1.0 / factor[:, -1]
             self.factorizations += 1
             incremental = False
+            z, s = self._woodbury_basis(factor, inv_diag)
+        else:
+            z, s = self._z, self._s
+        dofs = self._boundary_dofs
+        low_rank = boundary_tangent is not None and dofs.size > 0
+        corr = np.zeros(dofs.size)
         ratio = np.inf
         previous = np.inf
         iterations = 0
-        for iterations in range(1, self.max_iterations + 1):  # noqa: B007
+        for iterations in range(1, self.max_iterations + 1):
             band_cholesky_solve(factor, inv_diag, rhs, delta)
+            if low_rank:
+                assert boundary_tangent is not None
+                _low_rank_correct(delta, z, s, boundary_tangent(), dofs, corr)
             if not _update(delta, dq, q, v, a, q0, self.c1, self.c4, linear, rhs):
                 self._linear_valid = False
                 raise SolverDivergedError(time_s=time_s, what="non-finite Newton correction")
+            if low_rank:
+                linear[dofs] += corr
             ratio = _correction_ratio(delta, dq, self.tolerance)
             if ratio <= 1.0:
                 break
@@ -289,6 +391,8 @@ class NewmarkSolver:
             nonlinear(q, v, a, fnl_new)
             if incremental:
                 np.subtract(fnl, fnl_new, out=rhs)
+                if low_rank:
+                    rhs[dofs] += corr
             else:
                 self.linear_residual(q, v, a, linear)
                 np.subtract(linear, f_ext, out=rhs)

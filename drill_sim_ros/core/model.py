@@ -140,7 +140,7 @@ def band_matvec(ab: FloatArray, x: FloatArray) -> FloatArray:
     """y = A x for a symmetric matrix in LAPACK upper band storage (reference, numpy)."""
     kd = ab.shape[0] - 1
     n = ab.shape[1]
-    y = ab[kd] * x
+    y: FloatArray = ab[kd] * x
     for k in range(1, kd + 1):
         diag = ab[kd - k, k:]
         y[:-k] += diag * x[k:]
@@ -242,8 +242,12 @@ def build_model(case: Case, mesh: Mesh | None = None) -> FEModel:
             base = DOF_PER_NODE * node
             m_lat = sec.lateral_mass_per_length_kg_m * half
             damping[base + U] += damp.axial_alpha_1_s * sec.steel_mass_per_length_kg_m * half
-            damping[base + V] += damp.lateral_alpha_1_s * m_lat + fluid.lateral_damping_n_s_m2 * half
-            damping[base + W] += damp.lateral_alpha_1_s * m_lat + fluid.lateral_damping_n_s_m2 * half
+            damping[base + V] += (
+                damp.lateral_alpha_1_s * m_lat + fluid.lateral_damping_n_s_m2 * half
+            )
+            damping[base + W] += (
+                damp.lateral_alpha_1_s * m_lat + fluid.lateral_damping_n_s_m2 * half
+            )
             damping[base + PHI] += (
                 damp.torsional_alpha_1_s * sec.polar_inertia_per_length_kg_m * half
                 + fluid.torsional_damping_n_m_s_m * half

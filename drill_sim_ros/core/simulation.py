@@ -4,6 +4,14 @@
 integrator, and keeps time as an integer step count (stamps are ``step × dt_ns``: never an
 accumulated float). ``step()`` advances one solver step; ``sample()`` and ``statistics()``
 read what the adapters publish.
+
+Within a step, the string's own nonlinear forces (geometric stiffness from the change of axial
+force and from torque, gyroscopics, mass imbalance) are evaluated once, at the step's
+predicted state, and held through the Newton iterations; wall contact, friction, the bit and
+the top-drive saturation are re-evaluated at every iteration. The held terms are second-order
+small and change by O(dt² ȧ) between the predictor and the converged state; holding them
+halves the cost of an iteration (measured) while the strongly nonlinear, switching forces
+stay fully implicit.
 """
 
 from __future__ import annotations
@@ -94,12 +102,20 @@ class Simulation:
         self._k0 = k0
         solver_cfg = case.solver
         self.solver = NewmarkSolver(
-            mass, k0, damping, model.stiffness_beta_s, self.dt_s,
-            gamma=solver_cfg.newmark_gamma, beta=solver_cfg.newmark_beta,
-            max_iterations=solver_cfg.max_iterations, tolerance=solver_cfg.tolerance,
+            mass,
+            k0,
+            damping,
+            model.stiffness_beta_s,
+            self.dt_s,
+            gamma=solver_cfg.newmark_gamma,
+            beta=solver_cfg.newmark_beta,
+            max_iterations=solver_cfg.max_iterations,
+            tolerance=solver_cfg.tolerance,
             jacobian=solver_cfg.jacobian,
         )
 
+        if not isinstance(self.bit, OffBottomBit):
+            self.solver.set_boundary_dofs((self._bit_dof, self._bit_dof + 3))
         self.telemetry_points = tuple(
             self._point_info(p.name, p.along_string_m(case.string.total_length_m))
             for p in case.telemetry_points
@@ -113,6 +129,9 @@ class Simulation:
         self._axial_force = np.zeros(model.n_elements)
         self._torque = np.zeros(model.n_elements)
         self._normal_force = np.zeros(model.n_nodes)
+        self._string_force = np.zeros(n)
+        self._bit_tangent = np.zeros((2, 2))
+        self._string_force_fresh = True
         self._f_ext = np.empty(n)
         self._rpm_setpoint = case.operation.rpm
         self._wob_setpoint_n = case.operation.wob_n
@@ -138,7 +157,7 @@ class Simulation:
         )
         on_rock = not isinstance(self.bit, OffBottomBit)
         self.hoist_state = HoistState(
-            phase=HoistPhase.TAGGING if on_rock else HoistPhase.HOLD,
+            phase=HoistPhase.ZEROING if on_rock else HoistPhase.HOLD,
             block_position_m=0.0,
             block_velocity_m_s=0.0,
             integral_m_s=0.0,
@@ -148,6 +167,7 @@ class Simulation:
         )
         self._hook_load_n = hook
         self.top_drive_state = TopDriveState()
+        self._at_speed_s = 0.0
         bit_md = float(self.model.node_md_m[-1] + static.q[self._bit_dof])
         self.bit_state = BitState(hole_depth_m=bit_md + self.case.hoist.off_bottom_m)
         self._bit_forces = BitForces(0.0, 0.0, 0.0, (0.0,) * self.blade_count, False)
@@ -209,19 +229,35 @@ class Simulation:
     def _nonlinear(self, q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         model = self.model
         contact = self.case.contact
-        out[:] = 0.0
-        string_nonlinear_forces(
-            q, v, a, model.axial_force_row, model.torque_row, self._reference_tension,
-            model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
-            model.gyroscopic_4, model.imbalance_mass_m, True, out, self._axial_force, self._torque,
-        )
+        if self._string_force_fresh:
+            self._string_force[:] = 0.0
+            string_nonlinear_forces(
+                q, v, a, model.axial_force_row, model.torque_row, self._reference_tension,
+                model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
+                model.gyroscopic_4, model.imbalance_mass_m, True, self._string_force,
+                self._axial_force, self._torque,
+            )  # fmt: skip
+            self._string_force_fresh = False
+        out[:] = self._string_force
         self._contact_count = wall_contact_forces(
-            q, v, model.clearance_m, model.contact_radius_m, contact.stiffness_n_m,
-            contact.damping_n_s_m, contact.mu_static, contact.mu_kinetic,
-            contact.stribeck_velocity_m_s, contact.regularisation_velocity_m_s,
-            out, self._normal_force,
+            q,
+            v,
+            model.clearance_m,
+            model.contact_radius_m,
+            contact.stiffness_n_m,
+            contact.damping_n_s_m,
+            contact.mu_static,
+            contact.mu_kinetic,
+            contact.stribeck_velocity_m_s,
+            contact.regularisation_velocity_m_s,
+            out,
+            self._normal_force,
         )
-        forces = self.bit.forces(self.bit_state, self._bit_kinematics(q, v))
+        kin = self._bit_kinematics(q, v)
+        forces = self.bit.forces(self.bit_state, kin)
+        t = self.bit.tangent(self.bit_state, kin, forces, self.solver.c4)
+        tangent = self._bit_tangent
+        tangent[0, 0], tangent[0, 1], tangent[1, 0], tangent[1, 1] = t
         b = self._bit_dof
         out[b] -= forces.wob_n
         out[b + 3] -= forces.tob_n_m
@@ -231,11 +267,16 @@ class Simulation:
         if abs(linear) > td.max_torque_n_m:
             out[_PHI0] += math.copysign(td.max_torque_n_m, linear) - linear
 
+    def _boundary_tangent(self) -> FloatArray:
+        return self._bit_tangent
+
     def _tangent_extra(self, q: FloatArray, v: FloatArray) -> FloatArray:
         model = self.model
         extra = np.zeros_like(self._k0)
         scale = 1.0 + self.solver.c4 * model.stiffness_beta_s
-        add_element_band(extra, model.geometric_axial, (self._axial_force - self._reference_tension) * scale)
+        add_element_band(
+            extra, model.geometric_axial, (self._axial_force - self._reference_tension) * scale
+        )
         add_element_band(extra, model.geometric_torque, self._torque * scale)
         contact_tangent_band(
             extra, q, model.clearance_m, self._normal_force, self.case.contact.stiffness_n_m, 1.0
@@ -251,8 +292,15 @@ class Simulation:
         dt = self.dt_s
         td = self.top_drive
         self.top_drive_state = td.ramp(self.top_drive_state, rpm_to_rad_s(self._rpm_setpoint), dt)
+        at_speed = abs(self.top_drive_state.reference_rad_s - rpm_to_rad_s(self._rpm_setpoint))
+        self._at_speed_s = self._at_speed_s + dt if at_speed < 1e-9 else 0.0
         self.hoist_state = self.hoist.command(
-            self.hoist_state, self._wob_setpoint_n, self._hook_load_n, self._bit_forces.on_bottom, dt
+            self.hoist_state,
+            self._wob_setpoint_n,
+            self._hook_load_n,
+            self._bit_forces.on_bottom,
+            dt,
+            self._at_speed_s,
         )
         f = self._f_ext
         f[:] = self.model.gravity_load
@@ -261,7 +309,10 @@ class Simulation:
         f[_U0] += self.hoist.hook_force_constant(self.hoist_state, dt)
         time_s = (self.step_count + 1) * dt
         tangent = self._tangent_extra if self.case.solver.jacobian == "per_step" else None
-        state, report = self.solver.step(self.state, f, self._nonlinear, time_s, tangent)
+        self._string_force_fresh = True
+        state, report = self.solver.step(
+            self.state, f, self._nonlinear, time_s, tangent, self._boundary_tangent
+        )
         self.state = state
         self._last_report = report
         q, v = state.q, state.v
@@ -287,7 +338,11 @@ class Simulation:
         if not report.converged:
             stats.nonconverged_steps += 1
         stats.add_state(
-            st.q, st.v, st.a, self._normal_force, self._point_nodes,
+            st.q,
+            st.v,
+            st.a,
+            self._normal_force,
+            self._point_nodes,
             td_torque_n_m=self.top_drive_state.torque_n_m,
             hook_load_n=self._hook_load_n,
             surface_wob_n=self.hoist_state.surface_wob_n(self._hook_load_n),
@@ -380,7 +435,8 @@ class Simulation:
         q = self.state.q.reshape(-1, DOF_PER_NODE)
         frames = self.model.node_frame
         offset = np.einsum("nij,nj->ni", frames, q[:, 0:3])
-        return self.model.node_position_ned_m + offset
+        shape: FloatArray = self.model.node_position_ned_m + offset
+        return shape
 
 
 def _check_setpoint(name: str, value: float, limit: float) -> None:

@@ -49,7 +49,9 @@ class StaticSolution:
 
 
 @numba.njit(cache=True)
-def add_element_band(ab: FloatArray, mats: FloatArray, scale: FloatArray) -> None:  # pragma: no cover
+def add_element_band(
+    ab: FloatArray, mats: FloatArray, scale: FloatArray
+) -> None:  # pragma: no cover
     """ab += Σ_e scale[e] · mats[e] at element e's DOFs (6e … 6e+11), upper band storage."""
     kd = ab.shape[0] - 1
     for e in range(mats.shape[0]):
@@ -64,8 +66,12 @@ def add_element_band(ab: FloatArray, mats: FloatArray, scale: FloatArray) -> Non
 
 @numba.njit(cache=True)
 def contact_tangent_band(
-    ab: FloatArray, q: FloatArray, clearance_m: FloatArray, normal_force_n: FloatArray,
-    stiffness_n_m: float, scale: float,
+    ab: FloatArray,
+    q: FloatArray,
+    clearance_m: FloatArray,
+    normal_force_n: FloatArray,
+    stiffness_n_m: float,
+    scale: float,
 ) -> None:  # pragma: no cover
     """ab += scale · ∂(fn n̂)/∂(v, w) for every node in contact (normal part only)."""
     kd = ab.shape[0] - 1
@@ -131,13 +137,35 @@ def _relax(
     def nonlinear(x: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         out[:] = 0.0
         string_nonlinear_forces(
-            x, v, a, model.axial_force_row, model.torque_row, no_reference,
-            model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
-            model.gyroscopic_4, model.imbalance_mass_m, False, out, tension, torque,
+            x,
+            v,
+            a,
+            model.axial_force_row,
+            model.torque_row,
+            no_reference,
+            model.node_to_chord,
+            model.geometric_axial_4,
+            model.geometric_torque_4,
+            model.gyroscopic_4,
+            model.imbalance_mass_m,
+            False,
+            out,
+            tension,
+            torque,
         )
         wall_contact_forces(
-            x, v, model.clearance_m, model.contact_radius_m, contact_stiffness_n_m, 2.0e4,
-            0.0, 0.0, 0.05, 0.005, out, fn,
+            x,
+            v,
+            model.clearance_m,
+            model.contact_radius_m,
+            contact_stiffness_n_m,
+            2.0e4,
+            0.0,
+            0.0,
+            0.05,
+            0.005,
+            out,
+            fn,
         )
 
     state = MechanicalState(q_start.copy(), np.zeros(n), np.zeros(n))
@@ -210,13 +238,35 @@ def solve_static(
     def residual(x: FloatArray) -> FloatArray:
         fnl = np.zeros(n)
         string_nonlinear_forces(
-            x, zeros, zeros, model.axial_force_row, model.torque_row, no_reference,
-            model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
-            model.gyroscopic_4, model.imbalance_mass_m, False, fnl, tension, torque,
+            x,
+            zeros,
+            zeros,
+            model.axial_force_row,
+            model.torque_row,
+            no_reference,
+            model.node_to_chord,
+            model.geometric_axial_4,
+            model.geometric_torque_4,
+            model.gyroscopic_4,
+            model.imbalance_mass_m,
+            False,
+            fnl,
+            tension,
+            torque,
         )
         wall_contact_forces(
-            x, zeros, model.clearance_m, model.contact_radius_m, contact_stiffness_n_m, 0.0,
-            0.3, 0.2, 0.05, 0.005, fnl, fn,
+            x,
+            zeros,
+            model.clearance_m,
+            model.contact_radius_m,
+            contact_stiffness_n_m,
+            0.0,
+            0.3,
+            0.2,
+            0.05,
+            0.005,
+            fnl,
+            fn,
         )
         r = np.empty(n)
         band_matvec2(k_static_t, x, zero_mass_t, zeros, r)
@@ -258,5 +308,6 @@ def solve_static(
             residual(q)
             return StaticSolution(q, tension.copy(), fn.copy(), iteration, worst)
     raise SolverDivergedError(
-        time_s=0.0, what=f"static equilibrium did not converge (residual {float(np.abs(r).max()):.3g} N)"
+        time_s=0.0,
+        what=f"static equilibrium did not converge (residual {float(np.abs(r).max()):.3g} N)",
     )

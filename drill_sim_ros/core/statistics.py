@@ -33,12 +33,21 @@ _WHIRL_SECTORS = 36
 
 @numba.njit(cache=True)
 def _accumulate_points(
-    q: NDArray[np.float64], v: NDArray[np.float64], a: NDArray[np.float64],
-    normal_force_n: NDArray[np.float64], nodes: NDArray[np.int64],
-    thresholds: NDArray[np.float64], sum_sq: NDArray[np.float64], peak: NDArray[np.float64],
-    above: NDArray[np.bool_], shocks: NDArray[np.int64], max_fc: NDArray[np.float64],
-    contact_steps: NDArray[np.int64], sectors: NDArray[np.bool_],
-    last_angle: NDArray[np.float64], backward: NDArray[np.int64],
+    q: NDArray[np.float64],
+    v: NDArray[np.float64],
+    a: NDArray[np.float64],
+    normal_force_n: NDArray[np.float64],
+    nodes: NDArray[np.int64],
+    thresholds: NDArray[np.float64],
+    sum_sq: NDArray[np.float64],
+    peak: NDArray[np.float64],
+    above: NDArray[np.bool_],
+    shocks: NDArray[np.int64],
+    max_fc: NDArray[np.float64],
+    contact_steps: NDArray[np.int64],
+    sectors: NDArray[np.bool_],
+    last_angle: NDArray[np.float64],
+    backward: NDArray[np.int64],
 ) -> float:  # pragma: no cover
     for k in range(nodes.size):
         b = 6 * nodes[k]
@@ -269,9 +278,21 @@ class StatisticsAccumulator:
         self._max_fc_all = max(
             self._max_fc_all,
             _accumulate_points(
-                q, v, a, normal_force_n, point_nodes, self._thresholds, self._sum_sq,
-                self._peak_lat, self._above, self._shocks, self._max_fc, self._contact_steps,
-                self._sectors, self._last_angle, self._backward_steps,
+                q,
+                v,
+                a,
+                normal_force_n,
+                point_nodes,
+                self._thresholds,
+                self._sum_sq,
+                self._peak_lat,
+                self._above,
+                self._shocks,
+                self._max_fc,
+                self._contact_steps,
+                self._sectors,
+                self._last_angle,
+                self._backward_steps,
             ),
         )
         self._sum_td_torque += td_torque_n_m

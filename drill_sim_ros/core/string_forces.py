@@ -136,4 +136,5 @@ def element_axial_force(q: FloatArray, axial_force_row: FloatArray) -> FloatArra
     """Element tensions N = row · q_e (N), numpy reference."""
     n_el = axial_force_row.shape[0]
     idx = 6 * np.arange(n_el)[:, None] + np.arange(12)[None, :]
-    return np.einsum("ek,ek->e", axial_force_row, q[idx])
+    out: FloatArray = np.einsum("ek,ek->e", axial_force_row, q[idx])
+    return out

@@ -62,7 +62,9 @@ class TopDrive:
 
     def unsaturated_torque(self, state: TopDriveState, speed_rad_s: float) -> float:
         """PI torque before saturation (N·m)."""
-        return self.kp_n_m_s * (state.reference_rad_s - speed_rad_s) + self.ki_n_m * state.integral_rad
+        return (
+            self.kp_n_m_s * (state.reference_rad_s - speed_rad_s) + self.ki_n_m * state.integral_rad
+        )
 
     def torque(self, state: TopDriveState, speed_rad_s: float) -> float:
         """Delivered torque after saturation (N·m)."""

@@ -88,7 +88,7 @@ top_drive:                          # PI speed controller (MODEL.md §5): stiff 
   inertia_kg_m2: 500.0
   kp_n_m_s_rad: 2.0e+4
   ki_n_m_rad: 2.0e+4
-  ramp_rpm_per_s: 20.0              # setpoint rate limit
+  ramp_rpm_per_s: 30.0              # setpoint rate limit
   max_torque_n_m: 60000.0
   max_rpm: 250.0
 
@@ -97,11 +97,11 @@ hoist:                              # hook + autodriller (MODEL.md §5)
   hook_damping_n_s_m: 1.0e+5
   kp_m_s_per_n: 2.0e-6              # block speed per newton of WOB error
   ki_1_s_per_n: 1.0e-6
-  wob_ramp_n_per_s: 10000.0         # WOB setpoint rate limit
+  wob_ramp_n_per_s: 20000.0        # WOB setpoint rate limit
   tag_speed_m_s: 0.05               # lowering speed when tagging bottom
   max_block_speed_m_s: 0.2
   max_wob_n: 200000.0
-  off_bottom_m: 0.3                 # bit distance off bottom at the static start
+  off_bottom_m: 0.02                # bit distance off bottom at the static start
 
 bit:
   # PDC bit, Richard-Germay-Detournay-type cutting + wear-flat friction with the delayed depth
@@ -130,7 +130,7 @@ solver:                             # Newmark + modified Newton (paper §4, MODE
 operation:                          # initial setpoints
   rpm: 60.0
   wob_n: 40000.0
-  statistics_start_s: 2.0           # statistics ignore the start-up before this time
+  statistics_start_s: 8.0           # statistics ignore the start-up before this time
 
 telemetry:
   points:                           # the paper's monitored nodes 100, 200, 250, 280 (MODEL.md §2)

@@ -1,0 +1,90 @@
+"""Shared helpers for the physics tests (tests/test_physics_*.py)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+from drill_sim_ros.core.case import Case, apply_overrides, case_from_mapping, load_case_mapping
+
+
+def _stations(*rows: tuple[float, float, float]) -> dict[str, Any]:
+    """An inline ``type: stations`` survey from (MD m, inclination deg, azimuth deg) rows."""
+    return {
+        "type": "stations",
+        "stations": [
+            {"md_m": md, "inclination_deg": inc, "azimuth_deg": azi} for md, inc, azi in rows
+        ],
+    }
+
+
+def _physics_case(
+    length_m: float = 500.0,
+    element_length_m: float = 5.0,
+    *,
+    outer_diameter_m: float = 0.127,
+    inner_diameter_m: float = 0.1086,
+    sections: list[dict[str, Any]] | None = None,
+    survey: dict[str, Any] | None = None,
+    fluid_density_kg_m3: float = 0.0,
+    added_mass_coefficient: float = 0.0,
+    overrides: dict[str, Any] | None = None,
+) -> Case:
+    """A small case from the default mapping: one uniform section (or ``sections``), a
+    vertical well of the string's length (or ``survey``), no telemetry, bit off bottom, and a
+    bare beam (no fluid) unless fluid values are given."""
+    if sections is None:
+        sections = [
+            {
+                "name": "pipe",
+                "length_m": length_m,
+                "outer_diameter_m": outer_diameter_m,
+                "inner_diameter_m": inner_diameter_m,
+                "element_length_m": element_length_m,
+            }
+        ]
+    total = sum(float(s["length_m"]) for s in sections)
+    values: dict[str, Any] = {
+        "well.survey": survey if survey is not None else _stations((0, 0, 0), (total, 0, 0)),
+        "string.sections": sections,
+        "fluid.density_kg_m3": fluid_density_kg_m3,
+        "fluid.added_mass_coefficient": added_mass_coefficient,
+        "telemetry.points": [],
+        "bit": {"type": "off_bottom"},
+    }
+    values.update(overrides or {})
+    return case_from_mapping(apply_overrides(load_case_mapping(None), values), "physics-test")
+
+
+def _band_to_dense(ab: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Dense symmetric matrix from LAPACK upper band storage ``ab[kd + i - j, j] = A[i, j]``."""
+    kd = ab.shape[0] - 1
+    n = ab.shape[1]
+    a = np.zeros((n, n))
+    for k in range(kd + 1):
+        idx = np.arange(n - k)
+        a[idx, idx + k] = ab[kd - k, k:]
+        a[idx + k, idx] = ab[kd - k, k:]
+    return a
+
+
+@pytest.fixture
+def stations() -> Callable[..., dict[str, Any]]:
+    """Factory: ``stations((md, inc, azi), ...)`` → inline survey mapping."""
+    return _stations
+
+
+@pytest.fixture
+def physics_case() -> Callable[..., Case]:
+    """Factory for small validated cases, see :func:`_physics_case`."""
+    return _physics_case
+
+
+@pytest.fixture
+def band_to_dense() -> Callable[[NDArray[np.float64]], NDArray[np.float64]]:
+    """Band (LAPACK upper) → dense converter."""
+    return _band_to_dense

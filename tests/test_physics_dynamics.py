@@ -1,0 +1,276 @@
+"""Dynamics (MODEL.md §3, §7, §9): Newmark energy conservation and order, the chord-frame
+nonlinear-force kernel against the dense node-frame formulation, and imbalance whirl.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg as sl
+
+from drill_sim_ros.core.integrator import MechanicalState, NewmarkSolver
+from drill_sim_ros.core.model import HALF_BANDWIDTH, build_model
+from drill_sim_ros.core.simulation import Simulation
+from drill_sim_ros.core.string_forces import string_nonlinear_forces
+
+U, V, W, PHI = 0, 1, 2, 3
+
+
+def _no_forces(q, v, a, out) -> None:
+    out[:] = 0.0
+
+
+def _linear_string(physics_case, band_to_dense):
+    """100 m vertical string, 5 m elements, bare; hook-like springs on the top u and φ so that
+    K has no rigid axial/torsional modes (the two lateral pendulum modes stay at ω = 0)."""
+    model = build_model(physics_case(100.0, 5.0))
+    k_band = model.stiffness_band.copy()
+    k_band[HALF_BANDWIDTH, U] += 1.0e8
+    k_band[HALF_BANDWIDTH, PHI] += 1.0e6
+    m_band = model.mass_band
+    return model, k_band, m_band, band_to_dense(k_band), band_to_dense(m_band)
+
+
+def _run(m_band, k_band, state: MechanicalState, dt: float, steps: int):
+    n = m_band.shape[1]
+    solver = NewmarkSolver(m_band, k_band, np.zeros(n), 0.0, dt, 0.5, 0.25, 3, 1e-12)
+    zero = np.zeros(n)
+    for k in range(steps):
+        state, _ = solver.step(state, zero, _no_forces, (k + 1) * dt)
+        yield state
+
+
+def test_newmark_average_acceleration_conserves_energy(physics_case, band_to_dense) -> None:
+    """Undamped linear model, Newmark γ = 1/2, β = 1/4, random initial state, no loads.
+
+    Reference (Hughes, "The Finite Element Method", §9.1–9.2: the trapezoidal rule is
+    unconditionally stable and conserves E = ½ vᵀ M v + ½ qᵀ K q exactly for linear undamped
+    systems). 2000 steps of 1e-4 s, stiff top penalty (1e11 N/m) included.
+    Measured max relative drift 7e-15.
+    """
+    model, k_band, m_band, k, m = _linear_string(physics_case, band_to_dense)
+    n = model.n_dofs
+    rng = np.random.default_rng(1)
+    q0 = 1e-3 * rng.standard_normal(n)
+    q0[V : W + 1] = 0.0
+    v0 = 1e-2 * rng.standard_normal(n)
+    a0 = np.linalg.solve(m, -k @ q0)
+    e0 = 0.5 * v0 @ m @ v0 + 0.5 * q0 @ k @ q0
+    drift = 0.0
+    for st in _run(m_band, k_band, MechanicalState(q0, v0, a0), 1e-4, 2000):
+        energy = 0.5 * st.v @ m @ st.v + 0.5 * st.q @ k @ st.q
+        drift = max(drift, abs(energy / e0 - 1.0))
+    assert drift < 1e-9
+
+
+def test_newmark_observed_order_is_two(physics_case, band_to_dense) -> None:
+    """Displacement error at T = 0.2 s for dt, dt/2, dt/4 (dt = 1 ms) against dt/32.
+
+    Reference (Hughes, "The Finite Element Method", §9.1: Newmark is second-order accurate iff
+    γ = 1/2). Initial state: a sum of the modes between 1 and 20 Hz (smooth, in the
+    asymptotic range). Log–log slope expected 2 (accepted 1.8–2.2). Measured slope 2.00.
+    """
+    model, k_band, m_band, k, m = _linear_string(physics_case, band_to_dense)
+    w2, phi = sl.eigh(k, m)
+    freq = np.sqrt(np.abs(w2)) / (2.0 * math.pi)
+    band = (freq > 1.0) & (freq < 20.0)
+    assert band.sum() >= 5
+    q0 = phi[:, band].sum(axis=1)
+    q0 *= 1e-3 / np.abs(q0).max()
+    v0 = np.zeros(model.n_dofs)
+    a0 = np.linalg.solve(m, -k @ q0)
+    total = 0.2
+
+    def final(dt: float) -> np.ndarray:
+        states = _run(m_band, k_band, MechanicalState(q0, v0, a0.copy()), dt, round(total / dt))
+        *_, last = states
+        return last.q
+
+    base = 1e-3
+    reference = final(base / 32)
+    steps = np.array([base, base / 2, base / 4])
+    errors = np.array([np.linalg.norm(final(dt) - reference) for dt in steps])
+    slope = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert 1.8 <= slope <= 2.2, (errors, slope)
+
+
+def test_chord_kernel_equals_dense_node_frame_formulation(physics_case) -> None:
+    """``string_nonlinear_forces`` against f = −Σ_e [(N_e − N_ref,e) K_G,e + T_e K_T,e] q_e
+    − Ω_e G_e q̇_e in node frames (MODEL.md §3), N_e = row·q_e, T_e = row·q_e, Ω_e the mean
+    twist rate of the element's nodes. 3-D build-and-turn well (kick-off 50 m, 10°/30 m to
+    80°, azimuth 10°→60°), 81 nodes = 486 DOFs, random q, q̇, q̈ and reference tensions, large
+    twist. Each of the three terms is checked separately. Reference: the dense formulation is
+    the definition (tmᵀ K_chord tm) in ``build_model``; expected equal to 1e-9 relative.
+    Measured 2e-16 (all terms).
+    """
+    survey = {
+        "type": "build_and_turn",
+        "kop_md_m": 50.0,
+        "build_rate_deg_per_30m": 10.0,
+        "final_inclination_deg": 80.0,
+        "azimuth_start_deg": 10.0,
+        "azimuth_end_deg": 60.0,
+        "td_md_m": 400.0,
+        "station_spacing_m": 30.0,
+    }
+    model = build_model(
+        physics_case(
+            400.0, 5.0, survey=survey, fluid_density_kg_m3=1200.0, added_mass_coefficient=1.0
+        )
+    )
+    n, ne = model.n_dofs, model.n_elements
+    assert n >= 300
+    rng = np.random.default_rng(7)
+    q = 1e-2 * rng.standard_normal(n)
+    q[U::6] *= 10.0
+    q[PHI::6] = np.cumsum(rng.standard_normal(model.n_nodes)) + 300.0  # unbounded twist
+    v = rng.standard_normal(n)
+    a = rng.standard_normal(n)
+    reference = 1e4 * rng.standard_normal(ne)
+    idx = 6 * np.arange(ne)[:, None] + np.arange(12)[None, :]
+    first_phi = 6 * np.arange(ne) + PHI
+
+    def scatter(per_element: np.ndarray) -> np.ndarray:
+        out = np.zeros(n)
+        np.add.at(out, idx, -per_element)
+        return out
+
+    def dense(x: np.ndarray, xdot: np.ndarray, n_ref: np.ndarray):
+        """(axial, torque, gyroscopic) node-frame contributions to the force vector."""
+        xe, xde = x[idx], xdot[idx]
+        tension = np.einsum("ek,ek->e", model.axial_force_row, xe)
+        torque = np.einsum("ek,ek->e", model.torque_row, xe)
+        spin = 0.5 * (xdot[first_phi] + xdot[first_phi + 6])
+        kg_q = np.einsum("eij,ej->ei", model.geometric_axial, xe)
+        kt_q = np.einsum("eij,ej->ei", model.geometric_torque, xe)
+        g_v = np.einsum("eij,ej->ei", model.gyroscopic, xde)
+        return (
+            scatter((tension - n_ref)[:, None] * kg_q),
+            scatter(torque[:, None] * kt_q),
+            scatter(spin[:, None] * g_v),
+        )
+
+    def kernel(x: np.ndarray, xdot: np.ndarray, n_ref: np.ndarray, gyroscopic: bool):
+        force = np.zeros(n)
+        string_nonlinear_forces(
+            x,
+            xdot,
+            a,
+            model.axial_force_row,
+            model.torque_row,
+            n_ref,
+            model.node_to_chord,
+            model.geometric_axial_4,
+            model.geometric_torque_4,
+            model.gyroscopic_4,
+            np.zeros(model.n_nodes),
+            gyroscopic,
+            force,
+            np.zeros(ne),
+            np.zeros(ne),
+        )
+        return force
+
+    def rel(x: np.ndarray, y: np.ndarray) -> float:
+        assert np.linalg.norm(y) > 0.0
+        return float(np.linalg.norm(x - y) / np.linalg.norm(y))
+
+    axial, twist, gyro = dense(q, v, reference)
+    assert rel(kernel(q, v, reference, True), axial + twist + gyro) < 1e-9
+    # each term alone: torque (N = N_ref, no spin), gyroscopic (q = 0), axial (no twist, T = 0)
+    current = np.einsum("ek,ek->e", model.axial_force_row, q[idx])
+    assert rel(kernel(q, v, current, False), dense(q, v, current)[1]) < 1e-9
+    zero_q, zero_ref = np.zeros(n), np.zeros(ne)
+    assert rel(kernel(zero_q, v, zero_ref, True), dense(zero_q, v, zero_ref)[2]) < 1e-9
+    untwisted = q.copy()
+    untwisted[PHI::6] = 0.0
+    assert rel(kernel(untwisted, v, reference, False), dense(untwisted, v, reference)[0]) < 1e-9
+
+
+def test_imbalance_forcing_is_centrifugal_force_in_node_frame(physics_case) -> None:
+    """Mass-imbalance load at steady spin Ω and angle φ (paper eq. 2, MODEL.md §3).
+
+    Closed form (rotor dynamics, e.g. Genta, "Dynamics of Rotating Systems", unbalance):
+    F = m e Ω² (cos φ, sin φ) in (y, z), plus m e φ̈ (sin φ, −cos φ). m e per node = steel
+    mass × eccentricity of the tributary length. Measured error 0 (machine precision).
+    """
+    ecc = 0.01
+    model = build_model(physics_case(50.0, 5.0, overrides={"string.eccentricity_m": ecc}))
+    n, ne = model.n_dofs, model.n_elements
+    rng = np.random.default_rng(3)
+    q = np.zeros(n)
+    v = np.zeros(n)
+    a = np.zeros(n)
+    q[PHI::6] = phi = rng.uniform(-50.0, 50.0, model.n_nodes)
+    v[PHI::6] = omega = 12.0
+    a[PHI::6] = alpha = 3.0
+    force = np.zeros(n)
+    string_nonlinear_forces(
+        q,
+        v,
+        a,
+        model.axial_force_row,
+        np.zeros_like(model.torque_row),
+        np.zeros(ne),
+        model.node_to_chord,
+        model.geometric_axial_4,
+        model.geometric_torque_4,
+        model.gyroscopic_4,
+        model.imbalance_mass_m,
+        False,
+        force,
+        np.zeros(ne),
+        np.zeros(ne),
+    )
+    me = model.mesh.sections[0].steel_mass_per_length_kg_m * ecc * np.full(model.n_nodes, 5.0)
+    me[[0, -1]] *= 0.5
+    np.testing.assert_allclose(model.imbalance_mass_m, me, rtol=1e-12)
+    fy = me * (omega**2 * np.cos(phi) + alpha * np.sin(phi))
+    fz = me * (omega**2 * np.sin(phi) - alpha * np.cos(phi))
+    np.testing.assert_allclose(force[V::6], fy, rtol=1e-9, atol=1e-9 * np.abs(fy).max())
+    np.testing.assert_allclose(force[W::6], fz, rtol=1e-9, atol=1e-9 * np.abs(fz).max())
+
+
+def test_rotating_string_with_imbalance_whirls(physics_case) -> None:
+    """300 m vertical string, off bottom, e = 10 mm, spun up to 120 rpm (ramp 240 rpm/s).
+
+    Expected (rotor dynamics: synchronous unbalance response, e.g. Genta, "Dynamics of
+    Rotating Systems"; Jansen 1991 on drillstring whirl): the near-bottom node leaves the
+    static position (r = 0 in a vertical hole) and orbits forward, with the rotation, about
+    once per revolution: over the last second at 2 rev/s its orbit angle turns ≥ 1 revolution.
+    Measured: r grows 0 → 3–9 mm, orbit turns ~2.0 rev in the last second (2.0 rev of twist).
+    """
+    case = physics_case(
+        300.0,
+        5.0,
+        fluid_density_kg_m3=1200.0,
+        added_mass_coefficient=1.0,
+        overrides={
+            "string.eccentricity_m": 0.01,
+            "top_drive.ramp_rpm_per_s": 240.0,
+            "operation.rpm": 0.0,
+        },
+    )
+    sim = Simulation(case)
+    b = 6 * (sim.n_nodes - 2)
+    r_static = float(np.hypot(*sim.state.q[b + V : b + W + 1]))
+    sim.set_setpoints(rpm=120.0)
+    steps = round(2.0 / sim.dt_s)
+    angle, radius, twist = [], [], []
+    for k in range(steps):
+        sim.step()
+        if k % 10 == 0:
+            q = sim.state.q
+            angle.append(math.atan2(q[b + W], q[b + V]))
+            radius.append(math.hypot(q[b + V], q[b + W]))
+            twist.append(q[b + PHI])
+    radius_a = np.array(radius)
+    orbit = np.unwrap(np.array(angle))
+    half = len(orbit) // 2
+    assert abs(sim.sample().surface.top_drive_speed_rad_s - 4.0 * math.pi) < 0.1 * 4.0 * math.pi
+    assert radius_a[half:].min() > r_static + 1e-4
+    assert radius_a[half:].max() > 1e-3
+    turned = (orbit[-1] - orbit[half]) / (2.0 * math.pi)
+    assert turned >= 1.0, turned
+    assert (twist[-1] - twist[half]) > 0.0  # forward whirl: the orbit turns with the string
