@@ -21,6 +21,7 @@ closed, partial summary printed).
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import math
 import sys
@@ -121,6 +122,16 @@ def _add_setpoints(p: argparse.ArgumentParser) -> None:
         metavar="KN",
         help="weight-on-bit setpoint (kN)",
     )
+
+
+COMMAND_MODULES = (
+    "drill_sim_ros.commands.setpoint",
+    "drill_sim_ros.commands.node_bench",
+    "drill_sim_ros.commands.bags",
+    "drill_sim_ros.commands.sweep",
+)
+"""Modules that add subcommands: each has ``register(subparsers)`` and imports heavy things
+(rclpy, dask) only inside its command functions, so ``drill-sim --help`` stays fast."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -242,6 +253,14 @@ def build_parser() -> argparse.ArgumentParser:
     what.add_argument("--dump", action="store_true", help="print the embedded default case YAML")
     what.add_argument("--check", metavar="FILE", help="validate a case file; prints one OK line")
     case.set_defaults(func=_cmd_case)
+    for module_name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name != module_name:
+                raise
+            continue
+        module.register(sub)
     return parser
 
 

@@ -12,7 +12,7 @@ import yaml
 
 from drill_sim_ros.core.case import (
     OffBottomBitConfig,
-    QuasiStaticBitConfig,
+    PdcBitConfig,
     apply_overrides,
     case_from_mapping,
     default_case_text,
@@ -71,8 +71,9 @@ def test_default_case_loads_with_the_paper_values() -> None:
     assert drill_pipe.contact_diameter_m == drill_pipe.outer_diameter_m == 0.101
     assert case.contact.stiffness_n_m == 2.0e8
     assert (case.contact.mu_static, case.contact.mu_kinetic) == (0.3, 0.2)
-    assert isinstance(case.bit, QuasiStaticBitConfig)
+    assert isinstance(case.bit, PdcBitConfig)
     assert case.bit.blades == 4
+    assert len(case.bit.cutters) == 24
     assert case.solver.dt_ns == 200_000
     assert case.solver.jacobian == "reuse"
     assert [p.name for p in case.telemetry_points] == ["md1000", "md1530", "md1840", "md2140"]
@@ -154,9 +155,13 @@ BAD_CASES: list[tuple[str, Any, str, str]] = [
     ("operation.rpm", 300.0, "operation.rpm", "<= 250"),
     ("operation.wob_n", float("nan"), "operation.wob_n", "finite"),
     ("operation.wob_n", "40 kN", "operation.wob_n", "must be a number"),
-    ("bit.type", "roller_cone", "bit.type", "unknown type"),
-    ("bit.blades", 4.0, "bit.blades", "integer"),
+    ("bit.type", "tricone", "bit.type", "unknown type"),
+    ("bit.layout.blades", 4.0, "bit.layout.blades", "integer"),
     ("bit.radius_m", 0.1, "bit.radius_m", "<="),
+    ("bit.intrinsic_specific_energy_pa", 0.0, "bit.intrinsic_specific_energy_pa", "> 0"),
+    ("bit.contact_strength_pa", -1.0, "bit.contact_strength_pa", "> 0"),
+    ("bit.layout.cutter_diameter_m", 0.0, "bit.layout.cutter_diameter_m", "> 0"),
+    ("bit.predecessors", 0, "bit.predecessors", ">= 1"),
     ("well.survey.type", "spline", "well.survey.type", "unknown type"),
     ("well.survey.td_md_m", 1000.0, "well.survey.td_md_m", "> 1200"),
     ("well.hole_diameter_m", 0.0, "well.hole_diameter_m", "> 0"),
@@ -228,6 +233,37 @@ def test_telemetry_point_needs_exactly_one_position() -> None:
     with pytest.raises(CaseError) as info:
         case_from_mapping(mapping, SOURCE)
     assert info.value.key == "telemetry.points[0]"
+
+
+def _pdc_with_cutters(cutters: list[dict[str, float]]) -> dict[str, object]:
+    mapping = _raw()
+    del mapping["bit"]["layout"]
+    mapping["bit"]["cutters"] = cutters
+    return mapping
+
+
+def test_pdc_explicit_cutters_load_and_are_checked() -> None:
+    good = [
+        {"radius_m": 0.03, "blade_angle_deg": 0.0, "diameter_m": 0.013, "back_rake_deg": 20.0},
+        {"radius_m": 0.03, "blade_angle_deg": 180.0, "diameter_m": 0.013, "back_rake_deg": 20.0},
+    ]
+    case = case_from_mapping(_pdc_with_cutters(good), SOURCE)
+    assert isinstance(case.bit, PdcBitConfig)
+    assert case.bit.blades == 2
+    outside = [{**good[0], "radius_m": 0.09}]
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(_pdc_with_cutters(outside), SOURCE)
+    assert info.value.key == "bit.cutters[0].radius_m"
+    assert "outside the bit radius" in str(info.value)
+    duplicate = [good[0], dict(good[0])]
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(_pdc_with_cutters(duplicate), SOURCE)
+    assert info.value.key == "bit.cutters[1]"
+    assert "duplicate" in str(info.value)
+    bad_diameter = [{**good[0], "diameter_m": -0.01}]
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(_pdc_with_cutters(bad_diameter), SOURCE)
+    assert info.value.key == "bit.cutters[0].diameter_m"
 
 
 def test_off_bottom_bit_takes_no_keys() -> None:

@@ -69,7 +69,7 @@ def test_newmark_observed_order_is_two(physics_case, band_to_dense) -> None:
 
     Reference (Hughes, "The Finite Element Method", §9.1: Newmark is second-order accurate iff
     γ = 1/2). Initial state: a sum of the modes between 1 and 20 Hz (smooth, in the
-    asymptotic range). Log–log slope expected 2 (accepted 1.8–2.2). Measured slope 2.00.
+    asymptotic range). Log–log slope expected 2 (accepted 1.8–2.2). Measured slope 2.007.
     """
     model, k_band, m_band, k, m = _linear_string(physics_case, band_to_dense)
     w2, phi = sl.eigh(k, m)
@@ -102,7 +102,7 @@ def test_chord_kernel_equals_dense_node_frame_formulation(physics_case) -> None:
     80°, azimuth 10°→60°), 81 nodes = 486 DOFs, random q, q̇, q̈ and reference tensions, large
     twist. Each of the three terms is checked separately. Reference: the dense formulation is
     the definition (tmᵀ K_chord tm) in ``build_model``; expected equal to 1e-9 relative.
-    Measured 2e-16 (all terms).
+    Measured 2e-16 (sum of the three terms).
     """
     survey = {
         "type": "build_and_turn",

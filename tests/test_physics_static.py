@@ -22,7 +22,7 @@ def test_hanging_string_tension_is_buoyed_weight_below(physics_case) -> None:
     "Fundamentals of Drilling Engineering", buoyed weight): N(s) = ∫_s^L (ρ_s − ρ_f) A g ds'.
     A linear bar element with consistent loads is nodally exact, so its constant force is N at
     the element midpoint. Two sections (400 m pipe over 100 m collars). Hook load = total
-    buoyed weight. Measured max error 8e-7 (tension), hook within 1e-6.
+    buoyed weight. Measured max error 1.6e-6 (tension), hook load 9e-7.
     """
     sections = [
         {

@@ -41,6 +41,7 @@ __all__ = [
     "BitConfig",
     "Case",
     "ContactConfig",
+    "CutterConfig",
     "DampingConfig",
     "FluidConfig",
     "HoistConfig",
@@ -48,7 +49,9 @@ __all__ = [
     "MeshConfig",
     "OffBottomBitConfig",
     "OperationConfig",
+    "PdcBitConfig",
     "QuasiStaticBitConfig",
+    "RollerConeBitConfig",
     "SectionConfig",
     "SolverConfig",
     "StringConfig",
@@ -275,7 +278,7 @@ class OffBottomBitConfig:
 
 @dataclass(frozen=True, slots=True)
 class QuasiStaticBitConfig:
-    """PDC bit, Richard–Germay–Detournay cutting + wear-flat friction with a delayed depth of cut.
+    """Simple bit on bottom: contact spring against a bottom removed by delay-free Detournay laws.
 
     Attributes:
         radius_m: bit radius (m).
@@ -304,7 +307,94 @@ class QuasiStaticBitConfig:
     blades: int
 
 
-BitConfig = OffBottomBitConfig | QuasiStaticBitConfig
+@dataclass(frozen=True, slots=True)
+class CutterConfig:
+    """One circular PDC cutter on the bit face.
+
+    Attributes:
+        radius_m: distance of the cutter centre from the bit axis (m).
+        blade_angle_rad: angular position on the bit, measured in the drilling rotation
+            direction (rad).
+        profile_height_m: axial offset of the cutter tip above the bit's lowest point (m).
+        diameter_m: cutter diameter (m).
+        back_rake_rad: back-rake angle (rad).
+    """
+
+    radius_m: float
+    blade_angle_rad: float
+    profile_height_m: float
+    diameter_m: float
+    back_rake_rad: float
+
+
+@dataclass(frozen=True, slots=True)
+class PdcBitConfig:
+    """PDC bit with state-dependent delays (paper §3, eqs. 6–8; MODEL.md §6).
+
+    Cutting forces from the rock's intrinsic specific energy ε on each cutter's engaged
+    area (tangential ε A, axial ζ ε A), wear-flat friction from σ, l, μ, γ
+    (Richard–Germay–Detournay form).
+
+    Attributes:
+        radius_m: bit radius a (m).
+        intrinsic_specific_energy_pa: ε (Pa).
+        zeta: ratio of axial to tangential cutting force ζ (-).
+        contact_strength_pa: wear-flat contact strength σ (Pa).
+        wear_flat_length_m: total wear-flat length l (m).
+        friction_coefficient: wear-flat friction coefficient μ (-).
+        gamma: bit geometry factor γ (-).
+        predecessors: N_r, previous cutter passes searched for each cutter (-).
+        history_revolutions: angular span of the delay history (revolutions).
+        contact_depth_m: depth over which the wear-flat contact force ramps in (m).
+        cutters: the cutter layout.
+    """
+
+    type_name: ClassVar[str] = "pdc"
+
+    radius_m: float
+    intrinsic_specific_energy_pa: float
+    zeta: float
+    contact_strength_pa: float
+    wear_flat_length_m: float
+    friction_coefficient: float
+    gamma: float
+    predecessors: int
+    history_revolutions: float
+    contact_depth_m: float
+    cutters: tuple[CutterConfig, ...]
+
+    @property
+    def blades(self) -> int:
+        """Number of distinct blade angles."""
+        return len({round(c.blade_angle_rad, 9) for c in self.cutters})
+
+
+@dataclass(frozen=True, slots=True)
+class RollerConeBitConfig:
+    """Roller-cone bit on a lobed bottom (paper eqs. 9–10).
+
+    Attributes:
+        radius_m: bit radius r_h (m).
+        cones: number of cones n_b = lobes of the bottom pattern (-).
+        formation_stiffness_n_m: formation contact stiffness K_f (N/m).
+        formation_damping_n_s_m: formation contact damping (N·s/m).
+        lobe_amplitude_m: peak-to-peak height of the lobed bottom (m).
+        friction_coefficient: μ_f of T = r_h μ_f W / 3 (-).
+        drillability_m_per_n_rev: hole deepening per newton of WOB per revolution (m/(N·rev)).
+    """
+
+    type_name: ClassVar[str] = "roller_cone"
+
+    radius_m: float
+    cones: int
+    formation_stiffness_n_m: float
+    formation_damping_n_s_m: float
+    lobe_amplitude_m: float
+    friction_coefficient: float
+    drillability_m_per_n_rev: float
+
+
+BitConfig = OffBottomBitConfig | QuasiStaticBitConfig | PdcBitConfig | RollerConeBitConfig
 
 
 @dataclass(frozen=True, slots=True)
@@ -901,11 +991,120 @@ _QUASI_STATIC_KEYS = (
 )
 
 
+_PDC_KEYS = (
+    "radius_m",
+    "intrinsic_specific_energy_pa",
+    "zeta",
+    "contact_strength_pa",
+    "wear_flat_length_m",
+    "friction_coefficient",
+    "gamma",
+    "predecessors",
+)
+_PDC_OPTIONAL = ("history_revolutions", "contact_depth_m", "layout", "cutters")
+_LAYOUT_KEYS = (
+    "blades",
+    "cutters_per_blade",
+    "cutter_diameter_m",
+    "back_rake_deg",
+    "inner_radius_m",
+)
+_CUTTER_KEYS = ("radius_m", "blade_angle_deg", "diameter_m", "back_rake_deg")
+_ROLLER_CONE_KEYS = (
+    "radius_m",
+    "cones",
+    "formation_stiffness_n_m",
+    "formation_damping_n_s_m",
+    "lobe_amplitude_m",
+    "friction_coefficient",
+    "drillability_m_per_n_rev",
+)
+
+
+def _pdc(value: object, source: str, hole_diameter_m: float) -> PdcBitConfig:
+    fields = _Fields(value, source, "bit", ("type", *_PDC_KEYS), _PDC_OPTIONAL)
+    radius = fields.number("radius_m", gt=0.0, le=0.5 * hole_diameter_m * (1.0 + 1e-9))
+    if fields.has("layout") == fields.has("cutters"):
+        raise fields.error("layout", "give exactly one of 'layout' (generated) or 'cutters'")
+    cutters: list[CutterConfig] = []
+    if fields.has("layout"):
+        lay = _Fields(fields.raw("layout"), source, "bit.layout", _LAYOUT_KEYS)
+        blades = lay.integer("blades", ge=1)
+        per_blade = lay.integer("cutters_per_blade", ge=1)
+        diameter = lay.number("cutter_diameter_m", gt=0.0, lt=radius)
+        rake = math.radians(lay.number("back_rake_deg", ge=0.0, lt=80.0))
+        inner = lay.number("inner_radius_m", ge=0.0, lt=radius - 0.5 * diameter)
+        outer = radius - 0.5 * diameter
+        for b in range(blades):
+            for k in range(per_blade):
+                r = inner if per_blade == 1 else inner + (outer - inner) * k / (per_blade - 1)
+                cutters.append(CutterConfig(r, 2.0 * math.pi * b / blades, 0.0, diameter, rake))
+    else:
+        raw = fields.raw("cutters")
+        if not isinstance(raw, list) or not raw:
+            raise fields.error("cutters", "must be a non-empty list of cutters")
+        for i, item in enumerate(raw):
+            key = f"bit.cutters[{i}]"
+            cf = _Fields(item, source, key, _CUTTER_KEYS, ("profile_height_m",))
+            diameter = cf.number("diameter_m", gt=0.0)
+            r = cf.number("radius_m", ge=0.0)
+            if r > radius:
+                raise cf.error("radius_m", f"cutter outside the bit radius {radius:g} m")
+            cutters.append(
+                CutterConfig(
+                    r,
+                    math.radians(cf.number("blade_angle_deg")) % (2.0 * math.pi),
+                    cf.number("profile_height_m", ge=0.0, default=0.0),
+                    diameter,
+                    math.radians(cf.number("back_rake_deg", ge=0.0, lt=80.0)),
+                )
+            )
+        seen: dict[tuple[float, float], int] = {}
+        for i, c in enumerate(cutters):
+            spot = (round(c.radius_m, 6), round(c.blade_angle_rad, 6))
+            if spot in seen:
+                msg = f"duplicate cutter position (same radius and angle as cutters[{seen[spot]}])"
+                raise CaseError(source, f"bit.cutters[{i}]", msg)
+            seen[spot] = i
+    return PdcBitConfig(
+        radius_m=radius,
+        intrinsic_specific_energy_pa=fields.number("intrinsic_specific_energy_pa", gt=0.0),
+        zeta=fields.number("zeta", gt=0.0),
+        contact_strength_pa=fields.number("contact_strength_pa", gt=0.0),
+        wear_flat_length_m=fields.number("wear_flat_length_m", ge=0.0),
+        friction_coefficient=fields.number("friction_coefficient", ge=0.0),
+        gamma=fields.number("gamma", gt=0.0),
+        predecessors=fields.integer("predecessors", ge=1),
+        history_revolutions=fields.number("history_revolutions", gt=1.0, default=4.0),
+        contact_depth_m=fields.number("contact_depth_m", gt=0.0, default=1.0e-4),
+        cutters=tuple(cutters),
+    )
+
+
+def _roller_cone(value: object, source: str, hole_diameter_m: float) -> RollerConeBitConfig:
+    fields = _Fields(value, source, "bit", ("type", *_ROLLER_CONE_KEYS))
+    return RollerConeBitConfig(
+        radius_m=fields.number("radius_m", gt=0.0, le=0.5 * hole_diameter_m * (1.0 + 1e-9)),
+        cones=fields.integer("cones", ge=1),
+        formation_stiffness_n_m=fields.number("formation_stiffness_n_m", gt=0.0),
+        formation_damping_n_s_m=fields.number("formation_damping_n_s_m", ge=0.0),
+        lobe_amplitude_m=fields.number("lobe_amplitude_m", ge=0.0),
+        friction_coefficient=fields.number("friction_coefficient", ge=0.0),
+        drillability_m_per_n_rev=fields.number("drillability_m_per_n_rev", gt=0.0),
+    )
+
+
 def _bit(value: object, source: str, hole_diameter_m: float) -> BitConfig:
-    kind = _discriminator(value, source, "bit", ("quasi_static", "off_bottom"))
+    kind = _discriminator(
+        value, source, "bit", ("pdc", "roller_cone", "quasi_static", "off_bottom")
+    )
     if kind == "off_bottom":
         _Fields(value, source, "bit", ("type",))
         return OffBottomBitConfig()
+    if kind == "pdc":
+        return _pdc(value, source, hole_diameter_m)
+    if kind == "roller_cone":
+        return _roller_cone(value, source, hole_diameter_m)
     fields = _Fields(value, source, "bit", ("type", *_QUASI_STATIC_KEYS))
     # 1e-9 relative slack: radius 0.0825 against hole 0.165 / 2 must pass whatever rounding.
     return QuasiStaticBitConfig(

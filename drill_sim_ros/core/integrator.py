@@ -79,7 +79,9 @@ class StepReport:
 @numba.njit(cache=True)
 def _correction_ratio(
     delta: FloatArray, increment: FloatArray, tol: float
-) -> float:  # pragma: no cover
+) -> tuple[float, float]:  # pragma: no cover
+    """(worst ‖δ‖ / (ε‖Δ‖ + floor) over translations and rotations, max |δ|)."""
+    biggest = 0.0
     sd_t = 0.0
     sd_r = 0.0
     si_t = 0.0
@@ -91,10 +93,13 @@ def _correction_ratio(
             si_t += increment[i + k] ** 2
             sd_r += delta[i + 3 + k] ** 2
             si_r += increment[i + 3 + k] ** 2
+            big = max(abs(delta[i + k]), abs(delta[i + 3 + k]))
+            if big > biggest:
+                biggest = big
     floor = _FLOOR * np.sqrt(n / 2.0)
     rt = np.sqrt(sd_t) / (tol * np.sqrt(si_t) + floor)
     rr = np.sqrt(sd_r) / (tol * np.sqrt(si_r) + floor)
-    return float(max(rt, rr))
+    return float(max(rt, rr)), biggest
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -109,8 +114,10 @@ def _update(
     c4: float,
     linear: FloatArray,
     rhs: FloatArray,
+    dofs: NDArray[np.int64],
+    corr: FloatArray,
 ) -> bool:  # pragma: no cover
-    """Apply the correction −δ; track L += J0(−δ) = −R. Returns False on non-finite values."""
+    """Apply the correction −δ; track L += J0(−δ) = −R + U·corr. False on non-finite values."""
     ok = True
     for i in range(delta.size):
         d = -delta[i]
@@ -122,7 +129,24 @@ def _update(
         v[i] += c4 * d
         delta[i] = d
         linear[i] -= rhs[i]
+    for k in range(dofs.size):
+        linear[dofs[k]] += corr[k]
     return ok
+
+
+@numba.njit(cache=True, fastmath=True)
+def _incremental_rhs(
+    fnl: FloatArray,
+    fnl_new: FloatArray,
+    rhs: FloatArray,
+    dofs: NDArray[np.int64],
+    corr: FloatArray,
+) -> None:  # pragma: no cover
+    """R_{j+1} = f_nl,j − f_nl,j+1 + U·corr."""
+    for i in range(rhs.size):
+        rhs[i] = fnl[i] - fnl_new[i]
+    for k in range(dofs.size):
+        rhs[dofs[k]] += corr[k]
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -250,6 +274,9 @@ class NewmarkSolver:
         self._linear_valid = False
         self._steps_since_refresh = 0
         self._boundary_dofs = np.zeros(0, dtype=np.int64)
+        self._no_dofs = np.zeros(0, dtype=np.int64)
+        self._no_corr = np.zeros(0)
+        self._corr = np.zeros(0)
         self._z = np.zeros((mass_band.shape[1], 0))
         self._s = np.zeros((0, 0))
         self.factorizations = 1
@@ -272,6 +299,7 @@ class NewmarkSolver:
             dofs: global DOF indices.
         """
         self._boundary_dofs = np.asarray(dofs, dtype=np.int64)
+        self._corr = np.zeros(len(dofs))
         self._z, self._s = self._woodbury_basis(self.factor, self._inv_diag)
 
     def _woodbury_basis(
@@ -360,9 +388,10 @@ class NewmarkSolver:
             z, s = self._woodbury_basis(factor, inv_diag)
         else:
             z, s = self._z, self._s
-        dofs = self._boundary_dofs
-        low_rank = boundary_tangent is not None and dofs.size > 0
-        corr = np.zeros(dofs.size)
+        low_rank = boundary_tangent is not None and self._boundary_dofs.size > 0
+        dofs = self._boundary_dofs if low_rank else self._no_dofs
+        corr = self._corr if low_rank else self._no_corr
+        corr[:] = 0.0
         ratio = np.inf
         previous = np.inf
         iterations = 0
@@ -371,15 +400,12 @@ class NewmarkSolver:
             if low_rank:
                 assert boundary_tangent is not None
                 _low_rank_correct(delta, z, s, boundary_tangent(), dofs, corr)
-            if not _update(delta, dq, q, v, a, q0, self.c1, self.c4, linear, rhs):
+            if not _update(delta, dq, q, v, a, q0, self.c1, self.c4, linear, rhs, dofs, corr):
                 self._linear_valid = False
                 raise SolverDivergedError(time_s=time_s, what="non-finite Newton correction")
-            if low_rank:
-                linear[dofs] += corr
-            ratio = _correction_ratio(delta, dq, self.tolerance)
+            ratio, size = _correction_ratio(delta, dq, self.tolerance)
             if ratio <= 1.0:
                 break
-            size = float(np.abs(delta).max())
             if iterations >= 2 and size > 10.0 * previous and size > 1e-3:
                 self._linear_valid = False
                 raise SolverDivergedError(
@@ -390,9 +416,7 @@ class NewmarkSolver:
                 break
             nonlinear(q, v, a, fnl_new)
             if incremental:
-                np.subtract(fnl, fnl_new, out=rhs)
-                if low_rank:
-                    rhs[dofs] += corr
+                _incremental_rhs(fnl, fnl_new, rhs, dofs, corr)
             else:
                 self.linear_residual(q, v, a, linear)
                 np.subtract(linear, f_ext, out=rhs)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .bit_boundary import BitForces, BitKinematics, BitState, OffBottomBit, make_bit
+from .bit_boundary import BitForces, BitKinematics, OffBottomBit, make_bit
 from .case import Case
 from .contact import wall_contact_forces
 from .errors import SetpointError
@@ -77,7 +77,7 @@ class Simulation:
         self.dt_ns = case.solver.dt_ns
         self.top_drive = TopDrive(case.top_drive)
         self.hoist = Hoist(case.hoist)
-        self.bit = make_bit(case.bit)
+        self.bit = make_bit(case.bit, self.dt_s)
         self.blade_count = int(self.bit.blade_count)
         kd = HALF_BANDWIDTH
         n = model.n_dofs
@@ -114,6 +114,8 @@ class Simulation:
             jacobian=solver_cfg.jacobian,
         )
 
+        self.bit.set_c4(self.solver.c4)
+        self._has_bit = not isinstance(self.bit, OffBottomBit)
         if not isinstance(self.bit, OffBottomBit):
             self.solver.set_boundary_dofs((self._bit_dof, self._bit_dof + 3))
         self.telemetry_points = tuple(
@@ -168,8 +170,10 @@ class Simulation:
         self._hook_load_n = hook
         self.top_drive_state = TopDriveState()
         self._at_speed_s = 0.0
-        bit_md = float(self.model.node_md_m[-1] + static.q[self._bit_dof])
-        self.bit_state = BitState(hole_depth_m=bit_md + self.case.hoist.off_bottom_m)
+        kin = self._bit_kinematics(self.state.q, self.state.v)
+        self.bit_state = self.bit.initial_state(
+            kin.md_m + self.case.hoist.off_bottom_m, kin, self.step_count
+        )
         self._bit_forces = BitForces(0.0, 0.0, 0.0, (0.0,) * self.blade_count, False)
         self._last_report = StepReport(0, True, 0.0)
         self._stats.reset()
@@ -253,15 +257,13 @@ class Simulation:
             out,
             self._normal_force,
         )
-        kin = self._bit_kinematics(q, v)
-        forces = self.bit.forces(self.bit_state, kin)
-        t = self.bit.tangent(self.bit_state, kin, forces, self.solver.c4)
-        tangent = self._bit_tangent
-        tangent[0, 0], tangent[0, 1], tangent[1, 0], tangent[1, 1] = t
-        b = self._bit_dof
-        out[b] -= forces.wob_n
-        out[b + 3] -= forces.tob_n_m
-        self._bit_forces = forces
+        if self._has_bit:
+            wob, tob = self.bit.evaluate(
+                self.bit_state, self._bit_kinematics(q, v), self._bit_tangent
+            )
+            b = self._bit_dof
+            out[b] -= wob
+            out[b + 3] -= tob
         td = self.top_drive
         linear = td.unsaturated_torque(self.top_drive_state, float(v[_PHI0]))
         if abs(linear) > td.max_torque_n_m:

@@ -104,20 +104,35 @@ hoist:                              # hook + autodriller (MODEL.md §5)
   off_bottom_m: 0.02                # bit distance off bottom at the static start
 
 bit:
-  # PDC bit, Richard-Germay-Detournay-type cutting + wear-flat friction with the delayed depth
-  # of cut (paper eqs. 6-8). Rock and bit values: the RGD-type set quoted in MODEL.md §6.
-  type: quasi_static
+  # PDC bit with state-dependent delays (paper eqs. 6-8, MODEL.md §6): each cutter's depth of
+  # cut is its axial advance since the N_r predecessors on its track swept the same angle;
+  # cutting forces eps*A (tangential) and zeta*eps*A (axial) on the engaged circular-segment
+  # area, wear-flat friction sigma*a*l and mu*gamma*a*W_f/2 (Richard-Germay-Detournay form).
+  # Rock and bit values: the RGD-type set quoted in MODEL.md §6 (eps 60 MPa, zeta 0.6,
+  # sigma 60 MPa, mu 0.6, gamma 1, 4 blades).
+  type: pdc
   radius_m: 0.0825                  # 165 mm bit
-  contact_stiffness_n_m: 2.0e+8     # bit-rock axial contact
-  contact_damping_n_s_m: 1.0e+5
   intrinsic_specific_energy_pa: 60.0e+6   # epsilon
   zeta: 0.6
   contact_strength_pa: 60.0e+6      # sigma
-  wear_flat_length_m: 1.0e-3
+  wear_flat_length_m: 1.0e-3        # l (total)
   friction_coefficient: 0.6         # mu
   gamma: 1.0
-  blades: 4
-  # type: off_bottom                # alternative: no bit-rock contact (free bit end)
+  predecessors: 4                   # N_r: previous passes searched per cutter
+  history_revolutions: 4.0          # angular span of the delay history
+  contact_depth_m: 1.0e-4           # wear-flat contact ramps in over this depth of cut
+  layout:                           # generated: same radii on every blade (full redundancy)
+    blades: 4
+    cutters_per_blade: 6
+    cutter_diameter_m: 0.013
+    back_rake_deg: 20.0
+    inner_radius_m: 0.012
+  # Alternatives (see docs/case_format.md):
+  #   {type: roller_cone, radius_m: 0.0825, cones: 3, formation_stiffness_n_m: 5.0e+7,
+  #    formation_damping_n_s_m: 2.0e+4, lobe_amplitude_m: 1.0e-3, friction_coefficient: 0.25,
+  #    drillability_m_per_n_rev: 1.5e-7}
+  #   {type: quasi_static, ...}  delay-free Detournay reaction on a stiff bottom
+  #   {type: off_bottom}         free bit end
 
 solver:                             # Newmark + modified Newton (paper §4, MODEL.md §7)
   dt_s: 2.0e-4                      # must be a whole number of nanoseconds
