@@ -10,6 +10,7 @@ rotating string off bottom returns to, so its hook load is the rotating off-bott
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numba
@@ -117,17 +118,29 @@ def _relax(
     external_force: FloatArray,
     contact_stiffness_n_m: float,
     q_start: FloatArray,
-    dt_s: float = 5.0e-4,
-    damping_1_s: float = 8.0,
-    max_time_s: float = 12.0,
+    dt_s: float = 2.0e-3,
+    damping_1_s: float = 20.0,
+    max_time_s: float = 1.5,
 ) -> FloatArray:
-    """Damped dynamic relaxation toward the static state (pseudo-time, no friction)."""
+    """Damped dynamic relaxation toward the static contact set (pseudo-time, no friction).
+
+    Only the contact set has to come out right — Newton polishes the rest — so a short, heavily
+    damped pseudo-time at a large step is enough. The iteration matrix carries a wall spring
+    k_c on every lateral DOF (cancelled exactly in the nonlinear forces), which keeps the
+    frozen-matrix iteration contracting at that step whether a node touches or not.
+    """
     from .integrator import MechanicalState, NewmarkSolver  # local: integrator imports banded
 
     n = model.n_dofs
     kd = mass_band.shape[0] - 1
     damping = damping_1_s * mass_band[kd].copy()
-    solver = NewmarkSolver(mass_band, stiffness_band, damping, 0.0, dt_s, max_iterations=4)
+    springs = np.zeros(n)
+    springs[1::6] = contact_stiffness_n_m
+    springs[2::6] = contact_stiffness_n_m
+    springs[1:3] = 0.0  # the top node is guided by the top drive
+    augmented = stiffness_band.copy()
+    augmented[kd] += springs
+    solver = NewmarkSolver(mass_band, augmented, damping, 0.0, dt_s, max_iterations=6)
     n_el = model.n_elements
     no_reference = np.zeros(n_el)
     tension = np.zeros(n_el)
@@ -167,12 +180,13 @@ def _relax(
             out,
             fn,
         )
+        out += springs * x
 
     state = MechanicalState(q_start.copy(), np.zeros(n), np.zeros(n))
     steps = int(max_time_s / dt_s)
     for k in range(1, steps + 1):
         state, _ = solver.step(state, external_force, nonlinear, k * dt_s)
-        if k * dt_s > 1.0 and k % 200 == 0 and float(np.abs(state.v).max()) < 1e-5:
+        if k % 50 == 0 and float(np.abs(state.v).max()) < 1e-4:
             break
     return state.q
 
@@ -202,9 +216,8 @@ def solve_static(
         stiffness_band: linear stiffness including the hook spring (banded).
         external_force: gravity and the hook's block-side force (n,).
         contact_stiffness_n_m: wall contact stiffness (N/m).
-        mass_band: mass matrix; when given, a damped dynamic relaxation first finds the
-            contact set, which Newton then polishes (Newton alone adds one contact per few
-            iterations on a long deviated string).
+        mass_band: mass matrix; when given and Newton from the low-side guess fails, a
+            damped dynamic relaxation first finds the contact set and Newton is retried.
         max_iterations: Newton iteration limit.
 
     Returns:
@@ -273,39 +286,56 @@ def solve_static(
         return r - external_force - fnl
 
     scale = max(float(np.abs(external_force).max()), 1.0)
-    if mass_band is not None:
-        q = _relax(model, k_static, mass_band, external_force, contact_stiffness_n_m, q)
+    try:
+        return _newton(
+            model, k_static, q, residual, tension, fn, contact_stiffness_n_m, scale, max_iterations
+        )
+    except SolverDivergedError:
+        if mass_band is None:
+            raise
+    q = _relax(model, k_static, mass_band, external_force, contact_stiffness_n_m, q)
+    return _newton(
+        model, k_static, q, residual, tension, fn, contact_stiffness_n_m, scale, max_iterations
+    )
+
+
+def _newton(
+    model: FEModel,
+    k_static: FloatArray,
+    q: FloatArray,
+    residual: Callable[[FloatArray], FloatArray],
+    tension: FloatArray,
+    fn: FloatArray,
+    contact_stiffness_n_m: float,
+    scale: float,
+    max_iterations: int,
+) -> StaticSolution:
+    n = model.n_dofs
+    kd = k_static.shape[0] - 1
     r = residual(q)
-    norm = float(np.linalg.norm(r))
-    # Levenberg–Marquardt damping: the penalty contact makes the first Newton steps wild
-    # (a free horizontal string is a soft cantilever until it finds the wall); a diagonal
-    # shift λ that shrinks on success and grows on failure keeps every step a descent step.
-    shift = 1.0e5
+    # Newton with the active set re-read at every iteration and full steps, limited only so
+    # that no lateral increment exceeds the largest clearance (a primal–dual active-set
+    # iteration for the penalty wall, which settles in a few iterations once the relaxation
+    # has put the contact set nearly right). Monotone line searches stall here: they admit
+    # one new contact per few iterations.
+    cap = max(float(model.clearance_m.max()), 1e-3)
+    lateral = np.zeros(n, dtype=bool)
+    lateral[1::6] = True
+    lateral[2::6] = True
     for iteration in range(1, max_iterations + 1):
         tangent = k_static.copy()
         add_element_band(tangent, model.geometric_axial, tension.copy())
         contact_tangent_band(tangent, q, model.clearance_m, fn, contact_stiffness_n_m, 1.0)
         full = _upper_to_general(tangent)
         _add_tension_derivative(full, q, model.geometric_axial, model.axial_force_row)
-        accepted = False
-        for _ in range(40):
-            shifted = full.copy()
-            shifted[kd] += shift
-            delta = solve_banded((kd, kd), shifted, -r)
-            trial = q + delta
-            r_trial = residual(trial)
-            norm_trial = float(np.linalg.norm(r_trial))
-            if np.isfinite(norm_trial) and norm_trial < norm:
-                accepted = True
-                shift = max(shift * 0.2, 1e-6)
-                break
-            shift *= 8.0
-        if not accepted:
-            break
-        q, r, norm = trial, r_trial, norm_trial
+        delta = solve_banded((kd, kd), full, -r)
+        biggest = float(np.abs(delta[lateral]).max())
+        if biggest > cap:
+            delta *= cap / biggest
+        q = q + delta
+        r = residual(q)
         worst = float(np.abs(r).max())
         if worst < 1e-6 * scale:
-            residual(q)
             return StaticSolution(q, tension.copy(), fn.copy(), iteration, worst)
     raise SolverDivergedError(
         time_s=0.0,
