@@ -43,6 +43,7 @@ from drill_sim_ros.core.errors import BagError
 from drill_sim_ros.core.telemetry import TelemetrySample
 
 __all__ = [
+    "DEFAULT_CHUNK_MAX_SPAN_NS",
     "DEFAULT_CHUNK_SIZE_BYTES",
     "ROSBAG2_VERSION",
     "TelemetryBagWriter",
@@ -52,8 +53,17 @@ __all__ = [
 ROSBAG2_VERSION: Literal[9] = 9
 """rosbag2 metadata version written (Jazzy's)."""
 
-DEFAULT_CHUNK_SIZE_BYTES = 1 << 20
-"""Uncompressed MCAP chunk size (bytes) at which a chunk is closed and written out."""
+DEFAULT_CHUNK_SIZE_BYTES = 512 << 10
+"""Uncompressed MCAP chunk size (bytes) at which a chunk is closed and written out.
+
+A writer killed before ``close()`` loses its open chunk (``drill-sim recover`` rebuilds the
+rest). The default paper case at the default 200 Hz telemetry writes ≈ 0.72 MB per second of
+sim time, so 512 KiB holds ≈ 0.7 s; :data:`DEFAULT_CHUNK_MAX_SPAN_NS` bounds it at any rate.
+"""
+
+DEFAULT_CHUNK_MAX_SPAN_NS = 1_000_000_000
+"""Log-time span (ns) after which a chunk is closed whatever its size: at most 1 s of sim time
+is ever held in memory (and lost if the process is killed)."""
 
 _MESSAGE_HEADER = struct.Struct("<BQHIQQ")
 _UNSPECIFIED = QosTime(0, 0)  # RMW_DURATION_UNSPECIFIED: the rmw default (infinite)
@@ -88,13 +98,24 @@ class _ChunkedMcapWriter(McapWriter):
     """rosbags' MCAP storage with a configurable chunk size (rosbags fixes it at 1 MiB).
 
     Smaller chunks lose less when a writer is killed before ``close()`` (the open chunk is
-    lost); larger ones compress better.
+    lost); larger ones compress better. A chunk is also closed before a message whose log time
+    is ``chunk_max_span_ns`` or more after the chunk's first one, and every closed chunk is
+    flushed to the OS at once, so a killed process loses at most the open chunk.
     """
 
     chunk_size_bytes: int = DEFAULT_CHUNK_SIZE_BYTES
+    chunk_max_span_ns: int = DEFAULT_CHUNK_MAX_SPAN_NS
+
+    def close_chunk(self) -> None:
+        super().close_chunk()
+        # Out of Python's buffer into the page cache: survives SIGKILL of this process.
+        self.bio.flush()
 
     def write(self, connection: Connection, timestamp: int, data: bytes | memoryview) -> None:
-        # Same records as McapWriter.write; only the chunk-size test differs.
+        # Same records as McapWriter.write; only the chunk-closing tests differ.
+        pending = self.chunk
+        if pending.msgs and timestamp - pending.message_start_time >= self.chunk_max_span_ns:
+            self.close_chunk()
         self.message_start_time = min(timestamp, self.message_start_time)
         self.message_end_time = max(timestamp, self.message_end_time)
         self.channel_stats[connection.id] += 1
@@ -141,6 +162,7 @@ class TelemetryBagWriter:
         chunk_size_bytes: uncompressed chunk size (bytes) at which a chunk is written out.
         custom_data: string key → value pairs stored in ``metadata.yaml``'s ``custom_data``
             (e.g. the command that produced the bag).
+        chunk_max_span_ns: log-time span (ns) after which a chunk is closed whatever its size.
 
     Raises:
         BagError: the path exists, cannot be created, a point name cannot be a topic name, or
@@ -156,6 +178,7 @@ class TelemetryBagWriter:
         *,
         chunk_size_bytes: int = DEFAULT_CHUNK_SIZE_BYTES,
         custom_data: Mapping[str, str] | None = None,
+        chunk_max_span_ns: int = DEFAULT_CHUNK_MAX_SPAN_NS,
     ) -> None:
         self.path = Path(path)
         if self.path.exists():
@@ -163,6 +186,9 @@ class TelemetryBagWriter:
             raise BagError(msg)
         if chunk_size_bytes <= 0:
             msg = f"chunk_size_bytes must be positive, got {chunk_size_bytes}"
+            raise BagError(msg)
+        if chunk_max_span_ns <= 0:
+            msg = f"chunk_max_span_ns must be positive, got {chunk_max_span_ns}"
             raise BagError(msg)
         self.messages = TelemetryMessages(point_names, blade_count)
         self._specs: dict[str, TopicSpec] = {s.topic: s for s in self.messages.topic_specs()}
@@ -184,6 +210,7 @@ class TelemetryBagWriter:
             raise BagError(msg) from exc
         assert isinstance(writer.storage, _ChunkedMcapWriter)
         writer.storage.chunk_size_bytes = chunk_size_bytes
+        writer.storage.chunk_max_span_ns = chunk_max_span_ns
         self._writer: _Rosbag2Writer | None = writer
 
     def __enter__(self) -> Self:
@@ -289,6 +316,36 @@ class TelemetryBagWriter:
         writer.write(connection, int(time_ns), rawdata)
         self._counts[topic] += 1
 
+    def register_topic(
+        self,
+        topic: str,
+        msgtype: str,
+        *,
+        offered_qos_profiles: Sequence[Qos] | None = None,
+        transient_local: bool | None = None,
+    ) -> None:
+        """Register a topic before its first message, with the QoS its publishers offered.
+
+        Used by recorders that subscribe to a graph (``drill-sim record``); :meth:`write_raw`
+        registers unknown topics by itself with the telemetry table's QoS.
+
+        Args:
+            topic: topic name.
+            msgtype: ROS 2 message type; must be in the Jazzy typestore.
+            offered_qos_profiles: the publishers' offered QoS, recorded in ``metadata.yaml`` and
+                the MCAP channel; ``None`` uses :func:`qos_profile` (with ``transient_local``).
+            transient_local: durability when ``offered_qos_profiles`` is ``None``; ``None``
+                uses the telemetry table's.
+
+        Raises:
+            BagError: the bag is closed, the topic is registered already, the type conflicts
+                with the telemetry table or is not in the typestore.
+        """
+        if topic in self._connections:
+            msg = f"topic {topic} is registered already"
+            raise BagError(msg)
+        self._add_connection(topic, msgtype, transient_local, offered_qos_profiles)
+
     def close(self) -> None:
         """Finish the MCAP file and write ``metadata.yaml``; idempotent."""
         writer, self._writer = self._writer, None
@@ -301,7 +358,13 @@ class TelemetryBagWriter:
             msg = f"cannot close bag {self.path}: {exc}"
             raise BagError(msg) from exc
 
-    def _add_connection(self, topic: str, msgtype: str, transient_local: bool | None) -> Connection:
+    def _add_connection(
+        self,
+        topic: str,
+        msgtype: str,
+        transient_local: bool | None,
+        offered_qos_profiles: Sequence[Qos] | None = None,
+    ) -> Connection:
         writer = self._writer
         if writer is None:
             msg = f"bag {self.path} is closed"
@@ -317,7 +380,11 @@ class TelemetryBagWriter:
                 topic,
                 msgtype,
                 typestore=self.messages.typestore,
-                offered_qos_profiles=[qos_profile(transient_local=transient_local)],
+                offered_qos_profiles=(
+                    [qos_profile(transient_local=transient_local)]
+                    if offered_qos_profiles is None
+                    else list(offered_qos_profiles)
+                ),
             )
         except (KeyError, TypesysError) as exc:
             msg = f"message type {msgtype} of topic {topic} is not in the ROS 2 Jazzy typestore"

@@ -16,6 +16,9 @@ from scipy.linalg import lapack
 
 from .errors import SolverDivergedError
 
+FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
+"""numba fastmath flags without nnan/ninf: the kernels must still see (and report) NaN and inf."""
+
 __all__ = ["KD", "band_cholesky", "band_cholesky_solve", "band_matvec2", "band_symv"]
 
 FloatArray = NDArray[np.float64]
@@ -54,7 +57,7 @@ of the diagonal precomputed, a solve costs ~20 µs for the default case (n = 172
 """
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def band_cholesky_solve(
     u: FloatArray, inv_diag: FloatArray, b: FloatArray, x: FloatArray
 ) -> None:  # pragma: no cover
@@ -91,7 +94,7 @@ def band_cholesky_solve(
             x[i] -= u[j, KD + i - j] * xj
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def band_symv(a: FloatArray, x: FloatArray, y: FloatArray) -> None:  # pragma: no cover
     """y = A x for a symmetric matrix in transposed upper band storage (n, KD+1).
 
@@ -119,7 +122,7 @@ def band_symv(a: FloatArray, x: FloatArray, y: FloatArray) -> None:  # pragma: n
         y[j] += acc
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def band_matvec2(
     a: FloatArray, xa: FloatArray, b: FloatArray, xb: FloatArray, y: FloatArray
 ) -> None:  # pragma: no cover

@@ -15,12 +15,14 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from .banded import FAST
+
 __all__ = ["friction_coefficient", "wall_contact_forces"]
 
 FloatArray = NDArray[np.float64]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def friction_coefficient(
     slip_m_s: float, mu_static: float, mu_kinetic: float, stribeck_m_s: float
 ) -> float:  # pragma: no cover
@@ -38,7 +40,7 @@ def friction_coefficient(
     return mu_kinetic + (mu_static - mu_kinetic) * math.exp(-abs(slip_m_s) / stribeck_m_s)
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def wall_contact_forces(
     q: FloatArray,
     vel: FloatArray,

@@ -32,7 +32,7 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def history_lookup(
     angle: FloatArray,
     surface: FloatArray,
@@ -82,7 +82,7 @@ def history_lookup(
     )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def history_push(
     angle: FloatArray,
     surface: FloatArray,

@@ -38,7 +38,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .banded import band_cholesky, band_cholesky_solve, band_matvec2, band_symv
+from .banded import FAST, band_cholesky, band_cholesky_solve, band_matvec2, band_symv
 from .errors import SolverDivergedError
 
 __all__ = ["MechanicalState", "NewmarkSolver", "StepReport"]
@@ -76,7 +76,7 @@ class StepReport:
     correction_ratio: float
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _correction_ratio(
     delta: FloatArray, increment: FloatArray, tol: float
 ) -> tuple[float, float]:  # pragma: no cover
@@ -102,7 +102,7 @@ def _correction_ratio(
     return float(max(rt, rr)), biggest
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _update(
     delta: FloatArray,
     dq: FloatArray,
@@ -134,7 +134,7 @@ def _update(
     return ok
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _incremental_rhs(
     fnl: FloatArray,
     fnl_new: FloatArray,
@@ -149,7 +149,7 @@ def _incremental_rhs(
         rhs[dofs[k]] += corr[k]
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _predict(
     q0: FloatArray,
     v0: FloatArray,
@@ -173,7 +173,7 @@ def _predict(
         work[i] = d + beta_r * dt * a0[i]
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _predicted_residual(
     linear: FloatArray,
     k0_work: FloatArray,
@@ -190,7 +190,7 @@ def _predicted_residual(
         rhs[i] = linear[i] - f_ext[i] - fnl[i]
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _low_rank_correct(
     delta: FloatArray,
     z: FloatArray,
@@ -204,9 +204,17 @@ def _low_rank_correct(
     With Z = J0⁻¹ U and S = Uᵀ Z: x = y − Z (I + C S)⁻¹ C Uᵀ y.
     """
     k = dofs.size
+    for i in range(k):
+        for j in range(k):
+            if not (np.isfinite(c[i, j]) and np.isfinite(s[i, j])):
+                delta[:] = np.nan  # reported as a non-finite correction by the caller
+                return
     yb = np.empty(k)
     for i in range(k):
         yb[i] = delta[dofs[i]]
+        if not np.isfinite(yb[i]):
+            delta[:] = np.nan
+            return
     m = np.eye(k) + c @ s
     w = np.linalg.solve(m, c @ yb)
     n = delta.size
@@ -322,6 +330,14 @@ class NewmarkSolver:
         self._work[:] = q + self.beta_r * v
         band_matvec2(self._mass_t, a, self._stiffness_t, self._work, out)
         out += self.damping_diagonal * v
+
+    def prepare_linear(self, state: MechanicalState) -> None:
+        """Make the tracked linear forces valid for ``state`` (refresh if stale or due)."""
+        if not self._linear_valid or self._steps_since_refresh >= _REFRESH_STEPS:
+            self.linear_residual(state.q, state.v, state.a, self._linear)
+            self._linear_valid = True
+            self._steps_since_refresh = 0
+        self._steps_since_refresh += 1
 
     def invalidate(self) -> None:
         """Forget the tracked linear forces (call when the state is replaced from outside)."""

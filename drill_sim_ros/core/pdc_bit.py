@@ -31,6 +31,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from .banded import FAST
 from .bit_boundary import (
     STUCK_SPEED_RAD_S,
     TORQUE_REGULARISATION_RAD_S,
@@ -84,7 +85,7 @@ def predecessor_angles(config: PdcBitConfig) -> tuple[FloatArray, FloatArray]:
     return angles, heights
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _pdc_forces(
     angle: FloatArray,
     surface: FloatArray,
@@ -219,12 +220,36 @@ class PdcBit:
         self.depth_m = np.zeros(len(cutters))
         self.delay_steps = np.zeros(len(cutters))
         self._out = np.zeros(8)
+        cfg = config
+        self._params = np.array(
+            [
+                cfg.intrinsic_specific_energy_pa,
+                cfg.zeta,
+                self.wear_flat_force_n,
+                self.wear_flat_arm_m,
+                cfg.contact_depth_m,
+                TORQUE_REGULARISATION_RAD_S,
+                0.0,
+                0.0,
+            ]
+        )
         self._c4 = 0.0
         self._step = 0
+
+    def kernel_params(self) -> FloatArray:
+        """Scalar parameters of :func:`_pdc_forces` for the compiled step (updated in place)."""
+        p = self._params
+        p[7] = float(self._step + 1)
+        return p
+
+    def kernel_out(self) -> FloatArray:
+        """The output buffer the compiled step writes (W, T, tangent, on_bottom, d_max)."""
+        return self._out
 
     def set_c4(self, c4: float) -> None:
         """∂q̇/∂q of the integrator, for the tangent's velocity terms."""
         self._c4 = c4
+        self._params[6] = c4
 
     def initial_state(self, hole_depth_m: float, kin: BitKinematics, step: int) -> BitState:
         """A flat-bottomed hole at ``hole_depth_m``; history filled with it."""

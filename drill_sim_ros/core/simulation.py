@@ -25,10 +25,12 @@ from numpy.typing import NDArray
 from .bit_boundary import BitForces, BitKinematics, OffBottomBit, make_bit
 from .case import Case
 from .contact import wall_contact_forces
-from .errors import SetpointError
+from .errors import SetpointError, SolverDivergedError
+from .fused_step import fused_step
 from .hoist import Hoist, HoistPhase, HoistState
 from .integrator import MechanicalState, NewmarkSolver, StepReport
 from .model import DOF_PER_NODE, HALF_BANDWIDTH, FEModel, build_model
+from .pdc_bit import PdcBit
 from .static_equilibrium import StaticSolution, add_element_band, contact_tangent_band, solve_static
 from .statistics import RunStatistics, StatisticsAccumulator
 from .string_forces import string_nonlinear_forces
@@ -116,6 +118,28 @@ class Simulation:
 
         self.bit.set_c4(self.solver.c4)
         self._has_bit = not isinstance(self.bit, OffBottomBit)
+        self._fused: dict[str, FloatArray] | None = None
+        if solver_cfg.jacobian == "reuse" and isinstance(self.bit, PdcBit | OffBottomBit):
+            c = case.contact
+            s = self.solver
+            self._fused = {
+                "td_params": np.zeros(4),
+                "report": np.zeros(5),
+                "empty": np.zeros(8),
+                "empty2": np.zeros((0, 1)),
+                "bit_out": np.zeros(8),
+                "solver_params": np.array([s.dt_s, s.beta_r, s.c1, s.c4, s.tolerance]),
+                "contact_params": np.array(
+                    [
+                        c.stiffness_n_m,
+                        c.damping_n_s_m,
+                        c.mu_static,
+                        c.mu_kinetic,
+                        c.stribeck_velocity_m_s,
+                        c.regularisation_velocity_m_s,
+                    ]
+                ),
+            }
         if not isinstance(self.bit, OffBottomBit):
             self.solver.set_boundary_dofs((self._bit_dof, self._bit_dof + 3))
         self.telemetry_points = tuple(
@@ -310,11 +334,20 @@ class Simulation:
         f[_PHI0] += td.kp_n_m_s * tds.reference_rad_s + td.ki_n_m * tds.integral_rad
         f[_U0] += self.hoist.hook_force_constant(self.hoist_state, dt)
         time_s = (self.step_count + 1) * dt
-        tangent = self._tangent_extra if self.case.solver.jacobian == "per_step" else None
-        self._string_force_fresh = True
-        state, report = self.solver.step(
-            self.state, f, self._nonlinear, time_s, tangent, self._boundary_tangent
-        )
+        try:
+            if self._fused is not None:
+                state, report = self._fused_step(f, time_s)
+            else:
+                tangent = self._tangent_extra if self.case.solver.jacobian == "per_step" else None
+                self._string_force_fresh = True
+                state, report = self.solver.step(
+                    self.state, f, self._nonlinear, time_s, tangent, self._boundary_tangent
+                )
+        except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+            # A blown-up state surfaces as a floating-point error somewhere in the kernels;
+            # it is the same divergence, reported with its sim time.
+            self.solver.invalidate()
+            raise SolverDivergedError(time_s=time_s, what=f"{type(exc).__name__}: {exc}") from exc
         self.state = state
         self._last_report = report
         q, v = state.q, state.v
@@ -326,6 +359,67 @@ class Simulation:
         self._bit_forces = self.bit.forces(self.bit_state, kin)
         self.bit_state = self.bit.commit(self.bit_state, kin, self._bit_forces, dt)
         self._accumulate(kin, report)
+
+    def _fused_step(self, f_ext: FloatArray, time_s: float) -> tuple[MechanicalState, StepReport]:
+        fused = self._fused
+        assert fused is not None
+        solver = self.solver
+        model = self.model
+        state = self.state
+        n = self.n_dofs
+        q, v, a, dq = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        solver.prepare_linear(state)
+        td = self.top_drive
+        tds = self.top_drive_state
+        td_params = fused["td_params"]
+        td_params[0] = td.kp_n_m_s
+        td_params[1] = tds.reference_rad_s
+        td_params[2] = td.ki_n_m * tds.integral_rad
+        td_params[3] = td.max_torque_n_m
+        bit = self.bit
+        has_bit = isinstance(bit, PdcBit)
+        if has_bit:
+            assert isinstance(bit, PdcBit)
+            hist = bit.history
+            bit_params = bit.kernel_params()
+            cut = (bit.radius, bit.half_diameter, bit.cos_rake, bit.height)
+            pred = (bit.pred_angle, bit.pred_height)
+            depth, delay = bit.depth_m, bit.delay_steps
+            bit_out = bit.kernel_out()
+            h_arrays = (hist.angle, hist.surface, hist.step, hist.head, hist.count)
+        else:
+            bit_params = fused["empty"]
+            empty = fused["empty"]
+            cut = (empty, empty, empty, empty)
+            pred = (fused["empty2"], fused["empty2"])
+            depth, delay = empty, empty
+            bit_out = fused["bit_out"]
+            h_arrays = (empty, empty, empty, -1, 0)
+        report = fused["report"]
+        status = fused_step(
+            state.q, state.v, state.a, q, v, a, dq,
+            solver._work, solver._delta, solver._rhs, solver._fnl, solver._fnl_new,
+            solver._linear, f_ext, solver._stiffness_t, solver.factor, solver._inv_diag,
+            solver.damping_diagonal, solver._z, solver._s,
+            solver._boundary_dofs if has_bit else solver._no_dofs,
+            solver._corr if has_bit else solver._no_corr,
+            fused["solver_params"], solver.max_iterations,
+            model.axial_force_row, model.torque_row, self._reference_tension,
+            model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
+            model.gyroscopic_4, model.imbalance_mass_m, self._string_force,
+            self._axial_force, self._torque,
+            model.clearance_m, model.contact_radius_m, fused["contact_params"],
+            self._normal_force,
+            has_bit, self._bit_dof, float(model.node_md_m[-1]),
+            *h_arrays, *cut, *pred, bit_params, self.bit_state.max_angle_rad,
+            depth, delay, bit_out, self._bit_tangent, td_params, report,
+        )  # fmt: skip
+        if status != 0:
+            solver.invalidate()
+            what = "non-finite Newton correction" if status == 1 else "Newton correction growing"
+            raise SolverDivergedError(time_s=time_s, what=what)
+        self._contact_count = int(report[3])
+        return MechanicalState(q, v, a), StepReport(int(report[0]), report[1] > 0.5, report[2])
 
     def advance(self, n_steps: int) -> None:
         """Advance ``n_steps`` solver steps."""

@@ -49,7 +49,7 @@ class StaticSolution:
     residual_n: float
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def add_element_band(
     ab: FloatArray, mats: FloatArray, scale: FloatArray
 ) -> None:  # pragma: no cover
@@ -65,7 +65,7 @@ def add_element_band(
                 ab[kd + i - j, first + j] += s * mats[e, i, j]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def contact_tangent_band(
     ab: FloatArray,
     q: FloatArray,
@@ -95,7 +95,7 @@ def contact_tangent_band(
         ab[kd - 1, b + 2] += scale * kyz
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _add_tension_derivative(
     full: FloatArray, q: FloatArray, geometric_axial: FloatArray, axial_force_row: FloatArray
 ) -> None:  # pragma: no cover

@@ -31,7 +31,7 @@ SHOCK_THRESHOLDS_G: tuple[float, ...] = (5.0, 10.0, 25.0)
 _WHIRL_SECTORS = 36
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _accumulate_points(
     q: NDArray[np.float64],
     v: NDArray[np.float64],

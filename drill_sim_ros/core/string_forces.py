@@ -14,12 +14,14 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from .banded import FAST
+
 __all__ = ["string_nonlinear_forces"]
 
 FloatArray = NDArray[np.float64]
 
 
-@numba.njit(cache=True, fastmath=True)
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def string_nonlinear_forces(
     q: FloatArray,
     vel: FloatArray,

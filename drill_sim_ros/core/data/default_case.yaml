@@ -72,7 +72,7 @@ fluid:
 
 contact:                            # wall contact (paper Table 1, eq. 5)
   stiffness_n_m: 2.0e+8
-  damping_n_s_m: 2.0e+4
+  damping_n_s_m: 1.0e+5
   mu_static: 0.3
   mu_kinetic: 0.2
   stribeck_velocity_m_s: 0.05       # slip speed of the static -> kinetic decay

@@ -1,0 +1,161 @@
+"""``drill-sim node-bench``: run the ROS node in-process and measure where each tick goes.
+
+Prints achieved RTF, the solver's and publishing's share of the tick time and of the wall
+time, dropped and late ticks; the last line is one JSON object. The node runs on its own
+``ROS_DOMAIN_ID`` (unless one is set) and ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (unless
+set), so nothing leaves the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from typing import Any
+
+__all__ = ["isolate_ros_environment", "register", "run_node_bench"]
+
+
+def isolate_ros_environment() -> tuple[str, str]:
+    """Default ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and a domain id of this process's
+    own (100–199 from the pid) unless the environment already sets them.
+
+    Returns:
+        (discovery range, domain id) in effect.
+    """
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
+    return os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"], os.environ["ROS_DOMAIN_ID"]
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def _nonnegative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"must be a non-negative number, got {text!r}")
+    return value
+
+
+def run_node_bench(
+    duration_s: float = 30.0,
+    real_time_factor: float = 1.0,
+    case: str = "",
+    msg_config: str = "",
+    record_path: str | None = None,
+) -> dict[str, Any]:
+    """Run the node in-process for ``duration_s`` of sim time and return its counters.
+
+    Args:
+        duration_s: sim time to run (s).
+        real_time_factor: target factor (0 = as fast as possible).
+        case: case file ('' = embedded default).
+        msg_config: msg_config file ('' = package default).
+        record_path: record a bag there too, or None.
+
+    Returns:
+        :meth:`DrillSimNode.bench_summary` plus ``case`` and ``wall_limit_s``.
+    """
+    from drill_sim_ros.ros.sim_node import NodeSession
+
+    params: dict[str, Any] = {
+        "case": case,
+        "msg_config": msg_config,
+        "real_time_factor": float(real_time_factor),
+        "duration_s": float(duration_s),
+    }
+    if record_path is not None:
+        params.update({"record": True, "bag_path": record_path})
+    session = NodeSession(params)
+    try:
+        session.install_signal_handlers()
+        # Generous wall limit: a very slow machine still ends.
+        limit = max(60.0, 5.0 * duration_s / max(real_time_factor, 0.2))
+        session.spin(timeout_s=limit)
+        result = session.node.bench_summary()
+        result["case"] = str(session.node.case.name)
+        result["wall_limit_s"] = limit
+        result["completed"] = bool(session.node.done and session.node.exit_code == 0)
+    finally:
+        session.close()
+    return result
+
+
+def _cmd_node_bench(args: argparse.Namespace) -> int:
+    discovery, domain = isolate_ros_environment()
+    print(f"ROS_DOMAIN_ID={domain} ROS_AUTOMATIC_DISCOVERY_RANGE={discovery}", file=sys.stderr)
+    result = run_node_bench(
+        duration_s=args.duration,
+        real_time_factor=args.real_time_factor,
+        case=args.case or "",
+        msg_config=args.msg_config or "",
+        record_path=args.record,
+    )
+    r = result
+    print(
+        f"case {r['case']!r}: {r['sim_time_s']:.2f} s sim in {r['wall_time_s']:.2f} s wall, "
+        f"target RTF {r['target_real_time_factor']:g}, achieved RTF "
+        f"{r['achieved_real_time_factor']:.3f}"
+    )
+    print(
+        f"ticks {r['ticks']} at {r['tick_hz']:g} Hz: mean {r['mean_tick_ms']:.2f} ms, max "
+        f"{r['max_tick_ms']:.1f} ms; late {r['late_ticks']}, dropped {r['dropped_ticks']}, "
+        f"lag resets {r['lag_resets']}"
+    )
+    print(
+        f"share of tick time: solver {100 * r['solver_share_of_tick']:.1f} %, publishing "
+        f"{100 * r['publish_share_of_tick']:.1f} %; share of wall time: solver "
+        f"{100 * r['solver_share_of_wall']:.1f} %, publishing "
+        f"{100 * r['publish_share_of_wall']:.1f} %, idle "
+        f"{100 * max(0.0, 1.0 - r['tick_share_of_wall']):.1f} %"
+    )
+    print(
+        f"{r['messages_published']} messages on {r['topics']} topics; per solver step: "
+        f"solver {r['solver_us_per_step']:.1f} us, publishing {r['publish_us_per_step']:.1f} us"
+    )
+    print(json.dumps(r, allow_nan=True))
+    return 0 if r["completed"] else 1
+
+
+def register(subparsers: Any) -> None:
+    """Add ``node-bench`` to the ``drill-sim`` subcommands."""
+    p = subparsers.add_parser(
+        "node-bench",
+        help="benchmark the ROS node in-process (achieved RTF, solver / publishing share)",
+        description="Run drill_sim_node in-process with the default telemetry config and "
+        "report achieved RTF, the solver's and publishing's share of each tick, dropped and "
+        "late ticks. The last output line is a JSON object.",
+    )
+    p.add_argument(
+        "--duration",
+        type=_positive,
+        default=30.0,
+        metavar="S",
+        help="sim time to run (s, default 30)",
+    )
+    p.add_argument(
+        "--real-time-factor",
+        type=_nonnegative,
+        default=1.0,
+        metavar="F",
+        help="target real-time factor (default 1.0; 0 = as fast as possible)",
+    )
+    p.add_argument("--case", metavar="FILE", default=None, help="case YAML (default: embedded)")
+    p.add_argument(
+        "--msg-config", metavar="FILE", default=None, help="msg_config (default: package's)"
+    )
+    p.add_argument("--record", metavar="DIR", default=None, help="also record a bag to DIR")
+    p.set_defaults(func=_cmd_node_bench)

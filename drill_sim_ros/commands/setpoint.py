@@ -1,0 +1,219 @@
+"""``drill-sim setpoint`` (send setpoints to a running node) and ``drill-sim demo`` (main job).
+
+``drill-sim setpoint --rpm R [--wob N | --wob-kn KN]``: waits (``--timeout``) until the node
+subscribes to the setpoint topics, publishes once (``std_msgs/Float64``, reliable) and waits
+for the node to acknowledge. ``drill-sim setpoint --schedule FILE``: plays rows
+``time_s,rpm,wob_n`` (CSV or YAML, see :mod:`drill_sim_ros.ros.schedule`) in wall time from
+the moment the node is found. Uses the caller's ROS environment (``ROS_DOMAIN_ID``, discovery
+range), like the node.
+
+``drill-sim demo``: the README's first command — the node on the embedded case, 60 rpm /
+40 kN then 120 rpm at 12 s, 20 s of sim time, a bag under ``bags/``, the summary printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from typing import Any
+
+__all__ = ["register", "send_setpoints"]
+
+PROG = "drill-sim"
+EXIT_NO_NODE = 1
+
+
+def _nonnegative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"must be a non-negative number, got {text!r}")
+    return value
+
+
+def _positive(text: str) -> float:
+    value = _nonnegative(text)
+    if value <= 0.0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {text!r}")
+    return value
+
+
+def _err(message: str) -> None:
+    print(f"{PROG}: error: {message}", file=sys.stderr)
+
+
+def send_setpoints(
+    rows: list[tuple[float, float | None, float | None]],
+    *,
+    rpm_topic: str = "/drill/setpoint/rpm",
+    wob_topic: str = "/drill/setpoint/wob",
+    timeout_s: float = 10.0,
+    log: Any = None,
+) -> bool:
+    """Publish setpoint rows against a running node.
+
+    Args:
+        rows: (time_s, rpm or None, wob_n or None); times in wall s from when the node is found
+            (a one-shot is one row at 0).
+        rpm_topic: speed setpoint topic (rev/min).
+        wob_topic: WOB setpoint topic (N).
+        timeout_s: how long to wait for the node's subscriptions (s).
+        log: callable taking a line, or None for stdout.
+
+    Returns:
+        False when no subscriber appeared within the timeout (nothing was sent).
+    """
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.duration import Duration
+    from rclpy.node import Node
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.signals import SignalHandlerOptions
+    from std_msgs.msg import Float64
+
+    say = log or print
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    node = Node("drill_sim_setpoint", context=context)
+    qos = QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=10,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    )
+    try:
+        pubs = {}
+        if any(r[1] is not None for r in rows):
+            pubs["rpm"] = node.create_publisher(Float64, rpm_topic, qos)
+        if any(r[2] is not None for r in rows):
+            pubs["wob"] = node.create_publisher(Float64, wob_topic, qos)
+        end = time.monotonic() + timeout_s
+        while any(p.get_subscription_count() == 0 for p in pubs.values()):
+            if time.monotonic() >= end:
+                missing = [p.topic_name for p in pubs.values() if p.get_subscription_count() == 0]
+                _err(
+                    f"no subscriber on {', '.join(missing)} after {timeout_s:g} s: is "
+                    "drill_sim_node running with the same ROS_DOMAIN_ID and discovery range?"
+                )
+                return False
+            time.sleep(0.05)
+        time.sleep(0.2)  # let the reliable writer finish matching the reader
+        start = time.monotonic()
+        for t, rpm, wob in rows:
+            delay = start + t - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            sent = []
+            if rpm is not None:
+                pubs["rpm"].publish(Float64(data=float(rpm)))
+                sent.append(f"rpm {rpm:g} rev/min on {rpm_topic}")
+            if wob is not None:
+                pubs["wob"].publish(Float64(data=float(wob)))
+                sent.append(f"wob {wob:g} N on {wob_topic}")
+            say(f"t = {time.monotonic() - start:7.2f} s: " + ", ".join(sent))
+        for p in pubs.values():
+            p.wait_for_all_acked(Duration(seconds=2.0))
+        return True
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def _cmd_setpoint(args: argparse.Namespace) -> int:
+    wob = args.wob if args.wob_kn is None else args.wob_kn * 1e3
+    if args.schedule is not None:
+        if args.rpm is not None or wob is not None:
+            _err("give either --schedule or --rpm / --wob, not both")
+            return 2
+        from drill_sim_ros.ros.schedule import load_schedule
+
+        rows = [(r.time_s, r.rpm, r.wob_n) for r in load_schedule(args.schedule)]
+    else:
+        if args.rpm is None and wob is None:
+            _err("give --rpm and/or --wob (or --wob-kn), or --schedule FILE")
+            return 2
+        rows = [(0.0, args.rpm, wob)]
+    ok = send_setpoints(
+        rows, rpm_topic=args.rpm_topic, wob_topic=args.wob_topic, timeout_s=args.timeout
+    )
+    return 0 if ok else EXIT_NO_NODE
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    import os
+
+    from drill_sim_ros.core.errors import SolverDivergedError
+    from drill_sim_ros.ros.main_job import run_main_job
+
+    try:
+        text, summary = run_main_job(
+            args.bag,
+            duration_s=args.duration,
+            real_time_factor=args.real_time_factor,
+        )
+    except SolverDivergedError as err:
+        partial = getattr(err, "summary", None)
+        if partial is not None:
+            from drill_sim_ros.headless import format_summary
+
+            print(format_summary(partial))
+        _err(f"{err}; bag closed: {getattr(partial, 'bag_path', None)}")
+        return 3
+    print(text)
+    print(
+        f"bag: {summary.bag_path}  (ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID')}, "
+        f"ROS_AUTOMATIC_DISCOVERY_RANGE={os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE')})"
+    )
+    return 130 if summary.interrupted else 0
+
+
+def register(subparsers: Any) -> None:
+    """Add ``setpoint`` and ``demo`` to the ``drill-sim`` subcommands."""
+    p = subparsers.add_parser(
+        "setpoint",
+        help="send RPM / WOB setpoints to a running drill_sim_node (one shot or a schedule)",
+        description="Publish std_msgs/Float64 setpoints on /drill/setpoint/rpm (rev/min) and "
+        "/drill/setpoint/wob (N) once the node subscribes, or play a schedule file (CSV "
+        "time_s,rpm,wob_n or YAML rows) in wall time. Exit 1 when no node is found.",
+    )
+    p.add_argument("--rpm", type=_nonnegative, default=None, metavar="R", help="rev/min")
+    wob = p.add_mutually_exclusive_group()
+    wob.add_argument("--wob", type=_nonnegative, default=None, metavar="N", help="WOB (N)")
+    wob.add_argument("--wob-kn", type=_nonnegative, default=None, metavar="KN", help="WOB (kN)")
+    p.add_argument(
+        "--schedule", metavar="FILE", default=None, help="CSV / YAML rows time_s,rpm,wob_n"
+    )
+    p.add_argument(
+        "--timeout",
+        type=_positive,
+        default=10.0,
+        metavar="S",
+        help="wait this long for the node's subscription (s, default 10)",
+    )
+    p.add_argument("--rpm-topic", default="/drill/setpoint/rpm", metavar="TOPIC")
+    p.add_argument("--wob-topic", default="/drill/setpoint/wob", metavar="TOPIC")
+    p.set_defaults(func=_cmd_setpoint)
+
+    d = subparsers.add_parser(
+        "demo",
+        help="main job: node + setpoint schedule + bag under bags/, then a summary",
+        description="Start drill_sim_node in-process on the embedded default case, play "
+        "60 rpm / 40 kN and a step to 120 rpm at 12 s (sim time), record every published "
+        "message to bags/demo_<UTC timestamp>, stop at --duration and print the summary.",
+    )
+    d.add_argument("--bag", metavar="DIR", default=None, help="bag directory (must not exist)")
+    d.add_argument(
+        "--duration", type=_positive, default=20.0, metavar="S", help="sim time (s, default 20)"
+    )
+    d.add_argument(
+        "--real-time-factor",
+        type=_nonnegative,
+        default=1.0,
+        metavar="F",
+        help="target real-time factor (default 1.0; 0 = as fast as possible)",
+    )
+    d.set_defaults(func=_cmd_demo)

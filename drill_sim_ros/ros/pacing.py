@@ -1,0 +1,205 @@
+"""Real-time-scaled stepping: how many solver steps are due, from a steady clock (no ROS).
+
+Sim time advances at ``real_time_factor`` × wall time. The pacer keeps an *anchor* (a steady
+clock reading and the step count at that moment) and computes, in integer steps,
+
+    due = anchor_steps + floor(rtf · (now − anchor_wall) / dt) − steps_done
+
+so sim time is never accumulated as a float and steps are never shortened or skipped. When the
+solver cannot keep up the backlog grows; once it exceeds ``max_lag_s`` of wall time the anchor
+is moved (the time is not caught up later in a burst): sim time simply falls behind and the
+achieved factor, measured separately (:class:`RateMeter`), shows it.
+
+``real_time_factor`` 0 means as fast as possible: :meth:`RealTimePacer.due_steps` returns
+``None`` and the caller steps until its per-tick wall budget is spent.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["RateMeter", "RealTimePacer", "TickCounters"]
+
+_NS_PER_S = 1_000_000_000
+
+
+class RealTimePacer:
+    """Integer step accounting against a steady clock.
+
+    Args:
+        dt_ns: solver step (ns).
+        real_time_factor: sim time per wall time (≥ 0; 0 = as fast as possible).
+        max_lag_s: wall-time backlog after which the pacer gives the lost time up (s).
+    """
+
+    def __init__(self, dt_ns: int, real_time_factor: float, max_lag_s: float = 0.25) -> None:
+        if dt_ns <= 0:
+            raise ValueError(f"dt_ns must be positive, got {dt_ns}")
+        self.dt_ns = int(dt_ns)
+        self.max_lag_ns = round(max_lag_s * _NS_PER_S)
+        self._rtf = 0.0
+        self._anchor_wall_ns = 0
+        self._anchor_steps = 0
+        self.set_factor(real_time_factor, 0, 0)
+        self.lag_resets = 0
+
+    @property
+    def real_time_factor(self) -> float:
+        """The target factor."""
+        return self._rtf
+
+    def set_factor(self, real_time_factor: float, now_ns: int, steps_done: int) -> None:
+        """Change the target factor from now on (re-anchors).
+
+        Args:
+            real_time_factor: sim time per wall time (≥ 0, finite).
+            now_ns: steady clock now (ns).
+            steps_done: steps taken so far.
+        """
+        if not (math.isfinite(real_time_factor) and real_time_factor >= 0.0):
+            raise ValueError(f"real_time_factor must be >= 0 and finite, got {real_time_factor}")
+        self._rtf = float(real_time_factor)
+        self.anchor(now_ns, steps_done)
+
+    def anchor(self, now_ns: int, steps_done: int) -> None:
+        """Start counting from here (at start, on resume, after a reset)."""
+        self._anchor_wall_ns = int(now_ns)
+        self._anchor_steps = int(steps_done)
+
+    def due_steps(self, now_ns: int, steps_done: int) -> int | None:
+        """Steps due now (≥ 0), or None when running as fast as possible.
+
+        Args:
+            now_ns: steady clock now (ns).
+            steps_done: steps taken so far (same counter as given to :meth:`anchor`).
+        """
+        if self._rtf == 0.0:
+            return None
+        elapsed = int(now_ns) - self._anchor_wall_ns
+        target = self._anchor_steps + math.floor(elapsed * self._rtf / self.dt_ns)
+        due = target - int(steps_done)
+        if due > 0 and self.max_lag_ns > 0:
+            lag_ns = due * self.dt_ns / self._rtf
+            if lag_ns > self.max_lag_ns:
+                # Give up the backlog beyond max_lag: sim time falls behind for good.
+                keep = math.floor(self.max_lag_ns * self._rtf / self.dt_ns)
+                self._anchor_steps = int(steps_done) + keep
+                self._anchor_wall_ns = int(now_ns)
+                self.lag_resets += 1
+                return keep
+        return max(0, due)
+
+
+class RateMeter:
+    """Achieved real-time factor: Δ sim time / Δ wall time, while running.
+
+    Paused time is excluded (call :meth:`pause` / :meth:`resume`). ``window()`` returns the
+    factor since the previous ``window()`` call; ``total()`` since the start.
+    """
+
+    def __init__(self, now_ns: int) -> None:
+        self._run_wall_ns = 0
+        self._run_sim_ns = 0
+        self._since_ns: int | None = int(now_ns)
+        self._win_wall_ns = 0
+        self._win_sim_ns = 0
+        self._last_window = math.nan
+
+    def add_sim(self, sim_ns: int) -> None:
+        """Count sim time advanced (ns)."""
+        self._run_sim_ns += sim_ns
+        self._win_sim_ns += sim_ns
+
+    def _accrue(self, now_ns: int) -> None:
+        if self._since_ns is not None:
+            d = int(now_ns) - self._since_ns
+            self._run_wall_ns += d
+            self._win_wall_ns += d
+            self._since_ns = int(now_ns)
+
+    def pause(self, now_ns: int) -> None:
+        """Stop counting wall time."""
+        self._accrue(now_ns)
+        self._since_ns = None
+
+    def resume(self, now_ns: int) -> None:
+        """Count wall time again."""
+        if self._since_ns is None:
+            self._since_ns = int(now_ns)
+
+    def window(self, now_ns: int) -> float:
+        """Factor since the previous window (nan when no wall time ran; last value if paused)."""
+        self._accrue(now_ns)
+        if self._win_wall_ns > 0:
+            self._last_window = self._win_sim_ns / self._win_wall_ns
+        self._win_wall_ns = 0
+        self._win_sim_ns = 0
+        return self._last_window
+
+    def total(self, now_ns: int) -> float:
+        """Factor since the start (nan before any running wall time)."""
+        self._accrue(now_ns)
+        return self._run_sim_ns / self._run_wall_ns if self._run_wall_ns > 0 else math.nan
+
+    @property
+    def sim_s(self) -> float:
+        """Sim time counted (s)."""
+        return self._run_sim_ns / _NS_PER_S
+
+    @property
+    def wall_s(self) -> float:
+        """Running wall time counted (s), up to the last call."""
+        return self._run_wall_ns / _NS_PER_S
+
+
+@dataclass(slots=True)
+class TickCounters:
+    """Where the time of the timer ticks goes (cumulative, ns and counts).
+
+    Attributes:
+        ticks: timer callbacks run.
+        stepping_ticks: ticks that ran at least one solver step.
+        late_ticks: ticks that ran out of wall budget before all due steps were done.
+        dropped_ticks: timer periods that passed without a callback (the previous one ran
+            long).
+        steps: solver steps run.
+        tick_ns: wall time inside the tick callbacks.
+        solver_ns: wall time inside ``sim.step()``.
+        publish_ns: wall time sampling, building, serialising, publishing, recording.
+        wall_ns: wall time from the first tick to the last (the ticks' share denominators).
+        max_tick_ns: longest tick callback.
+    """
+
+    ticks: int = 0
+    stepping_ticks: int = 0
+    late_ticks: int = 0
+    dropped_ticks: int = 0
+    steps: int = 0
+    tick_ns: int = 0
+    solver_ns: int = 0
+    publish_ns: int = 0
+    wall_ns: int = 0
+    max_tick_ns: int = 0
+
+    def as_dict(self) -> dict[str, float]:
+        """Counts and shares: ``solver_share`` / ``publish_share`` of the tick time and of the
+        wall time, mean and max tick (ms)."""
+        busy = max(self.tick_ns, 1)
+        wall = max(self.wall_ns, 1)
+        return {
+            "ticks": self.ticks,
+            "stepping_ticks": self.stepping_ticks,
+            "late_ticks": self.late_ticks,
+            "dropped_ticks": self.dropped_ticks,
+            "steps": self.steps,
+            "solver_share_of_tick": self.solver_ns / busy,
+            "publish_share_of_tick": self.publish_ns / busy,
+            "solver_share_of_wall": self.solver_ns / wall,
+            "publish_share_of_wall": self.publish_ns / wall,
+            "tick_share_of_wall": self.tick_ns / wall,
+            "mean_tick_ms": self.tick_ns / max(self.ticks, 1) / 1e6,
+            "max_tick_ms": self.max_tick_ns / 1e6,
+            "publish_us_per_step": self.publish_ns / max(self.steps, 1) / 1e3,
+            "solver_us_per_step": self.solver_ns / max(self.steps, 1) / 1e3,
+        }
