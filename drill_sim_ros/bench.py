@@ -65,8 +65,13 @@ def run_bench(
     rpm: float | None = None,
     wob_n: float | None = None,
     repeats: int = 1,
+    settle_s: float = 0.0,
 ) -> dict[str, Any]:
     """Time pure solver stepping of a case.
+
+    With ``settle_s`` > 0 the run first advances (untimed) to that sim time — past the
+    start-up, so the bit is drilling — and the repeats are consecutive windows after it;
+    otherwise each repeat restarts from the static state.
 
     Args:
         case: the case.
@@ -74,6 +79,7 @@ def run_bench(
         rpm: surface speed setpoint (rev/min); ``None`` uses ``case.operation.rpm``.
         wob_n: weight-on-bit setpoint (N); ``None`` uses ``case.operation.wob_n``.
         repeats: timed repeats (≥ 1).
+        settle_s: untimed sim time before the first timed window (s).
 
     Returns:
         ``rtf`` (median real-time factor, sim s per wall s), ``us_per_step`` (median wall µs per
@@ -100,11 +106,16 @@ def run_bench(
     n_steps = max(1, (round(duration_s * 1e9) + dt_ns // 2) // dt_ns)
 
     walls: list[float] = []
-    for k in range(repeats):
-        if k > 0:
-            sim.reset()
+    settle_steps = round(settle_s * 1e9) // dt_ns
+    if settle_steps > 0:
         sim.set_setpoints(rpm=rpm_v, wob_n=wob_v)
-        sim.advance(WARMUP_STEPS)
+        sim.advance(settle_steps)
+    for k in range(repeats):
+        if settle_steps <= 0:
+            if k > 0:
+                sim.reset()
+            sim.set_setpoints(rpm=rpm_v, wob_n=wob_v)
+            sim.advance(WARMUP_STEPS)
         walls.append(_time_steps(sim, n_steps))
 
     sim_time_s = n_steps * dt_ns * 1e-9

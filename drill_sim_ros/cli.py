@@ -217,6 +217,19 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="F",
         help="make the string F times as long (drill pipe and survey TD scaled, BHA kept)",
     )
+    bench.add_argument(
+        "--settle",
+        type=_nonnegative_float,
+        default=None,
+        metavar="S",
+        help="untimed sim time before timing, so the bit is drilling "
+        "(default: the case's statistics_start_s; 0 times the start-up)",
+    )
+    bench.add_argument(
+        "--off-bottom",
+        action="store_true",
+        help="replace the case's bit by a free bit end (the off-bottom reference run)",
+    )
     bench.set_defaults(func=_cmd_bench)
 
     conv = sub.add_parser(
@@ -337,9 +350,23 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     case = _load(args.case)
     if args.scale_length is not None:
         case = scale_string_length(case, args.scale_length)
+    if args.off_bottom:
+        from dataclasses import replace
+
+        from drill_sim_ros.core.case import OffBottomBitConfig
+
+        case = replace(case, bit=OffBottomBitConfig())
+    settle = case.operation.statistics_start_s if args.settle is None else args.settle
     result = run_bench(
-        case, duration_s=args.duration, rpm=args.rpm, wob_n=_wob_n(args), repeats=args.repeats
+        case,
+        duration_s=args.duration,
+        rpm=args.rpm,
+        wob_n=_wob_n(args),
+        repeats=args.repeats,
+        settle_s=settle,
     )
+    result["settle_s"] = settle
+    result["bit"] = "off_bottom" if args.off_bottom else type(case.bit).type_name
     if args.scale_length is not None:
         result["scale_length"] = args.scale_length
     print(

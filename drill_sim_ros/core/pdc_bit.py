@@ -127,14 +127,43 @@ def _pdc_forces(
     dt_du = 0.0
     dt_dphi_cut = 0.0
     d_max = 0.0
+    # Cutters on a full-redundancy layout share their predecessor angles: look each distinct
+    # angle up once (a small cache scanned linearly) instead of once per cutter.
+    cache_n = 0
+    cache_key = np.empty(64)
+    cache_s = np.empty(64)
+    cache_st = np.empty(64)
+    cache_slope = np.empty(64)
+    cache_found = np.empty(64, dtype=np.bool_)
     for i in range(radius.size):
         best = np.inf
         best_slope = 0.0
         best_step = now_step
         for j in range(pred_angle.shape[1]):
-            s, st, slope, found = history_lookup(
-                angle, surface, step, head, count, phi_hat - pred_angle[i, j]
-            )
+            key = pred_angle[i, j]
+            hit = -1
+            for c in range(cache_n):
+                if cache_key[c] == key:
+                    hit = c
+                    break
+            if hit >= 0:
+                s, st, slope, found = (
+                    cache_s[hit],
+                    cache_st[hit],
+                    cache_slope[hit],
+                    cache_found[hit],
+                )
+            else:
+                s, st, slope, found = history_lookup(
+                    angle, surface, step, head, count, phi_hat - key
+                )
+                if cache_n < 64:
+                    cache_key[cache_n] = key
+                    cache_s[cache_n] = s
+                    cache_st[cache_n] = st
+                    cache_slope[cache_n] = slope
+                    cache_found[cache_n] = found
+                    cache_n += 1
             if not found:
                 continue
             d = md_now - s + pred_height[i, j] - height[i]
