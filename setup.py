@@ -24,7 +24,7 @@ setup(
     python_requires=">=3.11",
     packages=find_packages(include=[PACKAGE_NAME, f"{PACKAGE_NAME}.*"], exclude=["tests*"]),
     package_data={
-        PACKAGE_NAME: ["py.typed"],
+        PACKAGE_NAME: ["py.typed", "sweeps/*.yaml"],
         f"{PACKAGE_NAME}.core": ["data/*.yaml", "data/*.csv"],
     },
     data_files=[
@@ -55,7 +55,12 @@ setup(
         "ros-jazzy-visualization-msgs",
     ],
     extras_require={
+        # drill-sim sweep --scheduler (Dask distributed) and results.parquet (pyarrow).
+        "sweep": ["dask>=2024.1", "distributed>=2024.1", "pyarrow"],
         "test": [
+            "dask>=2024.1",
+            "distributed>=2024.1",
+            "pyarrow",
             "pytest",
             "pytest-cov",
             "ruff",

@@ -71,6 +71,11 @@ class _Point:
 
 
 @dataclass(frozen=True)
+class _Bit:
+    type_name: str = "pdc"
+
+
+@dataclass(frozen=True)
 class FakeCase:
     """The part of ``Case`` that headless / bench / convergence read."""
 
@@ -78,6 +83,7 @@ class FakeCase:
     solver: _Solver = _Solver(dt_s=2e-4, dt_ns=200_000)
     operation: _Operation = _Operation()
     telemetry_points: tuple[_Point, ...] = (_Point("md1000"), _Point("near_bit"))
+    bit: _Bit = _Bit()
 
 
 def _fake_case() -> Any:
@@ -572,7 +578,7 @@ def test_cli_bench_last_line_json(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
-    assert cli.main(["bench", "--duration", "0.1", "--repeats", "3"]) == 0
+    assert cli.main(["bench", "--duration", "0.1", "--repeats", "3", "--settle", "0"]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
     result = json.loads(last)
     for key in ("rtf", "us_per_step", "dt_s", "dofs", "nodes", "peak_rss_mb", "median_rtf"):

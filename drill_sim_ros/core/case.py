@@ -1048,8 +1048,9 @@ def _pdc(value: object, source: str, hole_diameter_m: float) -> PdcBitConfig:
             cf = _Fields(item, source, key, _CUTTER_KEYS, ("profile_height_m",))
             diameter = cf.number("diameter_m", gt=0.0)
             r = cf.number("radius_m", ge=0.0)
-            if r > radius:
-                raise cf.error("radius_m", f"cutter outside the bit radius {radius:g} m")
+            if r + 0.5 * diameter > radius * (1.0 + 1e-9):
+                msg = f"cutter (radius + diameter/2) outside the bit radius {radius:g} m"
+                raise cf.error("radius_m", msg)
             cutters.append(
                 CutterConfig(
                     r,

@@ -1,8 +1,9 @@
 """The bit's angle–axial-position history and the state-dependent delay (paper eqs. 6–8).
 
-The history is a ring buffer indexed by the bit's *angle*, not by time: a new entry is pushed
-when the running maximum of the bit angle has advanced by at least ``resolution_rad`` since
-the last one; while the bit is stuck (or turns back) the newest entry is updated in place.
+The history is a ring buffer indexed by the bit's *angle*, not by time: the newest entry
+follows the bit (its angle, step and deepest surface are updated in place) until the running
+maximum of the bit angle is ``resolution_rad`` past the entry before it, then a new entry is
+pushed; while the bit is stuck (or turns back) only the newest entry changes.
 That keeps the memory bounded by the angular span it must cover (N_r predecessor angles,
 at most one revolution for a full-redundancy layout) however long a stick lasts, while each
 entry keeps its integer step index so delays are exact in time.
@@ -116,8 +117,11 @@ def history_push(
     )
     floor = prev if found else bit_u_m
     value = bit_u_m if bit_u_m > floor else floor
-    if count > 0 and new_angle_rad - angle[head] < resolution_rad:
-        # Stick or slow turning: deepen the newest entry instead of adding one.
+    previous = (head - 1) % cap
+    if count > 1 and new_angle_rad - angle[previous] < resolution_rad:
+        # Stick or slow turning: the newest entry moves with the bit (angle and step exact,
+        # the surface the deepest reached) until it is a resolution away from the one before.
+        angle[head] = new_angle_rad
         if value > surface[head]:
             surface[head] = value
         step[head] = new_step
@@ -141,7 +145,9 @@ class DelayHistory:
     """
 
     def __init__(self, span_rad: float, resolution_rad: float, lead_rad: float) -> None:
-        capacity = math.ceil(span_rad / resolution_rad) + 8
+        # Frozen entries end up between (resolution − per-step advance) and resolution apart,
+        # so twice the nominal count always covers the span.
+        capacity = 2 * math.ceil(span_rad / resolution_rad) + 8
         self.capacity = capacity
         self.resolution_rad = resolution_rad
         self.lead_rad = lead_rad

@@ -87,7 +87,7 @@ def _iteration_forces(
             pred_angle, pred_height,
             bit_md_ref + q[b], q[b + 3], bit_max_angle, v[b + 3],
             bit_params[0], bit_params[1], bit_params[2], bit_params[3], bit_params[4],
-            bit_params[5], bit_params[6], bit_params[7],
+            bit_params[5], bit_params[6], bit_params[7], bit_params[8], bit_params[9],
             depth_out, delay_out, bit_out,
         )  # fmt: skip
         out[b] -= bit_out[0]

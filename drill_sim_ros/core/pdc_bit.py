@@ -20,7 +20,9 @@ T = (T_c + T_f) · ω / sqrt(ω² + ω_r²), so a stuck bit resists up to its st
 
 Defaults (default case): ε = 60 MPa, ζ = 0.6, σ = 60 MPa, μ = 0.6, γ = 1, 4 blades — the
 Richard–Germay–Detournay-type set used in public axial–torsional codes (MODEL.md §6);
-bit radius 82.5 mm; wear flat 1 mm; 13 mm cutters, 20° back rake.
+bit radius 82.5 mm; wear flat 1 mm; 13 mm cutters, 20° back rake. Once the deepest cut exceeds
+the cutters' exposure (buried cutters) the bit body bears on the rock through a stiff contact
+(2×10⁸ N/m) with the wear-flat friction law, so WOB is not capped at full engagement.
 """
 
 from __future__ import annotations
@@ -45,6 +47,8 @@ from .delay_history import DelayHistory, history_lookup
 __all__ = ["PdcBit", "circular_segment_area", "predecessor_angles"]
 
 FloatArray = NDArray[np.float64]
+BODY_STIFFNESS_N_M = 2.0e8
+"""Bit body against rock once the cutters are buried (same order as the wall contact)."""
 _TRACK_TOLERANCE = 0.25
 """Cutters whose radii differ by less than this fraction of a cutter diameter share a track."""
 
@@ -110,6 +114,8 @@ def _pdc_forces(
     omega_reg: float,
     c4: float,
     now_step: float,
+    exposure: float,
+    body_stiffness: float,
     depth_out: FloatArray,
     delay_out: FloatArray,
     out: FloatArray,
@@ -127,6 +133,7 @@ def _pdc_forces(
     dt_du = 0.0
     dt_dphi_cut = 0.0
     d_max = 0.0
+    d_max_slope = 0.0
     # Cutters on a full-redundancy layout share their predecessor angles: look each distinct
     # angle up once (a small cache scanned linearly) instead of once per cutter.
     cache_n = 0
@@ -172,12 +179,15 @@ def _pdc_forces(
                 best_slope = slope
                 best_step = st
         delay_out[i] = now_step - best_step
-        if not best > 0.0:
+        if not (best > 0.0 and best < np.inf):
+            # No cut, or no predecessor pass in the history (cannot happen with the span the
+            # bit sizes it for): the cutter rests on its own groove, d = 0.
             depth_out[i] = 0.0
             continue
         depth_out[i] = best
         if best > d_max:
             d_max = best
+            d_max_slope = best_slope
         r = half_diameter[i]
         c = cos_rake[i]
         h = best / c
@@ -196,20 +206,30 @@ def _pdc_forces(
             dt_dphi_cut -= epsilon * darea * radius[i] * best_slope
     level = d_max / contact_depth
     dlevel_du = 1.0 / contact_depth
+    dlevel_dphi = -d_max_slope / contact_depth if advancing else 0.0
     if level >= 1.0:
         level = 1.0
         dlevel_du = 0.0
+        dlevel_dphi = 0.0
     w_f = wear_flat_force * level
+    # Bit body on rock once the deepest cut exceeds the cutters' exposure (buried cutters).
+    excess = d_max - exposure
+    w_body = body_stiffness * excess if excess > 0.0 else 0.0
+    dbody_du = body_stiffness if excess > 0.0 else 0.0
+    dbody_dphi = -body_stiffness * d_max_slope if (excess > 0.0 and advancing) else 0.0
+    w_f += w_body
     t_static = t_cut + wear_flat_torque_arm * w_f
     root = math.sqrt(omega * omega + omega_reg * omega_reg)
     shape = omega / root
     slope_g = omega_reg * omega_reg / (root * root * root)
+    dwf_du = wear_flat_force * dlevel_du + dbody_du
+    dwf_dphi = wear_flat_force * dlevel_dphi + dbody_dphi
     out[0] = w_cut + w_f
     out[1] = t_static * shape
-    out[2] = dw_du + wear_flat_force * dlevel_du
-    out[3] = dw_dphi
-    out[4] = shape * (dt_du + wear_flat_torque_arm * wear_flat_force * dlevel_du)
-    out[5] = t_static * slope_g * c4 + shape * dt_dphi_cut
+    out[2] = dw_du + dwf_du
+    out[3] = dw_dphi + dwf_dphi
+    out[4] = shape * (dt_du + wear_flat_torque_arm * dwf_du)
+    out[5] = t_static * slope_g * c4 + shape * (dt_dphi_cut + wear_flat_torque_arm * dwf_dphi)
     out[6] = 1.0 if d_max > 0.0 else 0.0
     out[7] = d_max
 
@@ -249,6 +269,9 @@ class PdcBit:
         self.depth_m = np.zeros(len(cutters))
         self.delay_steps = np.zeros(len(cutters))
         self._out = np.zeros(8)
+        # Cutter exposure: the depth at which the first cutter is buried (face height × cos θ);
+        # deeper, the bit body meets the rock.
+        self.exposure_m = float(np.min(2.0 * self.half_diameter * self.cos_rake))
         cfg = config
         self._params = np.array(
             [
@@ -260,6 +283,8 @@ class PdcBit:
                 TORQUE_REGULARISATION_RAD_S,
                 0.0,
                 0.0,
+                self.exposure_m,
+                BODY_STIFFNESS_N_M,
             ]
         )
         self._c4 = 0.0
@@ -314,6 +339,7 @@ class PdcBit:
             self.config.intrinsic_specific_energy_pa, self.config.zeta,
             self.wear_flat_force_n, self.wear_flat_arm_m, self.config.contact_depth_m,
             TORQUE_REGULARISATION_RAD_S, self._c4, float(self._step + 1),
+            self.exposure_m, BODY_STIFFNESS_N_M,
             self.depth_m, self.delay_steps, out,
         )  # fmt: skip
         return out

@@ -125,7 +125,7 @@ class Simulation:
             self._fused = {
                 "td_params": np.zeros(4),
                 "report": np.zeros(5),
-                "empty": np.zeros(8),
+                "empty": np.zeros(10),
                 "empty2": np.zeros((0, 1)),
                 "bit_out": np.zeros(8),
                 "solver_params": np.array([s.dt_s, s.beta_r, s.c1, s.c4, s.tolerance]),

@@ -32,8 +32,8 @@ __all__ = ["bench_grid", "run_sweep_bench"]
 
 def bench_grid(n_points: int) -> dict[str, list[float]]:
     """An RPM × WOB grid with (about) ``n_points`` points (a 4 × 4 grid for 16)."""
-    n_rpm = max(1, int(math.ceil(math.sqrt(n_points))))
-    n_wob = max(1, int(math.ceil(n_points / n_rpm)))
+    n_rpm = max(1, math.ceil(math.sqrt(n_points)))
+    n_wob = max(1, math.ceil(n_points / n_rpm))
     rpms = [40.0 + 20.0 * i for i in range(n_rpm)]
     wobs = [20000.0 + 10000.0 * j for j in range(n_wob)]
     return {"operation.rpm": rpms, "operation.wob_n": wobs}

@@ -125,8 +125,9 @@ def _heatmaps(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str,
         tag = tuple(_values([r], k, base)[0] for k in other_keys)
         slices.setdefault(tag, []).append(i)
     tag, idx = max(slices.items(), key=lambda kv: len(kv[1]))
-    xs = sorted({rpm[i] for i in idx if rpm[i] is not None})
-    ys = sorted({wob[i] for i in idx if wob[i] is not None})
+    idx = [i for i in idx if rpm[i] is not None and wob[i] is not None]
+    xs = sorted({float(rpm[i] or 0.0) for i in idx})
+    ys = sorted({float(wob[i] or 0.0) for i in idx})
     if len(xs) < 2 or len(ys) < 2 or len(idx) < 0.5 * len(xs) * len(ys):
         return []
     near = results[idx[0]].get("indicators", {}).get("near_bit_point", "near bit")
@@ -141,7 +142,8 @@ def _heatmaps(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str,
 
         grid = np.full((len(ys), len(xs)), np.nan)
         for i in idx:
-            grid[ys.index(wob[i]), xs.index(rpm[i])] = _indicator(results[i], ind)
+            grid[ys.index(float(wob[i] or 0.0)), xs.index(float(rpm[i] or 0.0))] = _indicator(
+                results[i], ind)
         fig, ax = plt.subplots(figsize=(6.0, 4.5))
         im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
         ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs])

@@ -409,7 +409,8 @@ def _iter_local(
 def _iter_dask(tasks: Sequence[PointTask], scheduler: str) -> Iterator[dict[str, Any]]:
     """Yield results as points finish on an existing Dask distributed cluster."""
     try:
-        from distributed import Client, as_completed as dask_as_completed
+        from distributed import Client
+        from distributed import as_completed as dask_as_completed
     except ImportError as exc:  # pragma: no cover - depends on the install
         from drill_sim_ros.core.errors import DrillSimError
 
@@ -429,8 +430,9 @@ def _iter_dask(tasks: Sequence[PointTask], scheduler: str) -> Iterator[dict[str,
                           pure=False)
             for t in tasks
         ]
-        for fut in dask_as_completed(futures):
-            yield fut.result()
+        with client.as_current():  # as_completed finds the client through this
+            for fut in dask_as_completed(futures):
+                yield fut.result()
     finally:
         if futures:
             client.cancel(futures)
@@ -546,7 +548,7 @@ def run_sweep(
     except (KeyboardInterrupt, WorkerDiedError) as exc:
         _close(stream)
         bar.close()
-        exc.outcome = finish()  # type: ignore[attr-defined]
+        setattr(exc, "outcome", finish())  # noqa: B010 (an attribute for the caller)
         raise
     bar.close()
     return finish()

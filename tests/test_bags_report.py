@@ -1,0 +1,100 @@
+"""``drill-sim report``: PNGs and indicators, checked against numpy on a synthetic bag whose
+values are known (``test_bag_roundtrip.make_sample``), and run on a reference bag."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drill_sim_ros.bag.report import FIGURES, write_report
+from drill_sim_ros.bag.writer import TelemetryBagWriter
+from drill_sim_ros.cli import main
+from drill_sim_ros.core.statistics import G_M_S2
+
+ROOT = Path(__file__).resolve().parents[1]
+PNG = b"\x89PNG\r\n\x1a\n"
+STEP_NS = 10_000_000
+STEPS = 200
+
+
+def synthetic_bag(path: Path) -> tuple[Path, list]:
+    from test_bag_roundtrip import BLADES, POINT_NAMES, WELL_PATH, make_sample
+
+    samples = [
+        dataclasses.replace(make_sample(k), time_ns=k * STEP_NS) for k in range(1, STEPS + 1)
+    ]
+    with TelemetryBagWriter(path, POINT_NAMES, BLADES, compression=True) as bag:
+        bag.write_well_path(0, WELL_PATH)
+        for sample in samples:
+            bag.write_sample(sample)
+    return path, samples
+
+
+def test_report_figures_and_indicators(tmp_path: Path) -> None:
+    bag, samples = synthetic_bag(tmp_path / "bag")
+    result = write_report(bag, tmp_path / "out", settle_s=1.0)
+    assert [p.name for p in result.figures] == list(FIGURES)
+    for figure in result.figures:
+        data = figure.read_bytes()
+        assert data.startswith(PNG) and len(data) > 10_000
+    ind = json.loads(result.summary_json.read_text())
+    md = result.summary_md.read_text()
+    assert "| md1000 |" in md and "stick-slip severity SSI" in md
+    # Window: stamps >= first stamp + 1 s.
+    t = np.array([s.time_ns for s in samples]) * 1e-9
+    w = t >= t[0] + 1.0
+    assert ind["window_s"]["start"] == pytest.approx(t[0] + 1.0)
+    for k, point in enumerate(ind["points"]):
+        acc = np.array([s.points[k].acceleration_m_s2 for s in samples])[w] / G_M_S2
+        rms = np.sqrt(np.mean(acc**2, axis=0))
+        got = point["rms_acceleration_g"]
+        assert [got["x"], got["y"], got["z"]] == pytest.approx(rms.tolist(), rel=1e-12)
+        fc = np.array([s.points[k].contact_force_n for s in samples])[w]
+        assert point["max_contact_force_n"] == pytest.approx(fc.max())
+        assert point["contact_fraction"] == pytest.approx(np.mean(fc > 0))
+        # These point names are not the embedded case's: clearance estimated from contact.
+        assert point["clearance_source"] == "estimated"
+    omega = np.array([s.bit.angular_velocity_rad_s for s in samples])[w]
+    ssi = (omega.max() - omega.min()) / (2 * omega.mean())
+    assert ind["bit"]["stick_slip_severity"] == pytest.approx(ssi)
+    wob = np.array([s.bit.wob_n for s in samples])[w]
+    assert ind["bit"]["mean_wob_n"] == pytest.approx(wob.mean())
+    on = np.array([s.bit.on_bottom for s in samples])[w]
+    assert ind["bit"]["bounce_count"] == int(np.sum(on[:-1] & ~on[1:]))
+    rop = np.array([s.bit.rop_m_s for s in samples])[w]
+    assert ind["bit"]["mean_rop_m_h"] == pytest.approx(rop.mean() * 3600)
+    hook = np.array([s.surface.hook_load_n for s in samples])[w]
+    assert ind["surface"]["mean_hook_load_n"] == pytest.approx(hook.mean())
+    assert ind["message_counts"]["/drill/well_path"] == 1
+    assert all(v is None or math.isfinite(v) for v in ind["bit"]["speed_rpm"].values())
+
+
+def test_report_refuses_output_inside_the_bag(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag, _ = synthetic_bag(tmp_path / "bag")
+    before = sorted(p.name for p in bag.iterdir())
+    assert main(["report", str(bag), "-o", str(bag / "figs")]) == 2
+    assert "inside the bag" in capsys.readouterr().err
+    assert sorted(p.name for p in bag.iterdir()) == before
+    assert main(["report", str(bag)]) == 0  # default: <bag>_report next to it
+    assert (tmp_path / "bag_report" / "whirl_orbits.png").is_file()
+
+
+REFERENCE = sorted((ROOT / "bags").glob("ref_*"))
+
+
+@pytest.mark.skipif(not REFERENCE, reason="no reference bags in bags/")
+def test_report_of_a_reference_bag(tmp_path: Path) -> None:
+    bag = REFERENCE[0]
+    result = write_report(bag, tmp_path / "out")
+    assert len(result.figures) == len(FIGURES)
+    ind = result.indicators
+    assert [p["name"] for p in ind["points"]] == ["md1000", "md1530", "md1840", "md2140"]
+    assert all(p["clearance_source"] == "case" for p in ind["points"])
+    assert ind["bit"]["mean_wob_n"] > 0

@@ -1,0 +1,345 @@
+"""Bit forces from depth of cut, and the bit models' tangents.
+
+References:
+
+* Richard, Germay & Detournay (2007), Detournay, Richard & Shepherd (2008) — per cutter a
+  tangential force ε A and an axial one ζ ε A on the engaged area A, wear flats
+  W_f = σ a l and T_f = μ γ a W_f / 2 (MODEL.md §6); the engaged area of a circular cutter
+  with back rake θ is the segment of the ellipse of semi-axes R, R cos θ (the "projection
+  principle" of the paper's §6), checked here against numerical integration;
+* paper eqs. (9)–(10) for the roller-cone bit: T = (1/3) r_h μ_f W;
+* the tangents: central finite differences of the forces with respect to the bit's axial
+  position and angle, the velocities perturbed consistently (dv = c4 · du), as the Newmark
+  Newton iteration sees them (MODEL.md §7, issue 3 item 3).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from drill_sim_ros.core.bit_boundary import (
+    TORQUE_REGULARISATION_RAD_S,
+    BitKinematics,
+    BitState,
+    QuasiStaticBit,
+    RollerConeBit,
+)
+from drill_sim_ros.core.case import (
+    CutterConfig,
+    PdcBitConfig,
+    QuasiStaticBitConfig,
+    RollerConeBitConfig,
+)
+from drill_sim_ros.core.pdc_bit import PdcBit, circular_segment_area
+
+DT = 2.0e-4
+H0 = 10.0  # a shallow hole: keeps u − s free of the round-off of kilometre MDs in FD
+TWO_PI = 2.0 * math.pi
+RES = 2.0 * math.pi / 2048.0
+C4 = 0.5 / (0.25 * DT)  # Newmark γ / (β dt): ∂q̇/∂q of the default integrator
+EPS, ZETA, SIGMA, MU, GAMMA, A_BIT = 60.0e6, 0.6, 60.0e6, 0.6, 1.0, 0.0825
+CUTTER_D, RAKE = 0.013, math.radians(20.0)
+
+
+def _config(wear_flat_m: float = 1.0e-3, blades: int = 4, per_blade: int = 3) -> PdcBitConfig:
+    radii = np.linspace(0.012, A_BIT - 0.5 * CUTTER_D, per_blade)
+    return PdcBitConfig(
+        radius_m=A_BIT,
+        intrinsic_specific_energy_pa=EPS,
+        zeta=ZETA,
+        contact_strength_pa=SIGMA,
+        wear_flat_length_m=wear_flat_m,
+        friction_coefficient=MU,
+        gamma=GAMMA,
+        predecessors=4,
+        history_revolutions=4.0,
+        contact_depth_m=1.0e-4,
+        cutters=tuple(
+            CutterConfig(float(r), TWO_PI * b / blades, 0.0, CUTTER_D, RAKE)
+            for b in range(blades)
+            for r in radii
+        ),
+    )
+
+
+def _steady_bit(
+    config: PdcBitConfig, omega: float, v: float, revolutions: float = 1.3
+) -> tuple[PdcBit, BitState, BitKinematics]:
+    """A PDC bit after steady drilling at (Ω, v); returns the bit, state and next trial motion."""
+    bit = PdcBit(config, DT)
+    bit.set_c4(C4)
+    state = bit.initial_state(H0, BitKinematics(H0, v, 0.0, omega), 0)
+    n = int(revolutions * TWO_PI / omega / DT)
+    for k in range(1, n + 1):
+        kin = BitKinematics(H0 + v * k * DT, v, omega * k * DT, omega)
+        state = bit.commit(state, kin, bit.forces(state, kin), DT)
+    k = n + 1
+    return bit, state, BitKinematics(H0 + v * k * DT, v, omega * k * DT, omega)
+
+
+def _ellipse_segment_numeric(radius: float, cos_rake: float, depth: float) -> float:
+    """Area of the ellipse (semi-axes R across, R cos θ deep) below depth d from its lowest
+    point, by quadrature of the chord width."""
+    b = radius * cos_rake
+    depth = min(max(depth, 0.0), 2.0 * b)
+
+    def width(y: float) -> float:
+        return 2.0 * radius * math.sqrt(max(1.0 - ((y - b) / b) ** 2, 0.0))
+
+    return quad(width, 0.0, depth, epsabs=1e-16, epsrel=1e-12)[0]
+
+
+def _shape(omega: float) -> float:
+    return omega / math.hypot(omega, TORQUE_REGULARISATION_RAD_S)
+
+
+# ------------------------------------------------------------------------ areas
+
+
+@pytest.mark.parametrize("fraction", [0.0, 1e-4, 0.01, 0.2, 0.5, 1.0, 1.7, 2.0])
+def test_circular_segment_area_matches_quadrature(fraction: float) -> None:
+    """Closed-form circular segment R² acos((R−h)/R) − (R−h)√(2Rh−h²) vs quadrature."""
+    r = 0.5 * CUTTER_D
+    expected = _ellipse_segment_numeric(r, 1.0, fraction * r)
+    assert circular_segment_area(r, fraction * r) == pytest.approx(expected, rel=1e-9, abs=1e-18)
+
+
+def test_circular_segment_area_limits() -> None:
+    """Clipped outside [0, 2R]: nothing below the edge, the whole face beyond the far edge."""
+    r = 0.5 * CUTTER_D
+    assert circular_segment_area(r, -1e-3) == 0.0
+    assert circular_segment_area(r, 2.0 * r) == pytest.approx(math.pi * r * r, rel=1e-12)
+    assert circular_segment_area(r, 3.0 * r) == pytest.approx(math.pi * r * r, rel=1e-12)
+    assert circular_segment_area(r, r) == pytest.approx(0.5 * math.pi * r * r, rel=1e-12)
+
+
+@pytest.mark.parametrize("depth_mm", [0.05, 1.0, 4.0, 9.0, 12.5, 20.0])
+def test_raked_cutter_projected_area_is_an_ellipse_segment(depth_mm: float) -> None:
+    """With back rake θ the cutter face projects to an ellipse R × R cos θ: the projected
+    area at depth d is cos θ · segment(R, d / cos θ), full face π R² cos θ beyond 2 R cos θ."""
+    r, c, d = 0.5 * CUTTER_D, math.cos(RAKE), depth_mm * 1e-3
+    closed = c * circular_segment_area(r, d / c)
+    assert closed == pytest.approx(_ellipse_segment_numeric(r, c, d), rel=1e-9)
+
+
+# ------------------------------------------------------------------------ steady cutting
+
+
+@pytest.mark.parametrize(("rpm", "depth_mm"), [(60.0, 2.0), (120.0, 0.5), (30.0, 6.0)])
+def test_steady_cutting_forces_are_the_rgd_sums(rpm: float, depth_mm: float) -> None:
+    """Constant Ω and v: every cutter's depth is d_c = v (π/2)/Ω and
+    W = Σ ζ ε A(d_c) + σ a l,  T = (Σ ε A(d_c) r_i + μ γ a σ a l / 2) · ω/√(ω² + ω_r²),
+    A from numerical integration of the raked cutter's projected face (RGD 2007)."""
+    omega = rpm * TWO_PI / 60.0
+    d_c = depth_mm * 1e-3
+    v = d_c * omega / (math.pi / 2.0)
+    config = _config()
+    bit, state, kin = _steady_bit(config, omega, v)
+    forces = bit.forces(state, kin)
+    radii = np.array([c.radius_m for c in config.cutters])
+    tol_d = v * (RES / omega + 1.5 * DT)
+    np.testing.assert_allclose(bit.depth_m, d_c, rtol=0.0, atol=tol_d)
+    area = _ellipse_segment_numeric(0.5 * CUTTER_D, math.cos(RAKE), d_c)
+    darea = 2.0 * math.sqrt(2.0 * 0.5 * CUTTER_D * d_c)  # ∂A/∂d bound, for the tolerance
+    w_f = SIGMA * A_BIT * config.wear_flat_length_m
+    w_expected = radii.size * ZETA * EPS * area + w_f
+    t_expected = (EPS * area * radii.sum() + MU * GAMMA * A_BIT * w_f / 2.0) * _shape(omega)
+    rel = darea * tol_d / area + 1e-9
+    assert forces.wob_n == pytest.approx(w_expected, rel=rel)
+    assert forces.tob_n_m == pytest.approx(t_expected, rel=rel)
+    assert forces.on_bottom
+    # Exact identity against the bit's own depths (no history tolerance involved).
+    areas = np.array(
+        [_ellipse_segment_numeric(0.5 * CUTTER_D, math.cos(RAKE), d) for d in bit.depth_m]
+    )
+    assert forces.wob_n == pytest.approx(ZETA * EPS * areas.sum() + w_f, rel=1e-9)
+    t_exact = (EPS * (areas * radii).sum() + MU * GAMMA * A_BIT * w_f / 2.0) * _shape(omega)
+    assert forces.tob_n_m == pytest.approx(t_exact, rel=1e-9)
+    # Depth of cut per revolution reported = Σ over blades of the blade-mean depth = 4 d_c.
+    assert forces.depth_of_cut_m == pytest.approx(4 * d_c, abs=4 * tol_d)
+
+
+def test_cutting_torque_to_weight_ratio_is_mean_radius_over_zeta() -> None:
+    """No wear flat, uniform depth: T_c / W_c = Σ A r / (ζ Σ A) = mean cutter radius / ζ
+    (RGD: the cutting forces on each cutter are ε A and ζ ε A)."""
+    omega = TWO_PI
+    config = _config(wear_flat_m=0.0)
+    bit, state, kin = _steady_bit(config, omega, 1.0e-2)
+    forces = bit.forces(state, kin)
+    mean_r = float(np.mean([c.radius_m for c in config.cutters]))
+    assert forces.tob_n_m / _shape(omega) / forces.wob_n == pytest.approx(mean_r / ZETA, rel=1e-9)
+
+
+def test_wear_flat_friction_only_while_in_contact() -> None:
+    """σ a l and μ γ a σ a l / 2 appear only while the bit touches rock (MODEL.md §6): the
+    same bit lifted 1 mm off bottom carries no force at all."""
+    bit, state, kin = _steady_bit(_config(), TWO_PI, 4e-3)
+    lifted = BitKinematics(kin.md_m - 0.05, kin.axial_velocity_m_s, kin.angle_rad, TWO_PI)
+    forces = bit.forces(state, lifted)
+    assert (forces.wob_n, forces.tob_n_m, forces.on_bottom) == (0.0, 0.0, False)
+    assert np.all(bit.depth_m == 0.0)
+
+
+# ------------------------------------------------------------------------ tangents
+
+
+def _fd(force, kin: BitKinematics, h_u: float, h_phi: float) -> np.ndarray:
+    """Central differences of (W, T) w.r.t. (u, φ), velocities moved by c4 × displacement."""
+
+    def at(du: float, dphi: float) -> np.ndarray:
+        k = BitKinematics(
+            kin.md_m + du,
+            kin.axial_velocity_m_s + C4 * du,
+            kin.angle_rad + dphi,
+            kin.angular_velocity_rad_s + C4 * dphi,
+        )
+        return np.asarray(force(k), dtype=float)
+
+    col_u = (at(h_u, 0.0) - at(-h_u, 0.0)) / (2.0 * h_u)
+    col_phi = (at(0.0, h_phi) - at(0.0, -h_phi)) / (2.0 * h_phi)
+    return np.column_stack([col_u, col_phi])  # [[dW/du, dW/dφ], [dT/du, dT/dφ]]
+
+
+def _assert_tangent(analytic: np.ndarray, numeric: np.ndarray, rel: float = 1e-4) -> None:
+    # Element by element; the absolute floor (1e-9 of the row's largest entry) only covers
+    # entries that are exactly zero analytically and round-off in the differences.
+    for row in range(2):  # rows: W in N, T in N·m
+        floor = 1e-9 * float(np.abs(numeric[row]).max())
+        np.testing.assert_allclose(analytic[row], numeric[row], rtol=rel, atol=floor)
+
+
+@pytest.mark.parametrize("omega", [TWO_PI, 0.03])  # drilling, and almost stuck (regularised T)
+def test_pdc_tangent_matches_finite_differences(omega: float) -> None:
+    """PdcBit.evaluate's 2×2 and .tangent vs central differences (cutting fully engaged)."""
+    bit, state, kin = _steady_bit(_config(), TWO_PI, 8e-3)
+    kin = BitKinematics(kin.md_m, kin.axial_velocity_m_s, kin.angle_rad, omega)
+
+    def force(k: BitKinematics) -> tuple[float, float]:
+        f = bit.forces(state, k)
+        return f.wob_n, f.tob_n_m
+
+    numeric = _fd(force, kin, 1e-7, 1e-8)
+    tangent = np.zeros((2, 2))
+    bit.evaluate(state, kin, tangent)
+    _assert_tangent(tangent, numeric)
+    forces = bit.forces(state, kin)
+    np.testing.assert_array_equal(
+        np.array(bit.tangent(state, kin, forces, C4)).reshape(2, 2), tangent
+    )
+
+
+def test_pdc_tangent_in_the_wear_flat_ramp() -> None:
+    """Shallow cut (d < contact_depth_m): the wear-flat ramp's derivatives are in the tangent."""
+    bit, state, kin = _steady_bit(_config(), TWO_PI, 2.0e-4)  # d ≈ 50 µm < 100 µm
+    assert 0.0 < bit.forces(state, kin).depth_of_cut_m / 4 < 1.0e-4
+
+    def force(k: BitKinematics) -> tuple[float, float]:
+        f = bit.forces(state, k)
+        return f.wob_n, f.tob_n_m
+
+    numeric = _fd(force, kin, 1e-7, 1e-8)
+    tangent = np.zeros((2, 2))
+    bit.evaluate(state, kin, tangent)
+    # 0.5 %: the φ-derivatives use the slope of the history segment the lookup falls in; the
+    # ramp amplifies the small difference to the secant the finite difference sees (measured
+    # 0.17 %). A Newton tangent needs no more.
+    _assert_tangent(tangent, numeric, rel=5e-3)
+
+
+def _quasi_static(wear_flat_m: float) -> QuasiStaticBit:
+    return QuasiStaticBit(
+        QuasiStaticBitConfig(
+            radius_m=A_BIT,
+            contact_stiffness_n_m=5e8,
+            contact_damping_n_s_m=1e5,
+            intrinsic_specific_energy_pa=EPS,
+            zeta=ZETA,
+            contact_strength_pa=SIGMA,
+            wear_flat_length_m=wear_flat_m,
+            friction_coefficient=MU,
+            gamma=GAMMA,
+            blades=4,
+        )
+    )
+
+
+@pytest.mark.parametrize("omega", [TWO_PI, 0.03])
+@pytest.mark.parametrize("wear_flat_m", [1e-3, 1e-2])  # W above / below σ a l = 4.95 / 49.5 kN
+def test_quasi_static_tangent_matches_finite_differences(omega: float, wear_flat_m: float) -> None:
+    """QuasiStaticBit.tangent vs central differences, both sides of the wear-flat threshold."""
+    bit = _quasi_static(wear_flat_m)
+    state = BitState(hole_depth_m=H0)
+    kin = BitKinematics(H0 + 4e-5, 1e-3, 3.0, omega)  # W ≈ 20.1 kN
+
+    def force(k: BitKinematics) -> tuple[float, float]:
+        f = bit.forces(state, k)
+        return f.wob_n, f.tob_n_m
+
+    forces = bit.forces(state, kin)
+    assert forces.on_bottom
+    analytic = np.array(bit.tangent(state, kin, forces, C4)).reshape(2, 2)
+    _assert_tangent(analytic, _fd(force, kin, 1e-7, 1e-8))
+    bit.set_c4(C4)
+    tangent = np.zeros((2, 2))
+    bit.evaluate(state, kin, tangent)
+    np.testing.assert_array_equal(tangent, analytic)
+
+
+def _roller_cone(lobe_m: float = 2e-3) -> RollerConeBit:
+    return RollerConeBit(
+        RollerConeBitConfig(
+            radius_m=A_BIT,
+            cones=3,
+            formation_stiffness_n_m=5e7,
+            formation_damping_n_s_m=2e4,
+            lobe_amplitude_m=lobe_m,
+            friction_coefficient=0.25,
+            drillability_m_per_n_rev=1.5e-7,
+        )
+    )
+
+
+@pytest.mark.parametrize("angle", [0.1, 1.0, 2.2])
+@pytest.mark.parametrize("omega", [TWO_PI, 0.03])
+def test_roller_cone_tangent_matches_finite_differences(angle: float, omega: float) -> None:
+    """RollerConeBit.tangent (lobed bottom: ∂W/∂φ = −K_f ∂bottom/∂φ) vs central differences."""
+    bit = _roller_cone()
+    state = BitState(hole_depth_m=H0)
+    kin = BitKinematics(H0 + 2e-3, 1e-3, angle, omega)  # in contact at every angle
+
+    def force(k: BitKinematics) -> tuple[float, float]:
+        f = bit.forces(state, k)
+        return f.wob_n, f.tob_n_m
+
+    forces = bit.forces(state, kin)
+    assert forces.on_bottom
+    analytic = np.array(bit.tangent(state, kin, forces, C4)).reshape(2, 2)
+    assert analytic[0, 1] != 0.0
+    _assert_tangent(analytic, _fd(force, kin, 1e-7, 1e-8))
+
+
+def test_roller_cone_forces_follow_eqs_9_and_10() -> None:
+    """Eq. (9)–(10): in contact W = K_f p + C u̇ with p against the lobed bottom (3 lobes per
+    revolution), T = (1/3) r_h μ_f W; out of contact (p < 0) nothing — bit bounce."""
+    bit = _roller_cone()
+    state = BitState(hole_depth_m=H0)
+    omega = TWO_PI
+    wobs = []
+    for angle in np.linspace(0.0, TWO_PI, 361):
+        f = bit.forces(state, BitKinematics(H0 + 0.5e-3, 0.0, float(angle), omega))
+        bottom = H0 + 1e-3 * math.sin(3.0 * angle)
+        p = H0 + 0.5e-3 - bottom
+        if p > 0.0:
+            assert f.wob_n == pytest.approx(5e7 * p, rel=1e-12)
+            assert f.tob_n_m == pytest.approx(A_BIT * 0.25 * f.wob_n / 3.0 * _shape(omega))
+        else:
+            assert (f.wob_n, f.tob_n_m, f.on_bottom) == (0.0, 0.0, False)
+        wobs.append(f.wob_n)
+    wobs_arr = np.array(wobs)
+    # Three lobes: three separate contact arcs per revolution.
+    on = wobs_arr > 0.0
+    assert np.count_nonzero(on[1:] & ~on[:-1]) == 3

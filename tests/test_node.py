@@ -1,0 +1,470 @@
+"""The ROS 2 node: setpoints, rejection, parameters, /clock and stamps, real-time tracking,
+services, SIGTERM with a bag, transient-local well path.
+
+Every test runs on its own ``ROS_DOMAIN_ID`` (100–199) with
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. Most run the node in-process (a probe node in the
+same context and executor subscribes / publishes); the exit-code and SIGTERM tests start
+``drill_sim_node`` as a subprocess. A short-string case keeps them fast.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+rclpy = pytest.importorskip("rclpy")
+
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+
+from drill_sim_ros.bench import scale_case_mapping  # noqa: E402
+from drill_sim_ros.core.case import load_case_mapping  # noqa: E402
+from drill_sim_ros.ros.msg_config import default_msg_config_path  # noqa: E402
+from drill_sim_ros.ros.sim_node import NodeParameterError, NodeSession  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+_DOMAINS = itertools.count(100 + (os.getpid() % 5) * 20)
+NODE_EXE = Path(sys.executable).parent / "drill_sim_node"
+
+
+def _next_domain() -> int:
+    return 100 + (next(_DOMAINS) - 100) % 100
+
+
+@pytest.fixture(autouse=True)
+def ros_domain(monkeypatch: pytest.MonkeyPatch) -> int:
+    """A domain id of this test's own, loopback discovery only."""
+    domain = _next_domain()
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    return domain
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
+    """A short-string case (~650 m, 68 nodes) and a msg_config that keeps the case's points."""
+    root = tmp_path_factory.mktemp("node_files")
+    mapping = scale_case_mapping(load_case_mapping(None), 0.3)
+    case = root / "small_case.yaml"
+    case.write_text(yaml.safe_dump(mapping, sort_keys=False))
+    config = yaml.safe_load(default_msg_config_path().read_text())
+    del config["telemetry_points"]
+    config["channels"]["string_shape"]["rate_hz"] = 20.0
+    msg_config = root / "small_config.yaml"
+    msg_config.write_text(yaml.safe_dump(config, sort_keys=False))
+    # Lighter telemetry for the timing test (the test machine may be shared).
+    for channel in config["channels"].values():
+        if "rate_hz" in channel and channel["rate_hz"] > 50.0:
+            channel["rate_hz"] = 50.0
+    light = root / "light_config.yaml"
+    light.write_text(yaml.safe_dump(config, sort_keys=False))
+    return {"case": str(case), "msg_config": str(msg_config), "light_config": str(light)}
+
+
+class Probe:
+    """A node in the session's context: records messages of chosen topics, publishes floats."""
+
+    def __init__(self, session: NodeSession) -> None:
+        self.session = session
+        self.node = Node("probe", context=session.context)
+        session.executor.add_node(self.node)
+        self.messages: dict[str, list[Any]] = {}
+        self._pubs: dict[str, Any] = {}
+
+    def subscribe(self, topic: str, msg_cls: Any, transient_local: bool = False) -> list[Any]:
+        qos = QoSProfile(
+            depth=1000,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=(
+                DurabilityPolicy.TRANSIENT_LOCAL if transient_local else DurabilityPolicy.VOLATILE
+            ),
+        )
+        store: list[Any] = []
+        self.messages[topic] = store
+        self.node.create_subscription(msg_cls, topic, store.append, qos)
+        return store
+
+    def publish(self, topic: str, value: float) -> None:
+        from std_msgs.msg import Float64
+
+        if topic not in self._pubs:
+            self._pubs[topic] = self.node.create_publisher(Float64, topic, 10)
+            self.spin_until(lambda: self._pubs[topic].get_subscription_count() > 0, 5.0)
+        self._pubs[topic].publish(Float64(data=value))
+
+    def spin_until(self, predicate: Callable[[], bool], timeout_s: float) -> bool:
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            if predicate():
+                return True
+            self.session.executor.spin_once(timeout_sec=0.02)
+        return predicate()
+
+    def spin_for(self, seconds: float) -> None:
+        self.spin_until(lambda: False, seconds)
+
+    def call(self, service: str) -> Any:
+        from std_srvs.srv import Trigger
+
+        client = self.node.create_client(Trigger, service)
+        assert self.spin_until(client.service_is_ready, 5.0), service
+        future = client.call_async(Trigger.Request())
+        assert self.spin_until(future.done, 5.0), service
+        return future.result()
+
+
+@pytest.fixture
+def node_session(small: dict[str, str]) -> Iterator[Callable[..., tuple[NodeSession, Probe]]]:
+    made: list[tuple[NodeSession, Probe]] = []
+
+    def start(**params: Any) -> tuple[NodeSession, Probe]:
+        files = {"case": small["case"], "msg_config": small["msg_config"]}
+        session = NodeSession({**files, **params})
+        probe = Probe(session)
+        made.append((session, probe))
+        return session, probe
+
+    yield start
+    for session, probe in made:
+        session.executor.remove_node(probe.node)
+        probe.node.destroy_node()
+        session.close()
+
+
+def _level(status: Any) -> int:
+    level = status.level  # diagnostic_msgs' `byte` arrives as bytes in rclpy
+    return level[0] if isinstance(level, bytes) else int(level)
+
+
+def _sim_time(session: NodeSession) -> float:
+    return session.node.stamp_ns * 1e-9
+
+
+def test_setpoint_step_changes_bit_speed(node_session: Callable[..., Any]) -> None:
+    from geometry_msgs.msg import TwistStamped
+    from sensor_msgs.msg import JointState
+
+    session, probe = node_session(real_time_factor=0.0, rpm=60.0)
+    twist = probe.subscribe("/drill/bit/twist", TwistStamped)
+    applied = probe.subscribe("/drill/setpoint/applied", JointState)
+
+    def stamp(m: Any) -> float:
+        return float(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9)
+
+    def received_until(t: float) -> Callable[[], bool]:
+        return lambda: bool(twist) and stamp(twist[-1]) >= t
+
+    def mean_speed(t0: float, t1: float) -> float:
+        xs = [m.twist.angular.x for m in twist if t0 <= stamp(m) < t1]
+        assert len(xs) >= 0.9 * 200 * (t1 - t0), len(xs)  # 200 Hz, none lost
+        return sum(xs) / len(xs)
+
+    assert probe.spin_until(received_until(4.0), 60.0)
+    before = mean_speed(3.0, 4.0)
+    probe.publish("/drill/setpoint/rpm", 120.0)
+    assert probe.spin_until(lambda: session.node.sim.rpm_setpoint == 120.0, 5.0)
+    t_step = _sim_time(session)
+    assert probe.spin_until(received_until(t_step + 4.0), 60.0)
+    after = mean_speed(t_step + 3.0, t_step + 4.0)
+    target = 120.0 * 2.0 * math.pi / 60.0
+    assert after > before + 0.5 * (target - before), (before, after, target)
+    assert applied[-1].position[0] == pytest.approx(120.0)
+    assert applied[-1].name[0] == "rpm"
+
+
+@pytest.mark.parametrize(
+    ("topic", "value", "reason"),
+    [
+        ("/drill/setpoint/rpm", math.nan, "not finite"),
+        ("/drill/setpoint/rpm", math.inf, "not finite"),
+        ("/drill/setpoint/rpm", -math.inf, "not finite"),
+        ("/drill/setpoint/rpm", -5.0, "negative"),
+        ("/drill/setpoint/rpm", 1000.0, "beyond the rig limit"),
+        ("/drill/setpoint/wob", 1.0e9, "beyond the rig limit"),
+    ],
+)
+def test_bad_setpoint_is_rejected_and_node_keeps_publishing(
+    node_session: Callable[..., Any], topic: str, value: float, reason: str
+) -> None:
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import TwistStamped
+
+    session, probe = node_session(real_time_factor=0.0, rpm=60.0, wob_n=40000.0)
+    node = session.node
+    twist = probe.subscribe("/drill/bit/twist", TwistStamped)
+    diagnostics = probe.subscribe("/diagnostics", DiagnosticArray)
+    assert probe.spin_until(lambda: len(twist) > 10, 20.0)
+    probe.publish(topic, value)
+    assert probe.spin_until(lambda: node.rejected_count == 1, 5.0)
+    assert node.sim.rpm_setpoint == 60.0
+    assert node.sim.wob_setpoint_n == 40000.0
+    assert node.rejection is not None and reason in node.rejection.reason
+    count = len(twist)
+    assert probe.spin_until(lambda: len(twist) > count + 10, 10.0), "node stopped publishing"
+
+    def warned() -> bool:
+        for array in diagnostics:
+            for status in array.status:
+                if (
+                    status.name == "drill_sim: setpoints"
+                    and _level(status) == 1
+                    and repr(value) in status.message
+                    and reason in status.message
+                ):
+                    return True
+        return False
+
+    assert probe.spin_until(warned, 5.0), [s.message for a in diagnostics for s in a.status]
+    assert node.diverged is None
+
+
+def test_parameter_ranges_at_start(small: dict[str, str]) -> None:
+    for name, value in (
+        ("real_time_factor", 1000.0),
+        ("real_time_factor", -1.0),
+        ("dt_s", 0.5),
+        ("duration_s", -2.0),
+        ("rpm", 1000.0),
+        ("wob_n", -1.0),
+    ):
+        with pytest.raises(NodeParameterError) as info:
+            NodeSession({"case": small["case"], "msg_config": small["msg_config"], name: value})
+        assert name in str(info.value)
+    with pytest.raises(NodeParameterError, match="real_time_factor"):
+        NodeSession({"case": small["case"], "real_time_factor": "fast"})
+
+
+def test_parameters_at_run_time(node_session: Callable[..., Any]) -> None:
+    session, probe = node_session(real_time_factor=0.0, rpm=60.0)
+    node = session.node
+    for bad in (1.0e6, math.nan, -1.0):
+        (result,) = node.set_parameters([Parameter("rpm", Parameter.Type.DOUBLE, bad)])
+        assert not result.successful
+        assert node.sim.rpm_setpoint == 60.0
+    assert node.rejected_count == 3
+    (result,) = node.set_parameters([Parameter("rpm", Parameter.Type.INTEGER, 90)])
+    assert result.successful, result.reason
+    assert node.sim.rpm_setpoint == 90.0
+    (result,) = node.set_parameters([Parameter("real_time_factor", Parameter.Type.DOUBLE, 500.0)])
+    assert not result.successful
+    (result,) = node.set_parameters([Parameter("case", Parameter.Type.STRING, "other.yaml")])
+    assert not result.successful  # read-only
+    # A topic setpoint updates the parameter too.
+    probe.publish("/drill/setpoint/wob", 30000.0)
+    assert probe.spin_until(lambda: node.sim.wob_setpoint_n == 30000.0, 5.0)
+    assert node.get_parameter("wob_n").value == 30000.0
+
+
+def _run_node(args: list[str], timeout: float = 60.0) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [str(NODE_EXE), *args], capture_output=True, text=True, timeout=timeout, env=os.environ
+    )
+
+
+def test_bad_parameter_or_config_exits_2_without_traceback(
+    small: dict[str, str], tmp_path: Path
+) -> None:
+    result = _run_node(["--ros-args", "-p", "real_time_factor:=1000.0"])
+    assert result.returncode == 2, result.stderr
+    assert "real_time_factor" in result.stderr
+    assert "Traceback" not in result.stderr
+    config = yaml.safe_load(Path(small["msg_config"]).read_text())
+    config["channels"]["bit_twist"]["qos"]["reliability"] = "maybe"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(config))
+    result = _run_node(["--ros-args", "-p", f"msg_config:={bad}"])
+    assert result.returncode == 2, result.stderr
+    assert "channels.bit_twist.qos.reliability" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_clock_is_monotonic_and_headers_carry_sim_time(node_session: Callable[..., Any]) -> None:
+    from geometry_msgs.msg import TwistStamped
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Imu
+
+    session, probe = node_session(real_time_factor=0.0)
+    node = session.node
+    clock = probe.subscribe("/clock", Clock)
+    twist = probe.subscribe("/drill/bit/twist", TwistStamped)
+    imu = probe.subscribe(f"/drill/points/{node.sim.telemetry_points[0].name}/imu", Imu)
+    assert probe.spin_until(lambda: len(clock) > 200 and len(twist) > 100, 30.0)
+
+    def ns(stamp: Any) -> int:
+        return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+    clocks = [ns(m.clock) for m in clock]
+    assert all(b > a for a, b in itertools.pairwise(clocks))
+    dt_ns = node.dt_ns
+    period_ns = 25 * dt_ns  # 200 Hz at dt = 0.2 ms
+    stamps = [ns(m.header.stamp) for m in twist]
+    assert all(s % period_ns == 0 for s in stamps)
+    assert all(b - a == period_ns for a, b in itertools.pairwise(stamps))
+    assert stamps[-1] <= node.stamp_ns < 1_000_000_000_000  # sim time, not wall time
+    assert twist[-1].header.frame_id == "borehole_bit"
+    assert imu[-1].orientation_covariance[0] == -1.0
+    assert imu[-1].header.frame_id.startswith("borehole_")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("factor", [1.0, 0.5])
+def test_sim_time_tracks_wall_time(
+    node_session: Callable[..., Any], small: dict[str, str], factor: float
+) -> None:
+    session, probe = node_session(real_time_factor=factor, msg_config=small["light_config"])
+    probe.spin_for(1.0)
+    wall0, sim0 = time.perf_counter(), _sim_time(session)
+    probe.spin_for(10.0)
+    wall1, sim1 = time.perf_counter(), _sim_time(session)
+    achieved = (sim1 - sim0) / (wall1 - wall0)
+    assert achieved == pytest.approx(factor, rel=0.05), session.node.bench_summary()
+
+
+def test_pause_resume_reset(node_session: Callable[..., Any]) -> None:
+    session, probe = node_session(real_time_factor=0.0, rpm=80.0)
+    node = session.node
+    assert probe.spin_until(lambda: _sim_time(session) > 0.5, 20.0)
+    assert probe.call("/drill_sim/pause").success
+    paused_at = node.stamp_ns
+    probe.spin_for(0.5)
+    assert node.stamp_ns == paused_at
+    assert probe.call("/drill_sim/resume").success
+    assert probe.spin_until(lambda: node.stamp_ns > paused_at, 5.0)
+    assert probe.spin_until(lambda: node.sim.time_s > 1.0, 20.0)
+    before = node.stamp_ns
+    response = probe.call("/drill_sim/reset")
+    assert response.success
+    assert node.sim.time_s < 0.5
+    assert node.stamp_ns >= before  # the timeline goes on across the reset
+    assert node.sim.rpm_setpoint == 80.0
+    assert probe.spin_until(lambda: node.sim.step_count > 100, 10.0)
+
+
+def test_well_path_is_latched_and_string_shape_published(node_session: Callable[..., Any]) -> None:
+    from nav_msgs.msg import Path as PathMsg
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    session, probe = node_session(real_time_factor=0.0)
+    node = session.node
+    shape = probe.subscribe("/drill/string_shape", MarkerArray)
+    probe.spin_for(0.5)
+    late = probe.subscribe("/drill/well_path", PathMsg, transient_local=True)
+    assert probe.spin_until(lambda: len(late) == 1 and len(shape) > 0, 10.0)
+    assert len(late[0].poses) == node.sim.n_nodes
+    assert late[0].header.frame_id == "well"
+    marker = shape[-1].markers[0]
+    assert marker.type == Marker.LINE_STRIP
+    assert marker.header.frame_id == "well"
+    assert len(marker.points) == node.sim.n_nodes
+
+
+def test_duration_stops_the_node(node_session: Callable[..., Any]) -> None:
+    session, _ = node_session(real_time_factor=0.0, duration_s=0.5)
+    session.spin(timeout_s=30.0)
+    assert session.node.done and session.node.exit_code == 0
+    assert session.node.stamp_ns == 500_000_000
+
+
+def test_sigterm_leaves_a_closed_readable_bag(small: dict[str, str], tmp_path: Path) -> None:
+    from rosbags.rosbag2 import Reader
+
+    bag = tmp_path / "bag"
+    proc = subprocess.Popen(
+        [
+            str(NODE_EXE),
+            "--ros-args",
+            "-p",
+            f"case:={small['case']}",
+            "-p",
+            f"msg_config:={small['msg_config']}",
+            "-p",
+            "record:=true",
+            "-p",
+            f"bag_path:={bag}",
+            "-p",
+            "real_time_factor:=1.0",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=os.environ,
+    )
+    try:
+        end = time.monotonic() + 60.0
+        while not (bag / "bag.mcap").exists() and time.monotonic() < end:
+            assert proc.poll() is None, proc.communicate()
+            time.sleep(0.1)
+        time.sleep(3.0)
+        proc.send_signal(signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=30.0)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, stderr
+    assert "Traceback" not in stderr
+    assert (bag / "metadata.yaml").is_file()
+    last: dict[str, int] = {}
+    counts: dict[str, int] = {}
+    with Reader(bag) as reader:
+        for connection, timestamp, _ in reader.messages():
+            last[connection.topic] = max(last.get(connection.topic, 0), timestamp)
+            counts[connection.topic] = counts.get(connection.topic, 0) + 1
+    assert counts["/drill/bit/twist"] > 100
+    assert counts["/drill/well_path"] == 1
+    # The final diagnostics (written on the way out) is the last message of the bag.
+    assert last["/diagnostics"] >= max(last.values())
+    assert last["/diagnostics"] - last["/drill/bit/twist"] < 25 * 200_000
+
+
+def test_node_help_and_unexpected_arguments() -> None:
+    result = _run_node(["--help"])
+    assert result.returncode == 0 and "real_time_factor" in result.stdout
+    result = _run_node(["--bogus"])
+    assert result.returncode == 2 and "--ros-args" in result.stderr
+
+
+def test_setpoint_command_one_shot_and_schedule(
+    node_session: Callable[..., Any], tmp_path: Path
+) -> None:
+    session, probe = node_session(real_time_factor=1.0, rpm=60.0)
+    node = session.node
+    cli = Path(sys.executable).parent / "drill-sim"
+
+    def run(args: list[str]) -> tuple[int, str]:
+        proc = subprocess.Popen(
+            [str(cli), "setpoint", *args],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            env=os.environ,
+        )
+        probe.spin_until(lambda: proc.poll() is not None, 60.0)
+        out, _ = proc.communicate(timeout=10.0)
+        return int(proc.returncode), out
+
+    code, out = run(["--rpm", "90", "--wob-kn", "30", "--timeout", "20"])
+    assert code == 0, out
+    assert probe.spin_until(lambda: node.sim.rpm_setpoint == 90.0, 5.0), out
+    assert probe.spin_until(lambda: node.sim.wob_setpoint_n == 30000.0, 5.0), out
+    schedule = tmp_path / "schedule.csv"
+    schedule.write_text("time_s,rpm,wob_n\n0,70,\n0.5,,35000\n")
+    code, out = run(["--schedule", str(schedule), "--timeout", "20"])
+    assert code == 0, out
+    assert probe.spin_until(lambda: node.sim.wob_setpoint_n == 35000.0, 5.0), out
+    assert node.sim.rpm_setpoint == 70.0
+    code, out = run(["--rpm", "90", "--rpm-topic", "/nobody/listens", "--timeout", "1"])
+    assert code == 1 and "no subscriber" in out

@@ -1,0 +1,169 @@
+"""Node internals that need no ROS: msg_config loading, real-time pacing, schedules."""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from drill_sim_ros.core.errors import CaseError
+from drill_sim_ros.ros.msg_config import (
+    CHANNELS,
+    default_msg_config_path,
+    load_msg_config,
+    msg_config_from_mapping,
+)
+from drill_sim_ros.ros.pacing import RateMeter, RealTimePacer
+from drill_sim_ros.ros.schedule import load_schedule, parse_schedule_csv
+
+DEFAULT = yaml.safe_load(default_msg_config_path().read_text())
+
+
+def _with(change: dict[str, Any]) -> dict[str, Any]:
+    mapping = copy.deepcopy(DEFAULT)
+    for dotted, value in change.items():
+        parts = dotted.split(".")
+        target = mapping
+        for p in parts[:-1]:
+            target = target[p]
+        if value is _DELETE:
+            del target[parts[-1]]
+        else:
+            target[parts[-1]] = value
+    return mapping
+
+
+_DELETE = object()
+
+
+def test_default_config_reproduces_the_paper_points_and_every_channel() -> None:
+    config = load_msg_config(None)
+    assert config.telemetry_points is not None
+    assert [(p.name, p.md_m) for p in config.telemetry_points] == [
+        ("md1000", 1000.0),
+        ("md1530", 1530.0),
+        ("md1840", 1840.0),
+        ("md2140", 2140.0),
+    ]
+    assert {c.name for c in config.channels} == set(CHANNELS)
+    well_path = config.channel("well_path")
+    assert well_path is not None and well_path.qos.transient_local and well_path.rate_hz is None
+    imu = config.channel("point_imu")
+    assert imu is not None and imu.topic_for("md1000") == "/drill/points/md1000/imu"
+    assert imu.decimation(2e-4) == 25
+    assert config.input("rpm").topic == "/drill/setpoint/rpm"
+    config.check_rates(2e-4)
+
+
+@pytest.mark.parametrize(
+    ("change", "key"),
+    [
+        ({"colour": 1}, "colour"),
+        ({"channels.bit_warp": {"rate_hz": 1.0}}, "channels.bit_warp"),
+        ({"channels.bit_twist.rate": 5.0}, "channels.bit_twist.rate"),
+        ({"channels.bit_twist.rate_hz": 0.0}, "channels.bit_twist.rate_hz"),
+        ({"channels.bit_twist.rate_hz": -3.0}, "channels.bit_twist.rate_hz"),
+        ({"channels.bit_twist.rate_hz": "fast"}, "channels.bit_twist.rate_hz"),
+        ({"channels.bit_twist.rate_hz": _DELETE}, "channels.bit_twist.rate_hz"),
+        ({"channels.bit_twist.qos.reliability": "sometimes"}, "channels.bit_twist.qos.reliability"),
+        ({"channels.bit_twist.qos.durability": "forever"}, "channels.bit_twist.qos.durability"),
+        ({"channels.bit_twist.qos.depth": 0}, "channels.bit_twist.qos.depth"),
+        ({"channels.bit_twist.qos.history": "keep_all"}, "channels.bit_twist.qos.history"),
+        ({"channels.bit_twist.type": "std_msgs/msg/Float64"}, "channels.bit_twist.type"),
+        ({"channels.bit_twist.topic": "/drill/bit twist"}, "channels.bit_twist.topic"),
+        ({"channels.bit_wrench.topic": "/drill/bit/twist"}, "channels.bit_wrench.topic"),
+        ({"channels.well_path.rate_hz": 1.0}, "channels.well_path.rate_hz"),
+        ({"telemetry_points": [{"name": "1x", "md_m": 3.0}]}, "telemetry_points[0].name"),
+        ({"telemetry_points": [{"name": "a", "md_m": -3.0}]}, "telemetry_points[0].md_m"),
+        ({"telemetry_points": [{"name": "a"}]}, "telemetry_points[0]"),
+        ({"inputs.rpm.topic": "/drill/bit/twist"}, "inputs.rpm.topic"),
+        ({"inputs.torque": {}}, "inputs.torque"),
+    ],
+)
+def test_bad_config_is_refused_with_the_key_named(change: dict[str, Any], key: str) -> None:
+    with pytest.raises(CaseError) as info:
+        msg_config_from_mapping(_with(change), "cfg.yaml")
+    assert info.value.source == "cfg.yaml"
+    assert info.value.key == key, info.value
+
+
+def test_rate_above_the_solver_rate_is_refused() -> None:
+    config = msg_config_from_mapping(_with({"channels.bit_twist.rate_hz": 6000.0}), "cfg.yaml")
+    with pytest.raises(CaseError) as info:
+        config.check_rates(2e-4)
+    assert info.value.key == "channels.bit_twist.rate_hz"
+    config.check_rates(1e-4)  # 10 kHz solver: fine
+
+
+def test_channel_left_out_or_disabled_is_not_published() -> None:
+    mapping = _with({"channels.string_shape": _DELETE, "channels.clock.enabled": False})
+    config = msg_config_from_mapping(mapping)
+    assert config.channel("string_shape") is None
+    assert config.channel("clock") is None
+    assert config.channel("bit_twist") is not None
+
+
+def test_unreadable_or_non_mapping_file(tmp_path: Path) -> None:
+    with pytest.raises(CaseError) as info:
+        load_msg_config(tmp_path / "missing.yaml")
+    assert info.value.key == "<file>"
+    bad = tmp_path / "list.yaml"
+    bad.write_text("- 1\n- 2\n")
+    with pytest.raises(CaseError) as info:
+        load_msg_config(bad)
+    assert info.value.key == "<file>"
+
+
+def test_pacer_integer_step_accounting() -> None:
+    dt_ns = 200_000
+    pacer = RealTimePacer(dt_ns, 1.0, max_lag_s=10.0)
+    pacer.anchor(0, 0)
+    assert pacer.due_steps(0, 0) == 0
+    assert pacer.due_steps(10_000_000, 0) == 50  # 10 ms wall → 50 steps of 0.2 ms
+    assert pacer.due_steps(10_100_000, 50) == 0  # 10.1 ms: still 50 whole steps
+    assert pacer.due_steps(1_000_000_000, 50) == 4950
+    half = RealTimePacer(dt_ns, 0.5, max_lag_s=10.0)
+    half.anchor(0, 0)
+    assert half.due_steps(10_000_000, 0) == 25
+    fast = RealTimePacer(dt_ns, 0.0)
+    assert fast.due_steps(123, 0) is None
+
+
+def test_pacer_gives_up_backlog_beyond_max_lag() -> None:
+    pacer = RealTimePacer(200_000, 1.0, max_lag_s=0.1)
+    pacer.anchor(0, 0)
+    # 1 s wall passed with nothing done: only 0.1 s worth is kept, the rest is given up.
+    assert pacer.due_steps(1_000_000_000, 0) == 500
+    assert pacer.lag_resets == 1
+    assert pacer.due_steps(1_000_000_000, 500) == 0
+
+
+def test_rate_meter_excludes_paused_time() -> None:
+    meter = RateMeter(0)
+    meter.add_sim(500_000_000)
+    assert meter.window(1_000_000_000) == pytest.approx(0.5)
+    meter.pause(1_000_000_000)
+    assert math.isclose(meter.total(5_000_000_000), 0.5)
+    meter.resume(5_000_000_000)
+    meter.add_sim(1_000_000_000)
+    assert meter.total(6_000_000_000) == pytest.approx(0.75)
+
+
+def test_schedule_csv_and_yaml(tmp_path: Path) -> None:
+    rows = parse_schedule_csv("# demo\ntime_s,rpm,wob_n\n12,120,\n0,60,40000\n")
+    assert [(r.time_s, r.rpm, r.wob_n) for r in rows] == [(0.0, 60.0, 40000.0), (12.0, 120.0, None)]
+    path = tmp_path / "s.yaml"
+    path.write_text("- {time_s: 0, rpm: 60}\n- {time_s: 2.5, wob_n: 30000}\n")
+    assert [(r.time_s, r.rpm, r.wob_n) for r in load_schedule(path)] == [
+        (0.0, 60.0, None),
+        (2.5, None, 30000.0),
+    ]
+    with pytest.raises(CaseError) as info:
+        parse_schedule_csv("time_s,rpm\n0,nan\n", "s.csv")
+    assert info.value.key == "rows[0].rpm"
+    with pytest.raises(CaseError):
+        parse_schedule_csv("time,rpm\n0,1\n", "s.csv")
