@@ -74,7 +74,7 @@ def test_default_case_loads_with_the_paper_values() -> None:
     assert isinstance(case.bit, PdcBitConfig)
     assert case.bit.blades == 4
     assert len(case.bit.cutters) == 24
-    assert case.solver.dt_ns == 200_000
+    assert case.solver.dt_ns == 250_000
     assert case.solver.jacobian == "reuse"
     assert [p.name for p in case.telemetry_points] == ["md1000", "md1530", "md1840", "md2140"]
     assert case.telemetry_points[3].along_string_m(case.string.total_length_m) == 2140.0

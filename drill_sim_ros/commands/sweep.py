@@ -121,6 +121,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         changes: dict[str, Any] = {}
         if args.duration is not None:
             changes["duration_s"] = float(args.duration)
+            settle = spec.run.settle_s
+            if settle is not None and settle >= float(args.duration):
+                changes["settle_s"] = 0.5 * float(args.duration)
+                print(f"drill-sim: note: run.settle_s {settle:g} s >= --duration: statistics "
+                      f"from {changes['settle_s']:g} s instead", file=sys.stderr)
         if args.no_bags:
             changes["record_bags"] = False
         if changes:
@@ -202,5 +207,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     inits = ", ".join(f"{v:.2f}" for v in res["worker_init_s"])
     print(f"  worker start-up   : imports + JIT cache load {inits} s per worker; pool start "
           f"-> first point {res['pool_start_s']:.2f} s")
+    print(f"  CPU share         : {res['cpu_share_sequential']:.2f} sequential, "
+          f"{res['cpu_share_parallel']:.2f} per worker (CPU / wall of the points; < 0.9: "
+          f"the cores were shared with other processes)")
     print(f"  identical results : {res['identical']}   failed points: {res['failed']}")
     return EXIT_OK

@@ -45,6 +45,12 @@ def _stats(values: list[float]) -> dict[str, float]:
     return {"mean": statistics.fmean(values), "max": max(values)}
 
 
+def _share(results: list[dict[str, Any]]) -> float:
+    wall = sum(r["timing"]["point_wall_s"] for r in results)
+    cpu = sum(r["timing"].get("point_cpu_s", math.nan) for r in results)
+    return cpu / wall if wall > 0 else math.nan
+
+
 def run_sweep_bench(
     n_points: int = 16,
     duration_s: float = 5.0,
@@ -65,7 +71,9 @@ def run_sweep_bench(
         A dict with ``points``, ``duration_s``, ``workers``, ``sequential_s``, ``parallel_s``,
         ``ratio``, ``speedup``, ``pre_step_s`` / ``overhead_s`` (mean and max over the
         parallel run's points), ``worker_init_s`` (per worker), ``pool_start_s``,
-        ``mean_point_stepping_s`` and ``identical`` (both runs gave the same indicators).
+        ``mean_point_stepping_s``, ``cpu_share_sequential`` / ``cpu_share_parallel`` (points' CPU
+        time over their wall time: below ~0.9 the cores were shared with other processes) and
+        ``identical`` (both runs gave the same indicators).
     """
     mapping = {
         "name": "sweep_bench",
@@ -119,6 +127,10 @@ def run_sweep_bench(
         "pool_start_s": pool_start,
         "mean_point_stepping_s": statistics.fmean(t["stepping_s"] for t in timings)
         if timings else math.nan,
+        # CPU time / wall time of the points: ~1 when each worker had a core to itself; lower
+        # when other processes competed for the cores (the ratio is then not the pool's).
+        "cpu_share_sequential": _share(seq.results),
+        "cpu_share_parallel": _share(par.results),
         "failed": len(par.failed) + len(seq.failed),
         "identical": identical,
     }

@@ -190,8 +190,11 @@ def _lines(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str, An
     ax_ssi, ax_rms, ax_rop, ax_tq = axes.ravel()
     for tag, idx in lines:
         xs = [(xvals[i] or 0.0) * scale for i in idx]
-        lab = ", ".join(f"{axis_label(k)[0].split(' (')[0]}={_fmt(v, k)}"
-                        for k, v in zip(other_keys, tag, strict=True)) or None
+        lab = ", ".join(_legend(k, v) for k, v in zip(other_keys, tag, strict=True)) or None
+        if len(lines) == 1:
+            if lab:
+                fig.suptitle(f"at {lab}", fontsize=9)
+            lab = None
         ax_ssi.plot(xs, [_indicator(results[i], "ssi") for i in idx], "o-", label=lab)
         ax_rop.plot(xs, [_indicator(results[i], "rop_m_h") for i in idx], "o-", label=lab)
         ax_tq.plot(xs, [_indicator(results[i], "tob_kn_m") for i in idx], "o-",
@@ -211,6 +214,7 @@ def _lines(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str, An
     ax_rop.set_ylabel("ROP (m/h)")
     ax_tq.set_ylabel("mean torque (kN·m)")
     for ax in axes.ravel():
+        ax.ticklabel_format(axis="y", useOffset=False)
         ax.set_xlabel(label, fontsize=8)
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
@@ -220,6 +224,24 @@ def _lines(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str, An
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return (f"indicators against {label}", path.name)
+
+
+_SHORT = {
+    _RPM: "RPM",
+    _WOB: "WOB",
+    "bit.intrinsic_specific_energy_pa": "ε",
+    "bit.contact_strength_pa": "σ",
+    "well.survey.build_rate_deg_per_30m": "build",
+}
+
+
+def _legend(key: str, value: Any) -> str:
+    """``WOB 40 kN`` from a key's axis label and a value."""
+    label = axis_label(key)[0]
+    name, _, unit = label.partition(" (")
+    name = _SHORT.get(key, name)
+    unit = unit.rstrip(")")
+    return f"{name} {_fmt(value, key)}{' ' + unit if unit else ''}"
 
 
 def _fmt(value: Any, key: str | None = None) -> str:

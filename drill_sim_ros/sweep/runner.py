@@ -174,15 +174,17 @@ def run_point(task: PointTask) -> dict[str, Any]:
         ``reason`` (``None`` or why it failed), ``fingerprint``, ``indicators`` (see
         :func:`~drill_sim_ros.sweep.results.indicators_from_summary`; for a diverged point
         those of the partial run), ``timing`` (``point_wall_s``, ``pre_step_s`` = point start
-        to first solver step, ``case_build_s``, ``setup_s``, ``stepping_s``, ``overhead_s`` =
-        point wall − stepping, ``worker_pid``, ``worker_init_s`` / ``worker_import_s`` /
-        ``worker_warmup_s``: the worker's one-time start-up, reported with its first point),
+        to first solver step, ``point_cpu_s`` (CPU time of the point's process),
+        ``case_build_s``, ``setup_s``, ``stepping_s``, ``overhead_s`` = point wall − stepping,
+        ``worker_pid``, ``worker_init_s`` / ``worker_import_s`` / ``worker_warmup_s``:
+        the worker's one-time start-up, reported with its first point),
         ``bag`` (path relative to OUT, or ``None``) and ``summary`` (the full run summary).
 
     Raises:
         KeyboardInterrupt: only that; every error of the run is recorded as ``failed``.
     """
     t_start = time.perf_counter()
+    cpu_start = time.process_time()
     _ensure_warm()
     from drill_sim_ros.core.case import case_from_mapping
     from drill_sim_ros.core.errors import DrillSimError, SolverDivergedError
@@ -223,6 +225,7 @@ def run_point(task: PointTask) -> dict[str, Any]:
     setup = float(summary.setup_time_s) if summary is not None else 0.0
     timing: dict[str, Any] = {
         "point_wall_s": t_end - t_start,
+        "point_cpu_s": time.process_time() - cpu_start,
         "case_build_s": case_build_s,
         "setup_s": setup,
         "pre_step_s": (t_case - t_start) + case_build_s + setup,

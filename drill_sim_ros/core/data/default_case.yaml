@@ -135,7 +135,7 @@ bit:
   #   {type: off_bottom}         free bit end
 
 solver:                             # Newmark + modified Newton (paper §4, MODEL.md §7)
-  dt_s: 2.0e-4                      # must be a whole number of nanoseconds
+  dt_s: 2.5e-4                      # convergence study: docs/model.md (whole ns)
   newmark_gamma: 0.5
   newmark_beta: 0.25
   max_iterations: 3
