@@ -106,6 +106,7 @@ def run_bench(
     n_steps = max(1, (round(duration_s * 1e9) + dt_ns // 2) // dt_ns)
 
     walls: list[float] = []
+    iterations: list[float] = []
     settle_steps = round(settle_s * 1e9) // dt_ns
     if settle_steps > 0:
         sim.set_setpoints(rpm=rpm_v, wob_n=wob_v)
@@ -116,13 +117,16 @@ def run_bench(
                 sim.reset()
             sim.set_setpoints(rpm=rpm_v, wob_n=wob_v)
             sim.advance(WARMUP_STEPS)
+        before = getattr(sim, "total_iterations", 0)
         walls.append(_time_steps(sim, n_steps))
+        iterations.append((getattr(sim, "total_iterations", 0) - before) / n_steps)
 
     sim_time_s = n_steps * dt_ns * 1e-9
     rtf_runs = [sim_time_s / w if w > 0.0 else math.inf for w in walls]
     us_runs = [w / n_steps * 1e6 for w in walls]
     median_rtf = float(_stats.median(rtf_runs))
     return {
+        "mean_newton_iterations": float(_stats.mean(iterations)),
         "rtf": median_rtf,
         "us_per_step": float(_stats.median(us_runs)),
         "dt_s": float(sim.dt_s),

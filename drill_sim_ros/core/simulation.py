@@ -200,6 +200,7 @@ class Simulation:
         )
         self._bit_forces = BitForces(0.0, 0.0, 0.0, (0.0,) * self.blade_count, False)
         self._last_report = StepReport(0, True, 0.0)
+        self.total_iterations = 0
         self._stats.reset()
 
     # ----------------------------------------------------------------------------- setpoints
@@ -350,6 +351,7 @@ class Simulation:
             raise SolverDivergedError(time_s=time_s, what=f"{type(exc).__name__}: {exc}") from exc
         self.state = state
         self._last_report = report
+        self.total_iterations += report.iterations
         q, v = state.q, state.v
         self.step_count += 1
         self.top_drive_state = td.commit(self.top_drive_state, float(v[_PHI0]), dt)
