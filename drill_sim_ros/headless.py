@@ -211,6 +211,11 @@ def _diagnostics(
         "converged": str(bool(sample.converged)).lower(),
         "contact_count": str(sample.contact_count),
         "stick_slip_severity": f"{stats.stick_slip_severity:.4g}",
+        "bounce_count": str(stats.bounce_count),
+        "stuck_fraction": f"{stats.stuck_fraction:.4g}",
+        "axial_stick_fraction": f"{stats.axial_stick_fraction:.4g}",
+        "rop_m_h": f"{stats.mean_rop_m_s * 3600.0:.4g}",
+        "shocks_over_25g": str(sum(dict(p.shock_counts).get(25.0, 0) for p in stats.points)),
         "nonconverged_steps": str(stats.nonconverged_steps),
     }
     if error is not None:
@@ -497,11 +502,43 @@ def format_summary(summary: RunSummary) -> str:
         ("stick-slip severity", _fmt(st.stick_slip_severity, ".3f")),
         ("bounce count", str(st.bounce_count)),
         ("stuck fraction", _fmt(st.stuck_fraction, ".3f")),
+        ("axial stick fraction (near bit)", _fmt(st.axial_stick_fraction, ".3f")),
+        ("off-bottom fraction", _fmt(st.off_bottom_fraction, ".3f")),
+        (
+            "lateral shocks > 5/10/25 g (all points)",
+            "/".join(
+                str(sum(dict(p.shock_counts).get(g, 0) for p in st.points))
+                for g in (5.0, 10.0, 25.0)
+            ),
+        ),
         ("nonconverged steps", str(st.nonconverged_steps)),
     ]
     width = max(len(k) for k, _ in rows)
     lines.extend(f"  {k:<{width}}  {v}" for k, v in rows)
+    verdict = drilling_verdict(st)
+    if verdict:
+        lines.append(f"  note: {verdict}")
     return "\n".join(lines)
+
+
+CANNOT_DRILL_ROP_M_S = 1.0 / 3600.0
+"""Below 1 m/h on bottom the bit is said not to drill."""
+
+
+def drilling_verdict(st: RunStatistics) -> str | None:
+    """A one-line verdict when the run did not drill (``None`` when it did or was off bottom).
+
+    Args:
+        st: statistics of the window.
+    """
+    if st.steps == 0 or st.off_bottom_fraction > 0.5:
+        return None
+    if not math.isfinite(st.mean_rop_m_s) or st.mean_rop_m_s >= CANNOT_DRILL_ROP_M_S:
+        return None
+    return (
+        f"the bit is on bottom but does not drill (ROP {st.mean_rop_m_s * 3600.0:.2f} m/h < 1): "
+        f"WOB {st.mean_wob_n / 1e3:.1f} kN is at or below the bit's frictional (wear-flat) limit"
+    )
 
 
 def _jsonable(value: Any) -> Any:

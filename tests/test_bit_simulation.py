@@ -31,6 +31,7 @@ from drill_sim_ros.core.case import (
 from drill_sim_ros.core.errors import CaseError
 from drill_sim_ros.core.simulation import Simulation
 from drill_sim_ros.core.statistics import RunStatistics
+from drill_sim_ros.headless import drilling_verdict
 
 ROLLER_CONE: dict[str, Any] = {
     "type": "roller_cone",
@@ -159,6 +160,9 @@ def test_wob_below_the_frictional_threshold_runs_and_barely_drills() -> None:
     assert all(math.isfinite(x) for x in values)
     assert stats.mean_wob_n > 10000.0  # it does rest on bottom with weight
     assert 0.0 <= stats.mean_rop_m_s * 3600.0 < 2.0
+    if stats.mean_rop_m_s * 3600.0 < 1.0:  # the summary says so (issue 3 "Bad input")
+        verdict = drilling_verdict(stats)
+        assert verdict is not None and "does not drill" in verdict
     sample = sim.sample()
     assert np.all(np.isfinite(sample.bit.depth_of_cut_per_blade_m))
     assert np.all(np.isfinite(sim.state.q))
