@@ -1,0 +1,166 @@
+"""``drill-sim studies``: the paper's parameter studies, run and drawn in one command.
+
+::
+
+    drill-sim studies [--out docs/studies] [--sweep-dir sweeps/paper_studies] [--workers N]
+                      [--duration S] [--skip-run] [--no-progress]
+
+Runs the shipped paper-studies sweep (``drill_sim_ros/sweeps/paper_studies.yaml``: RPM
+30/60/90/120 at 40 kN, WOB 10/20/40/60 kN at 60 rpm, rock ×0.5/×1/×2, build 3/4/6°/30 m) on
+the local cores into ``--sweep-dir`` (bags and per-point results; resumable: points with a
+current result are skipped), then writes the paper-style figures (Figs 6–11, rock strength,
+build rate) and ``results.csv`` / ``results.md`` into ``--out``
+(:func:`drill_sim_ros.studies.write_studies`). ``--skip-run`` only redraws from the results
+already in ``--sweep-dir``.
+
+Exit codes: 0 all points ok; 2 invalid input or nothing to draw; 3 some points failed (the
+figures are drawn from the others); 1 a worker died; 130 Ctrl-C (finished points kept).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from drill_sim_ros.core.errors import DrillSimError
+
+__all__ = ["DEFAULT_OUT", "DEFAULT_SWEEP_DIR", "register"]
+
+DEFAULT_OUT = "docs/studies"
+"""Figures and tables (small, committed)."""
+
+DEFAULT_SWEEP_DIR = "sweeps/paper_studies"
+"""The sweep's working directory with the bags (git-ignored)."""
+
+EXIT_OK = 0
+EXIT_WORKER_DIED = 1
+EXIT_USAGE = 2
+EXIT_POINTS_FAILED = 3
+EXIT_INTERRUPTED = 130
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
+    return value
+
+
+def _err(message: str) -> None:
+    print(f"drill-sim: error: {message}", file=sys.stderr)
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``studies`` subcommand."""
+    p = subparsers.add_parser(
+        "studies",
+        help="run the paper's parameter studies and write paper-style figures and tables",
+        description="Run the paper-studies sweep (RPM, WOB, rock strength, build rate; cases "
+        "in parallel on the local cores, resumable) and write figures in the style of the "
+        "paper's Figs 6-11 plus rock-strength and build-rate figures, results.csv and "
+        "results.md. See docs/paper_comparison.md.",
+    )
+    p.add_argument("--out", "-o", default=DEFAULT_OUT,
+                   help=f"figures and tables directory (default {DEFAULT_OUT})")
+    p.add_argument("--sweep-dir", default=DEFAULT_SWEEP_DIR,
+                   help="the sweep's working directory with the per-point bags and results "
+                   f"(default {DEFAULT_SWEEP_DIR}; keep it out of git)")
+    p.add_argument("--workers", "-j", type=_positive_int,
+                   help="local worker processes (default: CPU cores)")
+    p.add_argument("--duration", type=_positive, metavar="S",
+                   help="simulated time per point (s; default the sweep's 20 s); statistics "
+                   "from half of it when the sweep's 10 s would not fit")
+    p.add_argument("--skip-run", action="store_true",
+                   help="run nothing: draw from the results already in --sweep-dir")
+    p.add_argument("--no-progress", action="store_true", help="no progress output")
+    p.set_defaults(func=_cmd_studies)
+
+
+def _cmd_studies(args: argparse.Namespace) -> int:
+    from drill_sim_ros.studies import write_studies
+    from drill_sim_ros.sweep.runner import WorkerDiedError, make_tasks, read_result, run_sweep
+    from drill_sim_ros.sweep.spec import load_spec, paper_studies_path
+
+    sweep_dir = Path(args.sweep_dir)
+    out = Path(args.out)
+    if sweep_dir.resolve() == out.resolve():
+        _err("--out and --sweep-dir must differ (the bags stay out of the figures directory)")
+        return EXIT_USAGE
+    try:
+        spec = load_spec(paper_studies_path())
+        if args.duration is not None:
+            changes: dict[str, Any] = {"duration_s": float(args.duration)}
+            settle = spec.run.settle_s
+            if settle is not None and settle >= float(args.duration):
+                changes["settle_s"] = 0.5 * float(args.duration)
+                print(f"drill-sim: note: statistics from {changes['settle_s']:g} s "
+                      f"(the sweep's {settle:g} s is past --duration)", file=sys.stderr)
+            spec = spec.with_run(**changes)
+    except DrillSimError as exc:
+        _err(str(exc))
+        return EXIT_USAGE
+
+    code = EXIT_OK
+    if args.skip_run:
+        fp = spec.fingerprint()
+        results = []
+        for task in make_tasks(spec, sweep_dir.resolve()):
+            doc = read_result(sweep_dir / "points" / task.point_id / "result.json", fp)
+            if doc is not None:
+                results.append(doc)
+        if len(results) < len(spec.points):
+            print(f"drill-sim: note: {len(spec.points) - len(results)} of {len(spec.points)} "
+                  f"points have no current result in {sweep_dir} (run without --skip-run)",
+                  file=sys.stderr)
+    else:
+        if not args.no_progress:
+            print(f"studies: sweep {spec.name!r}, {len(spec.points)} points x "
+                  f"{spec.run.duration_s:g} s on {args.workers or 'all'} local workers -> "
+                  f"{sweep_dir}", file=sys.stderr)
+        try:
+            outcome = run_sweep(spec, sweep_dir, workers=args.workers,
+                                progress=not args.no_progress)
+        except KeyboardInterrupt as exc:
+            got = getattr(exc, "outcome", None)
+            kept = "" if got is None else f"; {len(got.results)} finished points kept"
+            print(f"drill-sim: interrupted{kept} in {sweep_dir}", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        except WorkerDiedError as exc:
+            _err(str(exc))
+            return EXIT_WORKER_DIED
+        except DrillSimError as exc:
+            _err(str(exc))
+            return EXIT_USAGE
+        results = outcome.results
+        print(f"studies: {len(outcome.ran)} points run, {len(outcome.skipped)} kept, "
+              f"{len(outcome.failed)} failed, in {outcome.wall_s:.1f} s")
+        for r in results:
+            if r["status"] != "ok":
+                print(f"  failed: {r['name']} ({r['point_id']}): {r['reason']}")
+        if outcome.failed:
+            code = EXIT_POINTS_FAILED
+    if not any(r.get("status") == "ok" for r in results):
+        _err(f"no finished point in {sweep_dir} to draw from")
+        return EXIT_USAGE
+    res = write_studies(spec, sweep_dir, results, out)
+    print(f"studies: {len(res.figures)} figures and {', '.join(p.name for p in res.tables)} "
+          f"in {out}")
+    for study, names in res.studies.items():
+        print(f"  {study}: {', '.join(names)}")
+    return code

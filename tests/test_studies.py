@@ -1,0 +1,146 @@
+"""Tests of ``drill-sim studies`` (issue 3 item 5): the study assignment of sweep points, the
+paper-style figures (Figs 6, 8, 10 for an RPM study) and the results tables, on a tiny
+2-point sweep of a short case (the default string at 0.3 of its length, 1 s simulated, bags
+recorded), plus the command's refusals. The physics of the full studies is not tested here
+(that is ``docs/paper_comparison.md``, from ``drill-sim studies``); this checks the code that
+draws and tabulates them.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from drill_sim_ros.cli import main
+from drill_sim_ros.studies import (
+    StudyPoint,
+    _decimate,
+    assign_studies,
+    point_factors,
+    write_studies,
+)
+from drill_sim_ros.sweep.runner import run_sweep
+from drill_sim_ros.sweep.spec import spec_from_mapping
+
+REF = {"rpm": 60.0, "wob": 40.0, "rock": 1.0, "build": 4.0}
+
+
+def _point(name: str, **factors: float) -> StudyPoint:
+    f = {**REF, **factors}
+    return StudyPoint(result={"name": name, "status": "ok", "indicators": {}}, factors=f)
+
+
+def test_points_are_grouped_into_studies_by_the_other_factors() -> None:
+    pts = [
+        _point("ref"),
+        _point("rpm30", rpm=30.0),
+        _point("rpm120", rpm=120.0),
+        _point("wob10", wob=10.0),
+        _point("soft", rock=0.5),
+        _point("build6", build=6.0),
+        _point("off", rpm=30.0, wob=10.0),  # two factors off the reference: no study
+    ]
+    studies = assign_studies(pts, REF)
+    assert [p.name for p in studies["rpm"]] == ["rpm30", "ref", "rpm120"]
+    assert [p.name for p in studies["wob"]] == ["wob10", "ref"]
+    assert [p.name for p in studies["rock"]] == ["soft", "ref"]
+    assert [p.name for p in studies["build"]] == ["ref", "build6"]
+    assert pts[0].studies == ["rpm", "wob", "rock", "build"]
+    assert pts[-1].studies == []
+
+
+def test_point_factors_read_overrides_and_the_base_case() -> None:
+    base = {
+        "operation": {"rpm": 60.0, "wob_n": 40000.0},
+        "bit": {"intrinsic_specific_energy_pa": 60e6},
+        "well": {"survey": {"build_rate_deg_per_30m": 4.0}},
+    }
+    f = point_factors({"overrides": {"operation.rpm": 90, "bit.intrinsic_specific_energy_pa":
+                                     120e6}}, base)
+    assert f == {"rpm": 90.0, "wob": 40.0, "rock": 2.0, "build": 4.0}
+
+
+def test_decimation_keeps_the_extremes() -> None:
+    t = np.linspace(0.0, 10.0, 20001)
+    y = np.sin(7.0 * t)
+    y[12345] = 5.0
+    tt, yy = _decimate(t, y, max_points=1000)
+    assert tt.size <= 1100 and tt.size == yy.size
+    assert yy.max() == pytest.approx(5.0) and yy.min() == pytest.approx(y.min(), abs=1e-3)
+
+
+@pytest.fixture(scope="module")
+def tiny_sweep(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, Path, list[dict[str, Any]]]:
+    """Two RPM points (30, 60 rpm at 40 kN) of a short string, 1 s each, bags recorded."""
+    data = {
+        "name": "tiny_studies",
+        "base_case": "default",
+        "scale_length": 0.3,
+        "run": {"duration_s": 1.0, "settle_s": 0.5, "record_bags": True},
+        "points": [
+            {"name": "rpm30", "overrides": {"operation.rpm": 30.0, "operation.wob_n": 40000.0}},
+            {"name": "rpm60", "overrides": {"operation.rpm": 60.0, "operation.wob_n": 40000.0}},
+        ],
+    }
+    spec = spec_from_mapping(data, "tiny_studies")
+    sweep_dir = tmp_path_factory.mktemp("sweep")
+    outcome = run_sweep(spec, sweep_dir, executor="inline", progress=False, report=False)
+    assert not outcome.failed
+    return spec, sweep_dir, outcome.results
+
+
+def test_figures_and_tables_of_a_two_point_rpm_study(
+    tiny_sweep: tuple[Any, Path, list[dict[str, Any]]], tmp_path: Path
+) -> None:
+    spec, sweep_dir, results = tiny_sweep
+    out = tmp_path / "studies"
+    res = write_studies(spec, sweep_dir, results, out)
+    names = sorted(p.name for p in res.figures)
+    # An RPM study of two points: Figs 6, 8 (series + RMS) and 10; the other studies hold
+    # only the reference point and get no figure.
+    assert names == sorted(["fig06_whirl_rpm.png", "fig08_lateral_acc_rpm.png",
+                            "fig08_lateral_rms_rpm.png", "fig10_bit_rpm.png"])
+    for p in res.figures:
+        assert p.stat().st_size > 5000
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert res.studies["rpm"] == ["rpm30", "rpm60"]
+    assert res.studies["wob"] == ["rpm60"]
+
+    with open(out / "results.csv", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["name"] for r in rows] == ["rpm30", "rpm60"]
+    assert rows[1]["studies"] == "rpm;wob;rock;build"
+    assert float(rows[0]["rpm"]) == 30.0 and float(rows[0]["wob_kn"]) == 40.0
+    for col in ("rms_lat_y_g@md2140", "rms_lat_z_g@md1530", "peak_lat_g@md1840", "ssi",
+                "stuck_fraction", "axial_stick_fraction", "bounce_count", "rop_m_h",
+                "wob_downhole_kn", "wob_surface_kn", "tob_kn_m", "surface_torque_kn_m",
+                "hook_load_kn", "real_time_factor", "axial_vel_std_m_s", "doc_mean_mm",
+                "whirl_coverage@md2140"):
+        assert col in rows[0], col
+    # the table carries the sweep's own statistics
+    ind = results[0]["indicators"]
+    assert float(rows[0]["rms_lat_y_g@md2140"]) == pytest.approx(
+        ind["rms_lat_y_g@md2140"], rel=1e-5)
+    assert math.isfinite(float(rows[0]["hook_load_kn"]))
+
+    md = (out / "results.md").read_text(encoding="utf-8")
+    assert "| rpm30 |" in md and "![fig06_whirl_rpm](fig06_whirl_rpm.png)" in md
+    assert "md2140 RMS y g" in md
+
+
+def test_cli_skip_run_without_results_and_same_dirs_are_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    empty = tmp_path / "empty"
+    code = main(["studies", "--skip-run", "--sweep-dir", str(empty), "--out",
+                 str(tmp_path / "o")])
+    assert code == 2
+    assert "no finished point" in capsys.readouterr().err
+    code = main(["studies", "--skip-run", "--sweep-dir", str(empty), "--out", str(empty)])
+    assert code == 2
+    assert "must differ" in capsys.readouterr().err
