@@ -4,7 +4,7 @@
 
     drill-sim sweep SPEC.yaml [--out DIR] [--workers N] [--scheduler tcp://HOST:PORT]
                     [--duration S] [--no-bags] [--retry-failed] [--check] [--no-progress]
-    drill-sim sweep --paper-studies [--out docs/studies] [...]
+    drill-sim sweep --paper-studies [--out sweeps/paper_studies] [...]
     drill-sim sweep-bench [--points 16] [--duration 5] [--workers 2] [--json]
 
 Exit codes: 0 every point ok; 2 invalid input (a bad sweep file: refused before any point runs,
@@ -30,7 +30,7 @@ __all__ = ["DEFAULT_OUT_DIR", "PAPER_STUDIES_OUT", "register"]
 DEFAULT_OUT_DIR = "sweeps"
 """Parent of a sweep's output directory without ``--out`` (``sweeps/<sweep name>``)."""
 
-PAPER_STUDIES_OUT = "docs/studies"
+PAPER_STUDIES_OUT = "sweeps/paper_studies"
 """Output directory of ``--paper-studies`` without ``--out``."""
 
 EXIT_OK = 0

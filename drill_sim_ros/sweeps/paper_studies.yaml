@@ -1,6 +1,6 @@
 # The paper's parameter studies (§5; issue 3 item 5) as one sweep of explicit points.
 #
-#   drill-sim sweep --paper-studies [--out docs/studies] [--workers N] [--scheduler tcp://H:P]
+#   drill-sim studies (figures into docs/studies) or drill-sim sweep --paper-studies [--out sweeps/paper_studies] [--workers N] [--scheduler tcp://H:P]
 #
 # Base: the embedded default case (paper Table 1 string, 4 deg/30 m build-and-turn well, PDC bit
 # with eps = sigma = 60 MPa). Each study varies one factor around the reference point 60 rpm /
