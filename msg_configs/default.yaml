@@ -19,6 +19,10 @@ telemetry_points:
   - {name: md1840, md_m: 1840.0}   # late build
   - {name: md2140, md_m: 2140.0}   # near the bit (35 m above it)
 
+# Rates: the vibration channels (IMU, whirl orbit, bit motion, loads and depth of cut) at
+# 200 Hz; slower-moving channels (wall force, bit state, rig floor) at 50 Hz, the applied
+# setpoints at 10 Hz and /clock at 100 Hz — together ≈ 2.7 k messages per sim second, which
+# keeps publishing under ~5 % of a tick (docs/performance.md).
 channels:
   # Per telemetry point: {point} is replaced by the point name.
   point_imu:
@@ -34,7 +38,7 @@ channels:
   point_contact:
     topic: /drill/points/{point}/contact
     type: geometry_msgs/msg/Vector3Stamped
-    rate_hz: 200.0
+    rate_hz: 50.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   # The bit.
   bit_twist:
@@ -55,23 +59,23 @@ channels:
   bit_state:
     topic: /drill/bit/state
     type: sensor_msgs/msg/JointState
-    rate_hz: 200.0
+    rate_hz: 50.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   # The rig floor.
   surface_wrench:
     topic: /drill/surface/wrench
     type: geometry_msgs/msg/WrenchStamped
-    rate_hz: 200.0
+    rate_hz: 50.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   surface_twist:
     topic: /drill/surface/twist
     type: geometry_msgs/msg/TwistStamped
-    rate_hz: 200.0
+    rate_hz: 50.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   setpoint_applied:
     topic: /drill/setpoint/applied
     type: sensor_msgs/msg/JointState
-    rate_hz: 200.0
+    rate_hz: 10.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   # Once at start (and after a reset), transient local so late joiners get it; no rate_hz.
   well_path:
@@ -88,7 +92,7 @@ channels:
   clock:
     topic: /clock
     type: rosgraph_msgs/msg/Clock
-    rate_hz: 200.0
+    rate_hz: 100.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   # Wall-time rate.
   diagnostics:

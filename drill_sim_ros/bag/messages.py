@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import functools
 import re
+import struct
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -211,6 +212,10 @@ class TelemetryMessages:
         self._zero_covariance = _readonly(np.zeros(9))
         self._empty = _readonly(np.zeros(0))
         self._bit_state_names = list(BIT_STATE_NAMES)
+        self._prefix_cache: dict[str, bytes] = {}
+        self._joint_layout: dict[
+            tuple[str, tuple[str, ...]], tuple[bytes, struct.Struct, bytes]
+        ] = {}
         self._setpoint_names = list(SETPOINT_NAMES)
 
     def topic_specs(self) -> tuple[TopicSpec, ...]:
@@ -455,6 +460,142 @@ class TelemetryMessages:
             )
         return self._diagnostic_array(header=header, status=entries)
 
+    def encode(self, sample: TelemetrySample) -> dict[str, tuple[str, bytes]]:
+        """All telemetry messages of one sample, as little-endian CDR bytes (fast path).
+
+        The same bytes as ``serialize(build(sample))`` (tested), written directly with
+        :mod:`struct`: every message here is a header with a constant ``frame_id`` followed by
+        float64 fields, so the prefix after the stamp is precomputed per frame and only the
+        numbers are packed — ~10× cheaper than building and serialising message objects,
+        which matters at 200 Hz × 21 topics in the node and in headless runs.
+
+        Args:
+            sample: the telemetry sample (as for :meth:`build`).
+
+        Returns:
+            topic → (msgtype, CDR bytes), in the order of :meth:`build`.
+
+        Raises:
+            BagError: the sample's points or blades do not match this stream.
+        """
+        points = sample.points
+        bit = sample.bit
+        if len(points) != len(self.point_names) or (
+            len(bit.depth_of_cut_per_blade_m) != self.blade_count
+        ):
+            self.build(sample)  # raises the detailed BagError
+        sec, nanosec = divmod(int(sample.time_ns), _NS_PER_S)
+        stamp = _STAMP.pack(sec, nanosec)
+        prefix = self._cdr_prefix
+        out: dict[str, tuple[str, bytes]] = {}
+        for point, name, (imu_topic, lateral_topic, contact_topic) in zip(
+            points, self.point_names, self.point_topic_names, strict=True
+        ):
+            if point.name != name:
+                self.build(sample)  # raises the detailed BagError
+            head = _ENCAPSULATION + stamp + prefix(point.frame_id)
+            acc = point.acceleration_m_s2
+            omega = point.angular_velocity_rad_s
+            lateral = point.lateral_displacement_m
+            out[imu_topic] = (
+                IMU,
+                head + _IMU_ORIENTATION + _VEC3.pack(*omega) + _ZERO9 + _VEC3.pack(*acc) + _ZERO9,
+            )
+            out[lateral_topic] = (
+                POINT_STAMPED,
+                head + _VEC3.pack(point.axial_displacement_m, lateral[0], lateral[1]),
+            )
+            out[contact_topic] = (
+                VECTOR3_STAMPED,
+                head + _VEC3.pack(point.contact_force_n, 0.0, 0.0),
+            )
+        bit_head = _ENCAPSULATION + stamp + prefix(BIT_FRAME_ID)
+        surface_head = _ENCAPSULATION + stamp + prefix(SURFACE_FRAME_ID)
+        out[TOPIC_BIT_TWIST] = (
+            TWIST_STAMPED,
+            bit_head
+            + _VEC6.pack(bit.axial_velocity_m_s, 0.0, 0.0, bit.angular_velocity_rad_s, 0.0, 0.0),
+        )
+        out[TOPIC_BIT_WRENCH] = (
+            WRENCH_STAMPED,
+            bit_head + _VEC6.pack(bit.wob_n, 0.0, 0.0, bit.tob_n_m, 0.0, 0.0),
+        )
+        out[TOPIC_BIT_DEPTH_OF_CUT] = (
+            JOINT_STATE,
+            self._joint_state_cdr(
+                stamp, BIT_FRAME_ID, tuple(self.depth_of_cut_names),
+                (bit.depth_of_cut_m, *bit.depth_of_cut_per_blade_m),
+            ),
+        )  # fmt: skip
+        out[TOPIC_BIT_STATE] = (
+            JOINT_STATE,
+            self._joint_state_cdr(
+                stamp, BIT_FRAME_ID, BIT_STATE_NAMES,
+                (1.0 if bit.on_bottom else 0.0, 1.0 if bit.stuck else 0.0, bit.rop_m_s,
+                 bit.bit_depth_m, bit.hole_depth_m),
+            ),
+        )  # fmt: skip
+        surface = sample.surface
+        out[TOPIC_SURFACE_WRENCH] = (
+            WRENCH_STAMPED,
+            surface_head
+            + _VEC6.pack(
+                surface.hook_load_n, surface.surface_wob_n, 0.0,
+                surface.top_drive_torque_n_m, 0.0, 0.0,
+            ),
+        )  # fmt: skip
+        out[TOPIC_SURFACE_TWIST] = (
+            TWIST_STAMPED,
+            surface_head
+            + _VEC6.pack(
+                surface.block_velocity_m_s, 0.0, 0.0, surface.top_drive_speed_rad_s, 0.0, 0.0
+            ),
+        )
+        out[TOPIC_SETPOINT_APPLIED] = (
+            JOINT_STATE,
+            self._joint_state_cdr(
+                stamp, SURFACE_FRAME_ID, SETPOINT_NAMES,
+                (surface.rpm_setpoint, surface.wob_setpoint_n),
+            ),
+        )  # fmt: skip
+        return out
+
+    def _cdr_prefix(self, frame_id: str) -> bytes:
+        """frame_id string + padding to the 8-byte alignment of the float64 that follows."""
+        cached = self._prefix_cache.get(frame_id)
+        if cached is None:
+            raw = frame_id.encode("utf-8") + b"\x00"
+            body = _U32.pack(len(raw)) + raw
+            offset = 8 + len(body)  # after the 8-byte stamp, relative to the payload start
+            cached = body + b"\x00" * ((-offset) % 8)
+            self._prefix_cache[frame_id] = cached
+        return cached
+
+    def _joint_state_cdr(
+        self, stamp: bytes, frame_id: str, names: tuple[str, ...], values: tuple[float, ...]
+    ) -> bytes:
+        """JointState with constant names, ``position`` = values, empty velocity / effort."""
+        key = (frame_id, names)
+        layout = self._joint_layout.get(key)
+        if layout is None:
+            raw = frame_id.encode("utf-8") + b"\x00"
+            body = _U32.pack(len(raw)) + raw  # frame_id; payload offset 8 after the stamp
+            body += b"\x00" * ((-(8 + len(body))) % 4)
+            body += _U32.pack(len(names))
+            for name in names:
+                body += b"\x00" * ((-(8 + len(body))) % 4)
+                raw = name.encode("utf-8") + b"\x00"
+                body += _U32.pack(len(raw)) + raw
+            body += b"\x00" * ((-(8 + len(body))) % 4)
+            body += _U32.pack(len(names))  # position count (one value per name)
+            body += b"\x00" * ((-(8 + len(body))) % 8)
+            end = 8 + len(body) + 8 * len(names)
+            tail = b"\x00" * ((-end) % 4) + _U32.pack(0) + _U32.pack(0)  # velocity, effort: []
+            layout = (body, struct.Struct(f"<{len(names)}d"), tail)
+            self._joint_layout[key] = layout
+        body, values_struct, tail = layout
+        return _ENCAPSULATION + stamp + body + values_struct.pack(*values) + tail
+
     def serialize(self, msgtype: str, message: Any) -> bytes:
         """Little-endian CDR bytes of a message, with the 4-byte encapsulation header."""
         return bytes(self.typestore.serialize_cdr(message, msgtype, little_endian=True))
@@ -467,6 +608,16 @@ class TelemetryMessages:
             velocity=self._empty,
             effort=self._empty,
         )
+
+
+_ENCAPSULATION = b"\x00\x01\x00\x00"  # CDR little endian
+_STAMP = struct.Struct("<iI")
+_U32 = struct.Struct("<I")
+_VEC3 = struct.Struct("<3d")
+_VEC6 = struct.Struct("<6d")
+_ZERO9 = struct.pack("<9d", *([0.0] * 9))
+# orientation (0, 0, 0, 0) and orientation_covariance[0] = −1: "no orientation" (REP 145).
+_IMU_ORIENTATION = struct.pack("<4d", 0.0, 0.0, 0.0, 0.0) + struct.pack("<9d", -1.0, *([0.0] * 8))
 
 
 def _readonly(array: np.ndarray) -> np.ndarray:

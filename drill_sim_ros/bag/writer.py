@@ -245,9 +245,8 @@ class TelemetryBagWriter:
             BagError: the bag is closed, or the sample does not match the points / blades.
         """
         time_ns = sample.time_ns
-        serialize = self._serialize
-        for topic, (msgtype, message) in self.messages.build(sample).items():
-            self.write_raw(topic, msgtype, time_ns, serialize(message, msgtype))
+        for topic, (msgtype, raw) in self.messages.encode(sample).items():
+            self.write_raw(topic, msgtype, time_ns, raw)
 
     def write_well_path(self, time_ns: int, positions_ned_m: np.ndarray) -> None:
         """Write the well path (``nav_msgs/msg/Path`` on ``/drill/well_path``, transient local).

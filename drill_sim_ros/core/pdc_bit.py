@@ -328,6 +328,16 @@ class PdcBit:
             out[6] > 0.0,
         )  # fmt: skip
 
+    def last_forces(self) -> BitForces:
+        """:class:`BitForces` of the last evaluation (by :meth:`forces`, :meth:`evaluate` or the
+        compiled step), without evaluating again."""
+        out = self._out
+        per_blade = self._blade_mean @ self.depth_m
+        return BitForces(
+            float(out[0]), float(out[1]), float(per_blade.sum()), tuple(per_blade.tolist()),
+            out[6] > 0.0,
+        )  # fmt: skip
+
     def _compute(self, state: BitState, kin: BitKinematics) -> FloatArray:
         h = self.history
         out = self._out

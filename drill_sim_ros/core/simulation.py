@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -119,6 +120,7 @@ class Simulation:
         self.bit.set_c4(self.solver.c4)
         self._has_bit = not isinstance(self.bit, OffBottomBit)
         self._fused: dict[str, FloatArray] | None = None
+        self._fused_call: Any = fused_step
         if solver_cfg.jacobian == "reuse" and isinstance(self.bit, PdcBit | OffBottomBit):
             c = case.contact
             s = self.solver
@@ -358,8 +360,14 @@ class Simulation:
         self.hoist_state = self.hoist.commit(self.hoist_state, dt)
         self._hook_load_n = self.hoist.hook_load(self.hoist_state, float(q[_U0]), float(v[_U0]))
         kin = self._bit_kinematics(q, v)
-        self._bit_forces = self.bit.forces(self.bit_state, kin)
-        self.bit_state = self.bit.commit(self.bit_state, kin, self._bit_forces, dt)
+        bit = self.bit
+        if self._fused is not None and isinstance(bit, PdcBit):
+            # The compiled step evaluated the bit at its last Newton iterate: report that
+            # (within the convergence tolerance of the final state) instead of a second call.
+            self._bit_forces = bit.last_forces()
+        else:
+            self._bit_forces = bit.forces(self.bit_state, kin)
+        self.bit_state = bit.commit(self.bit_state, kin, self._bit_forces, dt)
         self._accumulate(kin, report)
 
     def _fused_step(self, f_ext: FloatArray, time_s: float) -> tuple[MechanicalState, StepReport]:
@@ -398,7 +406,7 @@ class Simulation:
             bit_out = fused["bit_out"]
             h_arrays = (empty, empty, empty, -1, 0)
         report = fused["report"]
-        status = fused_step(
+        status = self._fused_call(
             state.q, state.v, state.a, q, v, a, dq,
             solver._work, solver._delta, solver._rhs, solver._fnl, solver._fnl_new,
             solver._linear, f_ext, solver._stiffness_t, solver.factor, solver._inv_diag,
@@ -416,6 +424,10 @@ class Simulation:
             *h_arrays, *cut, *pred, bit_params, self.bit_state.max_angle_rad,
             depth, delay, bit_out, self._bit_tangent, td_params, report,
         )  # fmt: skip
+        if self._fused_call is fused_step and len(fused_step.signatures) == 1:
+            # After the first (compiling / cache-loading) call, call the compiled entry point
+            # directly: the dispatcher's type resolution of ~60 arguments costs ~10 µs a step.
+            self._fused_call = fused_step.overloads[fused_step.signatures[0]].entry_point
         if status != 0:
             solver.invalidate()
             what = "non-finite Newton correction" if status == 1 else "Newton correction growing"

@@ -196,7 +196,9 @@ class TelemetryOutput:
     # ------------------------------------------------------------------------------ output
 
     def _emit(self, route: _Route, message: Any, stamp_ns: int) -> None:
-        raw = bytes(self._serialize_cdr(message, route.msgtype))
+        self._emit_raw(route, bytes(self._serialize_cdr(message, route.msgtype)), stamp_ns)
+
+    def _emit_raw(self, route: _Route, raw: bytes, stamp_ns: int) -> None:
         route.publisher.publish(raw)
         self.published += 1
         recorder = self.recorder
@@ -225,11 +227,11 @@ class TelemetryOutput:
                 sample = dataclasses.replace(sample, time_ns=sample.time_ns + time_offset_ns)
             self.last_sample = sample
             took = True
-            built = self.messages.build(sample)
+            encoded = self.messages.encode(sample)
             stamp = sample.time_ns
             for route in self._sample_routes:
                 if step % route.decimation == 0:
-                    self._emit(route, built[route.build_key][1], stamp)
+                    self._emit_raw(route, encoded[route.build_key][1], stamp)
         stamp_ns = sim.time_ns + time_offset_ns
         clock = self.clock_route
         if clock is not None and step % clock.decimation == 0:
