@@ -17,35 +17,16 @@ existing output), printed as one ``drill-sim: error: ...`` line, never a traceba
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 from typing import Any
 
+from drill_sim_ros.commands.common import nonnegative_float as _nonnegative
+from drill_sim_ros.commands.common import positive_float as _positive
 from drill_sim_ros.core.errors import BagError, DrillSimError
 
 __all__ = ["register"]
 
 EXIT_OK = 0
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
-
-
-def _nonnegative(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value >= 0.0):
-        raise argparse.ArgumentTypeError(f"must be a non-negative number, got {text!r}")
-    return value
 
 
 def register(subparsers: Any) -> None:

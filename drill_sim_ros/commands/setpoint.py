@@ -14,25 +14,16 @@ range), like the node.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from typing import Any
+
+from drill_sim_ros.commands.common import nonnegative_float as _nonnegative
 
 __all__ = ["register", "send_setpoints"]
 
 PROG = "drill-sim"
 EXIT_NO_NODE = 1
-
-
-def _nonnegative(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value >= 0.0):
-        raise argparse.ArgumentTypeError(f"must be a non-negative number, got {text!r}")
-    return value
 
 
 def _positive(text: str) -> float:

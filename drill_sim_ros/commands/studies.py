@@ -20,11 +20,13 @@ figures are drawn from the others); 1 a worker died; 130 Ctrl-C (finished points
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 from typing import Any
 
+from drill_sim_ros.commands.common import error as _err
+from drill_sim_ros.commands.common import positive_float as _positive
+from drill_sim_ros.commands.common import positive_int as _positive_int
 from drill_sim_ros.core.errors import DrillSimError
 
 __all__ = ["DEFAULT_OUT", "DEFAULT_SWEEP_DIR", "register"]
@@ -42,30 +44,6 @@ EXIT_POINTS_FAILED = 3
 EXIT_INTERRUPTED = 130
 
 
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
-    return value
-
-
-def _err(message: str) -> None:
-    print(f"drill-sim: error: {message}", file=sys.stderr)
-
-
 def register(subparsers: Any) -> None:
     """Add the ``studies`` subcommand."""
     p = subparsers.add_parser(
@@ -76,18 +54,33 @@ def register(subparsers: Any) -> None:
         "paper's Figs 6-11 plus rock-strength and build-rate figures, results.csv and "
         "results.md. See docs/paper_comparison.md.",
     )
-    p.add_argument("--out", "-o", default=DEFAULT_OUT,
-                   help=f"figures and tables directory (default {DEFAULT_OUT})")
-    p.add_argument("--sweep-dir", default=DEFAULT_SWEEP_DIR,
-                   help="the sweep's working directory with the per-point bags and results "
-                   f"(default {DEFAULT_SWEEP_DIR}; keep it out of git)")
-    p.add_argument("--workers", "-j", type=_positive_int,
-                   help="local worker processes (default: CPU cores)")
-    p.add_argument("--duration", type=_positive, metavar="S",
-                   help="simulated time per point (s; default the sweep's 20 s); statistics "
-                   "from half of it when the sweep's 10 s would not fit")
-    p.add_argument("--skip-run", action="store_true",
-                   help="run nothing: draw from the results already in --sweep-dir")
+    p.add_argument(
+        "--out",
+        "-o",
+        default=DEFAULT_OUT,
+        help=f"figures and tables directory (default {DEFAULT_OUT})",
+    )
+    p.add_argument(
+        "--sweep-dir",
+        default=DEFAULT_SWEEP_DIR,
+        help="the sweep's working directory with the per-point bags and results "
+        f"(default {DEFAULT_SWEEP_DIR}; keep it out of git)",
+    )
+    p.add_argument(
+        "--workers", "-j", type=_positive_int, help="local worker processes (default: CPU cores)"
+    )
+    p.add_argument(
+        "--duration",
+        type=_positive,
+        metavar="S",
+        help="simulated time per point (s; default the sweep's 20 s); statistics "
+        "from half of it when the sweep's 10 s would not fit",
+    )
+    p.add_argument(
+        "--skip-run",
+        action="store_true",
+        help="run nothing: draw from the results already in --sweep-dir",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress output")
     p.set_defaults(func=_cmd_studies)
 
@@ -109,8 +102,11 @@ def _cmd_studies(args: argparse.Namespace) -> int:
             settle = spec.run.settle_s
             if settle is not None and settle >= float(args.duration):
                 changes["settle_s"] = 0.5 * float(args.duration)
-                print(f"drill-sim: note: statistics from {changes['settle_s']:g} s "
-                      f"(the sweep's {settle:g} s is past --duration)", file=sys.stderr)
+                print(
+                    f"drill-sim: note: statistics from {changes['settle_s']:g} s "
+                    f"(the sweep's {settle:g} s is past --duration)",
+                    file=sys.stderr,
+                )
             spec = spec.with_run(**changes)
     except DrillSimError as exc:
         _err(str(exc))
@@ -125,17 +121,23 @@ def _cmd_studies(args: argparse.Namespace) -> int:
             if doc is not None:
                 results.append(doc)
         if len(results) < len(spec.points):
-            print(f"drill-sim: note: {len(spec.points) - len(results)} of {len(spec.points)} "
-                  f"points have no current result in {sweep_dir} (run without --skip-run)",
-                  file=sys.stderr)
+            print(
+                f"drill-sim: note: {len(spec.points) - len(results)} of {len(spec.points)} "
+                f"points have no current result in {sweep_dir} (run without --skip-run)",
+                file=sys.stderr,
+            )
     else:
         if not args.no_progress:
-            print(f"studies: sweep {spec.name!r}, {len(spec.points)} points x "
-                  f"{spec.run.duration_s:g} s on {args.workers or 'all'} local workers -> "
-                  f"{sweep_dir}", file=sys.stderr)
+            print(
+                f"studies: sweep {spec.name!r}, {len(spec.points)} points x "
+                f"{spec.run.duration_s:g} s on {args.workers or 'all'} local workers -> "
+                f"{sweep_dir}",
+                file=sys.stderr,
+            )
         try:
-            outcome = run_sweep(spec, sweep_dir, workers=args.workers,
-                                progress=not args.no_progress)
+            outcome = run_sweep(
+                spec, sweep_dir, workers=args.workers, progress=not args.no_progress
+            )
         except KeyboardInterrupt as exc:
             got = getattr(exc, "outcome", None)
             kept = "" if got is None else f"; {len(got.results)} finished points kept"
@@ -148,8 +150,10 @@ def _cmd_studies(args: argparse.Namespace) -> int:
             _err(str(exc))
             return EXIT_USAGE
         results = outcome.results
-        print(f"studies: {len(outcome.ran)} points run, {len(outcome.skipped)} kept, "
-              f"{len(outcome.failed)} failed, in {outcome.wall_s:.1f} s")
+        print(
+            f"studies: {len(outcome.ran)} points run, {len(outcome.skipped)} kept, "
+            f"{len(outcome.failed)} failed, in {outcome.wall_s:.1f} s"
+        )
         for r in results:
             if r["status"] != "ok":
                 print(f"  failed: {r['name']} ({r['point_id']}): {r['reason']}")
@@ -159,8 +163,9 @@ def _cmd_studies(args: argparse.Namespace) -> int:
         _err(f"no finished point in {sweep_dir} to draw from")
         return EXIT_USAGE
     res = write_studies(spec, sweep_dir, results, out)
-    print(f"studies: {len(res.figures)} figures and {', '.join(p.name for p in res.tables)} "
-          f"in {out}")
+    print(
+        f"studies: {len(res.figures)} figures and {', '.join(p.name for p in res.tables)} in {out}"
+    )
     for study, names in res.studies.items():
         print(f"  {study}: {', '.join(names)}")
     return code

@@ -18,11 +18,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Any
 
+from drill_sim_ros.commands.common import error as _err
+from drill_sim_ros.commands.common import positive_float as _positive
+from drill_sim_ros.commands.common import positive_int as _positive_int
 from drill_sim_ros.core.errors import DrillSimError
 
 __all__ = ["DEFAULT_OUT_DIR", "PAPER_STUDIES_OUT", "register"]
@@ -40,30 +42,6 @@ EXIT_POINTS_FAILED = 3
 EXIT_INTERRUPTED = 130
 
 
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
-    return value
-
-
-def _err(message: str) -> None:
-    print(f"drill-sim: error: {message}", file=sys.stderr)
-
-
 def register(subparsers: Any) -> None:
     """Add the ``sweep`` and ``sweep-bench`` subcommands."""
     sw = subparsers.add_parser(
@@ -75,22 +53,30 @@ def register(subparsers: Any) -> None:
         "validated completely before any point starts. See docs/sweeps.md.",
     )
     sw.add_argument("spec", nargs="?", help="sweep YAML file")
-    sw.add_argument("--paper-studies", action="store_true",
-                    help="run the shipped paper-studies sweep (drill_sim_ros/sweeps/"
-                    f"paper_studies.yaml); default --out {PAPER_STUDIES_OUT}")
+    sw.add_argument(
+        "--paper-studies",
+        action="store_true",
+        help="run the shipped paper-studies sweep (drill_sim_ros/sweeps/"
+        f"paper_studies.yaml); default --out {PAPER_STUDIES_OUT}",
+    )
     sw.add_argument("--out", "-o", help=f"output directory (default {DEFAULT_OUT_DIR}/<name>)")
-    sw.add_argument("--workers", "-j", type=_positive_int,
-                    help="local worker processes (default: CPU cores)")
-    sw.add_argument("--scheduler", metavar="tcp://HOST:PORT",
-                    help="run on an existing Dask distributed cluster (OUT must be on a "
-                    "filesystem the workers share when bags are recorded)")
-    sw.add_argument("--duration", type=_positive, metavar="S",
-                    help="override run.duration_s (s)")
+    sw.add_argument(
+        "--workers", "-j", type=_positive_int, help="local worker processes (default: CPU cores)"
+    )
+    sw.add_argument(
+        "--scheduler",
+        metavar="tcp://HOST:PORT",
+        help="run on an existing Dask distributed cluster (OUT must be on a "
+        "filesystem the workers share when bags are recorded)",
+    )
+    sw.add_argument("--duration", type=_positive, metavar="S", help="override run.duration_s (s)")
     sw.add_argument("--no-bags", action="store_true", help="do not record per-point bags")
-    sw.add_argument("--retry-failed", action="store_true",
-                    help="rerun points whose stored result is failed")
-    sw.add_argument("--check", action="store_true",
-                    help="validate the sweep and list its points; run nothing")
+    sw.add_argument(
+        "--retry-failed", action="store_true", help="rerun points whose stored result is failed"
+    )
+    sw.add_argument(
+        "--check", action="store_true", help="validate the sweep and list its points; run nothing"
+    )
     sw.add_argument("--no-progress", action="store_true", help="no progress output")
     sw.set_defaults(func=_cmd_sweep)
 
@@ -124,8 +110,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             settle = spec.run.settle_s
             if settle is not None and settle >= float(args.duration):
                 changes["settle_s"] = 0.5 * float(args.duration)
-                print(f"drill-sim: note: run.settle_s {settle:g} s >= --duration: statistics "
-                      f"from {changes['settle_s']:g} s instead", file=sys.stderr)
+                print(
+                    f"drill-sim: note: run.settle_s {settle:g} s >= --duration: statistics "
+                    f"from {changes['settle_s']:g} s instead",
+                    file=sys.stderr,
+                )
         if args.no_bags:
             changes["record_bags"] = False
         if changes:
@@ -140,16 +129,22 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     else:
         out = Path(DEFAULT_OUT_DIR) / spec.name
     if args.check:
-        print(f"sweep {spec.name!r}: {len(spec.points)} points ({spec.kind}), "
-              f"{spec.run.duration_s:g} s each; output {out}")
+        print(
+            f"sweep {spec.name!r}: {len(spec.points)} points ({spec.kind}), "
+            f"{spec.run.duration_s:g} s each; output {out}"
+        )
         for p in spec.points:
             print(f"  {p.point_id}  {p.name}  {json.dumps(p.overrides, default=str)}")
         return EXIT_OK
-    where = f"Dask cluster {args.scheduler}" if args.scheduler else (
-        f"{args.workers or 'all'} local workers")
+    where = (
+        f"Dask cluster {args.scheduler}"
+        if args.scheduler
+        else (f"{args.workers or 'all'} local workers")
+    )
     if not args.no_progress:
-        print(f"sweep {spec.name!r}: {len(spec.points)} points on {where} -> {out}",
-              file=sys.stderr)
+        print(
+            f"sweep {spec.name!r}: {len(spec.points)} points on {where} -> {out}", file=sys.stderr
+        )
     try:
         outcome = run_sweep(
             spec,
@@ -185,8 +180,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     from drill_sim_ros.sweep.bench import run_sweep_bench
 
     try:
-        res = run_sweep_bench(n_points=args.points, duration_s=args.duration,
-                              workers=args.workers, progress=False)
+        res = run_sweep_bench(
+            n_points=args.points, duration_s=args.duration, workers=args.workers, progress=False
+        )
     except DrillSimError as exc:
         _err(str(exc))
         return EXIT_USAGE
@@ -198,17 +194,24 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     print(f"sweep bench: {res['points']} points x {res['duration_s']:g} s, no bags")
     print(f"  one after another : {res['sequential_s']:.1f} s")
     print(f"  {res['workers']} workers         : {res['parallel_s']:.1f} s")
-    print(f"  ratio             : {res['ratio']:.3f} (target <= 0.6)   "
-          f"speed-up {res['speedup']:.2f}x")
-    print(f"  per-point overhead: point start -> first step {res['pre_step_s']['mean']:.2f} s "
-          f"mean / {res['pre_step_s']['max']:.2f} s max; wall - stepping "
-          f"{res['overhead_s']['mean']:.2f} s mean / {res['overhead_s']['max']:.2f} s max "
-          f"(target < 2 s)")
+    print(
+        f"  ratio             : {res['ratio']:.3f} (target <= 0.6)   speed-up {res['speedup']:.2f}x"
+    )
+    print(
+        f"  per-point overhead: point start -> first step {res['pre_step_s']['mean']:.2f} s "
+        f"mean / {res['pre_step_s']['max']:.2f} s max; wall - stepping "
+        f"{res['overhead_s']['mean']:.2f} s mean / {res['overhead_s']['max']:.2f} s max "
+        f"(target < 2 s)"
+    )
     inits = ", ".join(f"{v:.2f}" for v in res["worker_init_s"])
-    print(f"  worker start-up   : imports + JIT cache load {inits} s per worker; pool start "
-          f"-> first point {res['pool_start_s']:.2f} s")
-    print(f"  CPU share         : {res['cpu_share_sequential']:.2f} sequential, "
-          f"{res['cpu_share_parallel']:.2f} per worker (CPU / wall of the points; < 0.9: "
-          f"the cores were shared with other processes)")
+    print(
+        f"  worker start-up   : imports + JIT cache load {inits} s per worker; pool start "
+        f"-> first point {res['pool_start_s']:.2f} s"
+    )
+    print(
+        f"  CPU share         : {res['cpu_share_sequential']:.2f} sequential, "
+        f"{res['cpu_share_parallel']:.2f} per worker (CPU / wall of the points; < 0.9: "
+        f"the cores were shared with other processes)"
+    )
     print(f"  identical results : {res['identical']}   failed points: {res['failed']}")
     return EXIT_OK
