@@ -10,7 +10,9 @@ __all__ = [
     "EXIT_DIVERGED",
     "EXIT_INTERRUPTED",
     "EXIT_OK",
+    "EXIT_POINTS_FAILED",
     "EXIT_USAGE",
+    "EXIT_WORKER_DIED",
     "error",
     "nonnegative_float",
     "positive_float",
@@ -18,8 +20,12 @@ __all__ = [
 ]
 
 EXIT_OK = 0
+EXIT_WORKER_DIED = 1
+"""A sweep worker process died (finished points are kept)."""
 EXIT_USAGE = 2
 EXIT_DIVERGED = 3
+EXIT_POINTS_FAILED = 3
+"""A sweep finished but some of its points failed (diverged): the same code as a divergence."""
 EXIT_INTERRUPTED = 130
 
 

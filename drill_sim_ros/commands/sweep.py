@@ -22,6 +22,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from drill_sim_ros.commands.common import (
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_POINTS_FAILED,
+    EXIT_USAGE,
+    EXIT_WORKER_DIED,
+)
 from drill_sim_ros.commands.common import error as _err
 from drill_sim_ros.commands.common import positive_float as _positive
 from drill_sim_ros.commands.common import positive_int as _positive_int
@@ -34,12 +41,6 @@ DEFAULT_OUT_DIR = "sweeps"
 
 PAPER_STUDIES_OUT = "sweeps/paper_studies"
 """Output directory of ``--paper-studies`` without ``--out``."""
-
-EXIT_OK = 0
-EXIT_WORKER_DIED = 1
-EXIT_USAGE = 2
-EXIT_POINTS_FAILED = 3
-EXIT_INTERRUPTED = 130
 
 
 def register(subparsers: Any) -> None:

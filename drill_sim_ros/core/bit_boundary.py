@@ -138,7 +138,30 @@ class BitModel(Protocol):
         ...
 
 
-class OffBottomBit:
+class _EvaluateByForces:
+    """``evaluate`` for the bit models written in Python: their forces, then their tangent."""
+
+    _c4 = 0.0
+
+    def forces(self, state: BitState, kin: BitKinematics) -> BitForces:
+        raise NotImplementedError
+
+    def tangent(
+        self, state: BitState, kin: BitKinematics, forces: BitForces, c4: float
+    ) -> tuple[float, float, float, float]:
+        raise NotImplementedError
+
+    def evaluate(
+        self, state: BitState, kin: BitKinematics, tangent: FloatArray
+    ) -> tuple[float, float]:
+        """(WOB, TOB) and the tangent, via :meth:`forces` and :meth:`tangent`."""
+        forces = self.forces(state, kin)
+        t = self.tangent(state, kin, forces, self._c4)
+        tangent[0, 0], tangent[0, 1], tangent[1, 0], tangent[1, 1] = t
+        return forces.wob_n, forces.tob_n_m
+
+
+class OffBottomBit(_EvaluateByForces):
     """A free bit end: no rock, no forces."""
 
     blade_count = 0
@@ -151,15 +174,6 @@ class OffBottomBit:
     def set_c4(self, c4: float) -> None:
         """Nothing to scale."""
         self._c4 = c4
-
-    def evaluate(
-        self, state: BitState, kin: BitKinematics, tangent: FloatArray
-    ) -> tuple[float, float]:
-        """(WOB, TOB) and the tangent, via :meth:`forces` and :meth:`tangent`."""
-        forces = self.forces(state, kin)
-        t = self.tangent(state, kin, forces, self._c4)
-        tangent[0, 0], tangent[0, 1], tangent[1, 0], tangent[1, 1] = t
-        return forces.wob_n, forces.tob_n_m
 
     def forces(self, state: BitState, kin: BitKinematics) -> BitForces:
         """No forces."""
@@ -182,7 +196,7 @@ class OffBottomBit:
         return (0.0, 0.0, 0.0, 0.0)
 
 
-class QuasiStaticBit:
+class QuasiStaticBit(_EvaluateByForces):
     """Bit on a bottom that it removes by the delay-free Detournay relations.
 
     Args:
@@ -209,15 +223,6 @@ class QuasiStaticBit:
     def set_c4(self, c4: float) -> None:
         """Remember c4 for :meth:`evaluate`."""
         self._c4 = c4
-
-    def evaluate(
-        self, state: BitState, kin: BitKinematics, tangent: FloatArray
-    ) -> tuple[float, float]:
-        """(WOB, TOB) and the tangent, via :meth:`forces` and :meth:`tangent`."""
-        forces = self.forces(state, kin)
-        t = self.tangent(state, kin, forces, self._c4)
-        tangent[0, 0], tangent[0, 1], tangent[1, 0], tangent[1, 1] = t
-        return forces.wob_n, forces.tob_n_m
 
     def forces(self, state: BitState, kin: BitKinematics) -> BitForces:
         """WOB from the bottom contact, TOB and depth of cut from the Detournay relations."""
@@ -271,7 +276,7 @@ class QuasiStaticBit:
         return forces.on_bottom and abs(kin.angular_velocity_rad_s) < STUCK_SPEED_RAD_S
 
 
-class RollerConeBit:
+class RollerConeBit(_EvaluateByForces):
     """Roller-cone bit on a lobed bottom (paper eqs. 9–10, MODEL.md §6).
 
     The formation is a contact spring K_f (with a damper) against a bottom whose height
@@ -298,15 +303,6 @@ class RollerConeBit:
     def set_c4(self, c4: float) -> None:
         """Remember c4 for :meth:`evaluate`."""
         self._c4 = c4
-
-    def evaluate(
-        self, state: BitState, kin: BitKinematics, tangent: FloatArray
-    ) -> tuple[float, float]:
-        """(WOB, TOB) and the tangent, via :meth:`forces` and :meth:`tangent`."""
-        forces = self.forces(state, kin)
-        t = self.tangent(state, kin, forces, self._c4)
-        tangent[0, 0], tangent[0, 1], tangent[1, 0], tangent[1, 1] = t
-        return forces.wob_n, forces.tob_n_m
 
     def _bottom(self, state: BitState, angle_rad: float) -> tuple[float, float]:
         cfg = self.config
