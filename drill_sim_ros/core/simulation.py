@@ -34,7 +34,7 @@ from .model import DOF_PER_NODE, HALF_BANDWIDTH, FEModel, build_model
 from .pdc_bit import PdcBit
 from .static_equilibrium import StaticSolution, add_element_band, contact_tangent_band, solve_static
 from .statistics import RunStatistics, StatisticsAccumulator
-from .string_forces import string_nonlinear_forces
+from .string_forces import model_string_forces
 from .telemetry import BitSample, PointSample, SurfaceSample, TelemetrySample
 from .top_drive import TopDrive, TopDriveState, rpm_to_rad_s
 
@@ -262,10 +262,8 @@ class Simulation:
         contact = self.case.contact
         if self._string_force_fresh:
             self._string_force[:] = 0.0
-            string_nonlinear_forces(
-                q, v, a, model.axial_force_row, model.torque_row, self._reference_tension,
-                model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
-                model.gyroscopic_4, model.imbalance_mass_m, True, self._string_force,
+            model_string_forces(
+                model, q, v, a, self._reference_tension, True, self._string_force,
                 self._axial_force, self._torque,
             )  # fmt: skip
             self._string_force_fresh = False

@@ -22,7 +22,7 @@ from .banded import band_matvec2
 from .contact import wall_contact_forces
 from .errors import SolverDivergedError
 from .model import FEModel
-from .string_forces import string_nonlinear_forces
+from .string_forces import model_string_forces
 
 __all__ = ["StaticSolution", "add_element_band", "contact_tangent_band", "solve_static"]
 
@@ -149,23 +149,7 @@ def _relax(
 
     def nonlinear(x: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         out[:] = 0.0
-        string_nonlinear_forces(
-            x,
-            v,
-            a,
-            model.axial_force_row,
-            model.torque_row,
-            no_reference,
-            model.node_to_chord,
-            model.geometric_axial_4,
-            model.geometric_torque_4,
-            model.gyroscopic_4,
-            model.imbalance_mass_m,
-            False,
-            out,
-            tension,
-            torque,
-        )
+        model_string_forces(model, x, v, a, no_reference, False, out, tension, torque)
         wall_contact_forces(
             x,
             v,
@@ -250,23 +234,7 @@ def solve_static(
 
     def residual(x: FloatArray) -> FloatArray:
         fnl = np.zeros(n)
-        string_nonlinear_forces(
-            x,
-            zeros,
-            zeros,
-            model.axial_force_row,
-            model.torque_row,
-            no_reference,
-            model.node_to_chord,
-            model.geometric_axial_4,
-            model.geometric_torque_4,
-            model.gyroscopic_4,
-            model.imbalance_mass_m,
-            False,
-            fnl,
-            tension,
-            torque,
-        )
+        model_string_forces(model, x, zeros, zeros, no_reference, False, fnl, tension, torque)
         wall_contact_forces(
             x,
             zeros,

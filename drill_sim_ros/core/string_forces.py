@@ -15,8 +15,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .banded import FAST
+from .model import FEModel
 
-__all__ = ["string_nonlinear_forces"]
+__all__ = ["model_string_forces", "string_nonlinear_forces"]
 
 FloatArray = NDArray[np.float64]
 
@@ -132,6 +133,38 @@ def string_nonlinear_forces(
         me = imbalance_mass_m[i]
         force[b + 1] += me * (rate * rate * cphi + alpha * sphi)
         force[b + 2] += me * (rate * rate * sphi - alpha * cphi)
+
+
+def model_string_forces(
+    model: FEModel,
+    q: FloatArray,
+    vel: FloatArray,
+    acc: FloatArray,
+    reference_axial_force_n: FloatArray,
+    include_gyroscopic: bool,
+    force: FloatArray,
+    axial_force_n: FloatArray,
+    torque_n_m: FloatArray,
+) -> None:
+    """:func:`string_nonlinear_forces` with the element data taken from an assembled model.
+
+    Args:
+        model: the assembled model.
+        q: displacements (n,).
+        vel: velocities (n,).
+        acc: accelerations (n,).
+        reference_axial_force_n: element tension already in the linear stiffness (N).
+        include_gyroscopic: whether to apply the gyroscopic term.
+        force: force vector (n,), accumulated into.
+        axial_force_n: output element tension (N).
+        torque_n_m: output element torque (N·m).
+    """
+    string_nonlinear_forces(
+        q, vel, acc, model.axial_force_row, model.torque_row, reference_axial_force_n,
+        model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
+        model.gyroscopic_4, model.imbalance_mass_m, include_gyroscopic, force, axial_force_n,
+        torque_n_m,
+    )  # fmt: skip
 
 
 def element_axial_force(q: FloatArray, axial_force_row: FloatArray) -> FloatArray:
