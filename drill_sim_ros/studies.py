@@ -214,8 +214,9 @@ def assign_studies(
     return out
 
 
-def reference_of(base_mapping: Mapping[str, Any],
-                 reference: Mapping[str, float | None] | None = None) -> dict[str, float]:
+def reference_of(
+    base_mapping: Mapping[str, Any], reference: Mapping[str, float | None] | None = None
+) -> dict[str, float]:
     """The reference factors, ``None`` entries filled from the base case."""
     ref = dict(REFERENCE if reference is None else reference)
     base = point_factors({}, base_mapping)
@@ -261,15 +262,19 @@ def bag_indicators(series: BagSeries, start_s: float) -> dict[str, float]:
         out["bit_rpm_std"] = s
         out["bit_rpm_cv"] = s / m if m > 0 else math.nan
         m, s, lo, hi = _stats(tw.array("v")[w])
-        out.update(axial_vel_mean_m_s=m, axial_vel_std_m_s=s, axial_vel_min_m_s=lo,
-                   axial_vel_max_m_s=hi)
+        out.update(
+            axial_vel_mean_m_s=m, axial_vel_std_m_s=s, axial_vel_min_m_s=lo, axial_vel_max_m_s=hi
+        )
     if series.has(TOPIC_BIT_DEPTH_OF_CUT):
         dc = series.topics[TOPIC_BIT_DEPTH_OF_CUT]
         d = dc.array("total")[_window(dc.time(), start_s)] * 1e3
         m, _, _, hi = _stats(d)
-        out.update(doc_mean_mm=m, doc_max_mm=hi,
-                   doc_rms_mm=float(np.sqrt(np.mean(d * d))) if d.size else math.nan,
-                   doc_zero_fraction=float(np.mean(d <= 0.0)) if d.size else math.nan)
+        out.update(
+            doc_mean_mm=m,
+            doc_max_mm=hi,
+            doc_rms_mm=float(np.sqrt(np.mean(d * d))) if d.size else math.nan,
+            doc_zero_fraction=float(np.mean(d <= 0.0)) if d.size else math.nan,
+        )
     if series.has(TOPIC_BIT_WRENCH):
         wr = series.topics[TOPIC_BIT_WRENCH]
         w = _window(wr.time(), start_s)
@@ -296,8 +301,11 @@ def _settle(spec: SweepSpec, base_mapping: Mapping[str, Any]) -> float:
 
 
 def load_points(
-    spec: SweepSpec, sweep_dir: str | Path, results: Sequence[Mapping[str, Any]],
-    *, load_bags: bool = True,
+    spec: SweepSpec,
+    sweep_dir: str | Path,
+    results: Sequence[Mapping[str, Any]],
+    *,
+    load_bags: bool = True,
 ) -> list[StudyPoint]:
     """The ``ok`` points of a sweep with their factors and (when recorded) bag series."""
     from drill_sim_ros.bag.report import load_series
@@ -390,8 +398,13 @@ _BAG_COLUMNS = (
     ("tob_cv", "TOB std/mean", ".3f"),
 )
 _POINT_COLUMNS = (
-    "rms_lat_y_g", "rms_lat_z_g", "rms_lat_g", "peak_lat_g", "contact_fraction",
-    "whirl_coverage", "max_contact_force_kn",
+    "rms_lat_y_g",
+    "rms_lat_z_g",
+    "rms_lat_g",
+    "peak_lat_g",
+    "contact_fraction",
+    "whirl_coverage",
+    "max_contact_force_kn",
 )
 
 
@@ -406,8 +419,7 @@ def _whirl_coverage(p: StudyPoint, name: str) -> float:
 def table_rows(points: Sequence[StudyPoint]) -> tuple[list[str], list[dict[str, Any]]]:
     """The results table: ``(columns, rows)``, one row per point in sweep order."""
     names = _point_names(points)
-    columns = ["name", "point_id", "studies", "rpm", "wob_kn", "rock_factor",
-               "build_rate_deg_30m"]
+    columns = ["name", "point_id", "studies", "rpm", "wob_kn", "rock_factor", "build_rate_deg_30m"]
     for n in names:
         columns += [f"{c}@{n}" for c in _POINT_COLUMNS]
         columns.append(f"max_offset_mm@{n}")
@@ -445,9 +457,13 @@ def _write_atomic(path: Path, text: str) -> None:
     tmp.replace(path)
 
 
-def write_tables(out: Path, points: Sequence[StudyPoint], spec: SweepSpec,
-                 studies: Mapping[str, Sequence[StudyPoint]],
-                 figures: Sequence[Path]) -> list[Path]:
+def write_tables(
+    out: Path,
+    points: Sequence[StudyPoint],
+    spec: SweepSpec,
+    studies: Mapping[str, Sequence[StudyPoint]],
+    figures: Sequence[Path],
+) -> list[Path]:
     """Write ``results.csv`` and ``results.md``; returns their paths."""
     columns, rows = table_rows(points)
     csv_path = out / "results.csv"
@@ -456,11 +472,16 @@ def write_tables(out: Path, points: Sequence[StudyPoint], spec: SweepSpec,
         writer = csv.DictWriter(fh, fieldnames=columns)
         writer.writeheader()
         for row in rows:
-            writer.writerow({
-                c: ("" if isinstance(row[c], float) and not math.isfinite(row[c])
-                    else (f"{row[c]:.6g}" if isinstance(row[c], float) else row[c]))
-                for c in columns
-            })
+            writer.writerow(
+                {
+                    c: (
+                        ""
+                        if isinstance(row[c], float) and not math.isfinite(row[c])
+                        else (f"{row[c]:.6g}" if isinstance(row[c], float) else row[c])
+                    )
+                    for c in columns
+                }
+            )
     tmp.replace(csv_path)
 
     names = _point_names(points)
@@ -468,12 +489,22 @@ def write_tables(out: Path, points: Sequence[StudyPoint], spec: SweepSpec,
 
     def factor_cells(p: StudyPoint) -> list[str]:
         f = p.factors
-        return [p.name, ", ".join(p.studies) or "–", _cell(f["rpm"], "g"), _cell(f["wob"], "g"),
-                _cell(f["rock"], "g"), _cell(f["build"], "g")]
+        return [
+            p.name,
+            ", ".join(p.studies) or "–",
+            _cell(f["rpm"], "g"),
+            _cell(f["wob"], "g"),
+            _cell(f["rock"], "g"),
+            _cell(f["build"], "g"),
+        ]
 
     def table(head: list[str], body: list[list[str]]) -> list[str]:
-        return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
-                *["| " + " | ".join(r) + " |" for r in body], ""]
+        return [
+            "| " + " | ".join(head) + " |",
+            "|" + "---|" * len(head),
+            *["| " + " | ".join(r) + " |" for r in body],
+            "",
+        ]
 
     run = spec.run
     lines = [
@@ -501,28 +532,38 @@ def write_tables(out: Path, points: Sequence[StudyPoint], spec: SweepSpec,
     for p in points:
         cells = factor_cells(p)
         for n in names:
-            cells += [_cell(p.value(f"rms_lat_y_g@{n}"), ".2e"),
-                      _cell(p.value(f"rms_lat_z_g@{n}"), ".2e"),
-                      _cell(p.value(f"peak_lat_g@{n}"), ".2e"),
-                      _cell(p.value(f"contact_fraction@{n}"), ".2f")]
+            cells += [
+                _cell(p.value(f"rms_lat_y_g@{n}"), ".2e"),
+                _cell(p.value(f"rms_lat_z_g@{n}"), ".2e"),
+                _cell(p.value(f"peak_lat_g@{n}"), ".2e"),
+                _cell(p.value(f"contact_fraction@{n}"), ".2f"),
+            ]
         body.append(cells)
     lines += table(head, body)
     lines += ["## Bit, string and surface", ""]
-    lines += table([*head_factors, *[h for _, h, _ in _RUN_COLUMNS]],
-                   [[*factor_cells(p), *[_cell(p.value(c), s) for c, _, s in _RUN_COLUMNS]]
-                    for p in points])
-    lines += ["## Bit dynamics from the telemetry (window)", "",
-              "Bit speed std / mean (torsional vibration intensity), bit axial velocity spread "
-              "(axial vibration intensity), depth of cut per revolution, WOB / TOB "
-              "fluctuation at the bit.", ""]
-    lines += table([*head_factors, *[h for _, h, _ in _BAG_COLUMNS]],
-                   [[*factor_cells(p), *[_cell(p.value(c), s) for c, _, s in _BAG_COLUMNS]]
-                    for p in points])
+    lines += table(
+        [*head_factors, *[h for _, h, _ in _RUN_COLUMNS]],
+        [[*factor_cells(p), *[_cell(p.value(c), s) for c, _, s in _RUN_COLUMNS]] for p in points],
+    )
+    lines += [
+        "## Bit dynamics from the telemetry (window)",
+        "",
+        "Bit speed std / mean (torsional vibration intensity), bit axial velocity spread "
+        "(axial vibration intensity), depth of cut per revolution, WOB / TOB "
+        "fluctuation at the bit.",
+        "",
+    ]
+    lines += table(
+        [*head_factors, *[h for _, h, _ in _BAG_COLUMNS]],
+        [[*factor_cells(p), *[_cell(p.value(c), s) for c, _, s in _BAG_COLUMNS]] for p in points],
+    )
     lines += ["## Studies", ""]
     for study in STUDIES:
         members = studies.get(study, [])
-        lines.append(f"- **{_TITLES[study]}**: "
-                     + (", ".join(f"{m.name} ({m.label(study)})" for m in members) or "none"))
+        lines.append(
+            f"- **{_TITLES[study]}**: "
+            + (", ".join(f"{m.name} ({m.label(study)})" for m in members) or "none")
+        )
     if figures:
         lines += ["", "## Figures", ""]
         for f in figures:
@@ -554,8 +595,14 @@ def _decimate(t: FloatArray, *ys: FloatArray, max_points: int = 2500) -> list[Fl
 class _Plotter:
     """Figure writer: shared styling, decimation and file bookkeeping."""
 
-    def __init__(self, out: Path, start_s: float, geometry: Mapping[str, tuple[float, float]],
-                 names: Sequence[str], dpi: int = _DPI) -> None:
+    def __init__(
+        self,
+        out: Path,
+        start_s: float,
+        geometry: Mapping[str, tuple[float, float]],
+        names: Sequence[str],
+        dpi: int = _DPI,
+    ) -> None:
         import matplotlib
 
         matplotlib.use("Agg", force=True)
@@ -583,15 +630,19 @@ class _Plotter:
 
     # -- Figs 6, 7 ------------------------------------------------------------------------
     def whirl(self, members: Sequence[StudyPoint], study: str, name: str, title: str) -> None:
-        rows = [n for n in self.names
-                if any(p.series is not None and "lateral" in p.series.points.get(n, {})
-                       for p in members)]
+        rows = [
+            n
+            for n in self.names
+            if any(
+                p.series is not None and "lateral" in p.series.points.get(n, {}) for p in members
+            )
+        ]
         if not rows:
             return
         ncol = len(members)
-        fig, axes = self.plt.subplots(len(rows), ncol, figsize=(2.7 * ncol + 0.6,
-                                                                2.7 * len(rows) + 0.6),
-                                      squeeze=False)
+        fig, axes = self.plt.subplots(
+            len(rows), ncol, figsize=(2.7 * ncol + 0.6, 2.7 * len(rows) + 0.6), squeeze=False
+        )
         phi = np.linspace(0.0, 2.0 * np.pi, 181)
         for i, n in enumerate(rows):
             clearance = self.geometry.get(n, (math.nan, math.nan))[1] * 1e3
@@ -601,8 +652,14 @@ class _Plotter:
                 kinds = p.series.points.get(n, {}) if p.series is not None else {}
                 lat = kinds.get("lateral")
                 if math.isfinite(clearance):
-                    ax.plot(clearance * np.cos(phi), clearance * np.sin(phi), "--",
-                            color="0.35", lw=0.8, label="clearance")
+                    ax.plot(
+                        clearance * np.cos(phi),
+                        clearance * np.sin(phi),
+                        "--",
+                        color="0.35",
+                        lw=0.8,
+                        label="clearance",
+                    )
                     lim = max(lim, clearance)
                 if lat is not None and lat.t:
                     t = lat.time()
@@ -613,8 +670,14 @@ class _Plotter:
                         lim = max(lim, float(np.max(np.abs(y))), float(np.max(np.abs(z))))
                 cov = _whirl_coverage(p, n)
                 if math.isfinite(cov):
-                    ax.text(0.03, 0.97, f"contact arc {cov * 360:.0f}°", transform=ax.transAxes,
-                            fontsize=7, va="top")
+                    ax.text(
+                        0.03,
+                        0.97,
+                        f"contact arc {cov * 360:.0f}°",
+                        transform=ax.transAxes,
+                        fontsize=7,
+                        va="top",
+                    )
                 ax.set_aspect("equal")
                 ax.grid(True, lw=0.3)
                 ax.tick_params(labelsize=7)
@@ -633,15 +696,22 @@ class _Plotter:
 
     # -- Figs 8, 9 ------------------------------------------------------------------------
     def lateral(self, members: Sequence[StudyPoint], study: str, name: str, title: str) -> None:
-        rows = [n for n in self.names
-                if any(p.series is not None and "imu" in p.series.points.get(n, {})
-                       for p in members)]
+        rows = [
+            n
+            for n in self.names
+            if any(p.series is not None and "imu" in p.series.points.get(n, {}) for p in members)
+        ]
         if not rows:
             return
         ncol = len(members)
-        fig, axes = self.plt.subplots(len(rows), ncol, figsize=(3.0 * ncol + 0.8,
-                                                                1.9 * len(rows) + 0.8),
-                                      squeeze=False, sharex=True, sharey="row")
+        fig, axes = self.plt.subplots(
+            len(rows),
+            ncol,
+            figsize=(3.0 * ncol + 0.8, 1.9 * len(rows) + 0.8),
+            squeeze=False,
+            sharex=True,
+            sharey="row",
+        )
         for i, n in enumerate(rows):
             for j, p in enumerate(members):
                 ax = axes[i][j]
@@ -667,12 +737,13 @@ class _Plotter:
     def rms(self, members: Sequence[StudyPoint], study: str, name: str, title: str) -> None:
         x = [p.factors[study] for p in members]
         fig, axes = self.plt.subplots(1, 3, figsize=(12, 3.6))
-        for ax, key, what in ((axes[0], "rms_lat_y_g", "RMS lateral y (g)"),
-                              (axes[1], "rms_lat_z_g", "RMS lateral z (g)"),
-                              (axes[2], "peak_lat_g", "peak lateral (g)")):
+        for ax, key, what in (
+            (axes[0], "rms_lat_y_g", "RMS lateral y (g)"),
+            (axes[1], "rms_lat_z_g", "RMS lateral z (g)"),
+            (axes[2], "peak_lat_g", "peak lateral (g)"),
+        ):
             for n in self.names:
-                ax.plot(x, [p.value(f"{key}@{n}") for p in members], "o-", lw=1.2, ms=4,
-                        label=n)
+                ax.plot(x, [p.value(f"{key}@{n}") for p in members], "o-", lw=1.2, ms=4, label=n)
             ax.set_xlabel(_TITLES[study])
             ax.set_ylabel(what)
             ax.set_xticks(x)
@@ -689,8 +760,9 @@ class _Plotter:
         )
 
         ncol = len(members)
-        fig, axes = self.plt.subplots(3, ncol, figsize=(3.1 * ncol + 0.8, 6.6), squeeze=False,
-                                      sharex=True, sharey="row")
+        fig, axes = self.plt.subplots(
+            3, ncol, figsize=(3.1 * ncol + 0.8, 6.6), squeeze=False, sharex=True, sharey="row"
+        )
         for j, p in enumerate(members):
             s = p.series
             axes[0][j].set_title(p.label(study), fontsize=10)
@@ -737,31 +809,53 @@ class _Plotter:
         ax.set_ylabel("RMS lateral acc. √(y²+z²) (g)")
         ax.legend(fontsize=7)
         ax = axes[0][1]
-        for key, lab in (("ssi", "SSI"), ("stuck_fraction", "stuck fraction"),
-                         ("axial_stick_fraction", "axial-stick fraction"),
-                         ("doc_zero_fraction", "DOC = 0 fraction")):
+        for key, lab in (
+            ("ssi", "SSI"),
+            ("stuck_fraction", "stuck fraction"),
+            ("axial_stick_fraction", "axial-stick fraction"),
+            ("doc_zero_fraction", "DOC = 0 fraction"),
+        ):
             ax.plot(x, [p.value(key) for p in members], "o-", ms=4, label=lab)
         ax.set_ylabel("stick-slip indicators")
         ax.legend(fontsize=7)
         ax = axes[1][0]
-        ax.plot(x, [p.value("rop_m_h") for p in members], "o-", ms=4, color="tab:green",
-                label="ROP (m/h)")
+        ax.plot(
+            x,
+            [p.value("rop_m_h") for p in members],
+            "o-",
+            ms=4,
+            color="tab:green",
+            label="ROP (m/h)",
+        )
         ax.set_ylabel("ROP (m/h)")
         ax2 = ax.twinx()
-        ax2.plot(x, [p.value("doc_mean_mm") for p in members], "s--", ms=4, color="tab:red",
-                 label="mean DOC (mm/rev)")
+        ax2.plot(
+            x,
+            [p.value("doc_mean_mm") for p in members],
+            "s--",
+            ms=4,
+            color="tab:red",
+            label="mean DOC (mm/rev)",
+        )
         ax2.set_ylabel("mean depth of cut (mm/rev)")
         ax.legend(fontsize=7, loc="upper left")
         ax2.legend(fontsize=7, loc="upper right")
         ax = axes[1][1]
         ref = next((p for p in members if _same(p.factors["rock"], 1.0)), members[0])
-        for key, lab in (("axial_vel_std_m_s", "axial: std bit axial velocity"),
-                         ("wob_bit_cv", "axial: std/mean WOB at bit"),
-                         ("bit_rpm_cv", "torsional: std/mean bit speed"),
-                         ("tob_cv", "torsional: std/mean TOB")):
+        for key, lab in (
+            ("axial_vel_std_m_s", "axial: std bit axial velocity"),
+            ("wob_bit_cv", "axial: std/mean WOB at bit"),
+            ("bit_rpm_cv", "torsional: std/mean bit speed"),
+            ("tob_cv", "torsional: std/mean TOB"),
+        ):
             r0 = ref.value(key)
-            ax.plot(x, [p.value(key) / r0 if r0 > 0 else math.nan for p in members], "o-",
-                    ms=4, label=lab)
+            ax.plot(
+                x,
+                [p.value(key) / r0 if r0 > 0 else math.nan for p in members],
+                "o-",
+                ms=4,
+                label=lab,
+            )
         ax.set_ylabel(f"vibration intensity / value at rock ×{ref.factors['rock']:g}")
         ax.legend(fontsize=7)
         for a in axes.flat:
@@ -774,9 +868,11 @@ class _Plotter:
     def build(self, members: Sequence[StudyPoint], name: str, title: str) -> None:
         x = [p.factors["build"] for p in members]
         fig, axes = self.plt.subplots(1, 3, figsize=(13, 3.8))
-        for ax, key, what in ((axes[0], "rms_lat_g", "RMS lateral acc. √(y²+z²) (g)"),
-                              (axes[1], "max_contact_force_kn", "max wall contact force (kN)"),
-                              (axes[2], "whirl", "whirl coverage (fraction of 10° sectors)")):
+        for ax, key, what in (
+            (axes[0], "rms_lat_g", "RMS lateral acc. √(y²+z²) (g)"),
+            (axes[1], "max_contact_force_kn", "max wall contact force (kN)"),
+            (axes[2], "whirl", "whirl coverage (fraction of 10° sectors)"),
+        ):
             for n in self.names:
                 if key == "whirl":
                     ys = [_whirl_coverage(p, n) for p in members]
@@ -791,9 +887,15 @@ class _Plotter:
         self.save(fig, name, title)
 
 
-def write_figures(out: Path, studies: Mapping[str, Sequence[StudyPoint]], start_s: float,
-                  geometry: Mapping[str, tuple[float, float]], names: Sequence[str],
-                  *, dpi: int = _DPI) -> list[Path]:
+def write_figures(
+    out: Path,
+    studies: Mapping[str, Sequence[StudyPoint]],
+    start_s: float,
+    geometry: Mapping[str, tuple[float, float]],
+    names: Sequence[str],
+    *,
+    dpi: int = _DPI,
+) -> list[Path]:
     """Write the figures of every study with at least two points; returns their paths."""
     pl = _Plotter(out, start_s, geometry, names, dpi)
     window = f"window t ≥ {start_s:g} s"
@@ -803,37 +905,68 @@ def write_figures(out: Path, studies: Mapping[str, Sequence[StudyPoint]], start_
     build = studies.get("build", [])
     if len(rpm) >= 2:
         w = f"WOB {rpm[0].factors['wob']:g} kN"
-        pl.whirl(rpm, "rpm", "fig06_whirl_rpm.png",
-                 f"Fig 6 style: whirl orbits vs surface speed at {w} ({window})")
+        pl.whirl(
+            rpm,
+            "rpm",
+            "fig06_whirl_rpm.png",
+            f"Fig 6 style: whirl orbits vs surface speed at {w} ({window})",
+        )
     if len(wob) >= 2:
         r = f"{wob[0].factors['rpm']:g} rpm"
-        pl.whirl(wob, "wob", "fig07_whirl_wob.png",
-                 f"Fig 7 style: whirl orbits vs WOB at {r} ({window})")
+        pl.whirl(
+            wob, "wob", "fig07_whirl_wob.png", f"Fig 7 style: whirl orbits vs WOB at {r} ({window})"
+        )
     if len(rpm) >= 2:
-        pl.lateral(rpm, "rpm", "fig08_lateral_acc_rpm.png",
-                   "Fig 8 style: lateral acceleration vs surface speed (WOB "
-                   f"{rpm[0].factors['wob']:g} kN)")
-        pl.rms(rpm, "rpm", "fig08_lateral_rms_rpm.png",
-               "Fig 8 style: RMS and peak lateral acceleration per telemetry point vs speed")
+        pl.lateral(
+            rpm,
+            "rpm",
+            "fig08_lateral_acc_rpm.png",
+            "Fig 8 style: lateral acceleration vs surface speed (WOB "
+            f"{rpm[0].factors['wob']:g} kN)",
+        )
+        pl.rms(
+            rpm,
+            "rpm",
+            "fig08_lateral_rms_rpm.png",
+            "Fig 8 style: RMS and peak lateral acceleration per telemetry point vs speed",
+        )
     if len(wob) >= 2:
-        pl.lateral(wob, "wob", "fig09_lateral_acc_wob.png",
-                   f"Fig 9 style: lateral acceleration vs WOB ({wob[0].factors['rpm']:g} rpm)")
-        pl.rms(wob, "wob", "fig09_lateral_rms_wob.png",
-               "Fig 9 style: RMS and peak lateral acceleration per telemetry point vs WOB")
+        pl.lateral(
+            wob,
+            "wob",
+            "fig09_lateral_acc_wob.png",
+            f"Fig 9 style: lateral acceleration vs WOB ({wob[0].factors['rpm']:g} rpm)",
+        )
+        pl.rms(
+            wob,
+            "wob",
+            "fig09_lateral_rms_wob.png",
+            "Fig 9 style: RMS and peak lateral acceleration per telemetry point vs WOB",
+        )
     if len(rpm) >= 2:
-        pl.bit(rpm, "rpm", "fig10_bit_rpm.png",
-               f"Fig 10 style: bit dynamics vs surface speed (WOB {rpm[0].factors['wob']:g} kN)")
+        pl.bit(
+            rpm,
+            "rpm",
+            "fig10_bit_rpm.png",
+            f"Fig 10 style: bit dynamics vs surface speed (WOB {rpm[0].factors['wob']:g} kN)",
+        )
     if len(wob) >= 2:
-        pl.bit(wob, "wob", "fig11_bit_wob.png",
-               f"Fig 11 style: bit dynamics vs WOB ({wob[0].factors['rpm']:g} rpm)")
+        pl.bit(
+            wob,
+            "wob",
+            "fig11_bit_wob.png",
+            f"Fig 11 style: bit dynamics vs WOB ({wob[0].factors['rpm']:g} rpm)",
+        )
     if len(rock) >= 2:
-        pl.rock(rock, "rock_strength.png",
-                "Rock strength (ε and σ scaled together): vibration, stick-slip and ROP")
+        pl.rock(
+            rock,
+            "rock_strength.png",
+            "Rock strength (ε and σ scaled together): vibration, stick-slip and ROP",
+        )
         pl.bit(rock, "rock", "rock_bit.png", "Bit dynamics vs rock strength (60 rpm, 40 kN)")
     if len(build) >= 2:
         pl.build(build, "build_rate.png", "Local build rate: lateral vibration and contact")
-        pl.whirl(build, "build", "build_whirl.png",
-                 f"Whirl orbits vs build rate ({window})")
+        pl.whirl(build, "build", "build_whirl.png", f"Whirl orbits vs build rate ({window})")
     return pl.written
 
 

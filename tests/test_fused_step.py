@@ -1,7 +1,9 @@
-"""The compiled step is the Python reference step, compiled.
+"""The compiled stepping loop is the Python reference step, compiled.
 
-Reference: the Python path (``NewmarkSolver.step`` with ``Simulation._nonlinear``) — the two
-must follow the same trajectory through start-up, tagging and PDC drilling to round-off.
+Reference: the Python path (``NewmarkSolver.step`` with ``Simulation._nonlinear`` and the
+controllers, bit history and statistics called one by one) — the two must follow the same
+trajectory through start-up, tagging and PDC drilling to round-off, however the steps are
+batched into compiled calls.
 """
 
 from __future__ import annotations
@@ -25,15 +27,45 @@ def short_case():  # type: ignore[no-untyped-def]
 def test_fused_and_python_steps_agree_through_drilling(short_case) -> None:  # type: ignore[no-untyped-def]
     fused = Simulation(short_case)
     python = Simulation(short_case)
-    python._fused = None
-    assert fused._fused is not None
+    python.use_python_path()
+    assert fused.compiled and not python.compiled
     steps = int(4.0 / fused.dt_s)
-    fused.advance(steps)
+    # uneven batches: one step, an odd batch, then the rest (exercises the buffer hand-back)
+    fused.step()
+    fused.advance(37)
+    fused.advance(steps - 38)
     python.advance(steps)
+    assert fused.step_count == python.step_count == steps
     assert fused.sample().bit.on_bottom, "the comparison must cover PDC drilling"
+    assert fused.hoist_state.phase == python.hoist_state.phase
+    assert fused.total_iterations == python.total_iterations
     scale_q = float(np.abs(python.state.q).max())
     assert np.abs(fused.state.q - python.state.q).max() <= 1e-9 * scale_q
     assert np.abs(fused.state.v - python.state.v).max() <= 1e-6
     # The compiled step reports the bit forces of its last Newton iterate, the Python path
     # re-evaluates at the final state: equal within the Newton tolerance.
     assert fused.sample().bit.wob_n == pytest.approx(python.sample().bit.wob_n, rel=1e-3)
+
+
+def test_compiled_loop_statistics_and_rig_state_match_the_python_path(short_case) -> None:  # type: ignore[no-untyped-def]
+    fused = Simulation(short_case)
+    python = Simulation(short_case)
+    python.use_python_path()
+    steps = int(3.0 / fused.dt_s)
+    fused.advance(steps)
+    python.advance(steps)
+    a, b = fused.statistics(), python.statistics()
+    assert a.steps == b.steps == steps
+    assert a.nonconverged_steps == b.nonconverged_steps
+    assert a.bounce_count == b.bounce_count
+    assert a.mean_hook_load_n == pytest.approx(b.mean_hook_load_n, rel=1e-9)
+    assert a.mean_surface_torque_n_m == pytest.approx(b.mean_surface_torque_n_m, rel=1e-6)
+    assert a.bit_speed_mean_rad_s == pytest.approx(b.bit_speed_mean_rad_s, rel=1e-6)
+    assert a.mean_wob_n == pytest.approx(b.mean_wob_n, rel=1e-3)
+    assert a.points[0].rms_acceleration_m_s2 == pytest.approx(
+        b.points[0].rms_acceleration_m_s2, rel=1e-6
+    )
+    ta, tb = fused.top_drive_state, python.top_drive_state
+    assert ta.integral_rad == pytest.approx(tb.integral_rad, rel=1e-9)
+    assert fused.bit_state.hole_depth_m == pytest.approx(python.bit_state.hole_depth_m, abs=1e-12)
+    assert fused.bit_state.rop_m_s == pytest.approx(python.bit_state.rop_m_s, rel=1e-6, abs=1e-12)

@@ -60,8 +60,9 @@ def test_point_factors_read_overrides_and_the_base_case() -> None:
         "bit": {"intrinsic_specific_energy_pa": 60e6},
         "well": {"survey": {"build_rate_deg_per_30m": 4.0}},
     }
-    f = point_factors({"overrides": {"operation.rpm": 90, "bit.intrinsic_specific_energy_pa":
-                                     120e6}}, base)
+    f = point_factors(
+        {"overrides": {"operation.rpm": 90, "bit.intrinsic_specific_energy_pa": 120e6}}, base
+    )
     assert f == {"rpm": 90.0, "wob": 40.0, "rock": 2.0, "build": 4.0}
 
 
@@ -103,8 +104,14 @@ def test_figures_and_tables_of_a_two_point_rpm_study(
     names = sorted(p.name for p in res.figures)
     # An RPM study of two points: Figs 6, 8 (series + RMS) and 10; the other studies hold
     # only the reference point and get no figure.
-    assert names == sorted(["fig06_whirl_rpm.png", "fig08_lateral_acc_rpm.png",
-                            "fig08_lateral_rms_rpm.png", "fig10_bit_rpm.png"])
+    assert names == sorted(
+        [
+            "fig06_whirl_rpm.png",
+            "fig08_lateral_acc_rpm.png",
+            "fig08_lateral_rms_rpm.png",
+            "fig10_bit_rpm.png",
+        ]
+    )
     for p in res.figures:
         assert p.stat().st_size > 5000
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -116,16 +123,31 @@ def test_figures_and_tables_of_a_two_point_rpm_study(
     assert [r["name"] for r in rows] == ["rpm30", "rpm60"]
     assert rows[1]["studies"] == "rpm;wob;rock;build"
     assert float(rows[0]["rpm"]) == 30.0 and float(rows[0]["wob_kn"]) == 40.0
-    for col in ("rms_lat_y_g@md2140", "rms_lat_z_g@md1530", "peak_lat_g@md1840", "ssi",
-                "stuck_fraction", "axial_stick_fraction", "bounce_count", "rop_m_h",
-                "wob_downhole_kn", "wob_surface_kn", "tob_kn_m", "surface_torque_kn_m",
-                "hook_load_kn", "real_time_factor", "axial_vel_std_m_s", "doc_mean_mm",
-                "whirl_coverage@md2140"):
+    for col in (
+        "rms_lat_y_g@md2140",
+        "rms_lat_z_g@md1530",
+        "peak_lat_g@md1840",
+        "ssi",
+        "stuck_fraction",
+        "axial_stick_fraction",
+        "bounce_count",
+        "rop_m_h",
+        "wob_downhole_kn",
+        "wob_surface_kn",
+        "tob_kn_m",
+        "surface_torque_kn_m",
+        "hook_load_kn",
+        "real_time_factor",
+        "axial_vel_std_m_s",
+        "doc_mean_mm",
+        "whirl_coverage@md2140",
+    ):
         assert col in rows[0], col
     # the table carries the sweep's own statistics
     ind = results[0]["indicators"]
     assert float(rows[0]["rms_lat_y_g@md2140"]) == pytest.approx(
-        ind["rms_lat_y_g@md2140"], rel=1e-5)
+        ind["rms_lat_y_g@md2140"], rel=1e-5
+    )
     assert math.isfinite(float(rows[0]["hook_load_kn"]))
 
     md = (out / "results.md").read_text(encoding="utf-8")
@@ -137,8 +159,7 @@ def test_cli_skip_run_without_results_and_same_dirs_are_refused(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     empty = tmp_path / "empty"
-    code = main(["studies", "--skip-run", "--sweep-dir", str(empty), "--out",
-                 str(tmp_path / "o")])
+    code = main(["studies", "--skip-run", "--sweep-dir", str(empty), "--out", str(tmp_path / "o")])
     assert code == 2
     assert "no finished point" in capsys.readouterr().err
     code = main(["studies", "--skip-run", "--sweep-dir", str(empty), "--out", str(empty)])

@@ -145,8 +145,10 @@ def test_point_id_is_stable() -> None:
 @pytest.mark.parametrize(
     ("grid", "key"),
     [
-        ({"operation.rpm": [60.0], "bit.intrinsic_specific_energy_pa": [0.0]},
-         "grid.bit.intrinsic_specific_energy_pa"),
+        (
+            {"operation.rpm": [60.0], "bit.intrinsic_specific_energy_pa": [0.0]},
+            "grid.bit.intrinsic_specific_energy_pa",
+        ),
         ({"operation.rpm": [60.0], "bit.no_such_key": [1.0]}, "grid.bit.no_such_key"),
         ({}, "grid"),
     ],
@@ -185,8 +187,7 @@ def test_paper_studies_sweep_is_shipped_and_valid() -> None:
     eps, sig = "bit.intrinsic_specific_energy_pa", "bit.contact_strength_pa"
     br = "well.survey.build_rate_deg_per_30m"
     pts = [
-        (get(p, rpm, 60), get(p, wob, 40e3), get(p, eps, 60e6), get(p, sig, 60e6),
-         get(p, br, 4.0))
+        (get(p, rpm, 60), get(p, wob, 40e3), get(p, eps, 60e6), get(p, sig, 60e6), get(p, br, 4.0))
         for p in spec.points
     ]
     for r in (30, 60, 90, 120):
@@ -238,18 +239,33 @@ def test_resume_skips_done_points_and_reruns_missing_ones(tmp_path: Path) -> Non
     assert [_physics(r) for r in third.results] == [_physics(r) for r in first.results]
 
     # Another duration is another fingerprint: stored results are stale, every point reruns.
-    fourth = run_sweep(spec.with_run(duration_s=0.2), out, executor="inline", progress=False,
-                       report=False)
+    fourth = run_sweep(
+        spec.with_run(duration_s=0.2), out, executor="inline", progress=False, report=False
+    )
     assert len(fourth.ran) == 3
 
     csv_text = (out / "results.csv").read_text()
     header = csv_text.splitlines()[0].split(",")
     assert header[:5] == ["point_id", "name", "status", "reason", "operation.rpm"]
-    for col in ("ssi", "rop_m_h", "wob_surface_kn", "wob_downhole_kn", "tob_kn_m",
-                "surface_torque_kn_m", "hook_load_kn", "bounce_count", "stuck_fraction",
-                "axial_stick_fraction", "max_contact_force_kn", "real_time_factor",
-                "wall_time_s", "near_bit_rms_lat_g", "rms_lat_y_g@md2140", "peak_lat_g@md2140",
-                "shocks_25g@md2140"):
+    for col in (
+        "ssi",
+        "rop_m_h",
+        "wob_surface_kn",
+        "wob_downhole_kn",
+        "tob_kn_m",
+        "surface_torque_kn_m",
+        "hook_load_kn",
+        "bounce_count",
+        "stuck_fraction",
+        "axial_stick_fraction",
+        "max_contact_force_kn",
+        "real_time_factor",
+        "wall_time_s",
+        "near_bit_rms_lat_g",
+        "rms_lat_y_g@md2140",
+        "peak_lat_g@md2140",
+        "shocks_25g@md2140",
+    ):
         assert col in header, col
     assert len(csv_text.splitlines()) == 4
     if (out / "results.parquet").exists():
@@ -287,8 +303,7 @@ def test_diverged_point_is_recorded_failed_and_the_sweep_goes_on(
     monkeypatch.setattr(headless, "run_headless", real)
     again = run_sweep(spec, out, executor="inline", progress=False, report=False)
     assert again.ran == []
-    retry = run_sweep(spec, out, executor="inline", progress=False, report=False,
-                      retry_failed=True)
+    retry = run_sweep(spec, out, executor="inline", progress=False, report=False, retry_failed=True)
     assert retry.ran == [by_rpm[60.0]["point_id"]] and not retry.failed
 
 
@@ -310,14 +325,23 @@ def test_process_pool_and_dask_cluster_match_sequential(tmp_path: Path) -> None:
     data["run"] = {"duration_s": 0.5, "settle_s": 0.2, "record_bags": False}
     spec = spec_from_mapping(data, "tiny")
     seq = run_sweep(spec, tmp_path / "seq", executor="inline", progress=False, report=False)
-    pool = run_sweep(spec, tmp_path / "pool", executor="process", workers=2, progress=False,
-                     report=False)
+    pool = run_sweep(
+        spec, tmp_path / "pool", executor="process", workers=2, progress=False, report=False
+    )
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
         dashboard_address=None,
     ) as cluster:
-        dask = run_sweep(spec, tmp_path / "dask", scheduler=cluster.scheduler_address,
-                         progress=False, report=False)
+        dask = run_sweep(
+            spec,
+            tmp_path / "dask",
+            scheduler=cluster.scheduler_address,
+            progress=False,
+            report=False,
+        )
     expected = [_physics(r) for r in seq.results]
     assert all(r["status"] == "ok" for r in seq.results)
     assert [_physics(r) for r in pool.results] == expected
@@ -337,8 +361,17 @@ def test_ctrl_c_keeps_finished_points_and_exits_130(tmp_path: Path) -> None:
     path = _write(tmp_path, data)
     out = tmp_path / "out"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "drill_sim_ros", "sweep", str(path), "--out", str(out),
-         "--workers", "1"],
+        [
+            sys.executable,
+            "-m",
+            "drill_sim_ros",
+            "sweep",
+            str(path),
+            "--out",
+            str(out),
+            "--workers",
+            "1",
+        ],
         cwd=REPO,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,

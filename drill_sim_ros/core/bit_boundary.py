@@ -26,6 +26,10 @@ from numpy.typing import NDArray
 from .case import BitConfig, PdcBitConfig, QuasiStaticBitConfig, RollerConeBitConfig
 
 __all__ = [
+    "BV_HOLE_DEPTH",
+    "BV_MAX_ANGLE",
+    "BV_ROP",
+    "BV_SIZE",
     "BitForces",
     "BitKinematics",
     "BitModel",
@@ -92,6 +96,26 @@ class BitState:
     hole_depth_m: float
     rop_m_s: float = 0.0
     max_angle_rad: float = 0.0
+
+    @classmethod
+    def from_array(cls, values: FloatArray) -> BitState:
+        """View of a ``BV_*`` array."""
+        return cls(float(values[BV_HOLE_DEPTH]), float(values[BV_ROP]), float(values[BV_MAX_ANGLE]))
+
+    def to_array(self, out: FloatArray) -> None:
+        """Write into a ``BV_*`` array."""
+        out[BV_HOLE_DEPTH] = self.hole_depth_m
+        out[BV_ROP] = self.rop_m_s
+        out[BV_MAX_ANGLE] = self.max_angle_rad
+
+
+BV_HOLE_DEPTH = 0
+"""Slot of :class:`BitState`'s array form: hole depth (m)."""
+BV_ROP = 1
+"""Slot: rate of penetration (m/s)."""
+BV_MAX_ANGLE = 2
+"""Slot: running maximum of the bit angle (rad)."""
+BV_SIZE = 3
 
 
 class BitModel(Protocol):

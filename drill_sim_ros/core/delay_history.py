@@ -154,8 +154,26 @@ class DelayHistory:
         self.angle = np.zeros(capacity)
         self.surface = np.zeros(capacity)
         self.step = np.zeros(capacity)
-        self.head = -1
-        self.count = 0
+        self.cursor = np.array([-1, 0], dtype=np.int64)
+        """(head, count): the newest entry's index and the number of valid entries."""
+
+    @property
+    def head(self) -> int:
+        """Index of the newest entry."""
+        return int(self.cursor[0])
+
+    @head.setter
+    def head(self, value: int) -> None:
+        self.cursor[0] = value
+
+    @property
+    def count(self) -> int:
+        """Number of valid entries."""
+        return int(self.cursor[1])
+
+    @count.setter
+    def count(self, value: int) -> None:
+        self.cursor[1] = value
 
     def reset_flat(self, angle_rad: float, surface_m: float, step: int, span_rad: float) -> None:
         """Fill with a flat bottom at ``surface_m`` covering ``span_rad`` back from the angle."""
@@ -163,8 +181,8 @@ class DelayHistory:
         self.angle[:n] = angle_rad - self.resolution_rad * np.arange(n - 1, -1, -1)
         self.surface[:n] = surface_m
         self.step[:n] = float(step)
-        self.head = n - 1
-        self.count = n
+        self.cursor[0] = n - 1
+        self.cursor[1] = n
 
     def lookup(self, target_rad: float) -> tuple[float, float, float, bool]:
         """Surface, step, slope at an angle (see :func:`history_lookup`)."""
@@ -174,12 +192,13 @@ class DelayHistory:
 
     def push(self, angle_rad: float, bit_u_m: float, step: int) -> None:
         """Record an accepted step."""
-        self.head, self.count = history_push(
+        cursor = self.cursor
+        cursor[0], cursor[1] = history_push(
             self.angle,
             self.surface,
             self.step,
-            self.head,
-            self.count,
+            int(cursor[0]),
+            int(cursor[1]),
             angle_rad,
             bit_u_m,
             float(step),

@@ -230,6 +230,50 @@ def _low_rank_correct(
         corr[i] = out[i]
 
 
+@numba.njit(cache=True, error_model="numpy")
+def linear_forces(
+    q: FloatArray,
+    v: FloatArray,
+    a: FloatArray,
+    mass_t: FloatArray,
+    stiffness_t: FloatArray,
+    damping: FloatArray,
+    beta_r: float,
+    work: FloatArray,
+    out: FloatArray,
+) -> None:  # pragma: no cover
+    """out = M a + D v + K0 (q + β_R v); ``work`` is scratch."""
+    for i in range(q.size):
+        work[i] = q[i] + beta_r * v[i]
+    band_matvec2(mass_t, a, stiffness_t, work, out)
+    for i in range(q.size):
+        out[i] += damping[i] * v[i]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def prepare_linear(
+    refresh: NDArray[np.int64],
+    q: FloatArray,
+    v: FloatArray,
+    a: FloatArray,
+    mass_t: FloatArray,
+    stiffness_t: FloatArray,
+    damping: FloatArray,
+    beta_r: float,
+    work: FloatArray,
+    linear: FloatArray,
+) -> None:  # pragma: no cover
+    """Make the tracked linear forces valid for (q, v, a): recompute if stale or due.
+
+    ``refresh`` = (valid, steps since the last recomputation), updated.
+    """
+    if refresh[0] == 0 or refresh[1] >= _REFRESH_STEPS:
+        linear_forces(q, v, a, mass_t, stiffness_t, damping, beta_r, work, linear)
+        refresh[0] = 1
+        refresh[1] = 0
+    refresh[1] += 1
+
+
 class NewmarkSolver:
     """Newmark(γ, β) stepper with a modified Newton iteration on banded matrices.
 
@@ -279,8 +323,8 @@ class NewmarkSolver:
         self._mass_t = np.ascontiguousarray(mass_band.T)
         self._stiffness_t = np.ascontiguousarray(stiffness_band.T)
         self._linear = np.zeros(mass_band.shape[1])
-        self._linear_valid = False
-        self._steps_since_refresh = 0
+        self.refresh = np.zeros(2, dtype=np.int64)
+        """(linear forces valid, steps since recomputed), shared with the compiled loop."""
         self._boundary_dofs = np.zeros(0, dtype=np.int64)
         self._no_dofs = np.zeros(0, dtype=np.int64)
         self._no_corr = np.zeros(0)
@@ -327,21 +371,21 @@ class NewmarkSolver:
 
     def linear_residual(self, q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         """out = M a + D v + K0 (q + β_R v)."""
-        self._work[:] = q + self.beta_r * v
-        band_matvec2(self._mass_t, a, self._stiffness_t, self._work, out)
-        out += self.damping_diagonal * v
+        linear_forces(
+            q, v, a, self._mass_t, self._stiffness_t, self.damping_diagonal, self.beta_r,
+            self._work, out,
+        )  # fmt: skip
 
     def prepare_linear(self, state: MechanicalState) -> None:
         """Make the tracked linear forces valid for ``state`` (refresh if stale or due)."""
-        if not self._linear_valid or self._steps_since_refresh >= _REFRESH_STEPS:
-            self.linear_residual(state.q, state.v, state.a, self._linear)
-            self._linear_valid = True
-            self._steps_since_refresh = 0
-        self._steps_since_refresh += 1
+        prepare_linear(
+            self.refresh, state.q, state.v, state.a, self._mass_t, self._stiffness_t,
+            self.damping_diagonal, self.beta_r, self._work, self._linear,
+        )  # fmt: skip
 
     def invalidate(self) -> None:
         """Forget the tracked linear forces (call when the state is replaced from outside)."""
-        self._linear_valid = False
+        self.refresh[0] = 0
 
     def step(
         self,
@@ -381,11 +425,7 @@ class NewmarkSolver:
         work = self._work
         linear = self._linear
         fnl, fnl_new, rhs, delta = self._fnl, self._fnl_new, self._rhs, self._delta
-        if not self._linear_valid or self._steps_since_refresh >= _REFRESH_STEPS:
-            self.linear_residual(q0, v0, a0, linear)
-            self._linear_valid = True
-            self._steps_since_refresh = 0
-        self._steps_since_refresh += 1
+        self.prepare_linear(state)
         _predict(q0, v0, a0, dt, self.beta_r, q, v, a, dq, work)
         nonlinear(q, v, a, fnl)
         band_symv(self._stiffness_t, work, delta)
@@ -417,13 +457,13 @@ class NewmarkSolver:
                 assert boundary_tangent is not None
                 _low_rank_correct(delta, z, s, boundary_tangent(), dofs, corr)
             if not _update(delta, dq, q, v, a, q0, self.c1, self.c4, linear, rhs, dofs, corr):
-                self._linear_valid = False
+                self.refresh[0] = 0
                 raise SolverDivergedError(time_s=time_s, what="non-finite Newton correction")
             ratio, size = _correction_ratio(delta, dq, self.tolerance)
             if ratio <= 1.0:
                 break
             if iterations >= 2 and size > 10.0 * previous and size > 1e-3:
-                self._linear_valid = False
+                self.refresh[0] = 0
                 raise SolverDivergedError(
                     time_s=time_s, what=f"Newton correction growing ({size:.3g} m or rad)"
                 )
@@ -440,5 +480,5 @@ class NewmarkSolver:
             fnl, fnl_new = fnl_new, fnl
         self._fnl, self._fnl_new = fnl, fnl_new
         if not incremental:
-            self._linear_valid = False
+            self.refresh[0] = 0
         return MechanicalState(q, v, a), StepReport(iterations, ratio <= 1.0, float(ratio))

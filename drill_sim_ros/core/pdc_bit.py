@@ -35,6 +35,10 @@ from numpy.typing import NDArray
 
 from .banded import FAST
 from .bit_boundary import (
+    BV_HOLE_DEPTH,
+    BV_MAX_ANGLE,
+    BV_ROP,
+    BV_SIZE,
     STUCK_SPEED_RAD_S,
     TORQUE_REGULARISATION_RAD_S,
     BitForces,
@@ -42,9 +46,9 @@ from .bit_boundary import (
     BitState,
 )
 from .case import PdcBitConfig
-from .delay_history import DelayHistory, history_lookup
+from .delay_history import DelayHistory, history_lookup, history_push
 
-__all__ = ["PdcBit", "circular_segment_area", "predecessor_angles"]
+__all__ = ["PdcBit", "circular_segment_area", "pdc_commit", "predecessor_angles"]
 
 FloatArray = NDArray[np.float64]
 BODY_STIFFNESS_N_M = 2.0e8
@@ -234,6 +238,56 @@ def _pdc_forces(
     out[7] = d_max
 
 
+@numba.njit(cache=True, error_model="numpy")
+def pdc_commit(
+    hist_angle: FloatArray,
+    hist_surface: FloatArray,
+    hist_step: FloatArray,
+    cursor: NDArray[np.int64],
+    bit_vec: FloatArray,
+    clock: NDArray[np.int64],
+    angle_rad: float,
+    md_m: float,
+    dt_s: float,
+    resolution_rad: float,
+    lead_rad: float,
+) -> None:  # pragma: no cover
+    """Push an accepted step into the history; hole depth and ROP from one revolution back.
+
+    Args:
+        hist_angle: history ring of angles (rad).
+        hist_surface: history ring of surfaces (m).
+        hist_step: history ring of steps.
+        cursor: the history's (head, count), updated.
+        bit_vec: the bit state's ``BV_*`` array, updated.
+        clock: the bit's step counter (1,), incremented.
+        angle_rad: bit angle after the step (rad).
+        md_m: bit MD after the step (m).
+        dt_s: step (s).
+        resolution_rad: the history's resolution (rad).
+        lead_rad: smallest predecessor angle (rad).
+    """
+    clock[0] += 1
+    step = clock[0]
+    phi_hat = max(bit_vec[BV_MAX_ANGLE], angle_rad)
+    head, count = history_push(
+        hist_angle, hist_surface, hist_step, cursor[0], cursor[1], phi_hat, md_m, float(step),
+        resolution_rad, lead_rad,
+    )  # fmt: skip
+    cursor[0] = head
+    cursor[1] = count
+    now_surface = hist_surface[head]
+    back, back_step, _slope, found = history_lookup(
+        hist_angle, hist_surface, hist_step, head, count, phi_hat - 2.0 * math.pi
+    )
+    rop = 0.0
+    if found and step - back_step > 0.5:
+        rop = max(now_surface - back, 0.0) / ((step - back_step) * dt_s)
+    bit_vec[BV_HOLE_DEPTH] = max(bit_vec[BV_HOLE_DEPTH], now_surface)
+    bit_vec[BV_ROP] = rop
+    bit_vec[BV_MAX_ANGLE] = phi_hat
+
+
 class PdcBit:
     """PDC bit model (see module docstring).
 
@@ -288,7 +342,13 @@ class PdcBit:
             ]
         )
         self._c4 = 0.0
-        self._step = 0
+        self.clock = np.zeros(1, dtype=np.int64)
+        """The bit's step counter (steps committed), shared with the compiled loop."""
+        self._vec = np.zeros(BV_SIZE)
+
+    @property
+    def _step(self) -> int:
+        return int(self.clock[0])
 
     def kernel_params(self) -> FloatArray:
         """Scalar parameters of :func:`_pdc_forces` for the compiled step (updated in place)."""
@@ -308,7 +368,7 @@ class PdcBit:
     def initial_state(self, hole_depth_m: float, kin: BitKinematics, step: int) -> BitState:
         """A flat-bottomed hole at ``hole_depth_m``; history filled with it."""
         self.history.reset_flat(kin.angle_rad, hole_depth_m, step, self._span_rad)
-        self._step = step
+        self.clock[0] = step
         return BitState(hole_depth_m=hole_depth_m, rop_m_s=0.0, max_angle_rad=kin.angle_rad)
 
     def evaluate(
@@ -365,17 +425,14 @@ class PdcBit:
         self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float
     ) -> BitState:
         """Push the accepted step into the history; ROP from one revolution of surface."""
-        self._step += 1
-        phi_hat = max(state.max_angle_rad, kin.angle_rad)
+        vec = self._vec
+        state.to_array(vec)
         h = self.history
-        h.push(phi_hat, kin.md_m, self._step)
-        now_surface = float(h.surface[h.head])
-        back, back_step, _slope, found = h.lookup(phi_hat - 2.0 * math.pi)
-        rop = 0.0
-        if found and self._step - back_step > 0.5:
-            rop = max(now_surface - back, 0.0) / ((self._step - back_step) * self.dt_s)
-        hole = max(state.hole_depth_m, now_surface)
-        return BitState(hole_depth_m=hole, rop_m_s=rop, max_angle_rad=phi_hat)
+        pdc_commit(
+            h.angle, h.surface, h.step, h.cursor, vec, self.clock, kin.angle_rad, kin.md_m,
+            dt_s, h.resolution_rad, h.lead_rad,
+        )  # fmt: skip
+        return BitState.from_array(vec)
 
     def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
         """Stuck: on bottom and turning slower than about 1 rpm."""

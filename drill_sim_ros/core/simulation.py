@@ -23,20 +23,40 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .bit_boundary import BitForces, BitKinematics, OffBottomBit, make_bit
+from .bit_boundary import BV_SIZE, BitForces, BitKinematics, BitState, OffBottomBit, make_bit
 from .case import Case
 from .contact import wall_contact_forces
 from .errors import SetpointError, SolverDivergedError
-from .fused_step import fused_step
-from .hoist import Hoist, HoistPhase, HoistState
+from .hoist import (
+    HS_HOOK_LOAD,
+    HS_OFF_BOTTOM_HOOK_LOAD,
+    HS_STATE_SIZE,
+    Hoist,
+    HoistPhase,
+    HoistState,
+    hoist_command,
+    hoist_commit,
+    hoist_force_constant,
+)
 from .integrator import MechanicalState, NewmarkSolver, StepReport
 from .model import DOF_PER_NODE, HALF_BANDWIDTH, FEModel, build_model
 from .pdc_bit import PdcBit
+from .rig_loop import OUT_ITERATIONS, OUT_STATUS, OUT_STEPS, advance_rig, compiled_entry
 from .static_equilibrium import StaticSolution, add_element_band, contact_tangent_band, solve_static
 from .statistics import RunStatistics, StatisticsAccumulator
 from .string_forces import model_string_forces
 from .telemetry import BitSample, PointSample, SurfaceSample, TelemetrySample
-from .top_drive import TopDrive, TopDriveState, rpm_to_rad_s
+from .top_drive import (
+    TD_AT_SPEED_S,
+    TD_INTEGRAL,
+    TD_REFERENCE,
+    TD_TORQUE,
+    TopDrive,
+    TopDriveState,
+    rpm_to_rad_s,
+    top_drive_commit,
+    top_drive_ramp,
+)
 
 __all__ = ["Simulation", "TelemetryPointInfo"]
 
@@ -119,29 +139,6 @@ class Simulation:
 
         self.bit.set_c4(self.solver.c4)
         self._has_bit = not isinstance(self.bit, OffBottomBit)
-        self._fused: dict[str, FloatArray] | None = None
-        self._fused_call: Any = fused_step
-        if solver_cfg.jacobian == "reuse" and isinstance(self.bit, PdcBit | OffBottomBit):
-            c = case.contact
-            s = self.solver
-            self._fused = {
-                "td_params": np.zeros(4),
-                "report": np.zeros(5),
-                "empty": np.zeros(10),
-                "empty2": np.zeros((0, 1)),
-                "bit_out": np.zeros(8),
-                "solver_params": np.array([s.dt_s, s.beta_r, s.c1, s.c4, s.tolerance]),
-                "contact_params": np.array(
-                    [
-                        c.stiffness_n_m,
-                        c.damping_n_s_m,
-                        c.mu_static,
-                        c.mu_kinetic,
-                        c.stribeck_velocity_m_s,
-                        c.regularisation_velocity_m_s,
-                    ]
-                ),
-            }
         if not isinstance(self.bit, OffBottomBit):
             self.solver.set_boundary_dofs((self._bit_dof, self._bit_dof + 3))
         self.telemetry_points = tuple(
@@ -161,9 +158,19 @@ class Simulation:
         self._bit_tangent = np.zeros((2, 2))
         self._string_force_fresh = True
         self._f_ext = np.empty(n)
+        self._td = self.top_drive.initial_state()
+        self._hs = np.zeros(HS_STATE_SIZE)
+        self._bit_vec = np.zeros(BV_SIZE)
+        self._bit_forces: BitForces | None = None
         self._rpm_setpoint = case.operation.rpm
+        self._rpm_setpoint_rad_s = rpm_to_rad_s(self._rpm_setpoint)
         self._wob_setpoint_n = case.operation.wob_n
+        self._loop: _CompiledLoop | None = None
+        if solver_cfg.jacobian == "reuse" and isinstance(self.bit, PdcBit | OffBottomBit):
+            self._loop = _CompiledLoop(self)
         self.reset()
+        # Load the compiled loop as part of the set-up, not in the first (paced) step.
+        self.warm_up()
 
     # ----------------------------------------------------------------------------- set-up
 
@@ -180,30 +187,74 @@ class Simulation:
         self.step_count = 0
         self._normal_force[:] = static.contact_force_n
         self._contact_count = int((static.contact_force_n > 0).sum())
-        hook = self.hoist.hook_load(
-            HoistState(HoistPhase.HOLD, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), float(static.q[_U0]), 0.0
-        )
         on_rock = not isinstance(self.bit, OffBottomBit)
-        self.hoist_state = HoistState(
-            phase=HoistPhase.ZEROING if on_rock else HoistPhase.HOLD,
-            block_position_m=0.0,
-            block_velocity_m_s=0.0,
-            integral_m_s=0.0,
-            wob_reference_n=0.0,
-            off_bottom_hook_load_n=hook,
-            filtered_hook_load_n=hook,
+        # The compiled loop holds these arrays: overwrite them, never rebind.
+        self._hs[:] = self.hoist.initial_state(
+            HoistPhase.ZEROING if on_rock else HoistPhase.HOLD, float(static.q[_U0])
         )
-        self._hook_load_n = hook
-        self.top_drive_state = TopDriveState()
-        self._at_speed_s = 0.0
+        self._td[:] = self.top_drive.initial_state()
         kin = self._bit_kinematics(self.state.q, self.state.v)
         self.bit_state = self.bit.initial_state(
             kin.md_m + self.case.hoist.off_bottom_m, kin, self.step_count
         )
         self._bit_forces = BitForces(0.0, 0.0, 0.0, (0.0,) * self.blade_count, False)
+        self._bit_tangent[:] = 0.0
+        if isinstance(self.bit, PdcBit):
+            self.bit.kernel_out()[:] = 0.0
         self._last_report = StepReport(0, True, 0.0)
         self.total_iterations = 0
         self._stats.reset()
+
+    # ----------------------------------------------------------------------------- rig state
+
+    @property
+    def top_drive_state(self) -> TopDriveState:
+        """Top-drive controller state after the last step."""
+        return TopDriveState.from_array(self._td)
+
+    @property
+    def hoist_state(self) -> HoistState:
+        """Block, hook and autodriller state after the last step."""
+        return HoistState.from_array(self._hs)
+
+    @property
+    def bit_state(self) -> BitState:
+        """Bit-model state after the last step."""
+        return BitState.from_array(self._bit_vec)
+
+    @bit_state.setter
+    def bit_state(self, value: BitState) -> None:
+        value.to_array(self._bit_vec)
+
+    @property
+    def bit_forces(self) -> BitForces:
+        """What the rock did to the bit in the last step."""
+        if self._bit_forces is None:
+            bit = self.bit
+            if isinstance(bit, PdcBit):
+                # The compiled step evaluated the bit at its last Newton iterate: report that
+                # (within the convergence tolerance of the final state), not a new evaluation.
+                self._bit_forces = bit.last_forces()
+            else:
+                self._bit_forces = BitForces(0.0, 0.0, 0.0, (0.0,) * self.blade_count, False)
+        return self._bit_forces
+
+    @property
+    def compiled(self) -> bool:
+        """Whether steps run in the compiled loop (else in the Python reference path)."""
+        return self._loop is not None
+
+    def warm_up(self) -> None:
+        """Load (or compile) the compiled loop now, so that the first step is not slow.
+
+        Real-time callers do this before they start pacing; nothing is stepped.
+        """
+        if self._loop is not None:
+            self._loop.run(self, 0)
+
+    def use_python_path(self) -> None:
+        """Step with the Python reference path from now on (for comparisons and tests)."""
+        self._loop = None
 
     # ----------------------------------------------------------------------------- setpoints
 
@@ -223,6 +274,7 @@ class Simulation:
             _check_setpoint("wob_n", wob_n, self.case.hoist.max_wob_n)
         if rpm is not None:
             self._rpm_setpoint = float(rpm)
+            self._rpm_setpoint_rad_s = rpm_to_rad_s(self._rpm_setpoint)
         if wob_n is not None:
             self._wob_setpoint_n = float(wob_n)
 
@@ -290,7 +342,7 @@ class Simulation:
             out[b] -= wob
             out[b + 3] -= tob
         td = self.top_drive
-        linear = td.unsaturated_torque(self.top_drive_state, float(v[_PHI0]))
+        linear = td.unsaturated_torque(self._td, float(v[_PHI0]))
         if abs(linear) > td.max_torque_n_m:
             out[_PHI0] += math.copysign(td.max_torque_n_m, linear) - linear
 
@@ -316,34 +368,42 @@ class Simulation:
         Raises:
             SolverDivergedError: if the step cannot be solved.
         """
+        self.advance(1)
+
+    def advance(self, n_steps: int) -> None:
+        """Advance ``n_steps`` solver steps (in one compiled call when the case allows).
+
+        Raises:
+            SolverDivergedError: at the first step that cannot be solved; the steps before
+                it are kept.
+        """
+        if self._loop is not None:
+            self._loop.run(self, n_steps)
+            return
+        for _ in range(n_steps):
+            self._python_step()
+
+    def _python_step(self) -> None:
+        """The reference path: the same updates as the compiled loop, called from Python."""
         dt = self.dt_s
         td = self.top_drive
-        self.top_drive_state = td.ramp(self.top_drive_state, rpm_to_rad_s(self._rpm_setpoint), dt)
-        at_speed = abs(self.top_drive_state.reference_rad_s - rpm_to_rad_s(self._rpm_setpoint))
-        self._at_speed_s = self._at_speed_s + dt if at_speed < 1e-9 else 0.0
-        self.hoist_state = self.hoist.command(
-            self.hoist_state,
-            self._wob_setpoint_n,
-            self._hook_load_n,
-            self._bit_forces.on_bottom,
-            dt,
-            self._at_speed_s,
-        )
+        hoist = self.hoist
+        top_drive_ramp(self._td, td.params, self._rpm_setpoint_rad_s, dt)
+        hoist_command(
+            self._hs, hoist.params, self._wob_setpoint_n, self.bit_forces.on_bottom, dt,
+            float(self._td[TD_AT_SPEED_S]),
+        )  # fmt: skip
         f = self._f_ext
         f[:] = self.model.gravity_load
-        tds = self.top_drive_state
-        f[_PHI0] += td.kp_n_m_s * tds.reference_rad_s + td.ki_n_m * tds.integral_rad
-        f[_U0] += self.hoist.hook_force_constant(self.hoist_state, dt)
+        f[_PHI0] += td.params[0] * self._td[TD_REFERENCE] + td.params[1] * self._td[TD_INTEGRAL]
+        f[_U0] += hoist_force_constant(self._hs, hoist.params, dt)
         time_s = (self.step_count + 1) * dt
+        tangent = self._tangent_extra if self.case.solver.jacobian == "per_step" else None
+        self._string_force_fresh = True
         try:
-            if self._fused is not None:
-                state, report = self._fused_step(f, time_s)
-            else:
-                tangent = self._tangent_extra if self.case.solver.jacobian == "per_step" else None
-                self._string_force_fresh = True
-                state, report = self.solver.step(
-                    self.state, f, self._nonlinear, time_s, tangent, self._boundary_tangent
-                )
+            state, report = self.solver.step(
+                self.state, f, self._nonlinear, time_s, tangent, self._boundary_tangent
+            )
         except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
             # A blown-up state surfaces as a floating-point error somewhere in the kernels;
             # it is the same divergence, reported with its sim time.
@@ -354,116 +414,36 @@ class Simulation:
         self.total_iterations += report.iterations
         q, v = state.q, state.v
         self.step_count += 1
-        self.top_drive_state = td.commit(self.top_drive_state, float(v[_PHI0]), dt)
-        self.hoist_state = self.hoist.commit(self.hoist_state, dt)
-        self._hook_load_n = self.hoist.hook_load(self.hoist_state, float(q[_U0]), float(v[_U0]))
+        top_drive_commit(self._td, td.params, float(v[_PHI0]), dt)
+        hoist_commit(self._hs, hoist.params, float(q[_U0]), float(v[_U0]), dt)
         kin = self._bit_kinematics(q, v)
         bit = self.bit
-        if self._fused is not None and isinstance(bit, PdcBit):
-            # The compiled step evaluated the bit at its last Newton iterate: report that
-            # (within the convergence tolerance of the final state) instead of a second call.
-            self._bit_forces = bit.last_forces()
-        else:
-            self._bit_forces = bit.forces(self.bit_state, kin)
-        self.bit_state = bit.commit(self.bit_state, kin, self._bit_forces, dt)
-        self._accumulate(kin, report)
-
-    def _fused_step(self, f_ext: FloatArray, time_s: float) -> tuple[MechanicalState, StepReport]:
-        fused = self._fused
-        assert fused is not None
-        solver = self.solver
-        model = self.model
-        state = self.state
-        n = self.n_dofs
-        q, v, a, dq = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-        solver.prepare_linear(state)
-        td = self.top_drive
-        tds = self.top_drive_state
-        td_params = fused["td_params"]
-        td_params[0] = td.kp_n_m_s
-        td_params[1] = tds.reference_rad_s
-        td_params[2] = td.ki_n_m * tds.integral_rad
-        td_params[3] = td.max_torque_n_m
-        bit = self.bit
-        has_bit = isinstance(bit, PdcBit)
-        if has_bit:
-            assert isinstance(bit, PdcBit)
-            hist = bit.history
-            bit_params = bit.kernel_params()
-            cut = (bit.radius, bit.half_diameter, bit.cos_rake, bit.height)
-            pred = (bit.pred_angle, bit.pred_height)
-            depth, delay = bit.depth_m, bit.delay_steps
-            bit_out = bit.kernel_out()
-            h_arrays = (hist.angle, hist.surface, hist.step, hist.head, hist.count)
-        else:
-            bit_params = fused["empty"]
-            empty = fused["empty"]
-            cut = (empty, empty, empty, empty)
-            pred = (fused["empty2"], fused["empty2"])
-            depth, delay = empty, empty
-            bit_out = fused["bit_out"]
-            h_arrays = (empty, empty, empty, -1, 0)
-        report = fused["report"]
-        status = self._fused_call(
-            state.q, state.v, state.a, q, v, a, dq,
-            solver._work, solver._delta, solver._rhs, solver._fnl, solver._fnl_new,
-            solver._linear, f_ext, solver._stiffness_t, solver.factor, solver._inv_diag,
-            solver.damping_diagonal, solver._z, solver._s,
-            solver._boundary_dofs if has_bit else solver._no_dofs,
-            solver._corr if has_bit else solver._no_corr,
-            fused["solver_params"], solver.max_iterations,
-            model.axial_force_row, model.torque_row, self._reference_tension,
-            model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
-            model.gyroscopic_4, model.imbalance_mass_m, self._string_force,
-            self._axial_force, self._torque,
-            model.clearance_m, model.contact_radius_m, fused["contact_params"],
-            self._normal_force,
-            has_bit, self._bit_dof, float(model.node_md_m[-1]),
-            *h_arrays, *cut, *pred, bit_params, self.bit_state.max_angle_rad,
-            depth, delay, bit_out, self._bit_tangent, td_params, report,
-        )  # fmt: skip
-        if self._fused_call is fused_step and len(fused_step.signatures) == 1:
-            # After the first (compiling / cache-loading) call, call the compiled entry point
-            # directly: the dispatcher's type resolution of ~60 arguments costs ~10 µs a step.
-            self._fused_call = fused_step.overloads[fused_step.signatures[0]].entry_point
-        if status != 0:
-            solver.invalidate()
-            what = "non-finite Newton correction" if status == 1 else "Newton correction growing"
-            raise SolverDivergedError(time_s=time_s, what=what)
-        self._contact_count = int(report[3])
-        return MechanicalState(q, v, a), StepReport(int(report[0]), report[1] > 0.5, report[2])
-
-    def advance(self, n_steps: int) -> None:
-        """Advance ``n_steps`` solver steps."""
-        for _ in range(n_steps):
-            self.step()
-
-    def _accumulate(self, kin: BitKinematics, report: StepReport) -> None:
-        if self.time_s < self._stats_start_s:
-            return
-        st = self.state
-        stats = self._stats
-        if not report.converged:
-            stats.nonconverged_steps += 1
-        stats.add_state(
-            st.q,
-            st.v,
-            st.a,
+        forces = bit.forces(self.bit_state, kin)
+        self._bit_forces = forces
+        self.bit_state = bit.commit(self.bit_state, kin, forces, dt)
+        hs = self._hs
+        self._stats.add_state(
+            state.q,
+            state.v,
+            state.a,
             self._normal_force,
             self._point_nodes,
-            td_torque_n_m=self.top_drive_state.torque_n_m,
-            hook_load_n=self._hook_load_n,
-            surface_wob_n=self.hoist_state.surface_wob_n(self._hook_load_n),
-            wob_n=self._bit_forces.wob_n,
-            tob_n_m=self._bit_forces.tob_n_m,
+            td_torque_n_m=float(self._td[TD_TORQUE]),
+            hook_load_n=float(hs[HS_HOOK_LOAD]),
+            surface_wob_n=float(hs[HS_OFF_BOTTOM_HOOK_LOAD] - hs[HS_HOOK_LOAD]),
+            wob_n=forces.wob_n,
+            tob_n_m=forces.tob_n_m,
             rop_m_s=self.bit_state.rop_m_s,
             bit_omega_rad_s=kin.angular_velocity_rad_s,
-            on_bottom=self._bit_forces.on_bottom,
-            stuck=self.bit.is_stuck(kin, self._bit_forces),
+            on_bottom=forces.on_bottom,
+            stuck=bit.is_stuck(kin, forces),
             near_bit_axial_velocity_m_s=kin.axial_velocity_m_s,
+            converged=report.converged,
         )
 
-    _stats_start_s = 0.0
+    @property
+    def _hook_load_n(self) -> float:
+        return float(self._hs[HS_HOOK_LOAD])
 
     # ----------------------------------------------------------------------------- outputs
 
@@ -496,7 +476,7 @@ class Simulation:
                 )
             )
         kin = self._bit_kinematics(q, v)
-        forces = self._bit_forces
+        forces = self.bit_forces
         bit = BitSample(
             axial_velocity_m_s=kin.axial_velocity_m_s,
             angular_velocity_rad_s=kin.angular_velocity_rad_s,
@@ -515,7 +495,7 @@ class Simulation:
             top_drive_speed_rad_s=float(v[_PHI0]),
             top_drive_torque_n_m=self.top_drive_state.torque_n_m,
             hook_load_n=self._hook_load_n,
-            surface_wob_n=hs.surface_wob_n(self._hook_load_n),
+            surface_wob_n=hs.surface_wob_n,
             block_position_m=hs.block_position_m,
             block_velocity_m_s=hs.block_velocity_m_s,
             rpm_setpoint=self.top_drive_state.reference_rad_s * 60.0 / (2.0 * math.pi),
@@ -545,6 +525,100 @@ class Simulation:
         offset = np.einsum("nij,nj->ni", frames, q[:, 0:3])
         shape: FloatArray = self.model.node_position_ned_m + offset
         return shape
+
+
+class _CompiledLoop:
+    """The arguments of :func:`.rig_loop.advance_rig` for one simulation, built once.
+
+    Every array is the simulation's own (updated in place by the kernel), so the Python side
+    reads the rig, bit and statistics state between calls without copying.
+    """
+
+    def __init__(self, sim: Simulation) -> None:
+        model = sim.model
+        solver = sim.solver
+        n = sim.n_dofs
+        self._state = tuple(np.zeros(n) for _ in range(6))
+        self._scratch = (
+            np.zeros(n), solver._work, solver._delta, solver._rhs, solver._fnl,
+            solver._fnl_new, sim._f_ext,
+        )  # fmt: skip
+        self._solver = (
+            solver._linear, solver._stiffness_t, solver._mass_t, solver.factor,
+            solver._inv_diag, solver.damping_diagonal, solver._z, solver._s, solver._corr,
+            np.array([solver.dt_s, solver.beta_r, solver.c1, solver.c4, solver.tolerance]),
+        )  # fmt: skip
+        self._dofs = solver._boundary_dofs
+        c = sim.case.contact
+        self._model = (
+            model.axial_force_row, model.torque_row, sim._reference_tension,
+            model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
+            model.gyroscopic_4, model.imbalance_mass_m, sim._string_force, sim._axial_force,
+            sim._torque, model.clearance_m, model.contact_radius_m,
+            np.array([
+                c.stiffness_n_m, c.damping_n_s_m, c.mu_static, c.mu_kinetic,
+                c.stribeck_velocity_m_s, c.regularisation_velocity_m_s,
+            ]),
+            sim._normal_force, model.gravity_load,
+        )  # fmt: skip
+        bit = sim.bit
+        self.has_bit = isinstance(bit, PdcBit)
+        if isinstance(bit, PdcBit):
+            h = bit.history
+            self._bit = (
+                h.angle, h.surface, h.step, bit.radius, bit.half_diameter, bit.cos_rake,
+                bit.height, bit.pred_angle, bit.pred_height, bit.kernel_params(),
+                bit.depth_m, bit.delay_steps, bit.kernel_out(), sim._bit_tangent,
+                sim._bit_vec, np.array([h.resolution_rad, h.lead_rad]),
+            )  # fmt: skip
+            self._cursor, self._clock = h.cursor, bit.clock
+        else:
+            empty = np.zeros(1)
+            empty2 = np.zeros((1, 1))
+            self._bit = (
+                empty, empty, empty, empty, empty, empty, empty, empty2, empty2, np.zeros(10),
+                empty, empty, np.zeros(8), sim._bit_tangent, sim._bit_vec, np.zeros(2),
+            )  # fmt: skip
+            self._cursor = np.zeros(2, dtype=np.int64)
+            self._clock = np.zeros(1, dtype=np.int64)
+        td = sim.top_drive
+        self._rig = (sim._td, td.params, np.zeros(4), sim._hs, sim.hoist.params)
+        self._report = np.zeros(5)
+        self._counts = np.zeros(3, dtype=np.int64)
+        self._call: Any = advance_rig
+
+    def run(self, sim: Simulation, n_steps: int) -> None:
+        """Advance ``sim`` by up to ``n_steps`` (see :meth:`Simulation.advance`); 0 only
+        loads (or compiles) the kernel."""
+        q, v, a = self._state[0], self._state[1], self._state[2]
+        st = sim.state
+        np.copyto(q, st.q)
+        np.copyto(v, st.v)
+        np.copyto(a, st.a)
+        solver = sim.solver
+        counts = self._counts
+        report = self._report
+        self._call(
+            n_steps, self._state, self._scratch, self._solver, self._dofs, solver.refresh,
+            solver.max_iterations, self._model, self.has_bit, sim._bit_dof,
+            float(sim.model.node_md_m[-1]), self._bit, self._cursor, self._clock, self._rig,
+            sim._rpm_setpoint_rad_s, sim._wob_setpoint_n, sim._stats.arrays(),
+            sim._point_nodes, report, counts,
+        )  # fmt: skip
+        if self._call is advance_rig:
+            self._call = compiled_entry(advance_rig)
+        done = int(counts[OUT_STEPS])
+        if done:
+            sim.state = MechanicalState(q.copy(), v.copy(), a.copy())
+            sim.step_count += done
+            sim.total_iterations += int(counts[OUT_ITERATIONS])
+            sim._last_report = StepReport(int(report[0]), report[1] > 0.5, float(report[2]))
+            sim._contact_count = int(report[3])
+            sim._bit_forces = None
+        status = int(counts[OUT_STATUS])
+        if status != 0:
+            what = "non-finite Newton correction" if status == 1 else "Newton correction growing"
+            raise SolverDivergedError(time_s=(sim.step_count + 1) * sim.dt_s, what=what)
 
 
 def _check_setpoint(name: str, value: float, limit: float) -> None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
@@ -31,24 +32,57 @@ SHOCK_THRESHOLDS_G: tuple[float, ...] = (5.0, 10.0, 25.0)
 _WHIRL_SECTORS = 36
 
 
+# Slots of the scalar sums (one float array, so the compiled stepping loop accumulates into
+# the same storage as :meth:`StatisticsAccumulator.add_state`; counts are exact in float64).
+S_STEPS = 0
+S_MAX_FC = 1
+S_TD_TORQUE = 2
+S_HOOK = 3
+S_SURFACE_WOB = 4
+S_WOB = 5
+S_TOB = 6
+S_ROP = 7
+S_OMEGA_MIN = 8
+S_OMEGA_MAX = 9
+S_OMEGA = 10
+S_STUCK = 11
+S_OFF_BOTTOM = 12
+S_AXIAL_STICK = 13
+S_BOUNCES = 14
+S_WAS_ON_BOTTOM = 15
+S_TAGGED = 16
+S_NONCONVERGED = 17
+S_SIZE = 18
+
+AXIAL_STICK_SPEED_M_S = 1e-3
+"""Near-bit axial speed below which the string counts as axially stuck while on bottom."""
+
+
 @numba.njit(cache=True, error_model="numpy")
-def _accumulate_points(
+def accumulate_step(
     q: NDArray[np.float64],
     v: NDArray[np.float64],
     a: NDArray[np.float64],
     normal_force_n: NDArray[np.float64],
     nodes: NDArray[np.int64],
-    thresholds: NDArray[np.float64],
-    sum_sq: NDArray[np.float64],
-    peak: NDArray[np.float64],
-    above: NDArray[np.bool_],
-    shocks: NDArray[np.int64],
-    max_fc: NDArray[np.float64],
-    contact_steps: NDArray[np.int64],
-    sectors: NDArray[np.bool_],
-    last_angle: NDArray[np.float64],
-    backward: NDArray[np.int64],
-) -> float:  # pragma: no cover
+    acc: tuple[Any, ...],
+    td_torque_n_m: float,
+    hook_load_n: float,
+    surface_wob_n: float,
+    wob_n: float,
+    tob_n_m: float,
+    rop_m_s: float,
+    bit_omega_rad_s: float,
+    on_bottom: bool,
+    stuck: bool,
+    near_bit_axial_velocity_m_s: float,
+    converged: bool,
+) -> None:  # pragma: no cover
+    """Add one accepted step to the arrays ``acc`` (:meth:`StatisticsAccumulator.arrays`)."""
+    (
+        thresholds, sum_sq, peak, above, shocks, max_fc, contact_steps, sectors, last_angle,
+        backward, sums,
+    ) = acc  # fmt: skip
     for k in range(nodes.size):
         b = 6 * nodes[k]
         for j in range(3):
@@ -78,11 +112,36 @@ def _accumulate_points(
             last_angle[k] = angle
         else:
             last_angle[k] = math.nan
-    best = 0.0
+    best = sums[S_MAX_FC]
     for i in range(normal_force_n.size):
         if normal_force_n[i] > best:
             best = normal_force_n[i]
-    return best
+    sums[S_MAX_FC] = best
+    sums[S_STEPS] += 1.0
+    sums[S_TD_TORQUE] += td_torque_n_m
+    sums[S_HOOK] += hook_load_n
+    sums[S_SURFACE_WOB] += surface_wob_n
+    sums[S_WOB] += wob_n
+    sums[S_TOB] += tob_n_m
+    sums[S_ROP] += rop_m_s
+    if bit_omega_rad_s < sums[S_OMEGA_MIN]:
+        sums[S_OMEGA_MIN] = bit_omega_rad_s
+    if bit_omega_rad_s > sums[S_OMEGA_MAX]:
+        sums[S_OMEGA_MAX] = bit_omega_rad_s
+    sums[S_OMEGA] += bit_omega_rad_s
+    if stuck:
+        sums[S_STUCK] += 1.0
+    if not on_bottom:
+        sums[S_OFF_BOTTOM] += 1.0
+    if on_bottom and abs(near_bit_axial_velocity_m_s) < AXIAL_STICK_SPEED_M_S:
+        sums[S_AXIAL_STICK] += 1.0
+    if on_bottom:
+        sums[S_TAGGED] = 1.0
+    elif sums[S_WAS_ON_BOTTOM] > 0.5 and sums[S_TAGGED] > 0.5:
+        sums[S_BOUNCES] += 1.0
+    sums[S_WAS_ON_BOTTOM] = 1.0 if on_bottom else 0.0
+    if not converged:
+        sums[S_NONCONVERGED] += 1.0
 
 
 def stick_slip_severity(omega_min: float, omega_max: float, omega_mean: float) -> float:
@@ -206,35 +265,37 @@ class StatisticsAccumulator:
     def reset(self) -> None:
         """Start a new window."""
         n = len(self._names)
-        self._steps = 0
+        shape = (n, len(SHOCK_THRESHOLDS_G))
+        self._thresholds = np.asarray(SHOCK_THRESHOLDS_G) * G_M_S2
         self._sum_sq = np.zeros((n, 3))
         self._peak_lat = np.zeros(n)
-        self._above = np.zeros((n, len(SHOCK_THRESHOLDS_G)), dtype=bool)
-        self._shocks = np.zeros((n, len(SHOCK_THRESHOLDS_G)), dtype=np.int64)
+        self._above = np.zeros(shape, dtype=np.bool_)
+        self._shocks = np.zeros(shape, dtype=np.int64)
         self._max_fc = np.zeros(n)
         self._contact_steps = np.zeros(n, dtype=np.int64)
-        self._sectors = np.zeros((n, _WHIRL_SECTORS), dtype=bool)
+        self._sectors = np.zeros((n, _WHIRL_SECTORS), dtype=np.bool_)
         self._last_angle = np.full(n, np.nan)
-        self._thresholds = np.asarray(SHOCK_THRESHOLDS_G) * G_M_S2
         self._backward_steps = np.zeros(n, dtype=np.int64)
-        self._max_fc_all = 0.0
-        self._sum_td_torque = 0.0
-        self._sum_hook = 0.0
-        self._sum_swob = 0.0
-        self._sum_wob = 0.0
-        self._sum_tob = 0.0
-        self._sum_rop = 0.0
-        self._omega_min = math.inf
-        self._omega_max = -math.inf
-        self._sum_omega = 0.0
-        self._stuck_steps = 0
-        self._off_steps = 0
-        self._axial_stick_steps = 0
-        self._bounces = 0
-        self._was_on_bottom = False
-        self._tagged = False
-        self.nonconverged_steps = 0
+        self._sums = np.zeros(S_SIZE)
+        self._sums[S_OMEGA_MIN] = math.inf
+        self._sums[S_OMEGA_MAX] = -math.inf
         self.refactorizations = 0
+
+    def arrays(self) -> tuple[Any, ...]:
+        """The accumulator's arrays, in the order :func:`accumulate_step` takes them.
+
+        Valid until the next :meth:`reset` (which allocates new ones).
+        """
+        return (
+            self._thresholds, self._sum_sq, self._peak_lat, self._above, self._shocks,
+            self._max_fc, self._contact_steps, self._sectors, self._last_angle,
+            self._backward_steps, self._sums,
+        )  # fmt: skip
+
+    @property
+    def nonconverged_steps(self) -> int:
+        """Steps accepted at the iteration limit in this window."""
+        return int(self._sums[S_NONCONVERGED])
 
     def add_state(
         self,
@@ -254,6 +315,7 @@ class StatisticsAccumulator:
         on_bottom: bool,
         stuck: bool,
         near_bit_axial_velocity_m_s: float,
+        converged: bool = True,
     ) -> None:
         """Add one accepted step.
 
@@ -273,52 +335,20 @@ class StatisticsAccumulator:
             on_bottom: bit in contact with rock.
             stuck: bit in stick phase.
             near_bit_axial_velocity_m_s: axial velocity of the bit (m/s).
+            converged: whether the step met the Newton test.
         """
-        self._steps += 1
-        self._max_fc_all = max(
-            self._max_fc_all,
-            _accumulate_points(
-                q,
-                v,
-                a,
-                normal_force_n,
-                point_nodes,
-                self._thresholds,
-                self._sum_sq,
-                self._peak_lat,
-                self._above,
-                self._shocks,
-                self._max_fc,
-                self._contact_steps,
-                self._sectors,
-                self._last_angle,
-                self._backward_steps,
-            ),
-        )
-        self._sum_td_torque += td_torque_n_m
-        self._sum_hook += hook_load_n
-        self._sum_swob += surface_wob_n
-        self._sum_wob += wob_n
-        self._sum_tob += tob_n_m
-        self._sum_rop += rop_m_s
-        if bit_omega_rad_s < self._omega_min:
-            self._omega_min = bit_omega_rad_s
-        if bit_omega_rad_s > self._omega_max:
-            self._omega_max = bit_omega_rad_s
-        self._sum_omega += bit_omega_rad_s
-        self._stuck_steps += int(stuck)
-        self._off_steps += int(not on_bottom)
-        if on_bottom and abs(near_bit_axial_velocity_m_s) < 1e-3:
-            self._axial_stick_steps += 1
-        if on_bottom:
-            self._tagged = True
-        elif self._was_on_bottom and self._tagged:
-            self._bounces += 1
-        self._was_on_bottom = on_bottom
+        accumulate_step(
+            q, v, a, normal_force_n, point_nodes, self.arrays(), float(td_torque_n_m),
+            float(hook_load_n), float(surface_wob_n), float(wob_n), float(tob_n_m),
+            float(rop_m_s), float(bit_omega_rad_s), bool(on_bottom), bool(stuck),
+            float(near_bit_axial_velocity_m_s), bool(converged),
+        )  # fmt: skip
 
     def result(self) -> RunStatistics:
         """The statistics of the current window."""
-        n = max(self._steps, 1)
+        sums = self._sums
+        steps = int(sums[S_STEPS])
+        n = max(steps, 1)
         rms = np.sqrt(self._sum_sq / n)
         points = []
         for k, name in enumerate(self._names):
@@ -338,28 +368,28 @@ class StatisticsAccumulator:
                     backward_whirl_fraction=float(self._backward_steps[k]) / max(contact, 1),
                 )
             )
-        mean_omega = self._sum_omega / n
-        omin = self._omega_min if self._steps else math.nan
-        omax = self._omega_max if self._steps else math.nan
+        mean_omega = sums[S_OMEGA] / n
+        omin = float(sums[S_OMEGA_MIN]) if steps else math.nan
+        omax = float(sums[S_OMEGA_MAX]) if steps else math.nan
         return RunStatistics(
-            sim_time_s=self._steps * self._dt_s,
-            steps=self._steps,
+            sim_time_s=steps * self._dt_s,
+            steps=steps,
             points=tuple(points),
-            max_contact_force_n=self._max_fc_all,
-            mean_surface_torque_n_m=self._sum_td_torque / n,
-            mean_hook_load_n=self._sum_hook / n,
-            mean_surface_wob_n=self._sum_swob / n,
-            mean_wob_n=self._sum_wob / n,
-            mean_tob_n_m=self._sum_tob / n,
-            mean_rop_m_s=self._sum_rop / n,
+            max_contact_force_n=float(sums[S_MAX_FC]),
+            mean_surface_torque_n_m=float(sums[S_TD_TORQUE]) / n,
+            mean_hook_load_n=float(sums[S_HOOK]) / n,
+            mean_surface_wob_n=float(sums[S_SURFACE_WOB]) / n,
+            mean_wob_n=float(sums[S_WOB]) / n,
+            mean_tob_n_m=float(sums[S_TOB]) / n,
+            mean_rop_m_s=float(sums[S_ROP]) / n,
             bit_speed_min_rad_s=omin,
             bit_speed_max_rad_s=omax,
-            bit_speed_mean_rad_s=mean_omega,
+            bit_speed_mean_rad_s=float(mean_omega),
             stick_slip_severity=stick_slip_severity(omin, omax, mean_omega),
-            stuck_fraction=self._stuck_steps / n,
-            off_bottom_fraction=self._off_steps / n,
-            bounce_count=self._bounces,
-            axial_stick_fraction=self._axial_stick_steps / n,
+            stuck_fraction=float(sums[S_STUCK]) / n,
+            off_bottom_fraction=float(sums[S_OFF_BOTTOM]) / n,
+            bounce_count=int(sums[S_BOUNCES]),
+            axial_stick_fraction=float(sums[S_AXIAL_STICK]) / n,
             nonconverged_steps=self.nonconverged_steps,
             refactorizations=self.refactorizations,
         )

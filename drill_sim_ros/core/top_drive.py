@@ -5,6 +5,10 @@ with conditional integration (anti-windup). The reference follows the RPM setpoi
 rate limit, as a real drive's ramp does. The proportional part acts on the unknown end-of-step
 speed and is therefore implicit (it sits in the iteration matrix as a damper on the top twist
 DOF); the integral part is committed once per accepted step.
+
+The controller state lives in a small float array (slots ``TD_*``) so the compiled stepping
+loop (:mod:`.rig_loop`) and the Python reference path run the same compiled update;
+:class:`TopDriveState` is its read-only view.
 """
 
 from __future__ import annotations
@@ -12,9 +16,39 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
 from .case import TopDriveConfig
 
-__all__ = ["TopDrive", "TopDriveState", "rpm_to_rad_s"]
+__all__ = [
+    "TD_AT_SPEED_S",
+    "TD_INTEGRAL",
+    "TD_REFERENCE",
+    "TD_STATE_SIZE",
+    "TD_TORQUE",
+    "TopDrive",
+    "TopDriveState",
+    "rpm_to_rad_s",
+    "top_drive_commit",
+    "top_drive_ramp",
+]
+
+FloatArray = NDArray[np.float64]
+
+TD_REFERENCE = 0
+"""Slot: ramped speed reference Ω_ref (rad/s)."""
+TD_INTEGRAL = 1
+"""Slot: ∫ (Ω_ref − Ω) dt (rad)."""
+TD_TORQUE = 2
+"""Slot: motor torque of the last accepted step (N·m)."""
+TD_AT_SPEED_S = 3
+"""Slot: how long the reference has sat on the setpoint (s) — the autodriller waits for it."""
+TD_STATE_SIZE = 4
+
+# parameter slots
+_KP, _KI, _RAMP, _MAX = 0, 1, 2, 3
 
 
 def rpm_to_rad_s(rpm: float) -> float:
@@ -24,17 +58,71 @@ def rpm_to_rad_s(rpm: float) -> float:
 
 @dataclass(frozen=True, slots=True)
 class TopDriveState:
-    """Controller state.
+    """Controller state (a read-only view of the state array).
 
     Attributes:
         reference_rad_s: ramped speed reference Ω_ref (rad/s).
         integral_rad: ∫ (Ω_ref − Ω) dt (rad).
         torque_n_m: motor torque of the last accepted step (N·m).
+        at_speed_s: time the reference has been on the setpoint (s).
     """
 
     reference_rad_s: float = 0.0
     integral_rad: float = 0.0
     torque_n_m: float = 0.0
+    at_speed_s: float = 0.0
+
+    @classmethod
+    def from_array(cls, state: FloatArray) -> TopDriveState:
+        """View of a ``TD_*`` state array."""
+        return cls(
+            float(state[TD_REFERENCE]),
+            float(state[TD_INTEGRAL]),
+            float(state[TD_TORQUE]),
+            float(state[TD_AT_SPEED_S]),
+        )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def top_drive_ramp(
+    state: FloatArray, params: FloatArray, setpoint_rad_s: float, dt_s: float
+) -> None:  # pragma: no cover
+    """Move the reference toward the setpoint by at most one ramp increment; time at speed.
+
+    Args:
+        state: ``TD_*`` state array, updated in place.
+        params: :attr:`TopDrive.params`.
+        setpoint_rad_s: speed setpoint (rad/s).
+        dt_s: step (s).
+    """
+    delta = setpoint_rad_s - state[TD_REFERENCE]
+    limit = params[_RAMP] * dt_s
+    delta = max(-limit, min(limit, delta))
+    state[TD_REFERENCE] += delta
+    if abs(state[TD_REFERENCE] - setpoint_rad_s) < 1e-9:
+        state[TD_AT_SPEED_S] += dt_s
+    else:
+        state[TD_AT_SPEED_S] = 0.0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def top_drive_commit(
+    state: FloatArray, params: FloatArray, speed_rad_s: float, dt_s: float
+) -> None:  # pragma: no cover
+    """Accept a step: delivered torque, and integrate the speed error unless saturated.
+
+    Args:
+        state: ``TD_*`` state array, updated in place.
+        params: :attr:`TopDrive.params`.
+        speed_rad_s: top-drive speed at the end of the step (rad/s).
+        dt_s: step (s).
+    """
+    error = state[TD_REFERENCE] - speed_rad_s
+    unsaturated = params[_KP] * error + params[_KI] * state[TD_INTEGRAL]
+    limit = params[_MAX]
+    state[TD_TORQUE] = max(-limit, min(limit, unsaturated))
+    if abs(unsaturated) <= limit:
+        state[TD_INTEGRAL] += error * dt_s
 
 
 class TopDrive:
@@ -50,31 +138,21 @@ class TopDrive:
         self.ki_n_m = config.ki_n_m_rad
         self.ramp_rad_s2 = rpm_to_rad_s(config.ramp_rpm_per_s)
         self.max_torque_n_m = config.max_torque_n_m
+        self.params = np.array([self.kp_n_m_s, self.ki_n_m, self.ramp_rad_s2, self.max_torque_n_m])
+        """(Kp, Ki, ramp rate, rated torque) for the compiled updates."""
 
-    def ramp(self, state: TopDriveState, setpoint_rad_s: float, dt_s: float) -> TopDriveState:
-        """Move the reference toward the setpoint by at most one ramp increment."""
-        delta = setpoint_rad_s - state.reference_rad_s
-        limit = self.ramp_rad_s2 * dt_s
-        delta = max(-limit, min(limit, delta))
-        if delta == 0.0:
-            return state
-        return TopDriveState(state.reference_rad_s + delta, state.integral_rad, state.torque_n_m)
+    @staticmethod
+    def initial_state() -> FloatArray:
+        """Stopped: zero reference, integral and torque."""
+        return np.zeros(TD_STATE_SIZE)
 
-    def unsaturated_torque(self, state: TopDriveState, speed_rad_s: float) -> float:
+    def unsaturated_torque(self, state: FloatArray, speed_rad_s: float) -> float:
         """PI torque before saturation (N·m)."""
-        return (
-            self.kp_n_m_s * (state.reference_rad_s - speed_rad_s) + self.ki_n_m * state.integral_rad
+        return float(
+            self.kp_n_m_s * (state[TD_REFERENCE] - speed_rad_s) + self.ki_n_m * state[TD_INTEGRAL]
         )
 
-    def torque(self, state: TopDriveState, speed_rad_s: float) -> float:
+    def torque(self, state: FloatArray, speed_rad_s: float) -> float:
         """Delivered torque after saturation (N·m)."""
         t = self.unsaturated_torque(state, speed_rad_s)
         return max(-self.max_torque_n_m, min(self.max_torque_n_m, t))
-
-    def commit(self, state: TopDriveState, speed_rad_s: float, dt_s: float) -> TopDriveState:
-        """Accept a step: integrate the speed error unless the drive is saturated."""
-        torque = self.torque(state, speed_rad_s)
-        error = state.reference_rad_s - speed_rad_s
-        saturated = abs(self.unsaturated_torque(state, speed_rad_s)) > self.max_torque_n_m
-        integral = state.integral_rad if saturated else state.integral_rad + error * dt_s
-        return TopDriveState(state.reference_rad_s, integral, torque)

@@ -92,6 +92,7 @@ class _Route:
     transient_local: bool
     publisher: Any
     decimation: int
+    depth: int
 
 
 class TelemetryOutput:
@@ -167,6 +168,26 @@ class TelemetryOutput:
         self.diagnostics_route = single("diagnostics")
         diag = config.channel("diagnostics")
         self.diagnostics_rate_hz = float(diag.rate_hz) if diag is not None and diag.rate_hz else 0.0
+        self._step_decimations = sorted(
+            set(self._sample_decimations)
+            | {r.decimation for r in (self.clock_route, self.shape_route) if r is not None}
+        )
+
+    def burst_limit_steps(self) -> int:
+        """Most solver steps in one burst that publish no more messages on any periodic topic
+        than its keep-last depth (a burst beyond it overwrites samples a reliable reader has
+        not yet been sent). The node's as-fast-as-possible mode keeps each tick within it."""
+        routes = [*self._sample_routes, self.clock_route, self.shape_route]
+        limits = [r.depth * r.decimation for r in routes if r is not None and r.decimation > 0]
+        return max(1, min(limits)) if limits else 1 << 30
+
+    def steps_to_next_output(self, step: int) -> int:
+        """Solver steps from ``step`` to the next step that publishes anything (≥ 1).
+
+        The node advances the solver that many steps in one compiled call.
+        """
+        gaps = [d - step % d for d in self._step_decimations if d > 0]
+        return min(gaps) if gaps else 1 << 30
 
     def _route(self, channel: ChannelConfig, build_key: str, topic: str, dt_s: float) -> _Route:
         publisher = self.node.create_publisher(
@@ -179,6 +200,7 @@ class TelemetryOutput:
             transient_local=channel.qos.transient_local,
             publisher=publisher,
             decimation=channel.decimation(dt_s),
+            depth=channel.qos.depth,
         )
 
     @property

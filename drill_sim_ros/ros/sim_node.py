@@ -70,6 +70,8 @@ MAX_RTF = 100.0
 MAX_DT_S = 0.01
 MAX_DURATION_S = 1.0e7
 
+MAX_BATCH_STEPS = 100
+"""Most solver steps per compiled call (≈ 10 ms of work): bounds a tick when nothing is due."""
 _NS = 1_000_000_000
 _SETPOINTS = ("rpm", "wob_n")
 _DOUBLE_PARAMS = ("real_time_factor", "dt_s", "rpm", "wob_n", "duration_s")
@@ -407,6 +409,7 @@ class DrillSimNode(Node):
         self._settled = self._settle_step == 0
         self._schedule: list[tuple[int, float | None, float | None]] = []
         self._step_hooks: list[Callable[[DrillSimNode], None]] = []
+        self._burst_limit = self.output.burst_limit_steps()
         self._syncing_param = False
         self._bit_omega = [math.inf, -math.inf, 0.0, 0]  # window min, max, sum, count
         self._period_ns = round(_NS / TICK_HZ)
@@ -649,21 +652,30 @@ class DrillSimNode(Node):
         if due == 0:
             return
         # As fast as possible: leave a fifth of each period to the executor (services,
-        # setpoints, in-process subscribers); rclpy takes one message per subscription per wait.
+        # setpoints, in-process subscribers; rclpy takes one message per subscription per
+        # wait), and publish no more per tick than the topics' keep-last depths hold.
         deadline = t0 + (self._period_ns if due is not None else self._period_ns * 4 // 5)
-        limit = due if due is not None else 1 << 62
+        limit = due if due is not None else self._burst_limit
         sim = self.sim
         output = self.output
         n = 0
         clock = time.perf_counter_ns
         try:
             while n < limit:
+                # Run up to the next step where anything happens (a publish, the schedule, the
+                # statistics window, the end) in one compiled call; events are checked after it
+                # exactly as after a single step.
+                k = min(limit - n, self._steps_to_next_event())
                 s0 = clock()
-                sim.step()
+                start = sim.step_count
+                try:
+                    sim.advance(k)
+                finally:
+                    taken = sim.step_count - start
+                    n += taken
+                    self.steps_done += taken
+                    c.solver_ns += clock() - s0
                 s1 = clock()
-                c.solver_ns += s1 - s0
-                n += 1
-                self.steps_done += 1
                 self._after_step()
                 if output.after_step(sim, self.time_offset_ns):
                     bit = output.last_sample.bit.angular_velocity_rad_s
@@ -688,6 +700,22 @@ class DrillSimNode(Node):
             if due is not None and n < due and not self.done:
                 c.late_ticks += 1
             self.meter.add_sim(n * self.dt_ns)
+
+    def _steps_to_next_event(self) -> int:
+        """Solver steps until the next step after which the node must act (≥ 1)."""
+        sim = self.sim
+        if self._step_hooks:
+            return 1
+        k = min(MAX_BATCH_STEPS, self.output.steps_to_next_output(sim.step_count))
+        if not self._settled:
+            k = min(k, max(1, self._settle_step - sim.step_count))
+        dt_ns = sim.dt_ns
+        stamp = self.stamp_ns
+        if self._schedule:
+            k = min(k, max(1, -(-(self._schedule[0][0] - stamp) // dt_ns)))
+        if self.duration_s > 0.0:
+            k = min(k, max(1, -(-(round(self.duration_s * _NS) - stamp) // dt_ns)))
+        return int(k)
 
     def _after_step(self) -> None:
         sim = self.sim

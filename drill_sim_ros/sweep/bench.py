@@ -87,8 +87,9 @@ def run_sweep_bench(
     with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp:
         root = Path(out_dir) if out_dir is not None else Path(tmp)
         t0 = time.perf_counter()
-        seq = run_sweep(spec, root / "sequential", executor="inline", progress=progress,
-                        report=False)
+        seq = run_sweep(
+            spec, root / "sequential", executor="inline", progress=progress, report=False
+        )
         sequential_s = time.perf_counter() - t0
         first_start: list[float] = []
         t1 = time.perf_counter()
@@ -97,8 +98,15 @@ def run_sweep_bench(
             if not first_start:
                 first_start.append(time.perf_counter() - t1)
 
-        par = run_sweep(spec, root / "parallel", executor="process", workers=workers,
-                        progress=progress, report=False, on_result=mark)
+        par = run_sweep(
+            spec,
+            root / "parallel",
+            executor="process",
+            workers=workers,
+            progress=progress,
+            report=False,
+            on_result=mark,
+        )
         parallel_s = time.perf_counter() - t1
 
     timings = [r["timing"] for r in par.results]
@@ -126,7 +134,8 @@ def run_sweep_bench(
         "worker_init_s": init,
         "pool_start_s": pool_start,
         "mean_point_stepping_s": statistics.fmean(t["stepping_s"] for t in timings)
-        if timings else math.nan,
+        if timings
+        else math.nan,
         # CPU time / wall time of the points: ~1 when each worker had a core to itself; lower
         # when other processes competed for the cores (the ratio is then not the pool's).
         "cpu_share_sequential": _share(seq.results),

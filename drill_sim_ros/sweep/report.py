@@ -56,8 +56,7 @@ def _num(value: Any) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def _values(results: Sequence[Mapping[str, Any]], key: str,
-            base: Mapping[str, Any]) -> list[Any]:
+def _values(results: Sequence[Mapping[str, Any]], key: str, base: Mapping[str, Any]) -> list[Any]:
     out = []
     for r in results:
         ovr = r.get("overrides") or {}
@@ -114,8 +113,13 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_")[:60]
 
 
-def _heatmaps(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str, Any],
-              others: Sequence[tuple[str, ...]], plots: Path) -> list[tuple[str, str]]:
+def _heatmaps(
+    plt: Any,
+    results: Sequence[Mapping[str, Any]],
+    base: Mapping[str, Any],
+    others: Sequence[tuple[str, ...]],
+    plots: Path,
+) -> list[tuple[str, str]]:
     """RPM × WOB heatmaps of SSI, near-bit RMS lateral g and ROP (largest filled slice)."""
     rpm = [_num(v) for v in _values(results, _RPM, base)]
     wob = [_num(v) for v in _values(results, _WOB, base)]
@@ -143,7 +147,8 @@ def _heatmaps(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str,
         grid = np.full((len(ys), len(xs)), np.nan)
         for i in idx:
             grid[ys.index(float(wob[i] or 0.0)), xs.index(float(rpm[i] or 0.0))] = _indicator(
-                results[i], ind)
+                results[i], ind
+            )
         fig, ax = plt.subplots(figsize=(6.0, 4.5))
         im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
         ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs])
@@ -154,8 +159,11 @@ def _heatmaps(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str,
             if math.isfinite(v):
                 ax.text(xi, yi, f"{v:.3g}", ha="center", va="center", color="w", fontsize=8)
         fig.colorbar(im, ax=ax, label=title)
-        suffix = "" if not other_keys else " (" + ", ".join(
-            f"{k}={v}" for k, v in zip(other_keys, tag, strict=True)) + ")"
+        suffix = (
+            ""
+            if not other_keys
+            else " (" + ", ".join(f"{k}={v}" for k, v in zip(other_keys, tag, strict=True)) + ")"
+        )
         ax.set_title(f"{title}{suffix}", fontsize=9)
         fig.tight_layout()
         path = plots / f"map_{ind}.png"
@@ -165,9 +173,14 @@ def _heatmaps(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str,
     return out
 
 
-def _lines(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str, Any],
-           factor: tuple[str, ...], others: Sequence[tuple[str, ...]],
-           plots: Path) -> tuple[str, str] | None:
+def _lines(
+    plt: Any,
+    results: Sequence[Mapping[str, Any]],
+    base: Mapping[str, Any],
+    factor: tuple[str, ...],
+    others: Sequence[tuple[str, ...]],
+    plots: Path,
+) -> tuple[str, str] | None:
     """Indicators against one factor, a line per combination of the other factors."""
     key = factor[0]
     label, scale = axis_label(key)
@@ -179,8 +192,11 @@ def _lines(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str, An
         tag = tuple(_values([r], k, base)[0] for k in other_keys)
         groups.setdefault(tag, []).append(i)
     xvals = [_num(v) for v in _values(results, key, base)]
-    lines = [(tag, sorted(idx, key=lambda i: xvals[i] or 0.0)) for tag, idx in groups.items()
-             if len({xvals[i] for i in idx}) >= 2]
+    lines = [
+        (tag, sorted(idx, key=lambda i: xvals[i] or 0.0))
+        for tag, idx in groups.items()
+        if len({xvals[i] for i in idx}) >= 2
+    ]
     if not lines:
         return None
     lines.sort(key=lambda kv: -len(kv[1]))
@@ -197,20 +213,33 @@ def _lines(plt: Any, results: Sequence[Mapping[str, Any]], base: Mapping[str, An
             lab = None
         ax_ssi.plot(xs, [_indicator(results[i], "ssi") for i in idx], "o-", label=lab)
         ax_rop.plot(xs, [_indicator(results[i], "rop_m_h") for i in idx], "o-", label=lab)
-        ax_tq.plot(xs, [_indicator(results[i], "tob_kn_m") for i in idx], "o-",
-                   label=f"TOB{'; ' + lab if lab else ''}")
-        ax_tq.plot(xs, [_indicator(results[i], "surface_torque_kn_m") for i in idx], "s--",
-                   label=f"surface{'; ' + lab if lab else ''}")
+        ax_tq.plot(
+            xs,
+            [_indicator(results[i], "tob_kn_m") for i in idx],
+            "o-",
+            label=f"TOB{'; ' + lab if lab else ''}",
+        )
+        ax_tq.plot(
+            xs,
+            [_indicator(results[i], "surface_torque_kn_m") for i in idx],
+            "s--",
+            label=f"surface{'; ' + lab if lab else ''}",
+        )
         if len(lines) == 1:
             for name in names:
-                ax_rms.plot(xs, [_indicator(results[i], f"rms_lat_g@{name}") for i in idx],
-                            "o-", label=name)
+                ax_rms.plot(
+                    xs, [_indicator(results[i], f"rms_lat_g@{name}") for i in idx], "o-", label=name
+                )
         else:
-            ax_rms.plot(xs, [_indicator(results[i], "near_bit_rms_lat_g") for i in idx], "o-",
-                        label=lab)
+            ax_rms.plot(
+                xs, [_indicator(results[i], "near_bit_rms_lat_g") for i in idx], "o-", label=lab
+            )
     ax_ssi.set_ylabel("stick-slip severity SSI (–)")
-    ax_rms.set_ylabel("RMS lateral acceleration (g)" if len(lines) == 1
-                      else "near-bit RMS lateral acceleration (g)")
+    ax_rms.set_ylabel(
+        "RMS lateral acceleration (g)"
+        if len(lines) == 1
+        else "near-bit RMS lateral acceleration (g)"
+    )
     ax_rop.set_ylabel("ROP (m/h)")
     ax_tq.set_ylabel("mean torque (kN·m)")
     for ax in axes.ravel():
@@ -259,7 +288,9 @@ def _cell(r: Mapping[str, Any], name: str, spec: str = ".3g") -> str:
 
 
 def write_report(
-    spec: SweepSpec, out_dir: str | Path, results: Sequence[Mapping[str, Any]],
+    spec: SweepSpec,
+    out_dir: str | Path,
+    results: Sequence[Mapping[str, Any]],
     outcome: SweepOutcome | None = None,
 ) -> Path:
     """Write ``OUT/report.md`` and its plots; returns the report path."""
@@ -299,32 +330,59 @@ def write_report(
         f"telemetry {run.telemetry_rate_hz:g} Hz, bags {'on' if run.record_bags else 'off'}",
         f"- points: {total} in the sweep, {len(ok)} ok, {len(failed)} failed, "
         f"{total - len(results)} without a result",
-        "- table: `results.csv`" + (" and `results.parquet`"
-                                     if (out / "results.parquet").exists() else ""),
+        "- table: `results.csv`"
+        + (" and `results.parquet`" if (out / "results.parquet").exists() else ""),
         "",
         "## Results",
         "",
     ]
     keys = list(spec.swept_keys)
-    head = ["point", "id", *[axis_label(k)[0] for k in keys], "status", "SSI",
-            "RMS lat g (near bit)", "peak lat g (near bit)", "ROP m/h", "WOB dh kN",
-            "TOB kN·m", "surface torque kN·m", "bounces", "stuck frac.", "RTF"]
+    head = [
+        "point",
+        "id",
+        *[axis_label(k)[0] for k in keys],
+        "status",
+        "SSI",
+        "RMS lat g (near bit)",
+        "peak lat g (near bit)",
+        "ROP m/h",
+        "WOB dh kN",
+        "TOB kN·m",
+        "surface torque kN·m",
+        "bounces",
+        "stuck frac.",
+        "RTF",
+    ]
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "---|" * len(head))
     for r in results:
         ovr = r.get("overrides") or {}
         vals = [_fmt(ovr[k] if k in ovr else lookup(base, k), k) for k in keys]
-        lines.append("| " + " | ".join([
-            str(r.get("name")), f"`{r.get('point_id')}`", *vals, str(r.get("status")),
-            _cell(r, "ssi"), _cell(r, "near_bit_rms_lat_g"), _cell(r, "near_bit_peak_lat_g"),
-            _cell(r, "rop_m_h"), _cell(r, "wob_downhole_kn"), _cell(r, "tob_kn_m"),
-            _cell(r, "surface_torque_kn_m"), _cell(r, "bounce_count", ".0f"),
-            _cell(r, "stuck_fraction"), _cell(r, "real_time_factor", ".2f"),
-        ]) + " |")
+        lines.append(
+            "| "
+            + " | ".join(
+                [
+                    str(r.get("name")),
+                    f"`{r.get('point_id')}`",
+                    *vals,
+                    str(r.get("status")),
+                    _cell(r, "ssi"),
+                    _cell(r, "near_bit_rms_lat_g"),
+                    _cell(r, "near_bit_peak_lat_g"),
+                    _cell(r, "rop_m_h"),
+                    _cell(r, "wob_downhole_kn"),
+                    _cell(r, "tob_kn_m"),
+                    _cell(r, "surface_torque_kn_m"),
+                    _cell(r, "bounce_count", ".0f"),
+                    _cell(r, "stuck_fraction"),
+                    _cell(r, "real_time_factor", ".2f"),
+                ]
+            )
+            + " |"
+        )
     if failed:
         lines += ["", "## Failed points", ""]
-        lines += [f"- {r.get('name')} (`{r.get('point_id')}`): {r.get('reason')}"
-                  for r in failed]
+        lines += [f"- {r.get('name')} (`{r.get('point_id')}`): {r.get('reason')}" for r in failed]
     if figs:
         lines += ["", "## Plots", ""]
         for title, name in figs:

@@ -151,8 +151,14 @@ def _ensure_warm() -> None:
     sim.set_setpoints(rpm=60.0, wob_n=40000.0)
     sim.advance(2)
     t2 = time.perf_counter()
-    _WORKER.update(warm=True, pid=os.getpid(), import_s=t1 - t0, warmup_s=t2 - t1,
-                   init_s=t2 - t0, reported=False)
+    _WORKER.update(
+        warm=True,
+        pid=os.getpid(),
+        import_s=t1 - t0,
+        warmup_s=t2 - t1,
+        init_s=t2 - t0,
+        reported=False,
+    )
 
 
 def _worker_initializer() -> None:
@@ -249,9 +255,7 @@ def run_point(task: PointTask) -> dict[str, Any]:
         "fingerprint": task.fingerprint,
         "indicators": {} if summary is None else indicators_from_summary(summary),
         "timing": timing,
-        "bag": (
-            None if bag is None or not bag.exists() else str(bag.relative_to(task.out_dir))
-        ),
+        "bag": (None if bag is None or not bag.exists() else str(bag.relative_to(task.out_dir))),
         "summary": None if summary is None else summary_to_dict(summary),
     }
     result = json.loads(json.dumps(result, default=str))  # plain JSON types only
@@ -321,8 +325,7 @@ def _write_manifest(spec: SweepSpec, out_dir: Path) -> None:
         },
         "swept_keys": list(spec.swept_keys),
         "points": [
-            {"point_id": p.point_id, "name": p.name, "overrides": p.overrides}
-            for p in spec.points
+            {"point_id": p.point_id, "name": p.name, "overrides": p.overrides} for p in spec.points
         ],
     }
     write_json_atomic(out_dir / "sweep.json", json.loads(json.dumps(manifest, default=str)))
@@ -346,14 +349,19 @@ class _Progress:
         self.done += 1
         if self.bar is not None:
             if result.get("status") != "ok":
-                self.bar.write(f"point {result['name']} failed: {result.get('reason')}",
-                               file=sys.stderr)
+                self.bar.write(
+                    f"point {result['name']} failed: {result.get('reason')}", file=sys.stderr
+                )
             self.bar.update(1)
         elif self.enabled:
             wall = (result.get("timing") or {}).get("point_wall_s", float("nan"))
             extra = "" if result.get("status") == "ok" else f": {result.get('reason')}"
-            print(f"[{self.done}/{self.total}] {result['point_id']} {result['name']}: "
-                  f"{result['status']} ({wall:.1f} s){extra}", file=sys.stderr, flush=True)
+            print(
+                f"[{self.done}/{self.total}] {result['point_id']} {result['name']}: "
+                f"{result['status']} ({wall:.1f} s){extra}",
+                file=sys.stderr,
+                flush=True,
+            )
 
     def close(self) -> None:
         if self.bar is not None:
@@ -429,8 +437,9 @@ def _iter_dask(tasks: Sequence[PointTask], scheduler: str) -> Iterator[dict[str,
     futures: list[Any] = []
     try:
         futures = [
-            client.submit(run_point, t, key=f"drill-sim-point-{t.point_id}-{t.fingerprint}",
-                          pure=False)
+            client.submit(
+                run_point, t, key=f"drill-sim-point-{t.point_id}-{t.fingerprint}", pure=False
+            )
             for t in tasks
         ]
         with client.as_current():  # as_completed finds the client through this

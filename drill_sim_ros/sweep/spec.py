@@ -65,8 +65,16 @@ __all__ = [
 PAPER_STUDIES_RESOURCE = "sweeps/paper_studies.yaml"
 """The paper-studies sweep, package data of ``drill_sim_ros`` (``drill_sim_ros/sweeps/``)."""
 
-_TOP_KEYS = ("name", "description", "base_case", "scale_length", "base_overrides", "run",
-             "grid", "points")
+_TOP_KEYS = (
+    "name",
+    "description",
+    "base_case",
+    "scale_length",
+    "base_overrides",
+    "run",
+    "grid",
+    "points",
+)
 _RUN_KEYS = ("duration_s", "settle_s", "telemetry_rate_hz", "record_bags", "compression")
 _POINT_KEYS = ("name", "overrides")
 _ID_LENGTH = 12
@@ -253,12 +261,14 @@ def load_spec(path: str | Path) -> SweepSpec:
         raise SweepError(source, "<file>", f"not valid YAML: {exc}") from None
     if not isinstance(data, dict):
         raise SweepError(source, "<file>", f"must be a YAML mapping, got {type(data).__name__}")
-    return spec_from_mapping(data, source, base_dir=Path(path).resolve().parent,
-                             default_name=Path(path).stem)
+    return spec_from_mapping(
+        data, source, base_dir=Path(path).resolve().parent, default_name=Path(path).stem
+    )
 
 
-def _number(value: Any, source: str, key: str, *, gt: float | None = None,
-            ge: float | None = None) -> float:
+def _number(
+    value: Any, source: str, key: str, *, gt: float | None = None, ge: float | None = None
+) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise SweepError(source, key, f"must be a number, got {value!r}")
     v = float(value)
@@ -271,8 +281,7 @@ def _number(value: Any, source: str, key: str, *, gt: float | None = None,
     return v
 
 
-def _check_unknown(data: Mapping[str, Any], known: Sequence[str], source: str,
-                   prefix: str) -> None:
+def _check_unknown(data: Mapping[str, Any], known: Sequence[str], source: str, prefix: str) -> None:
     for key in data:
         if key not in known:
             where = f"{prefix}{key}" if prefix else str(key)
@@ -305,11 +314,16 @@ def _run_settings(value: Any, source: str) -> RunSettings:
             raise SweepError(source, f"run.{flag}", f"must be true or false, got {value[flag]!r}")
     settle = value.get("settle_s", defaults.settle_s)
     run = RunSettings(
-        duration_s=_number(value.get("duration_s", defaults.duration_s), source,
-                           "run.duration_s", gt=0.0),
+        duration_s=_number(
+            value.get("duration_s", defaults.duration_s), source, "run.duration_s", gt=0.0
+        ),
         settle_s=None if settle is None else _number(settle, source, "run.settle_s", ge=0.0),
-        telemetry_rate_hz=_number(value.get("telemetry_rate_hz", defaults.telemetry_rate_hz),
-                                  source, "run.telemetry_rate_hz", gt=0.0),
+        telemetry_rate_hz=_number(
+            value.get("telemetry_rate_hz", defaults.telemetry_rate_hz),
+            source,
+            "run.telemetry_rate_hz",
+            gt=0.0,
+        ),
         record_bags=bool(value.get("record_bags", defaults.record_bags)),
         compression=bool(value.get("compression", defaults.compression)),
     )
@@ -319,16 +333,18 @@ def _run_settings(value: Any, source: str) -> RunSettings:
 
 def _overrides_mapping(value: Any, source: str, key: str) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise SweepError(source, key, f"must be a mapping of dotted case keys, got "
-                                      f"{type(value).__name__}")
+        raise SweepError(
+            source, key, f"must be a mapping of dotted case keys, got {type(value).__name__}"
+        )
     for k in value:
         if not isinstance(k, str) or not k:
             raise SweepError(source, key, f"case keys must be non-empty strings, got {k!r}")
     return dict(value)
 
 
-def _apply(mapping: Mapping[str, Any], overrides: Mapping[str, Any], source: str,
-           prefix: str, what: str) -> dict[str, Any]:
+def _apply(
+    mapping: Mapping[str, Any], overrides: Mapping[str, Any], source: str, prefix: str, what: str
+) -> dict[str, Any]:
     """apply_overrides, with a CaseError re-raised as SweepError naming the sweep key."""
     from drill_sim_ros.core.case import apply_overrides
 
@@ -349,8 +365,11 @@ def _grid_name(values: Mapping[str, Any]) -> str:
 
 def _expand_grid(value: Any, source: str) -> list[tuple[str, dict[str, Any]]]:
     if not isinstance(value, dict):
-        raise SweepError(source, "grid", f"must be a mapping of case key -> list of values, got "
-                                         f"{type(value).__name__}")
+        raise SweepError(
+            source,
+            "grid",
+            f"must be a mapping of case key -> list of values, got {type(value).__name__}",
+        )
     if not value:
         raise SweepError(source, "grid", "is empty: give at least one case key with values")
     keys: list[str] = []
@@ -386,8 +405,12 @@ def _explicit_points(value: Any, source: str) -> list[tuple[str | None, dict[str
     for i, item in enumerate(value):
         key = f"points[{i}]"
         if not isinstance(item, dict):
-            raise SweepError(source, key, f"must be a mapping with 'overrides' (and optional "
-                                          f"'name'), got {type(item).__name__}")
+            raise SweepError(
+                source,
+                key,
+                f"must be a mapping with 'overrides' (and optional "
+                f"'name'), got {type(item).__name__}",
+            )
         _check_unknown(item, _POINT_KEYS, source, f"{key}.")
         name = item.get("name")
         if name is not None and (not isinstance(name, str) or not name.strip()):
@@ -432,8 +455,9 @@ def spec_from_mapping(
     # --- base case
     base = data.get("base_case", "default")
     if not isinstance(base, str) or not base.strip():
-        raise SweepError(source, "base_case", f"must be 'default' or a case file path, got "
-                                              f"{base!r}")
+        raise SweepError(
+            source, "base_case", f"must be 'default' or a case file path, got {base!r}"
+        )
     root = base_dir if base_dir is not None else Path.cwd()
     try:
         if base == "default":
@@ -448,8 +472,9 @@ def spec_from_mapping(
             case_dir = path.resolve().parent
             base_case = str(path)
     except CaseError as exc:
-        raise SweepError(source, "base_case", exc.message if exc.key == "<file>" else str(exc)
-                         ) from None
+        raise SweepError(
+            source, "base_case", exc.message if exc.key == "<file>" else str(exc)
+        ) from None
     if "scale_length" in data:
         factor = _number(data["scale_length"], source, "scale_length", gt=0.0)
         try:
@@ -487,8 +512,11 @@ def spec_from_mapping(
             if key not in swept:
                 swept.append(key)
         pid = point_id(overrides)
-        pname = given_name if given_name is not None else (
-            _grid_name(overrides) if overrides else f"point{i}")
+        pname = (
+            given_name
+            if given_name is not None
+            else (_grid_name(overrides) if overrides else f"point{i}")
+        )
         prefix = "grid." if kind == "grid" else f"points[{i}].overrides."
         what = f"point {pname!r}"
         case_mapping = _apply(mapping, overrides, source, prefix, what)
@@ -501,12 +529,14 @@ def spec_from_mapping(
             raise SweepError(source, key, f"{what}: {exc.key}: {exc.message}") from None
         where = "grid" if kind == "grid" else f"points[{i}]"
         if pid in by_id:
-            raise SweepError(source, where, f"point {pname!r} repeats the overrides of point "
-                                            f"{by_id[pid]!r}")
+            raise SweepError(
+                source, where, f"point {pname!r} repeats the overrides of point {by_id[pid]!r}"
+            )
         case_key = canonical_json(case_mapping)
         if case_key in by_case:
-            raise SweepError(source, where, f"point {pname!r} gives the same case as point "
-                                            f"{by_case[case_key]!r}")
+            raise SweepError(
+                source, where, f"point {pname!r} gives the same case as point {by_case[case_key]!r}"
+            )
         if pname in by_name:
             raise SweepError(source, f"{where}.name", f"name {pname!r} is used twice")
         by_id[pid] = pname
