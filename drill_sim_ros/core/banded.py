@@ -19,7 +19,19 @@ from .errors import SolverDivergedError
 FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 """numba fastmath flags without nnan/ninf: the kernels must still see (and report) NaN and inf."""
 
-__all__ = ["KD", "band_cholesky", "band_cholesky_solve", "band_matvec2", "band_symv"]
+__all__ = [
+    "KD",
+    "NODE",
+    "BlockFactor",
+    "band_cholesky",
+    "band_cholesky_solve",
+    "band_matvec2",
+    "band_symv",
+    "block_cholesky_solve",
+    "block_factor",
+    "block_rows",
+    "block_symv",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -150,3 +162,148 @@ def band_matvec2(
             y[i] += aij * xaj + bij * xbj
             acc += aij * xa[i] + bij * xb[i]
         y[j] += acc
+
+
+# ------------------------------------------------------------------------------ node blocks
+#
+# The model's matrices are block tridiagonal in 6×6 node blocks (an element couples its two
+# nodes only), so the Cholesky factor is block upper bidiagonal. Stored as dense 6×6 blocks —
+# the inverses of the diagonal blocks and the off-diagonal blocks — a triangular solve is two
+# dense 6×6 products per node, which vectorise and leave a dependency chain per node instead of
+# per DOF: measured 14–16 µs against 21–24 µs for the banded solve (n = 1722). The banded form
+# stays the storage the factorisation and the rest of the code use.
+
+NODE = 6
+"""DOFs per node: the block size."""
+
+BlockFactor = tuple[FloatArray, FloatArray, FloatArray, FloatArray]
+"""(U_ii⁻¹, U_ii⁻ᵀ, U_i,i+1, U_i,i+1ᵀ), each (n_nodes, 6, 6)."""
+
+
+def _dense_blocks(abt: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Diagonal and super-diagonal 6×6 blocks of a transposed upper band matrix.
+
+    Raises:
+        ValueError: if the matrix is not block tridiagonal in 6×6 blocks (or too small).
+    """
+    n = abt.shape[0]
+    if n % NODE or n < 2 * NODE or abt.shape[1] != KD + 1:
+        raise ValueError(f"need (6k, {KD + 1}) band storage with k >= 2, got {abt.shape}")
+    nb = n // NODE
+    rows = np.arange(n)[:, None]
+    cols_off = np.arange(-KD, 1)[None, :]
+    i_idx = rows + cols_off  # row index of each stored entry abt[j, KD + i - j]
+    j_idx = np.broadcast_to(rows, i_idx.shape)
+    valid = i_idx >= 0
+    bi, bj = i_idx // NODE, j_idx // NODE
+    if np.any(abt[valid & (bj - bi > 1)] != 0.0):
+        raise ValueError("matrix is not block tridiagonal in 6x6 node blocks")
+    diag = np.zeros((nb, NODE, NODE))
+    upper = np.zeros((nb, NODE, NODE))
+    m = valid & (bi == bj)
+    diag[bi[m], i_idx[m] % NODE, j_idx[m] % NODE] = abt[m]
+    m = valid & (bj == bi + 1)
+    upper[bi[m], i_idx[m] % NODE, j_idx[m] % NODE] = abt[m]
+    return diag, upper
+
+
+def block_factor(factor: FloatArray) -> BlockFactor:
+    """Node-block form of a banded Cholesky factor (from :func:`band_cholesky`).
+
+    Raises:
+        ValueError: if the factor is not block bidiagonal in 6×6 node blocks.
+    """
+    diag, upper = _dense_blocks(factor)
+    inv = np.linalg.inv(diag)
+    return (
+        np.ascontiguousarray(inv),
+        np.ascontiguousarray(inv.transpose(0, 2, 1)),
+        np.ascontiguousarray(upper),
+        np.ascontiguousarray(upper.transpose(0, 2, 1)),
+    )
+
+
+def block_rows(abt: FloatArray) -> FloatArray:
+    """Row blocks (n_nodes, 6, 18) = [A_i,i−1 | A_ii | A_i,i+1] of a symmetric band matrix.
+
+    Raises:
+        ValueError: if the matrix is not block tridiagonal in 6×6 node blocks.
+    """
+    diag, upper = _dense_blocks(abt)
+    full_diag = np.triu(diag) + np.transpose(np.triu(diag, 1), (0, 2, 1))
+    rows = np.zeros((diag.shape[0], NODE, 3 * NODE))
+    rows[:, :, NODE : 2 * NODE] = full_diag
+    rows[:-1, :, 2 * NODE :] = upper[:-1]
+    rows[1:, :, :NODE] = np.transpose(upper[:-1], (0, 2, 1))
+    return rows
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+def block_symv(rows: FloatArray, x: FloatArray, y: FloatArray) -> None:  # pragma: no cover
+    """y = A x with A as node row blocks from :func:`block_rows`."""
+    nb = rows.shape[0]
+    for k in range(NODE):
+        acc = 0.0
+        for m in range(2 * NODE):
+            acc += rows[0, k, NODE + m] * x[m]
+        y[k] = acc
+    for i in range(1, nb - 1):
+        o = NODE * i - NODE
+        for k in range(NODE):
+            acc = 0.0
+            for m in range(3 * NODE):
+                acc += rows[i, k, m] * x[o + m]
+            y[o + NODE + k] = acc
+    o = NODE * (nb - 1)
+    for k in range(NODE):
+        acc = 0.0
+        for m in range(2 * NODE):
+            acc += rows[nb - 1, k, m] * x[o - NODE + m]
+        y[o + k] = acc
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+def block_cholesky_solve(
+    blocks: BlockFactor, b: FloatArray, x: FloatArray
+) -> None:  # pragma: no cover
+    """Solve Uᵀ U x = b with the node-block factor from :func:`block_factor`; writes ``x``.
+
+    ``x`` may alias ``b``.
+    """
+    dinv, dinvt, c, ct = blocks
+    nb = dinv.shape[0]
+    r = np.empty(NODE)
+    for i in range(nb):
+        o = NODE * i
+        if i == 0:
+            for k in range(NODE):
+                r[k] = b[k]
+        else:
+            p = o - NODE
+            for k in range(NODE):
+                acc = b[o + k]
+                for m in range(NODE):
+                    acc -= ct[i - 1, k, m] * x[p + m]
+                r[k] = acc
+        for k in range(NODE):
+            acc = 0.0
+            for m in range(NODE):
+                acc += dinvt[i, k, m] * r[m]
+            x[o + k] = acc
+    for i in range(nb - 1, -1, -1):
+        o = NODE * i
+        if i == nb - 1:
+            for k in range(NODE):
+                r[k] = x[o + k]
+        else:
+            p = o + NODE
+            for k in range(NODE):
+                acc = x[o + k]
+                for m in range(NODE):
+                    acc -= c[i, k, m] * x[p + m]
+                r[k] = acc
+        for k in range(NODE):
+            acc = 0.0
+            for m in range(NODE):
+                acc += dinv[i, k, m] * r[m]
+            x[o + k] = acc

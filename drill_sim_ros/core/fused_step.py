@@ -16,7 +16,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .banded import band_cholesky_solve, band_symv
+from .banded import BlockFactor, block_cholesky_solve, block_symv
 from .contact import wall_contact_forces
 from .integrator import (
     _correction_ratio,
@@ -121,9 +121,8 @@ def fused_step(
     fnl_new: FloatArray,
     linear: FloatArray,
     f_ext: FloatArray,
-    stiffness_t: FloatArray,
-    factor: FloatArray,
-    inv_diag: FloatArray,
+    k0_rows: FloatArray,
+    blocks: BlockFactor,
     damping: FloatArray,
     z: FloatArray,
     s: FloatArray,
@@ -193,7 +192,7 @@ def fused_step(
         pred_angle, pred_height, bit_params, bit_max_angle, depth_out, delay_out, bit_out,
         tangent, td_params,
     )  # fmt: skip
-    band_symv(stiffness_t, work, delta)
+    block_symv(k0_rows, work, delta)
     _predicted_residual(linear, delta, damping, a0, dt, f_ext, fnl, rhs)
     for k in range(corr.size):
         corr[k] = 0.0
@@ -204,7 +203,7 @@ def fused_step(
     size = 0.0
     for it in range(1, max_iterations + 1):
         iterations = it
-        band_cholesky_solve(factor, inv_diag, rhs, delta)
+        block_cholesky_solve(blocks, rhs, delta)
         if has_bit:
             _low_rank_correct(delta, z, s, tangent, dofs, corr)
         if not _update(delta, dq, q, v, a, q0, c1, c4, linear, rhs, dofs, corr):

@@ -38,7 +38,16 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .banded import FAST, band_cholesky, band_cholesky_solve, band_matvec2, band_symv
+from .banded import (
+    FAST,
+    band_cholesky,
+    band_cholesky_solve,
+    band_matvec2,
+    block_cholesky_solve,
+    block_factor,
+    block_rows,
+    block_symv,
+)
 from .errors import SolverDivergedError
 
 __all__ = ["MechanicalState", "NewmarkSolver", "StepReport"]
@@ -320,8 +329,11 @@ class NewmarkSolver:
         self.j0_band[kd] += self.c4 * damping_diagonal
         self.factor = band_cholesky(self.j0_band)
         self._inv_diag = 1.0 / self.factor[:, kd]
+        self.factor_blocks = block_factor(self.factor)
+        """The factor in node blocks, for the per-iteration solves."""
         self._mass_t = np.ascontiguousarray(mass_band.T)
         self._stiffness_t = np.ascontiguousarray(stiffness_band.T)
+        self._k0_rows = block_rows(self._stiffness_t)
         self._linear = np.zeros(mass_band.shape[1])
         self.refresh = np.zeros(2, dtype=np.int64)
         """(linear forces valid, steps since recomputed), shared with the compiled loop."""
@@ -428,10 +440,9 @@ class NewmarkSolver:
         self.prepare_linear(state)
         _predict(q0, v0, a0, dt, self.beta_r, q, v, a, dq, work)
         nonlinear(q, v, a, fnl)
-        band_symv(self._stiffness_t, work, delta)
+        block_symv(self._k0_rows, work, delta)
         _predicted_residual(linear, delta, self.damping_diagonal, a0, dt, f_ext, fnl, rhs)
-        factor = self.factor
-        inv_diag = self._inv_diag
+        blocks = self.factor_blocks
         incremental = True
         if self.jacobian == "per_step":
             if tangent_extra is None:
@@ -439,6 +450,7 @@ class NewmarkSolver:
                 raise ValueError(msg)
             factor = band_cholesky(self.j0_band + tangent_extra(q, v), time_s)
             inv_diag = 1.0 / factor[:, -1]
+            blocks = block_factor(factor)
             self.factorizations += 1
             incremental = False
             z, s = self._woodbury_basis(factor, inv_diag)
@@ -452,7 +464,7 @@ class NewmarkSolver:
         previous = np.inf
         iterations = 0
         for iterations in range(1, self.max_iterations + 1):
-            band_cholesky_solve(factor, inv_diag, rhs, delta)
+            block_cholesky_solve(blocks, rhs, delta)
             if low_rank:
                 assert boundary_tangent is not None
                 _low_rank_correct(delta, z, s, boundary_tangent(), dofs, corr)

@@ -90,8 +90,9 @@ def advance_rig(
         state: (q, v, a) of the current state, overwritten with the final one, then three
             scratch vectors of the same size.
         scratch: (dq, work, delta, rhs, fnl, fnl_new, f_ext), each (n,).
-        solver: (tracked linear forces, K0ᵀ band, Mᵀ band, J0 factor, its inverse diagonal,
-            damping diagonal, Woodbury Z, S, correction, (dt, β_R, c1, c4, tolerance)).
+        solver: (tracked linear forces, K0ᵀ band, Mᵀ band, K0 node row blocks, J0 factor in
+            node blocks, damping diagonal, Woodbury Z, S, correction,
+            (dt, β_R, c1, c4, tolerance)).
         dofs: boundary DOFs of the low-rank bit tangent.
         refresh: the solver's (linear forces valid, steps since recomputed).
         max_iterations: Newton iteration limit.
@@ -118,7 +119,7 @@ def advance_rig(
     q0, v0, a0, q1, v1, a1 = state
     qa, va, aa = q0, v0, a0
     dq, work, delta, rhs, fnl, fnl_new, f_ext = scratch
-    linear, stiffness_t, mass_t, factor, inv_diag, damping, z, s, corr, solver_params = solver
+    linear, stiffness_t, mass_t, k0_rows, blocks, damping, z, s, corr, solver_params = solver
     (
         axial_row, torque_row, reference_tension, node_to_chord, kg4, kt4, gy4, imbalance,
         string_force, axial_force, torque, clearance, contact_radius, contact_params,
@@ -151,7 +152,7 @@ def advance_rig(
         prepare_linear(refresh, q0, v0, a0, mass_t, stiffness_t, damping, beta_r, work, linear)
         status = fused_step(
             q0, v0, a0, q1, v1, a1, dq, work, delta, rhs, fnl, fnl_new, linear, f_ext,
-            stiffness_t, factor, inv_diag, damping, z, s, dofs, corr, solver_params,
+            k0_rows, blocks, damping, z, s, dofs, corr, solver_params,
             max_iterations, axial_row, torque_row, reference_tension, node_to_chord, kg4, kt4,
             gy4, imbalance, string_force, axial_force, torque, clearance, contact_radius,
             contact_params, normal_force, has_bit, bit_dof, bit_md_ref, h_angle, h_surface,

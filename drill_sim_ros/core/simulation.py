@@ -544,8 +544,8 @@ class _CompiledLoop:
             solver._fnl_new, sim._f_ext,
         )  # fmt: skip
         self._solver = (
-            solver._linear, solver._stiffness_t, solver._mass_t, solver.factor,
-            solver._inv_diag, solver.damping_diagonal, solver._z, solver._s, solver._corr,
+            solver._linear, solver._stiffness_t, solver._mass_t, solver._k0_rows,
+            solver.factor_blocks, solver.damping_diagonal, solver._z, solver._s, solver._corr,
             np.array([solver.dt_s, solver.beta_r, solver.c1, solver.c4, solver.tolerance]),
         )  # fmt: skip
         self._dofs = solver._boundary_dofs

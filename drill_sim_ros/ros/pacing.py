@@ -67,6 +67,15 @@ class RealTimePacer:
         self._anchor_wall_ns = int(now_ns)
         self._anchor_steps = int(steps_done)
 
+    def due_wall_ns(self, steps_done: int) -> int | None:
+        """Steady-clock time at which step ``steps_done`` was (or will be) due; None when
+        running as fast as possible."""
+        if self._rtf == 0.0:
+            return None
+        return self._anchor_wall_ns + round(
+            (int(steps_done) - self._anchor_steps) * self.dt_ns / self._rtf
+        )
+
     def due_steps(self, now_ns: int, steps_done: int) -> int | None:
         """Steps due now (≥ 0), or None when running as fast as possible.
 

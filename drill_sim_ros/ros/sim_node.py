@@ -302,6 +302,19 @@ class DrillSimNode(Node):
                 _descriptor("Publish the simulation time on /clock.", b, read_only=True),
             )
         )
+        self.busy_wait = bool(
+            self._declare(
+                "busy_wait",
+                True,
+                _descriptor(
+                    "Between paced ticks, poll instead of sleeping, so the solver's core stays "
+                    "warm (a sleeping core costs ~25 % on the next ticks' steps). False yields "
+                    "the core between ticks.",
+                    b,
+                    read_only=True,
+                ),
+            )
+        )
         record = bool(
             self._declare(
                 "record",
@@ -611,6 +624,16 @@ class DrillSimNode(Node):
             self.meter.resume(now)
             self.pacer.anchor(now, self.steps_done)
 
+    @property
+    def keeps_core_warm(self) -> bool:
+        """Whether the spin loop should poll rather than sleep now (``busy_wait``, paced,
+        stepping)."""
+        return (
+            self.busy_wait
+            and self.pacer.real_time_factor > 0.0
+            and not (self.paused or self.done or self.diverged is not None)
+        )
+
     def request_stop(self, reason: str = "stop requested", exit_code: int = 0) -> None:
         """Ask the spin loop to end (signal handlers call this)."""
         if not self.done:
@@ -629,7 +652,13 @@ class DrillSimNode(Node):
             if gap > 1.5 * self._period_ns:
                 c.dropped_ticks += round(gap / self._period_ns) - 1
         else:
+            # Pacing and the achieved factor count from the first tick, not from construction
+            # (set-up and the first publications are not time the solver fell behind).
             self._first_tick_ns = t0
+            self.pacer.anchor(t0, self.steps_done)
+            self.meter = RateMeter(t0)
+            if self.paused:
+                self.meter.pause(t0)
         self._last_tick_ns = t0
         if not (self.paused or self.done or self.diverged is not None):
             self._run_steps(t0)
@@ -854,13 +883,24 @@ class DrillSimNode(Node):
             recorder.close()
 
     def bench_summary(self) -> dict[str, Any]:
-        """Counters of the run so far: achieved RTF, shares of the tick, late/dropped ticks."""
-        now = time.perf_counter_ns()
+        """Counters of the run so far: achieved RTF, shares of the tick, late/dropped ticks.
+
+        The achieved factor is sim time over wall time both taken at tick starts: the steps a
+        tick takes count at the wall time they were due (see docs/node.md, "Pacing").
+        """
+        now = self._last_tick_ns if self._last_tick_ns is not None else time.perf_counter_ns()
+        total = self.meter.total(now)
+        due = self.pacer.due_wall_ns(self.steps_done)
+        if due is not None and self.done and self.meter.wall_s > 0.0:
+            # A run that ends at its duration ends inside a tick: count its wall time to when
+            # the last step was due (at most one tick earlier), not to that tick's start.
+            early = min(max(now - due, 0), self._period_ns) / 1e9
+            total = self.meter.sim_s / max(self.meter.wall_s - early, 1e-9)
         out: dict[str, Any] = dict(self.counters.as_dict())
         out.update(
             {
                 "target_real_time_factor": self.pacer.real_time_factor,
-                "achieved_real_time_factor": self.meter.total(now),
+                "achieved_real_time_factor": total,
                 "sim_time_s": self.meter.sim_s,
                 "wall_time_s": self.meter.wall_s,
                 "messages_published": self.output.published,
@@ -913,7 +953,7 @@ class NodeSession:
                     return
                 if end is not None and time.monotonic() >= end:
                     return
-                self.executor.spin_once(timeout_sec=0.05)
+                self.executor.spin_once(timeout_sec=0.0 if node.keeps_core_warm else 0.05)
         except ExternalShutdownException:
             node.request_stop("context shut down")
 

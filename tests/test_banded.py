@@ -1,0 +1,80 @@
+"""The compiled linear algebra of the step: banded and node-block forms against dense numpy.
+
+Reference: ``numpy.linalg.solve`` and the dense product on the same matrices (closed form,
+round-off only). The matrix is the default case's own iteration matrix J0 and stiffness K0,
+so the block tridiagonal structure the block kernels rely on is the model's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from drill_sim_ros.bench import scale_case_mapping
+from drill_sim_ros.core.banded import (
+    KD,
+    band_cholesky_solve,
+    band_symv,
+    block_cholesky_solve,
+    block_factor,
+    block_rows,
+    block_symv,
+)
+from drill_sim_ros.core.case import case_from_mapping, load_case_mapping
+from drill_sim_ros.core.simulation import Simulation
+
+
+def _dense(abt: np.ndarray) -> np.ndarray:
+    n = abt.shape[0]
+    a = np.zeros((n, n))
+    for j in range(n):
+        for i in range(max(0, j - KD), j + 1):
+            a[i, j] = a[j, i] = abt[j, KD + i - j]
+    return a
+
+
+@pytest.fixture(scope="module")
+def solver():  # type: ignore[no-untyped-def]
+    case = case_from_mapping(scale_case_mapping(load_case_mapping(None), 0.3), "small")
+    return Simulation(case).solver
+
+
+def test_block_and_band_solves_match_dense_solve(solver) -> None:  # type: ignore[no-untyped-def]
+    j0 = _dense(np.ascontiguousarray(solver.j0_band.T))
+    rng = np.random.default_rng(7)
+    b = rng.standard_normal(j0.shape[0])
+    exact = np.linalg.solve(j0, b)
+    x_band = np.empty_like(b)
+    band_cholesky_solve(solver.factor, solver._inv_diag, b, x_band)
+    x_block = np.empty_like(b)
+    block_cholesky_solve(block_factor(solver.factor), b, x_block)
+    scale = np.abs(exact).max()
+    assert np.abs(x_band - exact).max() <= 1e-9 * scale
+    assert np.abs(x_block - exact).max() <= 1e-9 * scale
+    aliased = b.copy()
+    block_cholesky_solve(block_factor(solver.factor), aliased, aliased)
+    assert np.array_equal(aliased, x_block)
+
+
+def test_block_and_band_products_match_dense_product(solver) -> None:  # type: ignore[no-untyped-def]
+    k0 = _dense(solver._stiffness_t)
+    x = np.random.default_rng(8).standard_normal(k0.shape[0])
+    exact = k0 @ x
+    y_band = np.empty_like(x)
+    band_symv(solver._stiffness_t, x, y_band)
+    y_block = np.empty_like(x)
+    block_symv(block_rows(solver._stiffness_t), x, y_block)
+    scale = np.abs(exact).max()
+    assert np.abs(y_band - exact).max() <= 1e-12 * scale
+    assert np.abs(y_block - exact).max() <= 1e-12 * scale
+
+
+def test_block_form_refuses_a_matrix_that_is_not_block_tridiagonal() -> None:
+    n = 24
+    abt = np.zeros((n, KD + 1))
+    abt[:, KD] = 4.0
+    abt[12, 0] = 1.0  # A[1, 12]: node 0 coupled to node 2
+    with pytest.raises(ValueError, match="block tridiagonal"):
+        block_rows(abt)
+    with pytest.raises(ValueError, match="6k"):
+        block_rows(np.ones((10, KD + 1)))
