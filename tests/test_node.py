@@ -275,6 +275,28 @@ def test_parameters_at_run_time(node_session: Callable[..., Any]) -> None:
     assert node.get_parameter("wob_n").value == 30000.0
 
 
+def test_batches_stop_at_events_and_bursts_stay_within_the_qos_depth(
+    node_session: Callable[..., Any],
+) -> None:
+    session, probe = node_session(real_time_factor=0.0)
+    node = session.node
+    # default msg_config: 200 Hz topics at dt 2.5e-4 s are every 20 steps, depth 10
+    assert node.output.burst_limit_steps() == 10 * 20 // 2
+    assert node.output.steps_to_next_output(0) == 20
+    assert node.output.steps_to_next_output(7) == 13
+    assert 1 <= node._steps_to_next_event() <= 20
+    assert not node.keeps_core_warm  # as fast as possible: nothing to wait for
+    probe.spin_for(1.0)
+    c = node.counters
+    assert c.steps > 0
+    assert c.steps <= c.stepping_ticks * node.output.burst_limit_steps()
+    (result,) = node.set_parameters([Parameter("real_time_factor", Parameter.Type.DOUBLE, 1.0)])
+    assert result.successful
+    assert node.keeps_core_warm
+    (result,) = node.set_parameters([Parameter("busy_wait", Parameter.Type.BOOL, False)])
+    assert not result.successful  # read-only
+
+
 def _run_node(args: list[str], timeout: float = 60.0) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [str(NODE_EXE), *args], capture_output=True, text=True, timeout=timeout, env=os.environ

@@ -133,6 +133,16 @@ def test_pacer_integer_step_accounting() -> None:
     assert fast.due_steps(123, 0) is None
 
 
+def test_pacer_due_wall_time_inverts_the_step_accounting() -> None:
+    # closed form: step k is due at anchor_wall + (k − anchor_steps) · dt / rtf
+    pacer = RealTimePacer(250_000, 0.5, max_lag_s=10.0)
+    pacer.anchor(1_000, 10)
+    assert pacer.due_wall_ns(10) == 1_000
+    assert pacer.due_wall_ns(50) == 1_000 + 40 * 500_000
+    assert pacer.due_steps(pacer.due_wall_ns(50) or 0, 10) == 40
+    assert RealTimePacer(250_000, 0.0).due_wall_ns(5) is None
+
+
 def test_pacer_gives_up_backlog_beyond_max_lag() -> None:
     pacer = RealTimePacer(200_000, 1.0, max_lag_s=0.1)
     pacer.anchor(0, 0)
