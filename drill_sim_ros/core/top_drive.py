@@ -151,8 +151,3 @@ class TopDrive:
         return float(
             self.kp_n_m_s * (state[TD_REFERENCE] - speed_rad_s) + self.ki_n_m * state[TD_INTEGRAL]
         )
-
-    def torque(self, state: FloatArray, speed_rad_s: float) -> float:
-        """Delivered torque after saturation (N·m)."""
-        t = self.unsaturated_torque(state, speed_rad_s)
-        return max(-self.max_torque_n_m, min(self.max_torque_n_m, t))
