@@ -259,3 +259,23 @@ def scale_string_length(case: Case, factor: float) -> Case:
     return case_from_mapping(
         scaled, f"{source} [length x{factor:g}]", base_dir=Path(source).resolve().parent
     )
+
+
+def warm_up_kernels() -> float:
+    """Load numba's cached machine code for the step kernels, compiling it if there is none.
+
+    Builds the default case shortened to 30 % and steps it twice: the kernels' argument types
+    are the full case's, so every later simulation finds them compiled, at a fraction of the
+    full case's model build and static solve. A fresh install compiles for ≈ 25 s once.
+
+    Returns:
+        Wall time spent (s).
+    """
+    from drill_sim_ros.core.case import case_from_mapping, load_case_mapping
+
+    t0 = time.perf_counter()
+    small = case_from_mapping(scale_case_mapping(load_case_mapping(None), 0.3), "warm-up")
+    sim = Simulation(small)
+    sim.set_setpoints(rpm=60.0, wob_n=40000.0)
+    sim.advance(2)
+    return time.perf_counter() - t0

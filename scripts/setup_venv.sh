@@ -18,5 +18,7 @@ stamp=".venv/.installed-$(sha1sum setup.py | cut -c1-12)"
 if [[ ! -f "${stamp}" ]]; then
   echo "== installing drill_sim_ros[test] into .venv"
   .venv/bin/python -m pip install --disable-pip-version-check -q -e '.[test]'
+  echo "== compiling the solver kernels (once per install, ~25 s; cached afterwards)"
+  .venv/bin/python -c "from drill_sim_ros.bench import warm_up_kernels; warm_up_kernels()"
   touch "${stamp}"
 fi

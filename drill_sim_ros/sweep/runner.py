@@ -136,24 +136,17 @@ def _limit_threads() -> None:
 def _ensure_warm() -> None:
     """Import the simulator and load the JIT-compiled kernels once per process.
 
-    Timed into ``_WORKER``: ``import_s`` (imports) and ``warmup_s`` (a :class:`Simulation`
-    of the default case shortened to 30 % built and stepped twice: the kernels' types are the
-    full case's, so this loads numba's cached machine code for every point, at 0.3 s less
-    model build and static solve than the full case).
+    Timed into ``_WORKER``: ``import_s`` (imports) and ``warmup_s``
+    (:func:`drill_sim_ros.bench.warm_up_kernels`).
     """
     if _WORKER.get("warm"):
         return
     t0 = time.perf_counter()
-    from drill_sim_ros.bench import scale_case_mapping
-    from drill_sim_ros.core.case import case_from_mapping, load_case_mapping
-    from drill_sim_ros.core.simulation import Simulation
+    from drill_sim_ros.bench import warm_up_kernels
     from drill_sim_ros.headless import run_headless  # noqa: F401
 
     t1 = time.perf_counter()
-    small = case_from_mapping(scale_case_mapping(load_case_mapping(None), 0.3), "warm-up")
-    sim = Simulation(small)
-    sim.set_setpoints(rpm=60.0, wob_n=40000.0)
-    sim.advance(2)
+    warm_up_kernels()
     t2 = time.perf_counter()
     _WORKER.update(
         warm=True,
