@@ -69,3 +69,24 @@ def test_compiled_loop_statistics_and_rig_state_match_the_python_path(short_case
     assert ta.integral_rad == pytest.approx(tb.integral_rad, rel=1e-9)
     assert fused.bit_state.hole_depth_m == pytest.approx(python.bit_state.hole_depth_m, abs=1e-12)
     assert fused.bit_state.rop_m_s == pytest.approx(python.bit_state.rop_m_s, rel=1e-6, abs=1e-12)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_step_too_large_diverges_with_a_typed_error_and_keeps_the_steps_before(
+    compiled: bool,
+) -> None:
+    """docs/model.md (convergence study): the frozen-matrix iteration diverges at dt ≳ 4e-4 s;
+    far beyond it the compiled loop and the Python path both stop with SolverDivergedError."""
+    from drill_sim_ros.core.errors import SolverDivergedError
+
+    mapping = scale_case_mapping(load_case_mapping(None), 0.4)
+    mapping["solver"]["dt_s"] = 2.0e-3
+    sim = Simulation(case_from_mapping(mapping, "coarse"))
+    if not compiled:
+        sim.use_python_path()
+    with pytest.raises(SolverDivergedError) as info:
+        sim.advance(5000)
+    assert 0.0 < info.value.time_s <= 10.0
+    assert sim.step_count < 5000
+    assert info.value.time_s == pytest.approx((sim.step_count + 1) * sim.dt_s)
+    assert np.isfinite(sim.state.q).all()

@@ -598,13 +598,22 @@ class _CompiledLoop:
         solver = sim.solver
         counts = self._counts
         report = self._report
-        self._call(
-            n_steps, self._state, self._scratch, self._solver, self._dofs, solver.refresh,
-            solver.max_iterations, self._model, self.has_bit, sim._bit_dof,
-            float(sim.model.node_md_m[-1]), self._bit, self._cursor, self._clock, self._rig,
-            sim._rpm_setpoint_rad_s, sim._wob_setpoint_n, sim._stats.arrays(),
-            sim._point_nodes, report, counts,
-        )  # fmt: skip
+        try:
+            self._call(
+                n_steps, self._state, self._scratch, self._solver, self._dofs, solver.refresh,
+                solver.max_iterations, self._model, self.has_bit, sim._bit_dof,
+                float(sim.model.node_md_m[-1]), self._bit, self._cursor, self._clock, self._rig,
+                sim._rpm_setpoint_rad_s, sim._wob_setpoint_n, sim._stats.arrays(),
+                sim._point_nodes, report, counts,
+            )  # fmt: skip
+        except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+            # Raised inside the kernel (a singular bit update on a blown-up state): the same
+            # divergence; the batch's partial work is not kept (a reset starts again).
+            solver.invalidate()
+            raise SolverDivergedError(
+                time_s=(sim.step_count + 1) * sim.dt_s,
+                what=f"{type(exc).__name__} in the steps from here: {exc}",
+            ) from exc
         if self._call is advance_rig:
             self._call = compiled_entry(advance_rig)
         done = int(counts[OUT_STEPS])
