@@ -886,7 +886,7 @@ class DrillSimNode(Node):
         """Counters of the run so far: achieved RTF, shares of the tick, late/dropped ticks.
 
         The achieved factor is sim time over wall time both taken at tick starts: the steps a
-        tick takes count at the wall time they were due (see docs/node.md, "Pacing").
+        tick takes count at the wall time they were due (docs/node.md, "Real-time scaling").
         """
         now = self._last_tick_ns if self._last_tick_ns is not None else time.perf_counter_ns()
         total = self.meter.total(now)
