@@ -342,20 +342,7 @@ def telemetry_geometry(base_mapping: Mapping[str, Any]) -> dict[str, tuple[float
         case = case_from_mapping(dict(base_mapping), "<studies>")
     except CaseError:
         return {}
-    sections = case.string.sections
-    length = sum(float(s.length_m) for s in sections)
-    hole_r = 0.5 * float(case.well.hole_diameter_m)
-    out: dict[str, tuple[float, float]] = {}
-    for tp in case.telemetry_points:
-        s = tp.along_string_m(length)
-        top, contact_d = 0.0, float(sections[-1].contact_diameter_m)
-        for sec in sections:
-            if s <= top + float(sec.length_m):
-                contact_d = float(sec.contact_diameter_m)
-                break
-            top += float(sec.length_m)
-        out[tp.name] = (s, max(hole_r - 0.5 * contact_d, 0.0))
-    return out
+    return case.telemetry_point_geometry()
 
 
 def _point_names(points: Sequence[StudyPoint]) -> list[str]:

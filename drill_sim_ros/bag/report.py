@@ -198,21 +198,7 @@ def _case_geometry(case_path: str | None) -> tuple[dict[str, tuple[float, float]
         if case_path is not None:
             raise
         return {}, None
-    sections = case.string.sections
-    length = sum(float(s.length_m) for s in sections)
-    hole_r = 0.5 * float(case.well.hole_diameter_m)
-    out: dict[str, tuple[float, float]] = {}
-    for tp in case.telemetry_points:
-        s = tp.along_string_m(length)
-        top = 0.0
-        contact_d = float(sections[-1].contact_diameter_m)
-        for sec in sections:
-            if s <= top + float(sec.length_m):
-                contact_d = float(sec.contact_diameter_m)
-                break
-            top += float(sec.length_m)
-        out[tp.name] = (s, max(hole_r - 0.5 * contact_d, 0.0))
-    return out, float(case.operation.statistics_start_s)
+    return case.telemetry_point_geometry(), float(case.operation.statistics_start_s)
 
 
 def _window(t: FloatArray, start: float) -> NDArray[np.bool_]:

@@ -504,6 +504,27 @@ class Case:
     telemetry_points: tuple[TelemetryPointConfig, ...]
     source: str
 
+    def telemetry_point_geometry(self) -> dict[str, tuple[float, float]]:
+        """Telemetry point name → (distance along the string m, radial clearance m).
+
+        The clearance is the hole radius less half the contact diameter of the section the
+        point sits in (never negative), what the reports scale lateral motion by.
+        """
+        sections = self.string.sections
+        length = sum(float(s.length_m) for s in sections)
+        hole_r = 0.5 * float(self.well.hole_diameter_m)
+        out: dict[str, tuple[float, float]] = {}
+        for tp in self.telemetry_points:
+            s = tp.along_string_m(length)
+            top, contact_d = 0.0, float(sections[-1].contact_diameter_m)
+            for sec in sections:
+                if s <= top + float(sec.length_m):
+                    contact_d = float(sec.contact_diameter_m)
+                    break
+                top += float(sec.length_m)
+            out[tp.name] = (s, max(hole_r - 0.5 * contact_d, 0.0))
+        return out
+
 
 # ------------------------------------------------------------------------------ YAML loading
 

@@ -20,6 +20,7 @@ __all__ = [
     "SetpointError",
     "SolverDivergedError",
     "SurveyError",
+    "SweepError",
 ]
 
 
@@ -27,13 +28,13 @@ class DrillSimError(Exception):
     """Base class of every error raised on purpose by drill_sim_ros."""
 
 
-class CaseError(DrillSimError):
-    """A case file (or a mapping built from one) is invalid.
+class _KeyedError(DrillSimError):
+    """An input file is invalid at a key: ``source: key: message``.
 
     Args:
-        source: where the case came from: a file path, or a label such as ``<overrides>``.
-        key: dotted path of the offending key (``string.sections[2].length_m``), or
-            ``<file>`` when the file itself cannot be read or is not a YAML mapping.
+        source: where the input came from: a file path, or a label such as ``<overrides>``.
+        key: dotted path of the offending key, or ``<file>`` when the file itself cannot be
+            read or is not a YAML mapping.
         message: what is wrong, in words a user can act on.
 
     Attributes:
@@ -52,6 +53,22 @@ class CaseError(DrillSimError):
         # Exception pickles via self.args (the formatted string), which does not match
         # this constructor; rebuild from the parts instead.
         return (type(self), (self.source, self.key, self.message))
+
+
+class CaseError(_KeyedError):
+    """A case file (or a mapping built from one) is invalid.
+
+    Same arguments as :class:`_KeyedError`; ``key`` is e.g. ``string.sections[2].length_m``.
+    """
+
+
+class SweepError(_KeyedError):
+    """A sweep file is invalid (not a :class:`CaseError`: a bad override is re-raised as one
+    of these naming the sweep key).
+
+    Same arguments as :class:`_KeyedError`; ``key`` is e.g. ``run.duration_s``,
+    ``grid.operation.rpm`` or ``points[3].overrides.bit.radius_m``.
+    """
 
 
 class SurveyError(CaseError):

@@ -47,7 +47,7 @@ from typing import Any
 
 import yaml
 
-from drill_sim_ros.core.errors import CaseError, DrillSimError
+from drill_sim_ros.core.errors import CaseError, SweepError
 
 __all__ = [
     "PAPER_STUDIES_RESOURCE",
@@ -78,26 +78,6 @@ _TOP_KEYS = (
 _RUN_KEYS = ("duration_s", "settle_s", "telemetry_rate_hz", "record_bags", "compression")
 _POINT_KEYS = ("name", "overrides")
 _ID_LENGTH = 12
-
-
-class SweepError(DrillSimError):
-    """A sweep file is invalid.
-
-    Args:
-        source: the sweep file (or a label such as ``<sweep>``).
-        key: dotted path of the offending key in the sweep file (``run.duration_s``,
-            ``grid.operation.rpm``, ``points[3].overrides.bit.radius_m``), or ``<file>``.
-        message: what is wrong.
-    """
-
-    def __init__(self, source: str, key: str, message: str) -> None:
-        self.source = source
-        self.key = key
-        self.message = message
-        super().__init__(f"{source}: {key}: {message}")
-
-    def __reduce__(self) -> tuple[Any, ...]:
-        return (type(self), (self.source, self.key, self.message))
 
 
 @dataclass(frozen=True, slots=True)
