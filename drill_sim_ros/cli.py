@@ -265,7 +265,7 @@ def _err(message: str) -> None:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from drill_sim_ros.headless import format_summary, run_headless, summary_to_dict
+    from drill_sim_ros.app.headless import format_summary, run_headless, summary_to_dict
 
     case = _load(args.case)
     bag_path: Path | None = None
@@ -315,7 +315,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from drill_sim_ros.bench import run_bench, scale_string_length
+    from drill_sim_ros.app.bench import run_bench
+    from drill_sim_ros.core.case_scaling import scale_string_length
 
     case = _load(args.case)
     if args.scale_length is not None:
@@ -354,7 +355,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_convergence(args: argparse.Namespace) -> int:
-    from drill_sim_ros.convergence import format_convergence, run_convergence
+    from drill_sim_ros.app.convergence import format_convergence, run_convergence
 
     case = _load(args.case)
     dts = None if args.dt is None else (args.dt, args.dt / 2.0, args.dt / 4.0)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drill_sim_ros.bag.report import FIGURES, write_report
+from drill_sim_ros.analysis.bag_report import FIGURES, write_report
 from drill_sim_ros.bag.writer import TelemetryBagWriter
 from drill_sim_ros.cli import main
 from drill_sim_ros.core.statistics import G_M_S2

@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from drill_sim_ros.core.bit_boundary import BitKinematics, BitState
+from drill_sim_ros.core.bit_model import BitKinematics, BitState
 from drill_sim_ros.core.case import CutterConfig, PdcBitConfig
 from drill_sim_ros.core.delay_history import DelayHistory
 from drill_sim_ros.core.pdc_bit import PdcBit

@@ -21,13 +21,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from drill_sim_ros.core.bit_boundary import (
-    TORQUE_REGULARISATION_RAD_S,
-    BitKinematics,
-    BitState,
-    QuasiStaticBit,
-    RollerConeBit,
-)
+from drill_sim_ros.core.bit_model import TORQUE_REGULARISATION_RAD_S, BitKinematics, BitState
 from drill_sim_ros.core.case import (
     CutterConfig,
     PdcBitConfig,
@@ -35,6 +29,8 @@ from drill_sim_ros.core.case import (
     RollerConeBitConfig,
 )
 from drill_sim_ros.core.pdc_bit import PdcBit, circular_segment_area
+from drill_sim_ros.core.quasi_static_bit import QuasiStaticBit
+from drill_sim_ros.core.roller_cone_bit import RollerConeBit
 
 DT = 2.0e-4
 H0 = 10.0  # a shallow hole: keeps u − s free of the round-off of kilometre MDs in FD

@@ -269,18 +269,26 @@ def fake_sim(monkeypatch: pytest.MonkeyPatch) -> Iterator[type[FakeSimulation]]:
         placeholder = types.ModuleType("drill_sim_ros.core.simulation")
         placeholder.Simulation = FakeSimulation  # type: ignore[attr-defined]
         monkeypatch.setitem(sys.modules, "drill_sim_ros.core.simulation", placeholder)
-        for mod in ("drill_sim_ros.headless", "drill_sim_ros.bench", "drill_sim_ros.convergence"):
+        for mod in (
+            "drill_sim_ros.app.headless",
+            "drill_sim_ros.app.bench",
+            "drill_sim_ros.app.convergence",
+        ):
             monkeypatch.delitem(sys.modules, mod, raising=False)
-    headless = importlib.import_module("drill_sim_ros.headless")
-    bench = importlib.import_module("drill_sim_ros.bench")
-    importlib.import_module("drill_sim_ros.convergence")
+    headless = importlib.import_module("drill_sim_ros.app.headless")
+    bench = importlib.import_module("drill_sim_ros.app.bench")
+    importlib.import_module("drill_sim_ros.app.convergence")
     monkeypatch.setattr(headless, "Simulation", FakeSimulation)
     monkeypatch.setattr(bench, "Simulation", FakeSimulation)
     monkeypatch.setattr(FakeSimulation, "diverge_at_step", None)
     monkeypatch.setattr(FakeSimulation, "instances", [])
     yield FakeSimulation
     if not HAVE_SIMULATION:
-        for mod in ("drill_sim_ros.headless", "drill_sim_ros.bench", "drill_sim_ros.convergence"):
+        for mod in (
+            "drill_sim_ros.app.headless",
+            "drill_sim_ros.app.bench",
+            "drill_sim_ros.app.convergence",
+        ):
             sys.modules.pop(mod, None)
 
 
@@ -434,7 +442,7 @@ def test_python_dash_m_package_help() -> None:
 
 
 def test_decimation_arithmetic(fake_sim: type[FakeSimulation]) -> None:
-    from drill_sim_ros.headless import steps_for_duration, telemetry_decimation
+    from drill_sim_ros.app.headless import steps_for_duration, telemetry_decimation
 
     assert steps_for_duration(1.0, 200_000) == 5000
     assert steps_for_duration(0.3, 200_000) == 1500  # 0.3 s is not exact in binary
@@ -448,8 +456,8 @@ def test_decimation_arithmetic(fake_sim: type[FakeSimulation]) -> None:
 
 
 def test_headless_bag_200_samples_per_topic(fake_sim: type[FakeSimulation], tmp_path: Path) -> None:
+    from drill_sim_ros.app.headless import format_summary, run_headless
     from drill_sim_ros.bag.messages import TOPIC_DIAGNOSTICS, TOPIC_WELL_PATH
-    from drill_sim_ros.headless import format_summary, run_headless
 
     bag = tmp_path / "run"
     summary = run_headless(_fake_case(), 1.0, bag_path=bag, telemetry_rate_hz=200.0, progress=False)
@@ -477,7 +485,7 @@ def test_headless_bag_200_samples_per_topic(fake_sim: type[FakeSimulation], tmp_
 
 
 def test_headless_settle_and_no_bag(fake_sim: type[FakeSimulation]) -> None:
-    from drill_sim_ros.headless import run_headless, summary_to_dict
+    from drill_sim_ros.app.headless import run_headless, summary_to_dict
 
     summary = run_headless(_fake_case(), 0.4, rpm=90.0, wob_n=50e3, progress=False, settle_s=0.1)
     sim = fake_sim.instances[-1]
@@ -489,7 +497,7 @@ def test_headless_settle_and_no_bag(fake_sim: type[FakeSimulation]) -> None:
 
 
 def test_headless_refuses_existing_bag(fake_sim: type[FakeSimulation], tmp_path: Path) -> None:
-    from drill_sim_ros.headless import run_headless
+    from drill_sim_ros.app.headless import run_headless
 
     with pytest.raises(BagError):
         run_headless(_fake_case(), 0.1, bag_path=tmp_path, progress=False)
@@ -499,8 +507,8 @@ def test_headless_refuses_existing_bag(fake_sim: type[FakeSimulation], tmp_path:
 def test_headless_divergence_keeps_readable_bag(
     fake_sim: type[FakeSimulation], tmp_path: Path
 ) -> None:
+    from drill_sim_ros.app.headless import run_headless
     from drill_sim_ros.bag.messages import TOPIC_DIAGNOSTICS, TOPIC_WELL_PATH
-    from drill_sim_ros.headless import run_headless
 
     fake_sim.diverge_at_step = 1010
     bag = tmp_path / "run"
@@ -590,7 +598,7 @@ def test_cli_bench_last_line_json(
 
 
 def test_convergence_report(fake_sim: type[FakeSimulation]) -> None:
-    from drill_sim_ros.convergence import format_convergence, run_convergence
+    from drill_sim_ros.app.convergence import format_convergence, run_convergence
 
     report = run_convergence(_fake_case(), 0.2)
     assert report.dts_s == pytest.approx((2e-4, 1e-4, 5e-5))
@@ -608,7 +616,7 @@ def test_convergence_report(fake_sim: type[FakeSimulation]) -> None:
 
 
 def test_convergence_refuses_fractional_ns(fake_sim: type[FakeSimulation]) -> None:
-    from drill_sim_ros.convergence import dt_to_ns
+    from drill_sim_ros.app.convergence import dt_to_ns
 
     assert dt_to_ns(2e-4) == 200_000
     assert dt_to_ns(5e-5) == 50_000
@@ -619,7 +627,7 @@ def test_convergence_refuses_fractional_ns(fake_sim: type[FakeSimulation]) -> No
 
 
 def test_relative_change(fake_sim: type[FakeSimulation]) -> None:
-    from drill_sim_ros.convergence import relative_change_pct
+    from drill_sim_ros.app.convergence import relative_change_pct
 
     assert relative_change_pct(1.0, 1.0) == 0.0
     assert relative_change_pct(0.0, 0.0) == 0.0
@@ -638,9 +646,9 @@ def test_relative_change(fake_sim: type[FakeSimulation]) -> None:
 def test_real_headless_1s_200_samples(tmp_path: Path) -> None:
     from dataclasses import replace
 
+    from drill_sim_ros.app.headless import run_headless
     from drill_sim_ros.bag.messages import TOPIC_DIAGNOSTICS, TOPIC_WELL_PATH
     from drill_sim_ros.core.case import load_case
-    from drill_sim_ros.headless import run_headless
 
     case = load_case(None)
     case = replace(case, solver=replace(case.solver, dt_s=2e-4))  # dt_ns derives from dt_s
@@ -658,8 +666,8 @@ def test_real_headless_1s_200_samples(tmp_path: Path) -> None:
 @needs_case
 @pytest.mark.parametrize("factor", [0.5, 2.0])
 def test_scale_string_length(fake_sim: type[FakeSimulation], factor: float) -> None:
-    from drill_sim_ros.bench import scale_string_length
     from drill_sim_ros.core.case import load_case
+    from drill_sim_ros.core.case_scaling import scale_string_length
 
     base = load_case(None)
     scaled = scale_string_length(base, factor)
@@ -674,8 +682,8 @@ def test_scale_string_length(fake_sim: type[FakeSimulation], factor: float) -> N
 
 @needs_case
 def test_scale_string_length_refuses_no_pipe(fake_sim: type[FakeSimulation]) -> None:
-    from drill_sim_ros.bench import scale_case_mapping
     from drill_sim_ros.core.case import load_case_mapping
+    from drill_sim_ros.core.case_scaling import scale_case_mapping
 
     with pytest.raises(CaseError, match=r"sections\[0\]\.length_m"):
         scale_case_mapping(load_case_mapping(None), 0.2)

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from drill_sim_ros.bench import scale_case_mapping
 from drill_sim_ros.core.case import case_from_mapping, load_case_mapping
+from drill_sim_ros.core.case_scaling import scale_case_mapping
 from drill_sim_ros.core.simulation import Simulation
 
 

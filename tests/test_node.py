@@ -29,8 +29,8 @@ from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 
-from drill_sim_ros.bench import scale_case_mapping  # noqa: E402
 from drill_sim_ros.core.case import load_case_mapping  # noqa: E402
+from drill_sim_ros.core.case_scaling import scale_case_mapping  # noqa: E402
 from drill_sim_ros.ros.msg_config import default_msg_config_path  # noqa: E402
 from drill_sim_ros.ros.sim_node import NodeParameterError, NodeSession  # noqa: E402
 

@@ -16,14 +16,14 @@ from typing import Any
 import numpy as np
 import pytest
 
-from drill_sim_ros.cli import main
-from drill_sim_ros.studies import (
+from drill_sim_ros.app.studies import (
     StudyPoint,
     _decimate,
     assign_studies,
     point_factors,
     write_studies,
 )
+from drill_sim_ros.cli import main
 from drill_sim_ros.sweep.runner import run_sweep
 from drill_sim_ros.sweep.spec import spec_from_mapping
 
@@ -90,7 +90,7 @@ def tiny_sweep(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, Path, lis
     }
     spec = spec_from_mapping(data, "tiny_studies")
     sweep_dir = tmp_path_factory.mktemp("sweep")
-    outcome = run_sweep(spec, sweep_dir, executor="inline", progress=False, report=False)
+    outcome = run_sweep(spec, sweep_dir, executor="inline", progress=False)
     assert not outcome.failed
     return spec, sweep_dir, outcome.results
 

@@ -3,7 +3,7 @@ failed points, the results table and report, the shipped paper-studies sweep, an
 process pool / Dask ``LocalCluster`` giving identical results.
 
 The runs use a short case (the default string scaled to 0.3 of its length by
-``bench.scale_case_mapping``, 0.2–0.5 s simulated) so that a point costs well under a second;
+``case_scaling.scale_case_mapping``, 0.2–0.5 s simulated) so that a point costs well under a second;
 the pool and Dask tests are marked ``slow`` (worker start-up dominates).
 """
 
@@ -19,9 +19,9 @@ from typing import Any
 import pytest
 import yaml
 
+from drill_sim_ros.analysis.sweep_report import factors, write_report
 from drill_sim_ros.core.errors import SolverDivergedError
 from drill_sim_ros.sweep import SweepError, load_spec, paper_studies_path, point_id
-from drill_sim_ros.sweep.report import factors
 from drill_sim_ros.sweep.results import TIMING_KEYS, write_json_atomic
 from drill_sim_ros.sweep.runner import read_result, run_sweep
 from drill_sim_ros.sweep.spec import spec_from_mapping
@@ -222,26 +222,24 @@ def test_atomic_write_leaves_no_partial_file(tmp_path: Path) -> None:
 def test_resume_skips_done_points_and_reruns_missing_ones(tmp_path: Path) -> None:
     spec = spec_from_mapping(_tiny(), "tiny")
     out = tmp_path / "out"
-    first = run_sweep(spec, out, executor="inline", progress=False, report=False)
+    first = run_sweep(spec, out, executor="inline", progress=False)
     assert len(first.ran) == 3 and not first.skipped and not first.failed
     assert all(r["status"] == "ok" for r in first.results)
     ids = [p.point_id for p in spec.points]
     mtimes = {i: (out / "points" / i / "result.json").stat().st_mtime_ns for i in ids}
 
-    second = run_sweep(spec, out, executor="inline", progress=False, report=False)
+    second = run_sweep(spec, out, executor="inline", progress=False)
     assert second.ran == [] and second.skipped == ids
 
     (out / "points" / ids[1] / "result.json").unlink()
     (out / "points" / ids[2] / "result.json").write_text('{"schema": 1, "point_id": ')  # torn
-    third = run_sweep(spec, out, executor="inline", progress=False, report=False)
+    third = run_sweep(spec, out, executor="inline", progress=False)
     assert sorted(third.ran) == sorted(ids[1:]) and third.skipped == ids[:1]
     assert (out / "points" / ids[0] / "result.json").stat().st_mtime_ns == mtimes[ids[0]]
     assert [_physics(r) for r in third.results] == [_physics(r) for r in first.results]
 
     # Another duration is another fingerprint: stored results are stale, every point reruns.
-    fourth = run_sweep(
-        spec.with_run(duration_s=0.2), out, executor="inline", progress=False, report=False
-    )
+    fourth = run_sweep(spec.with_run(duration_s=0.2), out, executor="inline", progress=False)
     assert len(fourth.ran) == 3
 
     csv_text = (out / "results.csv").read_text()
@@ -277,7 +275,7 @@ def test_resume_skips_done_points_and_reruns_missing_ones(tmp_path: Path) -> Non
 def test_diverged_point_is_recorded_failed_and_the_sweep_goes_on(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import drill_sim_ros.headless as headless
+    import drill_sim_ros.app.headless as headless
 
     real = headless.run_headless
 
@@ -289,7 +287,9 @@ def test_diverged_point_is_recorded_failed_and_the_sweep_goes_on(
     monkeypatch.setattr(headless, "run_headless", fake)
     spec = spec_from_mapping(_tiny(), "tiny")
     out = tmp_path / "out"
-    outcome = run_sweep(spec, out, executor="thread", workers=2, progress=False)
+    outcome = run_sweep(
+        spec, out, executor="thread", workers=2, progress=False, report=write_report
+    )
     by_rpm = {r["overrides"]["operation.rpm"]: r for r in outcome.results}
     assert by_rpm[60.0]["status"] == "failed"
     assert "solver diverged at t = 0.1230 s" in by_rpm[60.0]["reason"]
@@ -301,9 +301,9 @@ def test_diverged_point_is_recorded_failed_and_the_sweep_goes_on(
 
     # A failed result is a result: kept on rerun, rerun on request.
     monkeypatch.setattr(headless, "run_headless", real)
-    again = run_sweep(spec, out, executor="inline", progress=False, report=False)
+    again = run_sweep(spec, out, executor="inline", progress=False)
     assert again.ran == []
-    retry = run_sweep(spec, out, executor="inline", progress=False, report=False, retry_failed=True)
+    retry = run_sweep(spec, out, executor="inline", progress=False, retry_failed=True)
     assert retry.ran == [by_rpm[60.0]["point_id"]] and not retry.failed
 
 
@@ -311,7 +311,7 @@ def test_bags_are_written_per_point(tmp_path: Path) -> None:
     data = _tiny(grid={"operation.rpm": [60.0]})
     data["run"] = {"duration_s": 0.2, "settle_s": 0.1, "record_bags": True}
     spec = spec_from_mapping(data, "tiny")
-    outcome = run_sweep(spec, tmp_path / "out", executor="inline", progress=False, report=False)
+    outcome = run_sweep(spec, tmp_path / "out", executor="inline", progress=False)
     (res,) = outcome.results
     bag = tmp_path / "out" / "points" / res["point_id"] / "bag"
     assert res["bag"] == f"points/{res['point_id']}/bag"
@@ -324,10 +324,8 @@ def test_process_pool_and_dask_cluster_match_sequential(tmp_path: Path) -> None:
     data = _tiny(grid={"operation.rpm": [50.0, 70.0], "operation.wob_n": [30000.0]})
     data["run"] = {"duration_s": 0.5, "settle_s": 0.2, "record_bags": False}
     spec = spec_from_mapping(data, "tiny")
-    seq = run_sweep(spec, tmp_path / "seq", executor="inline", progress=False, report=False)
-    pool = run_sweep(
-        spec, tmp_path / "pool", executor="process", workers=2, progress=False, report=False
-    )
+    seq = run_sweep(spec, tmp_path / "seq", executor="inline", progress=False)
+    pool = run_sweep(spec, tmp_path / "pool", executor="process", workers=2, progress=False)
     with distributed.LocalCluster(
         n_workers=2,
         threads_per_worker=1,
@@ -340,7 +338,6 @@ def test_process_pool_and_dask_cluster_match_sequential(tmp_path: Path) -> None:
             tmp_path / "dask",
             scheduler=cluster.scheduler_address,
             progress=False,
-            report=False,
         )
     expected = [_physics(r) for r in seq.results]
     assert all(r["status"] == "ok" for r in seq.results)

@@ -167,7 +167,7 @@ def _guard(what: str, path: str, exc: Exception) -> BagError:
 
 
 def _cmd_record(args: argparse.Namespace) -> int:
-    from drill_sim_ros.bag.recorder import record
+    from drill_sim_ros.ros.recorder import record
 
     record(
         args.dir,
@@ -183,7 +183,7 @@ def _cmd_record(args: argparse.Namespace) -> int:
 
 
 def _cmd_play(args: argparse.Namespace) -> int:
-    from drill_sim_ros.bag.player import play
+    from drill_sim_ros.ros.player import play
 
     try:
         play(
@@ -204,7 +204,7 @@ def _cmd_play(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from drill_sim_ros.bag.report import default_output, write_report
+    from drill_sim_ros.analysis.bag_report import default_output, write_report
 
     out = Path(args.output) if args.output is not None else default_output(Path(args.dir))
     try:

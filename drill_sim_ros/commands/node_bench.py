@@ -10,26 +10,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from typing import Any
 
 from drill_sim_ros.commands.common import nonnegative_float as _nonnegative
 from drill_sim_ros.commands.common import positive_float as _positive
+from drill_sim_ros.ros.environment import isolate_ros_environment
 
-__all__ = ["isolate_ros_environment", "register", "run_node_bench"]
-
-
-def isolate_ros_environment() -> tuple[str, str]:
-    """Default ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and a domain id of this process's
-    own (100–199 from the pid) unless the environment already sets them.
-
-    Returns:
-        (discovery range, domain id) in effect.
-    """
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
-    return os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"], os.environ["ROS_DOMAIN_ID"]
+__all__ = ["register", "run_node_bench"]
 
 
 def run_node_bench(

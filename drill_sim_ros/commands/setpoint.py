@@ -149,7 +149,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     except SolverDivergedError as err:
         partial = getattr(err, "summary", None)
         if partial is not None:
-            from drill_sim_ros.headless import format_summary
+            from drill_sim_ros.app.headless import format_summary
 
             print(format_summary(partial))
         _err(f"{err}; bag closed: {getattr(partial, 'bag_path', None)}")

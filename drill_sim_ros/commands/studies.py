@@ -10,7 +10,7 @@ Runs the shipped paper-studies sweep (``drill_sim_ros/sweeps/paper_studies.yaml`
 the local cores into ``--sweep-dir`` (bags and per-point results; resumable: points with a
 current result are skipped), then writes the paper-style figures (Figs 6–11, rock strength,
 build rate) and ``results.csv`` / ``results.md`` into ``--out``
-(:func:`drill_sim_ros.studies.write_studies`). ``--skip-run`` only redraws from the results
+(:func:`drill_sim_ros.app.studies.write_studies`). ``--skip-run`` only redraws from the results
 already in ``--sweep-dir``.
 
 Exit codes: 0 all points ok; 2 invalid input or nothing to draw; 3 some points failed (the
@@ -87,7 +87,8 @@ def register(subparsers: Any) -> None:
 
 
 def _cmd_studies(args: argparse.Namespace) -> int:
-    from drill_sim_ros.studies import write_studies
+    from drill_sim_ros.analysis.sweep_report import write_report
+    from drill_sim_ros.app.studies import write_studies
     from drill_sim_ros.sweep.runner import WorkerDiedError, make_tasks, read_result, run_sweep
     from drill_sim_ros.sweep.spec import load_spec, paper_studies_path
 
@@ -137,7 +138,11 @@ def _cmd_studies(args: argparse.Namespace) -> int:
             )
         try:
             outcome = run_sweep(
-                spec, sweep_dir, workers=args.workers, progress=not args.no_progress
+                spec,
+                sweep_dir,
+                workers=args.workers,
+                progress=not args.no_progress,
+                report=write_report,
             )
         except KeyboardInterrupt as exc:
             got = getattr(exc, "outcome", None)

@@ -96,6 +96,7 @@ def register(subparsers: Any) -> None:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from drill_sim_ros.analysis.sweep_report import write_report
     from drill_sim_ros.sweep.runner import WorkerDiedError, run_sweep
     from drill_sim_ros.sweep.spec import load_spec, paper_studies_path
 
@@ -154,6 +155,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             progress=not args.no_progress,
             retry_failed=args.retry_failed,
+            report=write_report,
         )
     except KeyboardInterrupt as exc:
         got = getattr(exc, "outcome", None)

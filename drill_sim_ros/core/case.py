@@ -21,7 +21,7 @@ import copy
 import math
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from numbers import Real
 from pathlib import Path
@@ -36,6 +36,7 @@ from drill_sim_ros.core.survey import (
     load_survey_csv,
     survey_from_stations,
 )
+from drill_sim_ros.core.units import dt_to_ns
 
 __all__ = [
     "BitConfig",
@@ -63,6 +64,7 @@ __all__ = [
     "default_case_text",
     "load_case",
     "load_case_mapping",
+    "override_case",
 ]
 
 _DEFAULT_RESOURCE = "default_case.yaml"
@@ -485,6 +487,8 @@ class Case:
         operation: initial setpoints.
         telemetry_points: reported points.
         source: file (or label) the case was read from.
+        mapping: the raw mapping it was validated from (what :func:`override_case` edits).
+        base_dir: the directory relative survey files were read from, or None.
     """
 
     name: str
@@ -503,6 +507,8 @@ class Case:
     operation: OperationConfig
     telemetry_points: tuple[TelemetryPointConfig, ...]
     source: str
+    mapping: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    base_dir: Path | None = field(default=None, repr=False, compare=False)
 
     def telemetry_point_geometry(self) -> dict[str, tuple[float, float]]:
         """Telemetry point name → (distance along the string m, radial clearance m).
@@ -1151,13 +1157,13 @@ def _solver(value: object, source: str) -> SolverConfig:
         ("dt_s", "newmark_gamma", "newmark_beta", "max_iterations", "tolerance", "jacobian"),
     )
     dt_s = fields.number("dt_s", gt=0.0)
-    # Stamps are integer ns and time is step count × dt_ns (STYLE.md habit 4): dt must be a
-    # whole number of nanoseconds or stamps and simulated time drift apart.
-    nanoseconds = dt_s * 1e9
-    if round(nanoseconds) < 1 or abs(nanoseconds - round(nanoseconds)) > 1e-6 * nanoseconds:
+    # Stamps are integer ns and time is step count × dt_ns: dt must be a whole number of
+    # nanoseconds or stamps and simulated time drift apart.
+    nanoseconds = dt_to_ns(dt_s)
+    if nanoseconds is None:
         raise fields.error("dt_s", f"must be a whole number of nanoseconds, got {dt_s!r} s")
     return SolverConfig(
-        dt_s=round(nanoseconds) * 1e-9,
+        dt_s=nanoseconds * 1e-9,
         newmark_gamma=fields.number("newmark_gamma", gt=0.0),
         newmark_beta=fields.number("newmark_beta", gt=0.0),
         max_iterations=fields.integer("max_iterations", ge=1),
@@ -1285,7 +1291,40 @@ def case_from_mapping(
         operation=_operation(fields.raw("operation"), source, top_drive, hoist),
         telemetry_points=_telemetry(fields.raw("telemetry"), source, total_length),
         source=source,
+        mapping=copy.deepcopy(dict(mapping)),
+        base_dir=base_dir,
     )
+
+
+def override_case(case: Case, overrides: Mapping[str, Any], label: str) -> Case:
+    """The case with dotted-key overrides applied and validated again as a whole.
+
+    Every override of a loaded case — a node's ``dt_s``, a msg_config's telemetry points, the
+    time-step study's dt, a sweep point — goes through here, so the same rules and the same
+    error messages hold wherever a value comes from.
+
+    Args:
+        case: a validated case (it keeps the mapping it was read from).
+        overrides: dotted key (see :func:`apply_overrides`) → new value; an empty mapping
+            returns ``case`` itself.
+        label: where the overrides come from, for the source of error messages
+            (``"<parameters>"``, a msg_config path, ...).
+
+    Returns:
+        The new validated case; its ``source`` is ``"<case source> + <label>"``.
+
+    Raises:
+        CaseError: naming the source and the dotted key of the first problem.
+    """
+    if not overrides:
+        return case
+    if not case.mapping:
+        raise CaseError(label, "<case>", "the case was not built from a mapping; cannot override")
+    try:
+        mapping = apply_overrides(case.mapping, overrides)
+    except CaseError as err:
+        raise CaseError(label, err.key, err.message) from None
+    return case_from_mapping(mapping, f"{case.source} + {label}", base_dir=case.base_dir)
 
 
 # ------------------------------------------------------------------------------ overrides

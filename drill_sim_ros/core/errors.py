@@ -94,7 +94,7 @@ class SetpointError(DrillSimError):
         message: as given.
     """
 
-    def __init__(self, name: str, value: float, message: str = "invalid setpoint") -> None:
+    def __init__(self, name: str, value: object, message: str = "invalid setpoint") -> None:
         self.name = name
         self.value = value
         self.message = message
@@ -128,3 +128,7 @@ class SolverDivergedError(DrillSimError):
 
 class BagError(DrillSimError):
     """A bag could not be written or read (exists already, bad path, bad content)."""
+
+
+class NodeParameterError(DrillSimError):
+    """A node parameter was refused at start (out of range, wrong type, bad combination)."""

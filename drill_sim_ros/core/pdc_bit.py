@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .banded import FAST
-from .bit_boundary import (
+from .bit_model import (
     BV_HOLE_DEPTH,
     BV_MAX_ANGLE,
     BV_ROP,

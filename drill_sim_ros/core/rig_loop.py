@@ -22,7 +22,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .bit_boundary import BV_MAX_ANGLE, BV_ROP, STUCK_SPEED_RAD_S
+from .bit_model import BV_MAX_ANGLE, BV_ROP, STUCK_SPEED_RAD_S
 from .fused_step import fused_step
 from .hoist import (
     HS_HOOK_LOAD,

@@ -23,10 +23,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .bit_boundary import BV_SIZE, BitForces, BitKinematics, BitState, OffBottomBit, make_bit
+from .bit_model import BV_SIZE, BitForces, BitKinematics, BitState
+from .bit_selection import make_bit
 from .case import Case
 from .contact import wall_contact_forces
-from .errors import SetpointError, SolverDivergedError
+from .errors import SolverDivergedError
 from .hoist import (
     HS_HOOK_LOAD,
     HS_OFF_BOTTOM_HOOK_LOAD,
@@ -39,9 +40,12 @@ from .hoist import (
     hoist_force_constant,
 )
 from .integrator import MechanicalState, NewmarkSolver, StepReport
+from .kernel_cache import refresh_kernel_cache
 from .model import DOF_PER_NODE, HALF_BANDWIDTH, FEModel, build_model
+from .off_bottom_bit import OffBottomBit
 from .pdc_bit import PdcBit
 from .rig_loop import OUT_ITERATIONS, OUT_STATUS, OUT_STEPS, advance_rig, compiled_entry
+from .setpoints import check_setpoint
 from .static_equilibrium import StaticSolution, add_element_band, contact_tangent_band, solve_static
 from .statistics import RunStatistics, StatisticsAccumulator
 from .string_forces import model_string_forces
@@ -57,6 +61,7 @@ from .top_drive import (
     top_drive_commit,
     top_drive_ramp,
 )
+from .units import rad_s_to_rpm
 
 __all__ = ["Simulation", "TelemetryPointInfo"]
 
@@ -93,6 +98,7 @@ class Simulation:
     """
 
     def __init__(self, case: Case) -> None:
+        refresh_kernel_cache()  # before the first kernel call (the model build uses kernels)
         self.case = case
         self.model: FEModel = build_model(case)
         model = self.model
@@ -269,9 +275,9 @@ class Simulation:
             SetpointError: for NaN, ±inf, negative or beyond the rig's limits; nothing changes.
         """
         if rpm is not None:
-            _check_setpoint("rpm", rpm, self.case.top_drive.max_rpm)
+            check_setpoint("rpm", rpm, self.case.top_drive.max_rpm)
         if wob_n is not None:
-            _check_setpoint("wob_n", wob_n, self.case.hoist.max_wob_n)
+            check_setpoint("wob_n", wob_n, self.case.hoist.max_wob_n)
         if rpm is not None:
             self._rpm_setpoint = float(rpm)
             self._rpm_setpoint_rad_s = rpm_to_rad_s(self._rpm_setpoint)
@@ -498,7 +504,7 @@ class Simulation:
             surface_wob_n=hs.surface_wob_n,
             block_position_m=hs.block_position_m,
             block_velocity_m_s=hs.block_velocity_m_s,
-            rpm_setpoint=self.top_drive_state.reference_rad_s * 60.0 / (2.0 * math.pi),
+            rpm_setpoint=rad_s_to_rpm(self.top_drive_state.reference_rad_s),
             wob_setpoint_n=hs.wob_reference_n,
         )
         report = self._last_report
@@ -628,14 +634,3 @@ class _CompiledLoop:
         if status != 0:
             what = "non-finite Newton correction" if status == 1 else "Newton correction growing"
             raise SolverDivergedError(time_s=(sim.step_count + 1) * sim.dt_s, what=what)
-
-
-def _check_setpoint(name: str, value: float, limit: float) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise SetpointError(name, value, "not a number")
-    if not math.isfinite(value):
-        raise SetpointError(name, value, "not finite")
-    if value < 0.0:
-        raise SetpointError(name, value, "negative")
-    if value > limit:
-        raise SetpointError(name, value, f"beyond the rig limit {limit:g}")

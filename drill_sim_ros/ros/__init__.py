@@ -6,7 +6,11 @@
 * :mod:`~drill_sim_ros.ros.publishers`: message building, serialisation once, raw publishing and
   in-node recording;
 * :mod:`~drill_sim_ros.ros.sim_node`: the rclpy node itself;
-* :mod:`~drill_sim_ros.ros.main_job`: the README's first command (node + schedule + bag).
+* :mod:`~drill_sim_ros.ros.main_job`: the README's first command (node + schedule + bag);
+* :mod:`~drill_sim_ros.ros.recorder`, :mod:`~drill_sim_ros.ros.player`: ``drill-sim record``
+  and ``drill-sim play`` (DDS ↔ bag);
+* :mod:`~drill_sim_ros.ros.environment`: loopback-only defaults for this package's processes.
 
-rclpy is imported only by ``publishers``, ``sim_node`` and ``main_job``.
+rclpy is imported only inside functions or by ``publishers``, ``sim_node``, ``recorder``,
+``player`` and ``main_job``.
 """

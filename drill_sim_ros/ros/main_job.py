@@ -4,7 +4,7 @@
 the default msg_config, plays a setpoint schedule against it in **sim** time (default: 60 rpm /
 40 kN, a step to 120 rpm at 12 s), records every published message to a bag under ``bags/``,
 stops by itself at ``duration_s`` of sim time and returns the summary text of
-:func:`drill_sim_ros.headless.format_summary`.
+:func:`drill_sim_ros.app.headless.format_summary`.
 
 The node runs on ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and its own ``ROS_DOMAIN_ID``
 unless the environment sets them (network hygiene); the domain id is printed so that
@@ -59,14 +59,14 @@ def run_main_job(
         parameters: further node parameters.
 
     Returns:
-        (summary text, :class:`~drill_sim_ros.headless.RunSummary`).
+        (summary text, :class:`~drill_sim_ros.app.headless.RunSummary`).
 
     Raises:
         DrillSimError: bad case / msg_config / parameters, existing bag path, divergence.
     """
-    from drill_sim_ros.commands.node_bench import isolate_ros_environment
+    from drill_sim_ros.app.headless import RunSummary, format_summary
     from drill_sim_ros.core.errors import SolverDivergedError
-    from drill_sim_ros.headless import RunSummary, format_summary
+    from drill_sim_ros.ros.environment import isolate_ros_environment
     from drill_sim_ros.ros.sim_node import NodeSession
 
     isolate_ros_environment()

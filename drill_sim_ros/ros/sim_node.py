@@ -42,7 +42,12 @@ from std_srvs.srv import Trigger
 
 from drill_sim_ros.bag.writer import TelemetryBagWriter
 from drill_sim_ros.core.case import Case, load_case
-from drill_sim_ros.core.errors import CaseError, DrillSimError, SetpointError, SolverDivergedError
+from drill_sim_ros.core.errors import (
+    CaseError,
+    NodeParameterError,
+    SetpointError,
+    SolverDivergedError,
+)
 from drill_sim_ros.core.simulation import Simulation
 from drill_sim_ros.ros.msg_config import MsgConfig, load_msg_config
 from drill_sim_ros.ros.pacing import RateMeter, RealTimePacer, TickCounters
@@ -75,10 +80,6 @@ MAX_BATCH_STEPS = 100
 _NS = 1_000_000_000
 _SETPOINTS = ("rpm", "wob_n")
 _DOUBLE_PARAMS = ("real_time_factor", "dt_s", "rpm", "wob_n", "duration_s")
-
-
-class NodeParameterError(DrillSimError):
-    """A node parameter was refused at start (out of range, wrong type, bad combination)."""
 
 
 @dataclass(frozen=True, slots=True)

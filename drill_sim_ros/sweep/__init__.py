@@ -9,7 +9,7 @@ Each point runs in a worker (:func:`run_point`): headless, its bag under
 ``OUT/points/<point_id>/bag`` and a one-line ``result.json`` written atomically. :func:`run_sweep`
 skips points whose result already exists and parses (resumable), records diverged points as
 failed and goes on, and finally writes ``OUT/results.csv`` (+ ``results.parquet``) and
-``OUT/report.md`` with PNG plots (:mod:`drill_sim_ros.sweep.report`).
+``OUT/report.md`` with PNG plots (:mod:`drill_sim_ros.analysis.sweep_report`).
 
 Heavy modules (the simulator, matplotlib, dask) are imported only where they are used.
 """

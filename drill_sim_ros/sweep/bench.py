@@ -87,9 +87,7 @@ def run_sweep_bench(
     with tempfile.TemporaryDirectory(prefix="sweep-bench-") as tmp:
         root = Path(out_dir) if out_dir is not None else Path(tmp)
         t0 = time.perf_counter()
-        seq = run_sweep(
-            spec, root / "sequential", executor="inline", progress=progress, report=False
-        )
+        seq = run_sweep(spec, root / "sequential", executor="inline", progress=progress)
         sequential_s = time.perf_counter() - t0
         first_start: list[float] = []
         t1 = time.perf_counter()
@@ -104,7 +102,6 @@ def run_sweep_bench(
             executor="process",
             workers=workers,
             progress=progress,
-            report=False,
             on_result=mark,
         )
         parallel_s = time.perf_counter() - t1

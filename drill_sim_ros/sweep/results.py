@@ -13,16 +13,20 @@ import math
 import os
 import re
 import uuid
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from drill_sim_ros.headless import RunSummary
+    from drill_sim_ros.app.headless import RunSummary
+    from drill_sim_ros.sweep.spec import SweepSpec
 
 __all__ = [
     "LEADING_COLUMNS",
     "TIMING_KEYS",
+    "ReportWriter",
+    "SweepOutcome",
     "indicators_from_summary",
     "lookup",
     "result_rows",
@@ -38,6 +42,35 @@ LEADING_COLUMNS = ("point_id", "name", "status", "reason")
 
 TIMING_KEYS = ("wall_time_s", "setup_time_s", "real_time_factor")
 """Indicators that measure the machine, not the physics (differ between runs)."""
+
+
+@dataclass(slots=True)
+class SweepOutcome:
+    """What :func:`run_sweep` did.
+
+    Attributes:
+        out_dir: the output directory.
+        results: the results of all finished points (ran or skipped), in sweep order.
+        ran: ids of points run now.
+        skipped: ids of points whose existing result was kept.
+        failed: ids of points whose result is ``failed``.
+        missing: ids of points without a result (interrupted, worker died).
+        wall_s: wall time of the sweep call (s).
+        files: table / report files written.
+    """
+
+    out_dir: Path
+    results: list[dict[str, Any]]
+    ran: list[str]
+    skipped: list[str]
+    failed: list[str]
+    missing: list[str]
+    wall_s: float
+    files: list[Path] = field(default_factory=list)
+
+
+ReportWriter = Callable[["SweepSpec", Path, list[dict[str, Any]], SweepOutcome], Path]
+"""Writes a sweep's report from (spec, output directory, results, outcome); returns its path."""
 
 _TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
 

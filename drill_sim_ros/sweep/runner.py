@@ -33,7 +33,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from drill_sim_ros.sweep.results import result_rows, write_json_atomic, write_table
+from drill_sim_ros.sweep.results import (
+    ReportWriter,
+    SweepOutcome,
+    result_rows,
+    write_json_atomic,
+    write_table,
+)
 from drill_sim_ros.sweep.spec import RunSettings, SweepSpec
 
 __all__ = [
@@ -95,31 +101,6 @@ class PointTask:
     fingerprint: str
 
 
-@dataclass(slots=True)
-class SweepOutcome:
-    """What :func:`run_sweep` did.
-
-    Attributes:
-        out_dir: the output directory.
-        results: the results of all finished points (ran or skipped), in sweep order.
-        ran: ids of points run now.
-        skipped: ids of points whose existing result was kept.
-        failed: ids of points whose result is ``failed``.
-        missing: ids of points without a result (interrupted, worker died).
-        wall_s: wall time of the sweep call (s).
-        files: table / report files written.
-    """
-
-    out_dir: Path
-    results: list[dict[str, Any]]
-    ran: list[str]
-    skipped: list[str]
-    failed: list[str]
-    missing: list[str]
-    wall_s: float
-    files: list[Path] = field(default_factory=list)
-
-
 # --------------------------------------------------------------------------- worker side
 
 
@@ -137,13 +118,13 @@ def _ensure_warm() -> None:
     """Import the simulator and load the JIT-compiled kernels once per process.
 
     Timed into ``_WORKER``: ``import_s`` (imports) and ``warmup_s``
-    (:func:`drill_sim_ros.bench.warm_up_kernels`).
+    (:func:`drill_sim_ros.core.kernel_cache.warm_up_kernels`).
     """
     if _WORKER.get("warm"):
         return
     t0 = time.perf_counter()
-    from drill_sim_ros.bench import warm_up_kernels
-    from drill_sim_ros.headless import run_headless  # noqa: F401
+    from drill_sim_ros.app.headless import run_headless  # noqa: F401
+    from drill_sim_ros.core.kernel_cache import warm_up_kernels
 
     t1 = time.perf_counter()
     warm_up_kernels()
@@ -189,9 +170,9 @@ def run_point(task: PointTask) -> dict[str, Any]:
     t_start = time.perf_counter()
     cpu_start = time.process_time()
     _ensure_warm()
+    from drill_sim_ros.app.headless import run_headless, summary_to_dict
     from drill_sim_ros.core.case import case_from_mapping
     from drill_sim_ros.core.errors import DrillSimError, SolverDivergedError
-    from drill_sim_ros.headless import run_headless, summary_to_dict
     from drill_sim_ros.sweep.results import indicators_from_summary
 
     pdir = _point_dir(task.out_dir, task.point_id)
@@ -467,7 +448,7 @@ def run_sweep(
     executor: str = "process",
     progress: bool = True,
     retry_failed: bool = False,
-    report: bool = True,
+    report: ReportWriter | None = None,
     on_result: Callable[[dict[str, Any]], None] | None = None,
 ) -> SweepOutcome:
     """Run every point of a sweep that has no current result; write the table and report.
@@ -481,7 +462,9 @@ def run_sweep(
             another); ignored when ``scheduler`` is given.
         progress: progress bar on a terminal (else one line per point on stderr).
         retry_failed: rerun points whose stored result is ``failed``.
-        report: write ``report.md`` and plots (the table is always written).
+        report: writes ``report.md`` and plots from the finished results (the commands pass
+            :func:`drill_sim_ros.analysis.sweep_report.write_report`); ``None`` writes only
+            the table.
         on_result: called with each new result as it arrives.
 
     Returns:
@@ -529,10 +512,8 @@ def run_sweep(
         )
         columns, rows = result_rows(results, spec.swept_keys, spec.base_mapping)
         outcome.files.extend(write_table(out, columns, rows))
-        if report:
-            from drill_sim_ros.sweep.report import write_report
-
-            outcome.files.append(write_report(spec, out, results, outcome))
+        if report is not None:
+            outcome.files.append(report(spec, out, results, outcome))
         outcome.wall_s = time.perf_counter() - t0
         return outcome
 

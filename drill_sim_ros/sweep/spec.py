@@ -6,7 +6,7 @@ A sweep file is a YAML mapping::
     description: ...                  # optional
     base_case: default                # "default" (the embedded case) or a case file path,
                                       # relative to the sweep file
-    scale_length: 1.0                 # optional: string length factor (bench.scale_case_mapping)
+    scale_length: 1.0                 # optional: string length factor (core.case_scaling)
     base_overrides:                   # optional: dotted case key -> value, applied to every point
       operation.statistics_start_s: 5.0
     run:
@@ -421,8 +421,8 @@ def spec_from_mapping(
     Raises:
         SweepError: naming the first problem's key.
     """
-    from drill_sim_ros.bench import scale_case_mapping
     from drill_sim_ros.core.case import case_from_mapping, load_case_mapping
+    from drill_sim_ros.core.case_scaling import scale_case_mapping
 
     _check_unknown(data, _TOP_KEYS, source, "")
     name = data.get("name", default_name)

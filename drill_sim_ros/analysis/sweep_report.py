@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 from drill_sim_ros.sweep.results import lookup
 
 if TYPE_CHECKING:
-    from drill_sim_ros.sweep.runner import SweepOutcome
+    from drill_sim_ros.sweep.results import SweepOutcome
     from drill_sim_ros.sweep.spec import SweepSpec
 
 __all__ = ["axis_label", "factors", "write_report"]

@@ -1,7 +1,7 @@
 """Time-step convergence study: rerun a case at successively smaller dt and compare indicators.
 
 :func:`run_convergence` runs the same case at each time step of ``dts`` (default dt, dt/2, dt/4)
-with :func:`~drill_sim_ros.headless.run_headless` (no bag), over the same duration and the same
+with :func:`~drill_sim_ros.app.headless.run_headless` (no bag), over the same duration and the same
 statistics window (reset at ``settle_s``, same rule as ``drill-sim simulate``), and compares
 between successive refinements:
 
@@ -27,9 +27,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING, Any
 
+from drill_sim_ros.app.headless import default_settle_s, run_headless
 from drill_sim_ros.core.errors import CaseError, SolverDivergedError
 from drill_sim_ros.core.statistics import G_M_S2, RunStatistics
-from drill_sim_ros.headless import default_settle_s, run_headless
 
 if TYPE_CHECKING:
     from drill_sim_ros.core.case import Case

@@ -51,7 +51,7 @@ from numpy.typing import NDArray
 from drill_sim_ros.sweep.results import lookup
 
 if TYPE_CHECKING:
-    from drill_sim_ros.bag.report import BagSeries
+    from drill_sim_ros.analysis.bag_report import BagSeries
     from drill_sim_ros.sweep.spec import SweepSpec
 
 __all__ = [
@@ -308,7 +308,7 @@ def load_points(
     load_bags: bool = True,
 ) -> list[StudyPoint]:
     """The ``ok`` points of a sweep with their factors and (when recorded) bag series."""
-    from drill_sim_ros.bag.report import load_series
+    from drill_sim_ros.analysis.bag_report import load_series
     from drill_sim_ros.core.errors import BagError
 
     sweep_dir = Path(sweep_dir)

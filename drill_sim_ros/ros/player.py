@@ -26,8 +26,8 @@ from typing import Any
 from rosbags.interfaces import Qos, QosDurability, QosReliability
 
 from drill_sim_ros.bag.reader import damaged_message, open_raw
-from drill_sim_ros.bag.recorder import message_class, ros_context, stop_signals
 from drill_sim_ros.core.errors import BagError
+from drill_sim_ros.ros.recorder import message_class, ros_context, stop_signals
 
 __all__ = ["DEFAULT_CLOCK_HZ", "PlayResult", "play", "qos_to_rclpy"]
 

@@ -1,0 +1,141 @@
+"""Solver benchmark: pure stepping cost of a case, without any bag or telemetry output.
+
+:func:`run_bench` builds the simulation, runs an untimed warm-up of :data:`WARMUP_STEPS` steps
+(numba JIT compilation, first factorisation), then times ``duration_s`` of stepping with
+``time.perf_counter`` via ``sim.advance`` in chunks of :data:`CHUNK_STEPS`. With ``repeats > 1``
+the simulation is reset to its static initial state (untimed), warmed up again and re-timed, so
+every repeat covers the same physics; the reported numbers are the median over repeats.
+
+:func:`~drill_sim_ros.core.case_scaling.scale_string_length` builds the half-length /
+double-length benchmark cases (cost per step must grow linearly with the number of elements).
+"""
+
+from __future__ import annotations
+
+import math
+import resource
+import statistics as _stats
+import time
+from typing import TYPE_CHECKING, Any
+
+from drill_sim_ros.core.simulation import Simulation
+
+if TYPE_CHECKING:
+    from drill_sim_ros.core.case import Case
+
+__all__ = [
+    "CHUNK_STEPS",
+    "WARMUP_STEPS",
+    "peak_rss_mb",
+    "run_bench",
+]
+
+WARMUP_STEPS = 200
+"""Untimed steps before timing (JIT warm-up)."""
+
+CHUNK_STEPS = 1000
+"""Steps per ``sim.advance`` call while timing."""
+
+
+def peak_rss_mb() -> float:
+    """Peak resident set size of this process so far (MiB; Linux ``ru_maxrss`` is in KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _time_steps(sim: Simulation, n_steps: int) -> float:
+    """Advance ``n_steps`` in chunks and return the wall time (s)."""
+    t0 = time.perf_counter()
+    left = n_steps
+    while left > 0:
+        k = min(CHUNK_STEPS, left)
+        sim.advance(k)
+        left -= k
+    return time.perf_counter() - t0
+
+
+def run_bench(
+    case: Case,
+    duration_s: float = 2.0,
+    rpm: float | None = None,
+    wob_n: float | None = None,
+    repeats: int = 1,
+    settle_s: float = 0.0,
+) -> dict[str, Any]:
+    """Time pure solver stepping of a case.
+
+    With ``settle_s`` > 0 the run first advances (untimed) to that sim time — past the
+    start-up, so the bit is drilling — and the repeats are consecutive windows after it;
+    otherwise each repeat restarts from the static state.
+
+    Args:
+        case: the case.
+        duration_s: simulated time per timed repeat (s), rounded to whole steps.
+        rpm: surface speed setpoint (rev/min); ``None`` uses ``case.operation.rpm``.
+        wob_n: weight-on-bit setpoint (N); ``None`` uses ``case.operation.wob_n``.
+        repeats: timed repeats (≥ 1).
+        settle_s: untimed sim time before the first timed window (s).
+
+    Returns:
+        ``rtf`` (median real-time factor, sim s per wall s), ``us_per_step`` (median wall µs per
+        step), ``dt_s`` (s), ``dofs``, ``nodes``, ``steps`` (timed steps per repeat),
+        ``sim_time_s`` (per repeat), ``wall_s`` (median wall time per repeat), ``setup_s``
+        (build + static equilibrium, s), ``peak_rss_mb`` (MiB), ``case``, ``rpm``, ``wob_n``,
+        ``repeats``, ``rtf_runs`` and ``us_per_step_runs`` (per repeat), ``median_rtf``.
+
+    Raises:
+        ValueError: if ``duration_s`` is not positive or ``repeats`` < 1.
+        SolverDivergedError: if the solver diverges.
+    """
+    if not (math.isfinite(duration_s) and duration_s > 0.0):
+        raise ValueError(f"duration must be a positive number of seconds, got {duration_s}")
+    if repeats < 1:
+        raise ValueError(f"repeats must be >= 1, got {repeats}")
+    rpm_v = float(case.operation.rpm if rpm is None else rpm)
+    wob_v = float(case.operation.wob_n if wob_n is None else wob_n)
+
+    t0 = time.perf_counter()
+    sim = Simulation(case)
+    setup_s = time.perf_counter() - t0
+    dt_ns = int(sim.dt_ns)
+    n_steps = max(1, (round(duration_s * 1e9) + dt_ns // 2) // dt_ns)
+
+    walls: list[float] = []
+    iterations: list[float] = []
+    settle_steps = round(settle_s * 1e9) // dt_ns
+    if settle_steps > 0:
+        sim.set_setpoints(rpm=rpm_v, wob_n=wob_v)
+        sim.advance(settle_steps)
+    for k in range(repeats):
+        if settle_steps <= 0:
+            if k > 0:
+                sim.reset()
+            sim.set_setpoints(rpm=rpm_v, wob_n=wob_v)
+            sim.advance(WARMUP_STEPS)
+        before = getattr(sim, "total_iterations", 0)
+        walls.append(_time_steps(sim, n_steps))
+        iterations.append((getattr(sim, "total_iterations", 0) - before) / n_steps)
+
+    sim_time_s = n_steps * dt_ns * 1e-9
+    rtf_runs = [sim_time_s / w if w > 0.0 else math.inf for w in walls]
+    us_runs = [w / n_steps * 1e6 for w in walls]
+    median_rtf = float(_stats.median(rtf_runs))
+    return {
+        "mean_newton_iterations": float(_stats.mean(iterations)),
+        "rtf": median_rtf,
+        "us_per_step": float(_stats.median(us_runs)),
+        "dt_s": float(sim.dt_s),
+        "dofs": int(sim.n_dofs),
+        "nodes": int(sim.n_nodes),
+        "steps": n_steps,
+        "sim_time_s": sim_time_s,
+        "wall_s": float(_stats.median(walls)),
+        "setup_s": setup_s,
+        "peak_rss_mb": peak_rss_mb(),
+        "case": str(case.name),
+        "rpm": rpm_v,
+        "wob_n": wob_v,
+        "repeats": repeats,
+        "rtf_runs": rtf_runs,
+        "us_per_step_runs": us_runs,
+        "median_rtf": median_rtf,
+    }

@@ -1,0 +1,74 @@
+"""numba's on-disk kernel cache: kept consistent with the sources, and filled once.
+
+numba keys each cache entry on its own source file only, so a kernel that calls kernels of
+other modules (the fused step, the rig loop) would keep a stale compiled copy of them after
+they change. :func:`refresh_kernel_cache` therefore hashes the sources of all kernel modules
+(those that use ``numba.njit``) and drops the cached kernels when the hash differs from the
+one stored beside them. Nothing happens at import.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from pathlib import Path
+
+__all__ = ["refresh_kernel_cache", "warm_up_kernels"]
+
+_refreshed = False
+
+
+def refresh_kernel_cache() -> None:
+    """Drop numba's cached kernels of this package when any kernel module's source changed.
+
+    Idempotent and cheap (hashes the kernel modules' sources once per process); called by
+    :class:`~.simulation.Simulation` before its first kernel call and by
+    :func:`warm_up_kernels`. A read-only install is left alone (numba then uses its own user
+    cache directory).
+    """
+    global _refreshed
+    if _refreshed:
+        return
+    _refreshed = True
+    here = Path(__file__).resolve().parent
+    digest = hashlib.sha1()
+    # Every module that defines a kernel (found, not listed: a new one cannot be forgotten).
+    for path in sorted(here.glob("*.py")):
+        source = path.read_bytes()
+        if b"numba.njit" in source:
+            digest.update(path.name.encode() + source)
+    cache = here / "__pycache__"
+    stamp = cache / "kernel_sources.sha1"
+    token = digest.hexdigest()
+    try:
+        if stamp.exists() and stamp.read_text(encoding="ascii") == token:
+            return
+        cache.mkdir(exist_ok=True)
+        for stale in (*cache.glob("*.nbi"), *cache.glob("*.nbc")):
+            stale.unlink(missing_ok=True)
+        stamp.write_text(token, encoding="ascii")
+    except OSError:  # read-only install: numba then uses its own user cache directory
+        return
+
+
+def warm_up_kernels() -> float:
+    """Load numba's cached machine code for the step kernels, compiling it if there is none.
+
+    Builds the default case shortened to 30 % and steps it twice: the kernels' argument types
+    are the full case's, so every later simulation finds them compiled, at a fraction of the
+    full case's model build and static solve. A fresh install compiles for ≈ 25 s once.
+
+    Returns:
+        Wall time spent (s).
+    """
+    from .case import case_from_mapping, load_case_mapping
+    from .case_scaling import scale_case_mapping
+    from .simulation import Simulation
+
+    refresh_kernel_cache()
+    t0 = time.perf_counter()
+    small = case_from_mapping(scale_case_mapping(load_case_mapping(None), 0.3), "warm-up")
+    sim = Simulation(small)
+    sim.set_setpoints(rpm=60.0, wob_n=40000.0)
+    sim.advance(2)
+    return time.perf_counter() - t0

@@ -1,0 +1,42 @@
+"""A free bit end (``bit: {type: off_bottom}``): no rock, no forces."""
+
+from __future__ import annotations
+
+from .bit_model import BitForces, BitKinematics, BitState, EvaluateByForces
+
+__all__ = ["OffBottomBit"]
+
+
+class OffBottomBit(EvaluateByForces):
+    """A free bit end: no rock, no forces."""
+
+    blade_count = 0
+    _c4 = 0.0
+
+    def initial_state(self, hole_depth_m: float, kin: BitKinematics, step: int) -> BitState:
+        """No rock: the hole depth is only reported."""
+        return BitState(hole_depth_m=hole_depth_m, max_angle_rad=kin.angle_rad)
+
+    def set_c4(self, c4: float) -> None:
+        """Nothing to scale."""
+        self._c4 = c4
+
+    def forces(self, state: BitState, kin: BitKinematics) -> BitForces:
+        """No forces."""
+        return BitForces(0.0, 0.0, 0.0, (), False)
+
+    def commit(
+        self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float
+    ) -> BitState:
+        """Nothing to remember."""
+        return state
+
+    def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
+        """A free bit is never stuck by rock."""
+        return False
+
+    def tangent(
+        self, state: BitState, kin: BitKinematics, forces: BitForces, c4: float
+    ) -> tuple[float, float, float, float]:
+        """No forces, no tangent."""
+        return (0.0, 0.0, 0.0, 0.0)
