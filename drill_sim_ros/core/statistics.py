@@ -14,6 +14,8 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from .units import G_M_S2
+
 __all__ = [
     "G_M_S2",
     "SHOCK_THRESHOLDS_G",
@@ -23,8 +25,6 @@ __all__ = [
     "stick_slip_severity",
 ]
 
-G_M_S2 = 9.80665
-"""Standard gravity (m/s²), used to express accelerations in g (ISO 80000-3)."""
 
 SHOCK_THRESHOLDS_G: tuple[float, ...] = (5.0, 10.0, 25.0)
 """Lateral shock thresholds (g) counted per point; 25 g is a common MWD shock level."""
