@@ -29,21 +29,24 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from drill_sim_ros.commands.common import (
+    EXIT_DIVERGED,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_USAGE,
+)
+from drill_sim_ros.commands.common import error as _err
 from drill_sim_ros.commands.common import nonnegative_float as _nonnegative_float
 from drill_sim_ros.commands.common import positive_float as _positive_float
 from drill_sim_ros.commands.common import positive_int as _positive_int
 from drill_sim_ros.core.errors import CaseError, DrillSimError, SolverDivergedError
+from drill_sim_ros.core.units import kn_to_n
 
 __all__ = ["DEFAULT_BAG_DIR", "build_parser", "default_bag_path", "main"]
 
 PROG = "drill-sim"
 DEFAULT_BAG_DIR = "bags"
 """Parent directory of bags written without ``--bag``."""
-
-EXIT_OK = 0
-EXIT_USAGE = 2
-EXIT_DIVERGED = 3
-EXIT_INTERRUPTED = 130
 
 
 def default_bag_path(now: datetime | None = None) -> Path:
@@ -250,7 +253,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _wob_n(args: argparse.Namespace) -> float | None:
     """The WOB setpoint in N from ``--wob`` (N) or ``--wob-kn`` (kN)."""
     if args.wob_kn is not None:
-        return float(args.wob_kn) * 1e3
+        return kn_to_n(float(args.wob_kn))
     return None if args.wob is None else float(args.wob)
 
 
@@ -258,10 +261,6 @@ def _load(path: str | None) -> Any:
     from drill_sim_ros.core.case import load_case
 
     return load_case(path)
-
-
-def _err(message: str) -> None:
-    print(f"{PROG}: error: {message}", file=sys.stderr)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:

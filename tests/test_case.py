@@ -18,6 +18,7 @@ from drill_sim_ros.core.case import (
     default_case_text,
     load_case,
     load_case_mapping,
+    parse_telemetry_points,
 )
 from drill_sim_ros.core.errors import (
     BagError,
@@ -54,7 +55,7 @@ def test_default_case_loads_with_the_paper_values() -> None:
     assert case.gravity_m_s2 == 9.81
     assert case.well.hole_diameter_m == 0.165
     assert case.well.survey.total_depth_m == 2175.0
-    # Paper Table 1, with the Young's modulus typo corrected (MODEL.md §2).
+    # Paper Table 1, with the Young's modulus typo corrected (docs/model.md, Drill string).
     assert case.string.material.youngs_modulus_pa == 2.1e11
     assert case.string.material.shear_modulus_pa == pytest.approx(2.1e11 / 2.6)
     assert [s.name for s in case.string.sections] == [
@@ -233,6 +234,43 @@ def test_telemetry_point_needs_exactly_one_position() -> None:
     with pytest.raises(CaseError) as info:
         case_from_mapping(mapping, SOURCE)
     assert info.value.key == "telemetry.points[0]"
+
+
+BAD_POINT_NAMES: list[Any] = ["1x", "_a", "", "md 1000", "md-1000", "md1000\n", "mdä", 12]
+"""Names a telemetry point may not have: a ROS topic token is letters, digits and ``_``,
+starting with a letter (docs/topics.md); a trailing newline must not slip past ``$``.
+tests/test_node_config.py refuses the same list through a msg_config."""
+
+
+@pytest.mark.parametrize("name", BAD_POINT_NAMES)
+def test_bad_telemetry_point_names_are_refused_in_a_case(name: Any) -> None:
+    mapping = _set(_raw(), "telemetry.points[1].name", name)
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(mapping, SOURCE)
+    assert info.value.key == "telemetry.points[1].name"
+    with pytest.raises(CaseError) as direct:
+        parse_telemetry_points([{"name": name, "md_m": 5.0}], "pts.yaml", "points")
+    assert (direct.value.source, direct.value.key) == ("pts.yaml", "points[0].name")
+    assert direct.value.message == info.value.message
+
+
+def test_telemetry_point_parser_checks_the_string_only_when_known() -> None:
+    raw = [{"name": "deep", "md_m": 3000.0}, {"name": "near_bit", "above_bit_m": 2.5}]
+    points = parse_telemetry_points(raw, "pts.yaml", "points")
+    assert [(p.name, p.md_m, p.above_bit_m) for p in points] == [
+        ("deep", 3000.0, None),
+        ("near_bit", None, 2.5),
+    ]
+    with pytest.raises(CaseError) as info:
+        parse_telemetry_points(raw, "pts.yaml", "points", string_length_m=2175.0)
+    assert info.value.key == "points[0].md_m"
+    assert "within the string [0, 2175] m" in info.value.message
+    with pytest.raises(CaseError) as info:
+        parse_telemetry_points([{"name": "up", "md_m": -1.0}], "pts.yaml", "points")
+    assert info.value.key == "points[0].md_m"
+    with pytest.raises(CaseError) as info:
+        parse_telemetry_points({"name": "a"}, "pts.yaml", "points")
+    assert info.value.key == "points"
 
 
 def _pdc_with_cutters(cutters: list[dict[str, float]]) -> dict[str, object]:

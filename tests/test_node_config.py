@@ -10,6 +10,7 @@ from typing import Any
 import pytest
 import yaml
 
+from drill_sim_ros.core.case import apply_overrides, case_from_mapping, load_case_mapping
 from drill_sim_ros.core.errors import CaseError
 from drill_sim_ros.ros.msg_config import (
     CHANNELS,
@@ -89,6 +90,26 @@ def test_bad_config_is_refused_with_the_key_named(change: dict[str, Any], key: s
         msg_config_from_mapping(_with(change), "cfg.yaml")
     assert info.value.source == "cfg.yaml"
     assert info.value.key == key, info.value
+
+
+# The names tests/test_case.py refuses in a case file (a ROS topic token is letters, digits and
+# _, starting with a letter; docs/topics.md): both files go through one parser.
+BAD_POINT_NAMES: list[Any] = ["1x", "_a", "", "md 1000", "md-1000", "md1000\n", "mdä", 12]
+
+
+@pytest.mark.parametrize("name", BAD_POINT_NAMES)
+def test_msg_config_refuses_the_bad_point_names_a_case_refuses(name: Any) -> None:
+    mapping = _with(
+        {"telemetry_points": [{"name": "ok", "md_m": 3.0}, {"name": name, "md_m": 4.0}]}
+    )
+    with pytest.raises(CaseError) as info:
+        msg_config_from_mapping(mapping, "cfg.yaml")
+    assert (info.value.source, info.value.key) == ("cfg.yaml", "telemetry_points[1].name")
+    case_mapping = apply_overrides(load_case_mapping(None), {"telemetry.points[1].name": name})
+    with pytest.raises(CaseError) as in_case:
+        case_from_mapping(case_mapping, "case.yaml")
+    assert in_case.value.key == "telemetry.points[1].name"
+    assert info.value.message == in_case.value.message
 
 
 def test_rate_above_the_solver_rate_is_refused() -> None:

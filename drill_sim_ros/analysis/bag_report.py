@@ -44,7 +44,8 @@ from drill_sim_ros.bag.messages import (
 )
 from drill_sim_ros.bag.reader import open_raw, read_bag
 from drill_sim_ros.core.errors import BagError, CaseError
-from drill_sim_ros.core.statistics import G_M_S2
+from drill_sim_ros.core.statistics import stick_slip_severity
+from drill_sim_ros.core.units import G_M_S2, M_S_TO_M_H, RPM_PER_RAD_S
 
 __all__ = ["FIGURES", "BagSeries", "ReportResult", "default_output", "load_series", "write_report"]
 
@@ -66,7 +67,6 @@ _SERIES_TOPICS = (
     TOPIC_SURFACE_WRENCH,
     TOPIC_SETPOINT_APPLIED,
 )
-_RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 _DPI = 110
 FloatArray = NDArray[np.float64]
 
@@ -276,13 +276,11 @@ def _indicators(
         v = tw.array("v")[w]
         mean = _mean(omega)
         bit["speed_rpm"] = {
-            "min": _min(omega) * _RAD_S_TO_RPM,
-            "mean": mean * _RAD_S_TO_RPM,
-            "max": _max(omega) * _RAD_S_TO_RPM,
+            "min": _min(omega) * RPM_PER_RAD_S,
+            "mean": mean * RPM_PER_RAD_S,
+            "max": _max(omega) * RPM_PER_RAD_S,
         }
-        bit["stick_slip_severity"] = (
-            (_max(omega) - _min(omega)) / (2.0 * mean) if mean > 0.0 else math.nan
-        )
+        bit["stick_slip_severity"] = stick_slip_severity(_min(omega), _max(omega), mean)
         bit["axial_velocity_m_s"] = {"mean": _mean(v), "rms": _rms(v), "max_abs": _max(np.abs(v))}
     if series.has(TOPIC_BIT_WRENCH):
         wr = series.topics[TOPIC_BIT_WRENCH]
@@ -301,11 +299,13 @@ def _indicators(
         w = _window(st.time(), start_s)
         on = st.array("on_bottom")[w] > 0.5
         stuck = st.array("stuck")[w] > 0.5
-        bit["mean_rop_m_h"] = _mean(st.array("rop_m_s")[w]) * 3600.0
+        bit["mean_rop_m_h"] = _mean(st.array("rop_m_s")[w]) * M_S_TO_M_H
         hole = st.array("hole_depth_m")[w]
         tt = st.time()[w]
         if hole.size >= 2 and tt[-1] > tt[0]:
-            bit["rop_from_hole_depth_m_h"] = float((hole[-1] - hole[0]) / (tt[-1] - tt[0])) * 3600
+            bit["rop_from_hole_depth_m_h"] = (
+                float((hole[-1] - hole[0]) / (tt[-1] - tt[0])) * M_S_TO_M_H
+            )
         bit["stuck_fraction"] = float(np.mean(stuck)) if stuck.size else math.nan
         bit["off_bottom_fraction"] = float(np.mean(~on)) if on.size else math.nan
         # Bounces: on → off bottom transitions after first tagging bottom (as the solver counts).
@@ -325,7 +325,7 @@ def _indicators(
     if series.has(TOPIC_SURFACE_TWIST):
         st2 = series.topics[TOPIC_SURFACE_TWIST]
         w = _window(st2.time(), start_s)
-        surface["mean_top_drive_rpm"] = _mean(st2.array("w")[w]) * _RAD_S_TO_RPM
+        surface["mean_top_drive_rpm"] = _mean(st2.array("w")[w]) * RPM_PER_RAD_S
     if series.has(TOPIC_SETPOINT_APPLIED):
         sp = series.topics[TOPIC_SETPOINT_APPLIED]
         surface["final_setpoint"] = {
@@ -549,7 +549,7 @@ def _figures(
     panels: list[tuple[str, FloatArray, list[tuple[FloatArray, str, str]]]] = []
     if series.has(TOPIC_BIT_TWIST):
         tw = series.topics[TOPIC_BIT_TWIST]
-        lines = [(tw.array("w") * _RAD_S_TO_RPM, "bit", "tab:blue")]
+        lines = [(tw.array("w") * RPM_PER_RAD_S, "bit", "tab:blue")]
         panels.append(("bit speed (rpm)", tw.time(), lines))
         panels.append(("axial velocity (m/s)", tw.time(), [(tw.array("v"), "bit", "tab:green")]))
     if series.has(TOPIC_BIT_DEPTH_OF_CUT):
@@ -568,7 +568,7 @@ def _figures(
                 st = series.topics[TOPIC_SURFACE_TWIST]
                 ax.plot(
                     st.time(),
-                    st.array("w") * _RAD_S_TO_RPM,
+                    st.array("w") * RPM_PER_RAD_S,
                     lw=0.6,
                     color="0.4",
                     ls="--",

@@ -48,6 +48,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from drill_sim_ros.core.units import G_M_S2, N_PER_KN, RPM_PER_RAD_S, n_to_kn
 from drill_sim_ros.sweep.results import lookup
 
 if TYPE_CHECKING:
@@ -68,8 +69,6 @@ __all__ = [
     "write_studies",
 ]
 
-G = 9.80665
-_RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 _DPI = 100
 
 FACTOR_KEYS = {
@@ -182,7 +181,7 @@ def point_factors(result: Mapping[str, Any], base_mapping: Mapping[str, Any]) ->
     eps = get(FACTOR_KEYS["rock"])
     return {
         "rpm": get(FACTOR_KEYS["rpm"]),
-        "wob": get(FACTOR_KEYS["wob"]) * 1e-3,
+        "wob": n_to_kn(get(FACTOR_KEYS["wob"])),
         "rock": eps / base_eps if base_eps > 0 else math.nan,
         "build": get(FACTOR_KEYS["build"]),
     }
@@ -258,7 +257,7 @@ def bag_indicators(series: BagSeries, start_s: float) -> dict[str, float]:
     if series.has(TOPIC_BIT_TWIST):
         tw = series.topics[TOPIC_BIT_TWIST]
         w = _window(tw.time(), start_s)
-        m, s, _, _ = _stats(tw.array("w")[w] * _RAD_S_TO_RPM)
+        m, s, _, _ = _stats(tw.array("w")[w] * RPM_PER_RAD_S)
         out["bit_rpm_std"] = s
         out["bit_rpm_cv"] = s / m if m > 0 else math.nan
         m, s, lo, hi = _stats(tw.array("v")[w])
@@ -278,7 +277,7 @@ def bag_indicators(series: BagSeries, start_s: float) -> dict[str, float]:
     if series.has(TOPIC_BIT_WRENCH):
         wr = series.topics[TOPIC_BIT_WRENCH]
         w = _window(wr.time(), start_s)
-        m, s, _, _ = _stats(wr.array("fx")[w] * 1e-3)
+        m, s, _, _ = _stats(wr.array("fx")[w] / N_PER_KN)
         out["wob_bit_std_kn"] = s
         out["wob_bit_cv"] = s / m if m > 0 else math.nan
         m, s, _, _ = _stats(wr.array("tx")[w])
@@ -707,7 +706,9 @@ class _Plotter:
                 if imu is not None and imu.t:
                     t = imu.time()
                     w = _window(t, self.start_s)
-                    tt, ay, az = _decimate(t[w], imu.array("ay")[w] / G, imu.array("az")[w] / G)
+                    tt, ay, az = _decimate(
+                        t[w], imu.array("ay")[w] / G_M_S2, imu.array("az")[w] / G_M_S2
+                    )
                     ax.plot(tt, ay, lw=0.4, color="tab:blue", label="y (high side)")
                     ax.plot(tt, az, lw=0.4, color="tab:orange", alpha=0.8, label="z")
                 ax.grid(True, lw=0.3)
@@ -759,7 +760,7 @@ class _Plotter:
                 tw = s.topics[TOPIC_BIT_TWIST]
                 t = tw.time()
                 w = _window(t, self.start_s)
-                tt, om, v = _decimate(t[w], tw.array("w")[w] * _RAD_S_TO_RPM, tw.array("v")[w])
+                tt, om, v = _decimate(t[w], tw.array("w")[w] * RPM_PER_RAD_S, tw.array("v")[w])
                 axes[0][j].plot(tt, om, lw=0.5, color="tab:blue", label="bit")
                 axes[1][j].plot(tt, v, lw=0.5, color="tab:green")
                 axes[1][j].axhline(0.0, color="0.3", lw=0.5)
@@ -767,7 +768,7 @@ class _Plotter:
                 st = s.topics[TOPIC_SURFACE_TWIST]
                 t = st.time()
                 w = _window(t, self.start_s)
-                tt, om = _decimate(t[w], st.array("w")[w] * _RAD_S_TO_RPM)
+                tt, om = _decimate(t[w], st.array("w")[w] * RPM_PER_RAD_S)
                 axes[0][j].plot(tt, om, lw=0.6, ls="--", color="0.4", label="top drive")
             if s.has(TOPIC_BIT_DEPTH_OF_CUT):
                 dc = s.topics[TOPIC_BIT_DEPTH_OF_CUT]

@@ -20,13 +20,12 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from drill_sim_ros.commands.common import EXIT_OK
 from drill_sim_ros.commands.common import nonnegative_float as _nonnegative
 from drill_sim_ros.commands.common import positive_float as _positive
 from drill_sim_ros.core.errors import BagError, DrillSimError
 
 __all__ = ["register"]
-
-EXIT_OK = 0
 
 
 def register(subparsers: Any) -> None:

@@ -9,6 +9,8 @@ import sys
 __all__ = [
     "EXIT_DIVERGED",
     "EXIT_INTERRUPTED",
+    "EXIT_NOT_COMPLETED",
+    "EXIT_NO_NODE",
     "EXIT_OK",
     "EXIT_POINTS_FAILED",
     "EXIT_USAGE",
@@ -20,13 +22,21 @@ __all__ = [
 ]
 
 EXIT_OK = 0
+"""Success."""
 EXIT_WORKER_DIED = 1
 """A sweep worker process died (finished points are kept)."""
+EXIT_NO_NODE = 1
+"""``drill-sim setpoint``: no node subscribed to the setpoint topics in time (nothing sent)."""
+EXIT_NOT_COMPLETED = 1
+"""``drill-sim node-bench``: the node did not finish its run cleanly."""
 EXIT_USAGE = 2
+"""Invalid input: argparse errors and any ``DrillSimError`` (one error line, no traceback)."""
 EXIT_DIVERGED = 3
+"""The solver diverged (a partial bag is closed and readable)."""
 EXIT_POINTS_FAILED = 3
 """A sweep finished but some of its points failed (diverged): the same code as a divergence."""
 EXIT_INTERRUPTED = 130
+"""Interrupted by Ctrl-C (128 + SIGINT, the shell's convention)."""
 
 
 def _number(text: str) -> float:

@@ -13,6 +13,7 @@ import json
 import sys
 from typing import Any
 
+from drill_sim_ros.commands.common import EXIT_NOT_COMPLETED, EXIT_OK
 from drill_sim_ros.commands.common import nonnegative_float as _nonnegative
 from drill_sim_ros.commands.common import positive_float as _positive
 from drill_sim_ros.ros.environment import isolate_ros_environment
@@ -97,7 +98,7 @@ def _cmd_node_bench(args: argparse.Namespace) -> int:
         f"solver {r['solver_us_per_step']:.1f} us, publishing {r['publish_us_per_step']:.1f} us"
     )
     print(json.dumps(r, allow_nan=True))
-    return 0 if r["completed"] else 1
+    return EXIT_OK if r["completed"] else EXIT_NOT_COMPLETED
 
 
 def register(subparsers: Any) -> None:

@@ -14,16 +14,21 @@ range), like the node.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from typing import Any
 
+from drill_sim_ros.commands.common import (
+    EXIT_DIVERGED,
+    EXIT_INTERRUPTED,
+    EXIT_NO_NODE,
+    EXIT_OK,
+    EXIT_USAGE,
+)
+from drill_sim_ros.commands.common import error as _err
 from drill_sim_ros.commands.common import nonnegative_float as _nonnegative
+from drill_sim_ros.core.units import kn_to_n
 
 __all__ = ["register", "send_setpoints"]
-
-PROG = "drill-sim"
-EXIT_NO_NODE = 1
 
 
 def _positive(text: str) -> float:
@@ -31,10 +36,6 @@ def _positive(text: str) -> float:
     if value <= 0.0:
         raise argparse.ArgumentTypeError(f"must be positive, got {text!r}")
     return value
-
-
-def _err(message: str) -> None:
-    print(f"{PROG}: error: {message}", file=sys.stderr)
 
 
 def send_setpoints(
@@ -115,23 +116,23 @@ def send_setpoints(
 
 
 def _cmd_setpoint(args: argparse.Namespace) -> int:
-    wob = args.wob if args.wob_kn is None else args.wob_kn * 1e3
+    wob = args.wob if args.wob_kn is None else kn_to_n(args.wob_kn)
     if args.schedule is not None:
         if args.rpm is not None or wob is not None:
             _err("give either --schedule or --rpm / --wob, not both")
-            return 2
+            return EXIT_USAGE
         from drill_sim_ros.ros.schedule import load_schedule
 
         rows = [(r.time_s, r.rpm, r.wob_n) for r in load_schedule(args.schedule)]
     else:
         if args.rpm is None and wob is None:
             _err("give --rpm and/or --wob (or --wob-kn), or --schedule FILE")
-            return 2
+            return EXIT_USAGE
         rows = [(0.0, args.rpm, wob)]
     ok = send_setpoints(
         rows, rpm_topic=args.rpm_topic, wob_topic=args.wob_topic, timeout_s=args.timeout
     )
-    return 0 if ok else EXIT_NO_NODE
+    return EXIT_OK if ok else EXIT_NO_NODE
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -153,13 +154,13 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
             print(format_summary(partial))
         _err(f"{err}; bag closed: {getattr(partial, 'bag_path', None)}")
-        return 3
+        return EXIT_DIVERGED
     print(text)
     print(
         f"bag: {summary.bag_path}  (ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID')}, "
         f"ROS_AUTOMATIC_DISCOVERY_RANGE={os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE')})"
     )
-    return 130 if summary.interrupted else 0
+    return EXIT_INTERRUPTED if summary.interrupted else EXIT_OK
 
 
 def register(subparsers: Any) -> None:

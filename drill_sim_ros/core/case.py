@@ -39,6 +39,7 @@ from drill_sim_ros.core.survey import (
 from drill_sim_ros.core.units import dt_to_ns
 
 __all__ = [
+    "POINT_NAME",
     "BitConfig",
     "Case",
     "ContactConfig",
@@ -65,13 +66,16 @@ __all__ = [
     "load_case",
     "load_case_mapping",
     "override_case",
+    "parse_telemetry_points",
 ]
 
 _DEFAULT_RESOURCE = "default_case.yaml"
 
-# Telemetry point names become ROS topic tokens and frame ids (borehole_<name>); a topic token
-# must not start with a digit, so names start with a letter.
-_POINT_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+POINT_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+"""What a telemetry point name must fully match (``POINT_NAME.fullmatch``).
+
+Names become ROS topic tokens and frame ids (``borehole_<name>``); a topic token must not
+start with a digit, so names start with a letter."""
 
 
 # ------------------------------------------------------------------------------ dataclasses
@@ -1185,31 +1189,51 @@ def _operation(
     )
 
 
-def _telemetry(
-    value: object, source: str, string_length_m: float
+def parse_telemetry_points(
+    value: object, source: str, key_prefix: str, string_length_m: float | None = None
 ) -> tuple[TelemetryPointConfig, ...]:
-    fields = _Fields(value, source, "telemetry", ("points",))
-    raw_points = fields.raw("points")
-    if raw_points is None:
-        return ()
-    if isinstance(raw_points, (str, bytes)) or not isinstance(raw_points, Sequence):
-        raise fields.error("points", f"must be a list, got {_describe(raw_points)}")
+    """Validate a list of telemetry points: the one parser of case files and msg_configs.
+
+    Each entry is ``{name, md_m}`` or ``{name, above_bit_m}``. Names are unique, letters,
+    digits and ``_``, starting with a letter (:data:`POINT_NAME`); exactly one position is
+    given, a finite distance (m) ≥ 0 and, when the string length is known, within the string.
+
+    Args:
+        value: the parsed YAML list.
+        source: file (or label) named in errors.
+        key_prefix: dotted key of the list in that file (``telemetry.points``,
+            ``telemetry_points``); errors name ``<key_prefix>[i].<field>``.
+        string_length_m: total string length (m) the positions must lie within, or None
+            when the string is not known yet (only ≥ 0 is checked).
+
+    Returns:
+        The points in file order (empty for an empty list).
+
+    Raises:
+        CaseError: not a list, an entry not a mapping, an unknown / missing key, a bad or
+            duplicate name, no or both positions, a position outside the string.
+    """
+    if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+        raise CaseError(source, key_prefix, f"must be a list, got {_describe(value)}")
     points: list[TelemetryPointConfig] = []
-    for i, raw in enumerate(raw_points):
-        key = f"telemetry.points[{i}]"
+    for i, raw in enumerate(value):
+        key = f"{key_prefix}[{i}]"
         point = _Fields(raw, source, key, ("name",), ("md_m", "above_bit_m"))
         name = point.string("name")
-        if not _POINT_NAME.match(name):
-            msg = f"{name!r}: use letters, digits and _, starting with a letter"
+        if not POINT_NAME.fullmatch(name):
+            msg = f"must be letters, digits and _, starting with a letter, got {name!r}"
             raise point.error("name", msg)
         if any(other.name == name for other in points):
             raise point.error("name", f"duplicate telemetry point name {name!r}")
         if point.has("md_m") == point.has("above_bit_m"):
             raise CaseError(source, key, "give exactly one of md_m / above_bit_m")
-        limit = f"must be within the string [0, {string_length_m:g}] m"
         position = "md_m" if point.has("md_m") else "above_bit_m"
         distance = point.number(position)
-        if not 0.0 <= distance <= string_length_m:
+        if string_length_m is None:
+            if distance < 0.0:
+                raise point.error(position, f"must be >= 0 m, got {distance:g}")
+        elif not 0.0 <= distance <= string_length_m:
+            limit = f"must be within the string [0, {string_length_m:g}] m"
             raise point.error(position, f"{limit}, got {distance:g}")
         points.append(
             TelemetryPointConfig(
@@ -1219,6 +1243,16 @@ def _telemetry(
             )
         )
     return tuple(points)
+
+
+def _telemetry(
+    value: object, source: str, string_length_m: float
+) -> tuple[TelemetryPointConfig, ...]:
+    fields = _Fields(value, source, "telemetry", ("points",))
+    raw_points = fields.raw("points")
+    if raw_points is None:
+        return ()
+    return parse_telemetry_points(raw_points, source, fields.path("points"), string_length_m)
 
 
 _TOP_LEVEL_REQUIRED = (

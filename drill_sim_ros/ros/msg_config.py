@@ -37,7 +37,7 @@ from typing import Any, Literal
 
 import yaml
 
-from drill_sim_ros.core.case import TelemetryPointConfig
+from drill_sim_ros.core.case import TelemetryPointConfig, parse_telemetry_points
 from drill_sim_ros.core.errors import CaseError
 
 __all__ = [
@@ -59,7 +59,6 @@ Durability = Literal["volatile", "transient_local"]
 _RELIABILITY: tuple[str, ...] = ("reliable", "best_effort")
 _DURABILITY: tuple[str, ...] = ("volatile", "transient_local")
 _MAX_DEPTH = 10_000
-_POINT_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 _TOPIC = re.compile(r"/?[A-Za-z][A-Za-z0-9_]*(/[A-Za-z][A-Za-z0-9_]*)*\Z")
 _POINT_PLACEHOLDER = "{point}"
 
@@ -463,39 +462,17 @@ def _channel(name: str, value: object, source: str) -> ChannelConfig | None:
 
 
 def _points(value: object, source: str) -> tuple[TelemetryPointConfig, ...] | None:
+    """The msg_config's telemetry points (the case's parser), or None to keep the case's.
+
+    The string is not known here: positions are checked against it when the node applies
+    them to its case.
+    """
     if value is None:
         return None
-    if isinstance(value, str | bytes) or not isinstance(value, Sequence):
-        raise CaseError(source, "telemetry_points", f"must be a list, got {_describe(value)}")
-    points: list[TelemetryPointConfig] = []
-    for i, raw in enumerate(value):
-        key = f"telemetry_points[{i}]"
-        fields = _mapping(raw, source, key, ("name", "md_m", "above_bit_m"))
-        name = fields.get("name")
-        if not isinstance(name, str) or not _POINT_NAME.match(name):
-            raise CaseError(
-                source,
-                f"{key}.name",
-                f"must be letters, digits and _, starting with a letter, got {_describe(name)}",
-            )
-        if any(p.name == name for p in points):
-            raise CaseError(source, f"{key}.name", f"duplicate telemetry point name {name!r}")
-        if ("md_m" in fields) == ("above_bit_m" in fields):
-            raise CaseError(source, key, "give exactly one of md_m / above_bit_m")
-        position = "md_m" if "md_m" in fields else "above_bit_m"
-        distance = _number(fields[position], source, f"{key}.{position}")
-        if distance < 0.0:
-            raise CaseError(source, f"{key}.{position}", f"must be >= 0 m, got {distance:g}")
-        points.append(
-            TelemetryPointConfig(
-                name=name,
-                md_m=distance if position == "md_m" else None,
-                above_bit_m=distance if position == "above_bit_m" else None,
-            )
-        )
+    points = parse_telemetry_points(value, source, "telemetry_points")
     if not points:
         raise CaseError(source, "telemetry_points", "must list at least one point (or be omitted)")
-    return tuple(points)
+    return points
 
 
 def msg_config_from_mapping(mapping: object, source: str = "<msg_config>") -> MsgConfig:

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from drill_sim_ros.core.units import acceleration_g, m_s_to_m_h, n_to_kn, rad_s_to_rpm
+
 if TYPE_CHECKING:
     from drill_sim_ros.app.headless import RunSummary
     from drill_sim_ros.sweep.spec import SweepSpec
@@ -33,9 +35,6 @@ __all__ = [
     "write_json_atomic",
     "write_table",
 ]
-
-G = 9.80665
-_RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 
 LEADING_COLUMNS = ("point_id", "name", "status", "reason")
 """First columns of the table; the swept keys follow, then the indicators."""
@@ -82,7 +81,7 @@ def _f(value: float) -> float | None:
 
 
 def indicators_from_summary(summary: RunSummary) -> dict[str, Any]:
-    """The indicators of MODEL.md §8 of one run as a flat, JSON-safe dict (units in names).
+    """A run's indicators (docs/model.md, Outputs): a flat, JSON-safe dict, units in names.
 
     Per telemetry point ``P`` (suffix ``@P``): ``md_m``, ``rms_lat_y_g``, ``rms_lat_z_g``,
     ``rms_lat_g`` (resultant √(y² + z²)), ``rms_axial_g``, ``peak_lat_g``, ``shocks_<T>g``,
@@ -103,32 +102,35 @@ def indicators_from_summary(summary: RunSummary) -> dict[str, Any]:
         "stuck_fraction": _f(st.stuck_fraction),
         "axial_stick_fraction": _f(st.axial_stick_fraction),
         "off_bottom_fraction": _f(st.off_bottom_fraction),
-        "rop_m_h": _f(st.mean_rop_m_s * 3600.0),
-        "wob_surface_kn": _f(st.mean_surface_wob_n / 1e3),
-        "wob_downhole_kn": _f(st.mean_wob_n / 1e3),
-        "tob_kn_m": _f(st.mean_tob_n_m / 1e3),
-        "surface_torque_kn_m": _f(st.mean_surface_torque_n_m / 1e3),
-        "hook_load_kn": _f(st.mean_hook_load_n / 1e3),
-        "bit_rpm_min": _f(st.bit_speed_min_rad_s * _RAD_S_TO_RPM),
-        "bit_rpm_mean": _f(st.bit_speed_mean_rad_s * _RAD_S_TO_RPM),
-        "bit_rpm_max": _f(st.bit_speed_max_rad_s * _RAD_S_TO_RPM),
-        "max_contact_force_kn": _f(st.max_contact_force_n / 1e3),
+        "rop_m_h": _f(m_s_to_m_h(st.mean_rop_m_s)),
+        "wob_surface_kn": _f(n_to_kn(st.mean_surface_wob_n)),
+        "wob_downhole_kn": _f(n_to_kn(st.mean_wob_n)),
+        "tob_kn_m": _f(n_to_kn(st.mean_tob_n_m)),
+        "surface_torque_kn_m": _f(n_to_kn(st.mean_surface_torque_n_m)),
+        "hook_load_kn": _f(n_to_kn(st.mean_hook_load_n)),
+        "bit_rpm_min": _f(rad_s_to_rpm(st.bit_speed_min_rad_s)),
+        "bit_rpm_mean": _f(rad_s_to_rpm(st.bit_speed_mean_rad_s)),
+        "bit_rpm_max": _f(rad_s_to_rpm(st.bit_speed_max_rad_s)),
+        "max_contact_force_kn": _f(n_to_kn(st.max_contact_force_n)),
         "nonconverged_steps": int(st.nonconverged_steps),
     }
     deepest = None
     for p in st.points:
-        ry, rz = p.rms_acceleration_m_s2[1] / G, p.rms_acceleration_m_s2[2] / G
+        ry, rz = (
+            acceleration_g(p.rms_acceleration_m_s2[1]),
+            acceleration_g(p.rms_acceleration_m_s2[2]),
+        )
         per: dict[str, Any] = {
             "md_m": _f(p.md_m),
             "rms_lat_y_g": _f(ry),
             "rms_lat_z_g": _f(rz),
             "rms_lat_g": _f(math.hypot(ry, rz)),
-            "rms_axial_g": _f(p.rms_acceleration_m_s2[0] / G),
-            "peak_lat_g": _f(p.peak_lateral_acceleration_m_s2 / G),
+            "rms_axial_g": _f(acceleration_g(p.rms_acceleration_m_s2[0])),
+            "peak_lat_g": _f(acceleration_g(p.peak_lateral_acceleration_m_s2)),
         }
         for threshold, count in p.shock_counts:
             per[f"shocks_{threshold:g}g"] = int(count)
-        per["max_contact_force_kn"] = _f(p.max_contact_force_n / 1e3)
+        per["max_contact_force_kn"] = _f(n_to_kn(p.max_contact_force_n))
         per["contact_fraction"] = _f(p.contact_fraction)
         per["backward_whirl_fraction"] = _f(p.backward_whirl_fraction)
         for k, v in per.items():
