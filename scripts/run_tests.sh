@@ -6,7 +6,8 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 bash scripts/setup_venv.sh
-# Network hygiene (INTERFACE.md): loopback only, a DDS domain of our own.
+# Network hygiene: loopback only, a DDS domain of our own (Jazzy would multicast on every
+# interface by default).
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-77}"
 export PATH="$PWD/.venv/bin:$PATH"

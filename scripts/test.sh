@@ -8,7 +8,7 @@ set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-# Network hygiene (INTERFACE.md): tests never leave the loopback, and get a DDS domain of their
+# Network hygiene: tests never leave the loopback, and get a DDS domain of their
 # own unless the caller picked one.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-77}"

@@ -4,13 +4,13 @@ References:
 
 * Richard, Germay & Detournay (2007), Detournay, Richard & Shepherd (2008) — per cutter a
   tangential force ε A and an axial one ζ ε A on the engaged area A, wear flats
-  W_f = σ a l and T_f = μ γ a W_f / 2 (MODEL.md §6); the engaged area of a circular cutter
+  W_f = σ a l and T_f = μ γ a W_f / 2 (docs/model.md §6); the engaged area of a circular cutter
   with back rake θ is the segment of the ellipse of semi-axes R, R cos θ (the "projection
   principle" of the paper's §6), checked here against numerical integration;
 * paper eqs. (9)–(10) for the roller-cone bit: T = (1/3) r_h μ_f W;
 * the tangents: central finite differences of the forces with respect to the bit's axial
   position and angle, the velocities perturbed consistently (dv = c4 · du), as the Newmark
-  Newton iteration sees them (MODEL.md §7, issue 3 item 3).
+  Newton iteration sees them (docs/model.md §7, issue 3 item 3).
 """
 
 from __future__ import annotations
@@ -171,7 +171,7 @@ def test_cutting_torque_to_weight_ratio_is_mean_radius_over_zeta() -> None:
 
 
 def test_wear_flat_friction_only_while_in_contact() -> None:
-    """σ a l and μ γ a σ a l / 2 appear only while the bit touches rock (MODEL.md §6): the
+    """σ a l and μ γ a σ a l / 2 appear only while the bit touches rock (docs/model.md §6): the
     same bit lifted 1 mm off bottom carries no force at all."""
     bit, state, kin = _steady_bit(_config(), TWO_PI, 4e-3)
     lifted = BitKinematics(kin.md_m - 0.05, kin.axial_velocity_m_s, kin.angle_rad, TWO_PI)

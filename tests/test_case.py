@@ -55,7 +55,7 @@ def test_default_case_loads_with_the_paper_values() -> None:
     assert case.gravity_m_s2 == 9.81
     assert case.well.hole_diameter_m == 0.165
     assert case.well.survey.total_depth_m == 2175.0
-    # Paper Table 1, with the Young's modulus typo corrected (docs/model.md, Drill string).
+    # Paper Table 1, with the Young's modulus typo corrected (docs/model.md §2).
     assert case.string.material.youngs_modulus_pa == 2.1e11
     assert case.string.material.shear_modulus_pa == pytest.approx(2.1e11 / 2.6)
     assert [s.name for s in case.string.sections] == [

@@ -23,7 +23,7 @@ def _survey_deg(md: list[float], inc_deg: list[float], azi_deg: list[float]) -> 
 
 
 def _default_well() -> Survey:
-    # MODEL.md §1 default well.
+    # docs/model.md §1 default well.
     return build_and_turn_survey(1200.0, 4.0, 90.0, 0.0, 20.0, 2175.0)
 
 

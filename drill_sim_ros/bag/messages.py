@@ -37,7 +37,6 @@ Field mapping (``docs/topics.md`` holds the same table):
 from __future__ import annotations
 
 import functools
-import re
 import struct
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -46,8 +45,10 @@ from typing import Any
 import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
+from drill_sim_ros.core.case import POINT_NAME
 from drill_sim_ros.core.errors import BagError
 from drill_sim_ros.core.telemetry import TelemetrySample
+from drill_sim_ros.core.units import NS_PER_S
 
 __all__ = [
     "BIT_FRAME_ID",
@@ -105,9 +106,6 @@ JOINT_STATE = "sensor_msgs/msg/JointState"
 PATH = "nav_msgs/msg/Path"
 DIAGNOSTIC_ARRAY = "diagnostic_msgs/msg/DiagnosticArray"
 
-_TOPIC_TOKEN = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
-_NS_PER_S = 1_000_000_000
-
 DiagnosticStatusTuple = tuple[str, int, str, Mapping[str, str]]
 """One diagnostic status: (name, level 0 OK / 1 WARN / 2 ERROR / 3 STALE, message, values)."""
 
@@ -148,7 +146,7 @@ def point_topics(name: str) -> tuple[str, str, str]:
     Raises:
         BagError: the name cannot be part of a ROS topic name.
     """
-    if not _TOPIC_TOKEN.match(name):
+    if not POINT_NAME.fullmatch(name):
         msg = (
             f"telemetry point name {name!r} cannot be used in a topic name: it must start with a "
             "letter and hold only letters, digits and underscores"
@@ -242,7 +240,7 @@ class TelemetryMessages:
 
     def stamp(self, time_ns: int) -> Any:
         """``builtin_interfaces/msg/Time`` of an integer-ns simulation time."""
-        sec, nanosec = divmod(int(time_ns), _NS_PER_S)
+        sec, nanosec = divmod(int(time_ns), NS_PER_S)
         return self._time(sec=sec, nanosec=nanosec)
 
     def build(self, sample: TelemetrySample) -> dict[str, tuple[str, Any]]:
@@ -484,7 +482,7 @@ class TelemetryMessages:
             len(bit.depth_of_cut_per_blade_m) != self.blade_count
         ):
             self.build(sample)  # raises the detailed BagError
-        sec, nanosec = divmod(int(sample.time_ns), _NS_PER_S)
+        sec, nanosec = divmod(int(sample.time_ns), NS_PER_S)
         stamp = _STAMP.pack(sec, nanosec)
         prefix = self._cdr_prefix
         out: dict[str, tuple[str, bytes]] = {}

@@ -335,7 +335,7 @@ class CutterConfig:
 
 @dataclass(frozen=True, slots=True)
 class PdcBitConfig:
-    """PDC bit with state-dependent delays (paper §3, eqs. 6–8; MODEL.md §6).
+    """PDC bit with state-dependent delays (paper §3, eqs. 6–8; docs/model.md §6).
 
     Cutting forces from the rock's intrinsic specific energy ε on each cutter's engaged
     area (tangential ε A, axial ζ ε A), wear-flat friction from σ, l, μ, γ

@@ -1,6 +1,6 @@
 """Well geometry: survey stations, the minimum-curvature well path and borehole frames.
 
-Global frame (MODEL.md §1): N (north), E (east), D (down = true vertical depth), origin at the
+Global frame (docs/model.md §1): N (north), E (east), D (down = true vertical depth), origin at the
 wellhead, MD = 0. A survey is a list of stations (measured depth MD (m), inclination I,
 azimuth A). Between two stations the well path is the **minimum curvature** arc: the circular
 arc, tangent to both station directions, whose length is the MD difference. That is the
@@ -29,7 +29,7 @@ Above the first station the path runs straight from the wellhead along the first
 tangent (so the first station at MD m0 sits at ``m0 · t1``); below the last station it runs
 straight along the last tangent.
 
-Borehole frame (MODEL.md §1, §3): columns (t, h, z) with t the unit tangent (downhole),
+Borehole frame (docs/model.md §1, §3): columns (t, h, z) with t the unit tangent (downhole),
 h = ∂t/∂I = (cos I cos A, cos I sin A, -sin I) the high side (points up in deviated hole) and
 z = t × h. Where the hole is vertical the azimuth, and hence the high side, is undefined; there
 the azimuth of the **next deviating station** below is used, so the frame turns continuously

@@ -81,7 +81,7 @@ def _f(value: float) -> float | None:
 
 
 def indicators_from_summary(summary: RunSummary) -> dict[str, Any]:
-    """A run's indicators (docs/model.md, Outputs): a flat, JSON-safe dict, units in names.
+    """A run's indicators (docs/model.md §8): a flat, JSON-safe dict, units in names.
 
     Per telemetry point ``P`` (suffix ``@P``): ``md_m``, ``rms_lat_y_g``, ``rms_lat_z_g``,
     ``rms_lat_g`` (resultant √(y² + z²)), ``rms_axial_g``, ``peak_lat_g``, ``shocks_<T>g``,

@@ -2,12 +2,13 @@
 #
 # Copy this file to start your own case. Units are SI and named in every key (m, s, kg, N, Pa,
 # rad only inside the solver; deg, rpm and /30 m appear where the key says so).
-# Sources: paper Table 1 (string, materials, contact) and /work/shared/spec/MODEL.md §1, §2, §6.
+# Sources: Table 1 of the paper "Dynamic Analysis of a Horizontal Well Drillstring System"
+# (string, materials, contact) and docs/model.md §1, §2, §6 (well, mesh, bit).
 # Exponents carry a sign (2.0e+8) so that any YAML 1.1 reader sees numbers, not strings.
 
 name: paper_default
 description: >-
-  Horizontal well of the paper (Fig. 5 shape; geometry numbers are ours, MODEL.md §1):
+  Horizontal well of the paper (Fig. 5 shape; geometry numbers are ours, docs/model.md §1):
   vertical to 1200 m, build and turn at 4 deg/30 m to 90 deg while the azimuth turns
   0 -> 20 deg, horizontal to TD 2175 m; 165 mm hole; string of paper Table 1.
 gravity_m_s2: 9.81
@@ -15,7 +16,7 @@ gravity_m_s2: 9.81
 well:
   hole_diameter_m: 0.165            # = bit diameter, 165 mm (paper Table 1)
   survey:
-    # Our default well (the paper gives no survey numbers), MODEL.md §1.
+    # Our default well (the paper gives no survey numbers), docs/model.md §1.
     type: build_and_turn
     kop_md_m: 1200.0                # kick-off point (m MD)
     build_rate_deg_per_30m: 4.0     # build rate (deg / 30 m): end of build at 1875 m MD
@@ -84,7 +85,7 @@ damping:                            # Rayleigh-type structural damping
   torsional_alpha_1_s: 0.0
   stiffness_beta_s: 1.0e-4
 
-top_drive:                          # PI speed controller (MODEL.md §5): stiff by default
+top_drive:                          # PI speed controller (docs/model.md §5): stiff by default
   inertia_kg_m2: 500.0
   kp_n_m_s_rad: 2.0e+4
   ki_n_m_rad: 2.0e+4
@@ -92,7 +93,7 @@ top_drive:                          # PI speed controller (MODEL.md §5): stiff 
   max_torque_n_m: 60000.0
   max_rpm: 250.0
 
-hoist:                              # hook + autodriller (MODEL.md §5)
+hoist:                              # hook + autodriller (docs/model.md §5)
   hook_stiffness_n_m: 1.0e+8
   hook_damping_n_s_m: 1.0e+5
   kp_m_s_per_n: 2.0e-6              # block speed per newton of WOB error
@@ -104,12 +105,13 @@ hoist:                              # hook + autodriller (MODEL.md §5)
   off_bottom_m: 0.02                # bit distance off bottom at the static start
 
 bit:
-  # PDC bit with state-dependent delays (paper eqs. 6-8, MODEL.md §6): each cutter's depth of
-  # cut is its axial advance since the N_r predecessors on its track swept the same angle;
-  # cutting forces eps*A (tangential) and zeta*eps*A (axial) on the engaged circular-segment
-  # area, wear-flat friction sigma*a*l and mu*gamma*a*W_f/2 (Richard-Germay-Detournay form).
-  # Rock and bit values: the RGD-type set quoted in MODEL.md §6 (eps 60 MPa, zeta 0.6,
-  # sigma 60 MPa, mu 0.6, gamma 1, 4 blades).
+  # PDC bit with state-dependent delays (paper eqs. 6-8, docs/model.md §6): each cutter's
+  # depth of cut is its axial advance since the N_r predecessors on its track swept the same
+  # angle; cutting forces eps*A (tangential) and zeta*eps*A (axial) on the engaged
+  # circular-segment area, wear-flat friction sigma*a*l and mu*gamma*a*W_f/2
+  # (Richard-Germay-Detournay form). Rock and bit values: an RGD-type set used in public
+  # axial-torsional codes, docs/model.md §6 (eps 60 MPa, zeta 0.6, sigma 60 MPa, mu 0.6,
+  # gamma 1, 4 blades).
   type: pdc
   radius_m: 0.0825                  # 165 mm bit
   intrinsic_specific_energy_pa: 60.0e+6   # epsilon
@@ -134,8 +136,8 @@ bit:
   #   {type: quasi_static, ...}  delay-free Detournay reaction on a stiff bottom
   #   {type: off_bottom}         free bit end
 
-solver:                             # Newmark + modified Newton (paper §4, MODEL.md §7)
-  dt_s: 2.5e-4                      # convergence study: docs/model.md (whole ns)
+solver:                             # Newmark + modified Newton (paper §4, docs/model.md §7)
+  dt_s: 2.5e-4                      # convergence study: docs/model.md §7 (whole ns)
   newmark_gamma: 0.5
   newmark_beta: 0.25
   max_iterations: 3
@@ -148,7 +150,8 @@ operation:                          # initial setpoints
   statistics_start_s: 8.0           # statistics ignore the start-up before this time
 
 telemetry:
-  points:                           # the paper's monitored nodes 100, 200, 250, 280 (MODEL.md §2)
+  # The paper's monitored nodes 100, 200, 250, 280 (docs/model.md §2).
+  points:
     - {name: md1000, md_m: 1000.0}  # vertical section
     - {name: md1530, md_m: 1530.0}  # build
     - {name: md1840, md_m: 1840.0}  # late build
