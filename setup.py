@@ -40,9 +40,6 @@ setup(
         "pyyaml",
         "rosbags>=0.11",
         "mcap",
-        "mcap-ros2-support",
-        "tqdm",
-        "matplotlib",
         # ROS 2 Jazzy as PyPI wheels (CPython 3.11); on an apt ROS install these are already
         # provided by the underlay and package.xml's exec_depends.
         "ros-jazzy-rclpy[fastrtps]",
@@ -55,9 +52,19 @@ setup(
         "ros-jazzy-visualization-msgs",
     ],
     extras_require={
+        # Figures: drill-sim report / studies and the sweep report's plots. The node and the
+        # solver need no plotting.
+        "plot": ["matplotlib"],
+        # Progress bars of drill-sim simulate / sweep on a terminal.
+        "progress": ["tqdm"],
         # drill-sim sweep --scheduler (Dask distributed) and results.parquet (pyarrow).
         "sweep": ["dask>=2024.1", "distributed>=2024.1", "pyarrow"],
+        # The test command: every extra above, plus a second MCAP decoder (mcap-ros2-support)
+        # the bag tests check our messages against.
         "test": [
+            "matplotlib",
+            "tqdm",
+            "mcap-ros2-support",
             "dask>=2024.1",
             "distributed>=2024.1",
             "pyarrow",

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,7 @@ import pytest
 from drill_sim_ros.analysis.bag_report import FIGURES, write_report
 from drill_sim_ros.bag.writer import TelemetryBagWriter
 from drill_sim_ros.cli import main
-from drill_sim_ros.core.statistics import G_M_S2
+from drill_sim_ros.core.units import G_M_S2
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -84,6 +85,25 @@ def test_report_refuses_output_inside_the_bag(
     assert sorted(p.name for p in bag.iterdir()) == before
     assert main(["report", str(bag)]) == 0  # default: <bag>_report next to it
     assert (tmp_path / "bag_report" / "whirl_orbits.png").is_file()
+
+
+def hide_matplotlib(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Make ``import matplotlib`` fail as it does where the ``plot`` extra is not installed."""
+    for name in ("matplotlib", "matplotlib.pyplot"):
+        monkeypatch.setitem(sys.modules, name, None)
+
+
+def test_report_without_matplotlib_is_one_error_line_naming_the_extra(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag, _ = synthetic_bag(tmp_path / "bag")
+    hide_matplotlib(monkeypatch)
+    assert main(["report", str(bag), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("drill-sim: error: matplotlib is not installed")
+    assert "pip install 'drill_sim_ros[plot]'" in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert not (tmp_path / "out").exists()  # refused before any work
 
 
 REFERENCE = sorted((ROOT / "bags").glob("ref_*"))

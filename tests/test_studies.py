@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -153,6 +154,20 @@ def test_figures_and_tables_of_a_two_point_rpm_study(
     md = (out / "results.md").read_text(encoding="utf-8")
     assert "| rpm30 |" in md and "![fig06_whirl_rpm](fig06_whirl_rpm.png)" in md
     assert "md2140 RMS y g" in md
+
+
+def test_cli_without_matplotlib_is_refused_before_the_sweep(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for name in ("matplotlib", "matplotlib.pyplot"):  # as without the ``plot`` extra
+        monkeypatch.setitem(sys.modules, name, None)
+    sweep_dir, out = tmp_path / "sweep", tmp_path / "figures"
+    code = main(["studies", "--sweep-dir", str(sweep_dir), "--out", str(out), "--no-progress"])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("drill-sim: error: matplotlib is not installed")
+    assert "pip install 'drill_sim_ros[plot]'" in err and "Traceback" not in err
+    assert not sweep_dir.exists() and not out.exists()  # nothing was run
 
 
 def test_cli_skip_run_without_results_and_same_dirs_are_refused(

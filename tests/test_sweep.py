@@ -272,6 +272,31 @@ def test_resume_skips_done_points_and_reruns_missing_ones(tmp_path: Path) -> Non
         assert pq.read_table(out / "results.parquet").num_rows == 3
 
 
+def test_report_without_matplotlib_keeps_its_tables_and_says_how_to_get_plots(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    spec = spec_from_mapping(_tiny(), "tiny")
+    results = [
+        {
+            "point_id": p.point_id,
+            "name": p.name,
+            "overrides": p.overrides,
+            "status": "ok",
+            "indicators": {"ssi": 0.1 * k, "rop_m_h": 5.0 + k, "near_bit_rms_lat_g": 0.2},
+        }
+        for k, p in enumerate(spec.points)
+    ]
+    with_plots = write_report(spec, tmp_path / "with", results).read_text()
+    assert "![" in with_plots and (tmp_path / "with" / "plots").is_dir()
+    for name in ("matplotlib", "matplotlib.pyplot"):  # as without the ``plot`` extra
+        monkeypatch.setitem(sys.modules, name, None)
+    without = write_report(spec, tmp_path / "without", results).read_text()
+    assert "## Results" in without and f"`{spec.points[0].point_id}`" in without
+    assert "Not drawn: matplotlib is not installed" in without
+    assert "pip install 'drill_sim_ros[plot]'" in without and "![" not in without
+    assert not (tmp_path / "without" / "plots").exists()
+
+
 def test_diverged_point_is_recorded_failed_and_the_sweep_goes_on(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from drill_sim_ros.analysis.plotting import pyplot, require_plotting
 from drill_sim_ros.bag.messages import (
     TOPIC_BIT_DEPTH_OF_CUT,
     TOPIC_BIT_STATE,
@@ -68,6 +69,7 @@ _SERIES_TOPICS = (
     TOPIC_SETPOINT_APPLIED,
 )
 _DPI = 110
+_PURPOSE = "the bag report draws its figures with it"
 FloatArray = NDArray[np.float64]
 
 
@@ -455,11 +457,7 @@ def _figures(
     clearances: dict[str, tuple[float | None, str]],
     title: str,
 ) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
+    plt = pyplot(_PURPOSE)
     written: list[Path] = []
     names = _point_order(series, geometry)
 
@@ -639,7 +637,9 @@ def write_report(
     Raises:
         BagError: not a readable bag, no telemetry, or ``output`` inside the bag.
         CaseError: ``case_path`` given and invalid.
+        MissingDependencyError: matplotlib is not installed (``drill_sim_ros[plot]``).
     """
+    require_plotting(_PURPOSE)
     bag_path = Path(bag)
     out = Path(output)
     if bag_path.exists() and out.resolve().is_relative_to(bag_path.resolve()):

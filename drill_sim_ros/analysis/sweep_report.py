@@ -18,6 +18,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from drill_sim_ros.analysis.plotting import PLOT_EXTRA, plotting_available, pyplot
 from drill_sim_ros.sweep.results import lookup
 
 if TYPE_CHECKING:
@@ -293,20 +294,23 @@ def write_report(
     results: Sequence[Mapping[str, Any]],
     outcome: SweepOutcome | None = None,
 ) -> Path:
-    """Write ``OUT/report.md`` and its plots; returns the report path."""
-    import matplotlib
+    """Write ``OUT/report.md`` and its plots; returns the report path.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    Without matplotlib (the ``drill_sim_ros[plot]`` extra) the report has its tables and a
+    note instead of the plots: a sweep's results never depend on the plotting.
+    """
     out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
     plots = out / "plots"
-    plots.mkdir(parents=True, exist_ok=True)
     ok = [r for r in results if r.get("status") == "ok"]
     failed = [r for r in results if r.get("status") != "ok"]
     base = spec.base_mapping
     figs: list[tuple[str, str]] = []
-    if len(ok) >= 2:
+    can_plot = plotting_available()
+    if can_plot:
+        plt = pyplot("the sweep report draws its plots with it")
+        plots.mkdir(parents=True, exist_ok=True)
+    if can_plot and len(ok) >= 2:
         facs = factors(ok, spec.swept_keys, base)
         keys0 = [f[0] for f in facs]
         if _RPM in keys0 and _WOB in keys0:
@@ -387,6 +391,14 @@ def write_report(
         lines += ["", "## Plots", ""]
         for title, name in figs:
             lines += [f"### {title}", "", f"![{title}](plots/{name})", ""]
+    elif not can_plot:
+        lines += [
+            "",
+            "## Plots",
+            "",
+            "Not drawn: matplotlib is not installed "
+            f"(`pip install 'drill_sim_ros[{PLOT_EXTRA}]'`).",
+        ]
     path = out / "report.md"
     tmp = out / ".report.md.tmp"
     tmp.write_text("\n".join(lines).rstrip() + "\n", encoding="utf-8")

@@ -48,6 +48,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from drill_sim_ros.analysis.plotting import pyplot, require_plotting
 from drill_sim_ros.core.units import G_M_S2, N_PER_KN, RPM_PER_RAD_S, n_to_kn
 from drill_sim_ros.sweep.results import lookup
 
@@ -70,6 +71,7 @@ __all__ = [
 ]
 
 _DPI = 100
+_PURPOSE = "the studies draw their figures with it"
 
 FACTOR_KEYS = {
     "rpm": "operation.rpm",
@@ -589,12 +591,7 @@ class _Plotter:
         names: Sequence[str],
         dpi: int = _DPI,
     ) -> None:
-        import matplotlib
-
-        matplotlib.use("Agg", force=True)
-        import matplotlib.pyplot as plt
-
-        self.plt = plt
+        self.plt = pyplot(_PURPOSE)
         self.out = out
         self.start_s = start_s
         self.geometry = geometry
@@ -983,7 +980,11 @@ def write_studies(
 
     Returns:
         The :class:`StudiesResult`.
+
+    Raises:
+        MissingDependencyError: matplotlib is not installed (``drill_sim_ros[plot]``).
     """
+    require_plotting(_PURPOSE)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     points = load_points(spec, sweep_dir, results)

@@ -87,6 +87,7 @@ def register(subparsers: Any) -> None:
 
 
 def _cmd_studies(args: argparse.Namespace) -> int:
+    from drill_sim_ros.analysis.plotting import require_plotting
     from drill_sim_ros.analysis.sweep_report import write_report
     from drill_sim_ros.app.studies import write_studies
     from drill_sim_ros.sweep.runner import WorkerDiedError, make_tasks, read_result, run_sweep
@@ -96,6 +97,11 @@ def _cmd_studies(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if sweep_dir.resolve() == out.resolve():
         _err("--out and --sweep-dir must differ (the bags stay out of the figures directory)")
+        return EXIT_USAGE
+    try:  # before the sweep: the figures are what this command is for
+        require_plotting("drill-sim studies draws its figures with it")
+    except DrillSimError as exc:
+        _err(str(exc))
         return EXIT_USAGE
     try:
         spec = load_spec(paper_studies_path())

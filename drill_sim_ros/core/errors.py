@@ -17,6 +17,7 @@ __all__ = [
     "BagError",
     "CaseError",
     "DrillSimError",
+    "MissingDependencyError",
     "SetpointError",
     "SolverDivergedError",
     "SurveyError",
@@ -132,3 +133,29 @@ class BagError(DrillSimError):
 
 class NodeParameterError(DrillSimError):
     """A node parameter was refused at start (out of range, wrong type, bad combination)."""
+
+
+class MissingDependencyError(DrillSimError):
+    """An optional dependency a command needs is not installed.
+
+    Args:
+        package: the missing import (``matplotlib``).
+        extra: the ``drill_sim_ros`` extra that installs it (``plot``).
+        purpose: what needs it (``drill-sim report draws its figures with it``).
+
+    Attributes:
+        package: as given.
+        extra: as given.
+        purpose: as given.
+    """
+
+    def __init__(self, package: str, extra: str, purpose: str) -> None:
+        self.package = package
+        self.extra = extra
+        self.purpose = purpose
+        super().__init__(
+            f"{package} is not installed ({purpose}): pip install 'drill_sim_ros[{extra}]'"
+        )
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.package, self.extra, self.purpose))
