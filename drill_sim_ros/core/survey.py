@@ -264,11 +264,6 @@ class Survey:
         """Measured depth of the last station (m)."""
         return float(self.md_m[-1])
 
-    @property
-    def station_positions_ned_m(self) -> FloatArray:
-        """Station positions (n, 3) in (N, E, D) (m), read-only."""
-        return self._positions
-
     def _locate(
         self, md_m: ArrayLike
     ) -> tuple[tuple[int, ...], FloatArray, NDArray[np.intp], FloatArray, FloatArray]:
