@@ -46,7 +46,7 @@ from drill_sim_ros.bag.messages import (
 from drill_sim_ros.bag.reader import open_raw, read_bag
 from drill_sim_ros.core.errors import BagError, CaseError
 from drill_sim_ros.core.statistics import stick_slip_severity
-from drill_sim_ros.core.units import G_M_S2, M_S_TO_M_H, RPM_PER_RAD_S
+from drill_sim_ros.core.units import G_M_S2, M_S_TO_M_H, N_PER_KN, RPM_PER_RAD_S
 
 __all__ = ["FIGURES", "BagSeries", "ReportResult", "default_output", "load_series", "write_report"]
 
@@ -582,16 +582,21 @@ def _figures(
         wr = series.topics[TOPIC_BIT_WRENCH]
         fig, axes = plt.subplots(2, 1, figsize=(10, 4.8), sharex=True)
         _shade(axes[0], t0, start_s)
-        axes[0].plot(wr.time(), wr.array("fx") * 1e-3, lw=0.6, label="WOB (bit)")
+        axes[0].plot(wr.time(), wr.array("fx") / N_PER_KN, lw=0.6, label="WOB (bit)")
         if series.has(TOPIC_SURFACE_WRENCH):
             sw = series.topics[TOPIC_SURFACE_WRENCH]
             axes[0].plot(
-                sw.time(), sw.array("fy") * 1e-3, lw=0.6, ls="--", color="0.4", label="surface WOB"
+                sw.time(),
+                sw.array("fy") / N_PER_KN,
+                lw=0.6,
+                ls="--",
+                color="0.4",
+                label="surface WOB",
             )
         axes[0].set_ylabel("WOB (kN)")
         axes[0].legend(fontsize=7, loc="upper right")
         _shade(axes[1], t0, start_s)
-        axes[1].plot(wr.time(), wr.array("tx") * 1e-3, lw=0.6, color="tab:purple")
+        axes[1].plot(wr.time(), wr.array("tx") / N_PER_KN, lw=0.6, color="tab:purple")
         axes[1].set_ylabel("TOB (kN·m)")
         axes[1].set_xlabel("sim time (s)")
         for ax in axes:
@@ -602,10 +607,10 @@ def _figures(
         sw = series.topics[TOPIC_SURFACE_WRENCH]
         fig, axes = plt.subplots(2, 1, figsize=(10, 4.8), sharex=True)
         _shade(axes[0], t0, start_s)
-        axes[0].plot(sw.time(), sw.array("tx") * 1e-3, lw=0.6, color="tab:brown")
+        axes[0].plot(sw.time(), sw.array("tx") / N_PER_KN, lw=0.6, color="tab:brown")
         axes[0].set_ylabel("top-drive torque (kN·m)")
         _shade(axes[1], t0, start_s)
-        axes[1].plot(sw.time(), sw.array("fx") * 1e-3, lw=0.6, color="tab:gray")
+        axes[1].plot(sw.time(), sw.array("fx") / N_PER_KN, lw=0.6, color="tab:gray")
         axes[1].set_ylabel("hook load (kN)")
         axes[1].set_xlabel("sim time (s)")
         for ax in axes:
