@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from drill_sim_ros.analysis.plotting import pyplot, require_plotting
 from drill_sim_ros.bag.messages import (
     TOPIC_BIT_DEPTH_OF_CUT,
     TOPIC_BIT_STATE,
@@ -44,7 +45,8 @@ from drill_sim_ros.bag.messages import (
 )
 from drill_sim_ros.bag.reader import open_raw, read_bag
 from drill_sim_ros.core.errors import BagError, CaseError
-from drill_sim_ros.core.statistics import G_M_S2
+from drill_sim_ros.core.statistics import stick_slip_severity
+from drill_sim_ros.core.units import G_M_S2, M_S_TO_M_H, N_PER_KN, RPM_PER_RAD_S
 
 __all__ = ["FIGURES", "BagSeries", "ReportResult", "default_output", "load_series", "write_report"]
 
@@ -66,8 +68,8 @@ _SERIES_TOPICS = (
     TOPIC_SURFACE_WRENCH,
     TOPIC_SETPOINT_APPLIED,
 )
-_RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 _DPI = 110
+_PURPOSE = "the bag report draws its figures with it"
 FloatArray = NDArray[np.float64]
 
 
@@ -276,13 +278,11 @@ def _indicators(
         v = tw.array("v")[w]
         mean = _mean(omega)
         bit["speed_rpm"] = {
-            "min": _min(omega) * _RAD_S_TO_RPM,
-            "mean": mean * _RAD_S_TO_RPM,
-            "max": _max(omega) * _RAD_S_TO_RPM,
+            "min": _min(omega) * RPM_PER_RAD_S,
+            "mean": mean * RPM_PER_RAD_S,
+            "max": _max(omega) * RPM_PER_RAD_S,
         }
-        bit["stick_slip_severity"] = (
-            (_max(omega) - _min(omega)) / (2.0 * mean) if mean > 0.0 else math.nan
-        )
+        bit["stick_slip_severity"] = stick_slip_severity(_min(omega), _max(omega), mean)
         bit["axial_velocity_m_s"] = {"mean": _mean(v), "rms": _rms(v), "max_abs": _max(np.abs(v))}
     if series.has(TOPIC_BIT_WRENCH):
         wr = series.topics[TOPIC_BIT_WRENCH]
@@ -301,11 +301,13 @@ def _indicators(
         w = _window(st.time(), start_s)
         on = st.array("on_bottom")[w] > 0.5
         stuck = st.array("stuck")[w] > 0.5
-        bit["mean_rop_m_h"] = _mean(st.array("rop_m_s")[w]) * 3600.0
+        bit["mean_rop_m_h"] = _mean(st.array("rop_m_s")[w]) * M_S_TO_M_H
         hole = st.array("hole_depth_m")[w]
         tt = st.time()[w]
         if hole.size >= 2 and tt[-1] > tt[0]:
-            bit["rop_from_hole_depth_m_h"] = float((hole[-1] - hole[0]) / (tt[-1] - tt[0])) * 3600
+            bit["rop_from_hole_depth_m_h"] = (
+                float((hole[-1] - hole[0]) / (tt[-1] - tt[0])) * M_S_TO_M_H
+            )
         bit["stuck_fraction"] = float(np.mean(stuck)) if stuck.size else math.nan
         bit["off_bottom_fraction"] = float(np.mean(~on)) if on.size else math.nan
         # Bounces: on → off bottom transitions after first tagging bottom (as the solver counts).
@@ -325,7 +327,7 @@ def _indicators(
     if series.has(TOPIC_SURFACE_TWIST):
         st2 = series.topics[TOPIC_SURFACE_TWIST]
         w = _window(st2.time(), start_s)
-        surface["mean_top_drive_rpm"] = _mean(st2.array("w")[w]) * _RAD_S_TO_RPM
+        surface["mean_top_drive_rpm"] = _mean(st2.array("w")[w]) * RPM_PER_RAD_S
     if series.has(TOPIC_SETPOINT_APPLIED):
         sp = series.topics[TOPIC_SETPOINT_APPLIED]
         surface["final_setpoint"] = {
@@ -455,11 +457,7 @@ def _figures(
     clearances: dict[str, tuple[float | None, str]],
     title: str,
 ) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
+    plt = pyplot(_PURPOSE)
     written: list[Path] = []
     names = _point_order(series, geometry)
 
@@ -549,7 +547,7 @@ def _figures(
     panels: list[tuple[str, FloatArray, list[tuple[FloatArray, str, str]]]] = []
     if series.has(TOPIC_BIT_TWIST):
         tw = series.topics[TOPIC_BIT_TWIST]
-        lines = [(tw.array("w") * _RAD_S_TO_RPM, "bit", "tab:blue")]
+        lines = [(tw.array("w") * RPM_PER_RAD_S, "bit", "tab:blue")]
         panels.append(("bit speed (rpm)", tw.time(), lines))
         panels.append(("axial velocity (m/s)", tw.time(), [(tw.array("v"), "bit", "tab:green")]))
     if series.has(TOPIC_BIT_DEPTH_OF_CUT):
@@ -568,7 +566,7 @@ def _figures(
                 st = series.topics[TOPIC_SURFACE_TWIST]
                 ax.plot(
                     st.time(),
-                    st.array("w") * _RAD_S_TO_RPM,
+                    st.array("w") * RPM_PER_RAD_S,
                     lw=0.6,
                     color="0.4",
                     ls="--",
@@ -584,16 +582,21 @@ def _figures(
         wr = series.topics[TOPIC_BIT_WRENCH]
         fig, axes = plt.subplots(2, 1, figsize=(10, 4.8), sharex=True)
         _shade(axes[0], t0, start_s)
-        axes[0].plot(wr.time(), wr.array("fx") * 1e-3, lw=0.6, label="WOB (bit)")
+        axes[0].plot(wr.time(), wr.array("fx") / N_PER_KN, lw=0.6, label="WOB (bit)")
         if series.has(TOPIC_SURFACE_WRENCH):
             sw = series.topics[TOPIC_SURFACE_WRENCH]
             axes[0].plot(
-                sw.time(), sw.array("fy") * 1e-3, lw=0.6, ls="--", color="0.4", label="surface WOB"
+                sw.time(),
+                sw.array("fy") / N_PER_KN,
+                lw=0.6,
+                ls="--",
+                color="0.4",
+                label="surface WOB",
             )
         axes[0].set_ylabel("WOB (kN)")
         axes[0].legend(fontsize=7, loc="upper right")
         _shade(axes[1], t0, start_s)
-        axes[1].plot(wr.time(), wr.array("tx") * 1e-3, lw=0.6, color="tab:purple")
+        axes[1].plot(wr.time(), wr.array("tx") / N_PER_KN, lw=0.6, color="tab:purple")
         axes[1].set_ylabel("TOB (kN·m)")
         axes[1].set_xlabel("sim time (s)")
         for ax in axes:
@@ -604,10 +607,10 @@ def _figures(
         sw = series.topics[TOPIC_SURFACE_WRENCH]
         fig, axes = plt.subplots(2, 1, figsize=(10, 4.8), sharex=True)
         _shade(axes[0], t0, start_s)
-        axes[0].plot(sw.time(), sw.array("tx") * 1e-3, lw=0.6, color="tab:brown")
+        axes[0].plot(sw.time(), sw.array("tx") / N_PER_KN, lw=0.6, color="tab:brown")
         axes[0].set_ylabel("top-drive torque (kN·m)")
         _shade(axes[1], t0, start_s)
-        axes[1].plot(sw.time(), sw.array("fx") * 1e-3, lw=0.6, color="tab:gray")
+        axes[1].plot(sw.time(), sw.array("fx") / N_PER_KN, lw=0.6, color="tab:gray")
         axes[1].set_ylabel("hook load (kN)")
         axes[1].set_xlabel("sim time (s)")
         for ax in axes:
@@ -639,7 +642,9 @@ def write_report(
     Raises:
         BagError: not a readable bag, no telemetry, or ``output`` inside the bag.
         CaseError: ``case_path`` given and invalid.
+        MissingDependencyError: matplotlib is not installed (``drill_sim_ros[plot]``).
     """
+    require_plotting(_PURPOSE)
     bag_path = Path(bag)
     out = Path(output)
     if bag_path.exists() and out.resolve().is_relative_to(bag_path.resolve()):

@@ -48,6 +48,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from drill_sim_ros.analysis.plotting import pyplot, require_plotting
+from drill_sim_ros.core.units import G_M_S2, N_PER_KN, RPM_PER_RAD_S, n_to_kn
 from drill_sim_ros.sweep.results import lookup
 
 if TYPE_CHECKING:
@@ -68,9 +70,8 @@ __all__ = [
     "write_studies",
 ]
 
-G = 9.80665
-_RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 _DPI = 100
+_PURPOSE = "the studies draw their figures with it"
 
 FACTOR_KEYS = {
     "rpm": "operation.rpm",
@@ -182,7 +183,7 @@ def point_factors(result: Mapping[str, Any], base_mapping: Mapping[str, Any]) ->
     eps = get(FACTOR_KEYS["rock"])
     return {
         "rpm": get(FACTOR_KEYS["rpm"]),
-        "wob": get(FACTOR_KEYS["wob"]) * 1e-3,
+        "wob": n_to_kn(get(FACTOR_KEYS["wob"])),
         "rock": eps / base_eps if base_eps > 0 else math.nan,
         "build": get(FACTOR_KEYS["build"]),
     }
@@ -258,7 +259,7 @@ def bag_indicators(series: BagSeries, start_s: float) -> dict[str, float]:
     if series.has(TOPIC_BIT_TWIST):
         tw = series.topics[TOPIC_BIT_TWIST]
         w = _window(tw.time(), start_s)
-        m, s, _, _ = _stats(tw.array("w")[w] * _RAD_S_TO_RPM)
+        m, s, _, _ = _stats(tw.array("w")[w] * RPM_PER_RAD_S)
         out["bit_rpm_std"] = s
         out["bit_rpm_cv"] = s / m if m > 0 else math.nan
         m, s, lo, hi = _stats(tw.array("v")[w])
@@ -278,7 +279,7 @@ def bag_indicators(series: BagSeries, start_s: float) -> dict[str, float]:
     if series.has(TOPIC_BIT_WRENCH):
         wr = series.topics[TOPIC_BIT_WRENCH]
         w = _window(wr.time(), start_s)
-        m, s, _, _ = _stats(wr.array("fx")[w] * 1e-3)
+        m, s, _, _ = _stats(wr.array("fx")[w] / N_PER_KN)
         out["wob_bit_std_kn"] = s
         out["wob_bit_cv"] = s / m if m > 0 else math.nan
         m, s, _, _ = _stats(wr.array("tx")[w])
@@ -590,12 +591,7 @@ class _Plotter:
         names: Sequence[str],
         dpi: int = _DPI,
     ) -> None:
-        import matplotlib
-
-        matplotlib.use("Agg", force=True)
-        import matplotlib.pyplot as plt
-
-        self.plt = plt
+        self.plt = pyplot(_PURPOSE)
         self.out = out
         self.start_s = start_s
         self.geometry = geometry
@@ -707,7 +703,9 @@ class _Plotter:
                 if imu is not None and imu.t:
                     t = imu.time()
                     w = _window(t, self.start_s)
-                    tt, ay, az = _decimate(t[w], imu.array("ay")[w] / G, imu.array("az")[w] / G)
+                    tt, ay, az = _decimate(
+                        t[w], imu.array("ay")[w] / G_M_S2, imu.array("az")[w] / G_M_S2
+                    )
                     ax.plot(tt, ay, lw=0.4, color="tab:blue", label="y (high side)")
                     ax.plot(tt, az, lw=0.4, color="tab:orange", alpha=0.8, label="z")
                 ax.grid(True, lw=0.3)
@@ -759,7 +757,7 @@ class _Plotter:
                 tw = s.topics[TOPIC_BIT_TWIST]
                 t = tw.time()
                 w = _window(t, self.start_s)
-                tt, om, v = _decimate(t[w], tw.array("w")[w] * _RAD_S_TO_RPM, tw.array("v")[w])
+                tt, om, v = _decimate(t[w], tw.array("w")[w] * RPM_PER_RAD_S, tw.array("v")[w])
                 axes[0][j].plot(tt, om, lw=0.5, color="tab:blue", label="bit")
                 axes[1][j].plot(tt, v, lw=0.5, color="tab:green")
                 axes[1][j].axhline(0.0, color="0.3", lw=0.5)
@@ -767,7 +765,7 @@ class _Plotter:
                 st = s.topics[TOPIC_SURFACE_TWIST]
                 t = st.time()
                 w = _window(t, self.start_s)
-                tt, om = _decimate(t[w], st.array("w")[w] * _RAD_S_TO_RPM)
+                tt, om = _decimate(t[w], st.array("w")[w] * RPM_PER_RAD_S)
                 axes[0][j].plot(tt, om, lw=0.6, ls="--", color="0.4", label="top drive")
             if s.has(TOPIC_BIT_DEPTH_OF_CUT):
                 dc = s.topics[TOPIC_BIT_DEPTH_OF_CUT]
@@ -982,7 +980,11 @@ def write_studies(
 
     Returns:
         The :class:`StudiesResult`.
+
+    Raises:
+        MissingDependencyError: matplotlib is not installed (``drill_sim_ros[plot]``).
     """
+    require_plotting(_PURPOSE)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     points = load_points(spec, sweep_dir, results)
