@@ -25,7 +25,6 @@ import importlib
 import json
 import sys
 from collections.abc import Sequence
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -33,30 +32,16 @@ from drill_sim_ros.commands.common import nonnegative_float as _nonnegative_floa
 from drill_sim_ros.commands.common import positive_float as _positive_float
 from drill_sim_ros.commands.common import positive_int as _positive_int
 from drill_sim_ros.core.errors import CaseError, DrillSimError, SolverDivergedError
+from drill_sim_ros.run.paths import DEFAULT_BAG_DIR, default_bag_path
 
 __all__ = ["DEFAULT_BAG_DIR", "build_parser", "default_bag_path", "main"]
 
 PROG = "drill-sim"
-DEFAULT_BAG_DIR = "bags"
-"""Parent directory of bags written without ``--bag``."""
 
 EXIT_OK = 0
 EXIT_USAGE = 2
 EXIT_DIVERGED = 3
 EXIT_INTERRUPTED = 130
-
-
-def default_bag_path(now: datetime | None = None) -> Path:
-    """Default bag directory ``bags/run_<UTC timestamp>`` (relative to the working directory).
-
-    Args:
-        now: the time to stamp (defaults to the current UTC time).
-
-    Returns:
-        e.g. ``bags/run_20250101T120000Z``.
-    """
-    stamp = (now or datetime.now(UTC)).strftime("%Y%m%dT%H%M%SZ")
-    return Path(DEFAULT_BAG_DIR) / f"run_{stamp}"
 
 
 def _add_case(p: argparse.ArgumentParser) -> None:
@@ -265,7 +250,8 @@ def _err(message: str) -> None:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from drill_sim_ros.app.headless import format_summary, run_headless, summary_to_dict
+    from drill_sim_ros.app.headless import run_headless
+    from drill_sim_ros.run.summary import format_summary, summary_to_dict
 
     case = _load(args.case)
     bag_path: Path | None = None

@@ -21,13 +21,15 @@ from __future__ import annotations
 import sys
 from collections.abc import Sequence
 
+from drill_sim_ros.commands.common import EXIT_DIVERGED, EXIT_OK, EXIT_USAGE, error
+from drill_sim_ros.ros.parameters import EXECUTABLE, help_text
+
 __all__ = ["main"]
 
-PROG = "drill_sim_node"
-EXIT_USAGE = 2
-EXIT_DIVERGED = 3
+PROG = EXECUTABLE
 
-_HELP = """\
+_HELP = (
+    """\
 usage: drill_sim_node [--ros-args -p NAME:=VALUE ...]
 
 The drill_sim ROS 2 node: steps the drillstring simulator in real-time-scaled loops, takes
@@ -35,18 +37,13 @@ setpoints on /drill/setpoint/rpm (rev/min) and /drill/setpoint/wob (N), std_msgs
 publishes the telemetry of msg_configs/default.yaml (see docs/node.md).
 
 parameters (-p NAME:=VALUE):
-  case:=FILE              case YAML ('' = embedded paper case)
-  real_time_factor:=F     sim time per wall time, 0..100 (1.0; 0 = as fast as possible)
-  dt_s:=S                 solver step override (s, 0 = case default)
-  msg_config:=FILE        telemetry config ('' = package default)
-  rpm:=R  wob_n:=N        initial setpoints (rev/min, N); settable at run time
-  publish_clock:=BOOL     publish /clock (true)
-  record:=BOOL            record every published message to a bag (false)
-  bag_path:=DIR           bag directory ('' = bags/run_<UTC timestamp>)
-  duration_s:=S           stop after S of sim time (0 = until stopped)
+"""
+    + help_text()
+    + """\
 services: ~/reset ~/pause ~/resume (std_srvs/Trigger)
 exit codes: 0 ok, 2 invalid input, 3 solver diverged (with duration_s)
 """
+)
 
 
 def _split_ros_args(args: Sequence[str]) -> tuple[list[str], list[str]]:
@@ -59,7 +56,7 @@ def _split_ros_args(args: Sequence[str]) -> tuple[list[str], list[str]]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the node until SIGINT / SIGTERM or ``duration_s``.
+    """Run the node until SIGINT / SIGTERM or ``duration_s``; print its run summary.
 
     Args:
         argv: arguments without the program name (default: ``sys.argv[1:]``); ROS arguments
@@ -72,42 +69,44 @@ def main(argv: Sequence[str] | None = None) -> int:
     plain, ros_args = _split_ros_args(args)
     if any(a in ("-h", "--help") for a in plain):
         sys.stdout.write(_HELP)
-        return 0
+        return EXIT_OK
     if plain:
-        print(
-            f"{PROG}: error: unexpected arguments {plain!r}; parameters go after --ros-args "
+        error(
+            f"unexpected arguments {plain!r}; parameters go after --ros-args "
             "(e.g. --ros-args -p real_time_factor:=0.5)",
-            file=sys.stderr,
+            prog=PROG,
         )
         return EXIT_USAGE
 
     from drill_sim_ros.core.errors import DrillSimError, SolverDivergedError
-    from drill_sim_ros.ros.sim_node import NodeSession
+    from drill_sim_ros.ros.session import NodeSession
+    from drill_sim_ros.run.summary import format_summary
 
     try:
         session = NodeSession(args=[PROG, *ros_args])
     except SolverDivergedError as err:  # the static start could not be found
-        print(f"{PROG}: error: {err}", file=sys.stderr)
+        error(str(err), prog=PROG)
         return EXIT_DIVERGED
     except DrillSimError as err:
-        print(f"{PROG}: error: {err}", file=sys.stderr)
+        error(str(err), prog=PROG)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted during start-up", file=sys.stderr)
-        return 0
+        return EXIT_OK
     node = session.node
     session.install_signal_handlers()
-    code = 0
+    code = EXIT_OK
     try:
         session.spin()
         code = node.exit_code
-        reason = node.stop_reason or "stopped"
+        summary = node.run_summary()
         node.get_logger().info(
-            f"{reason}; t = {node.stamp_ns * 1e-9:.3f} s sim, achieved RTF "
-            f"{node.bench_summary()['achieved_real_time_factor']:.3g}"
+            f"{node.stop_reason or 'stopped'}; t = {summary.sim_time_s:.3f} s sim, achieved "
+            f"RTF {summary.real_time_factor:.3g}"
         )
+        print(format_summary(summary))
     except DrillSimError as err:
-        print(f"{PROG}: error: {err}", file=sys.stderr)
+        error(str(err), prog=PROG)
         code = EXIT_USAGE
     finally:
         try:
@@ -115,7 +114,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if node.recorder is not None:
                 print(f"{PROG}: bag closed: {node.recorder.path}", file=sys.stderr)
         except DrillSimError as err:
-            print(f"{PROG}: error: {err}", file=sys.stderr)
+            error(str(err), prog=PROG)
             code = code or EXIT_USAGE
     return code
 

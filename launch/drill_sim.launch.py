@@ -1,57 +1,45 @@
 """Start the virtual rig: ``ros2 launch drill_sim_ros drill_sim.launch.py case:=my_case.yaml``.
 
-Launch arguments (each maps to the node parameter of the same name, see docs/node.md):
-    case: path of a case YAML file; empty (default) uses the embedded paper case.
-    real_time_factor: sim time per wall time; 1.0 = wall clock, 0 = as fast as possible.
-    msg_config: telemetry config YAML; empty uses the package's msg_configs/default.yaml.
-    publish_clock: publish /clock (true / false).
-    record: record every published message to a bag (true / false).
-    bag_path: bag directory when recording; empty = bags/run_<UTC timestamp>.
-    duration_s: stop after this much sim time (s); 0 = run until stopped.
+Every node parameter is a launch argument of the same name, with the node's default and
+description: both come from the one parameter table, :mod:`drill_sim_ros.ros.parameters` (see
+``docs/node.md``). ``rpm`` and ``wob_n`` default to '' — the case's ``operation.rpm`` /
+``operation.wob_n``.
 """
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from launch_ros.parameter_descriptions import ParameterValue
 
-_ARGUMENTS = (
-    ("case", "", str, "Case YAML file; empty uses the embedded paper case."),
-    (
-        "real_time_factor",
-        "1.0",
-        float,
-        "Sim time per wall time (1.0 = wall clock, 0 = as fast as possible).",
-    ),
-    ("msg_config", "", str, "Telemetry config YAML; empty uses msg_configs/default.yaml."),
-    ("publish_clock", "true", bool, "Publish the simulation time on /clock."),
-    ("record", "false", bool, "Record every published message to a rosbag2 MCAP bag."),
-    ("bag_path", "", str, "Bag directory when recording; empty = bags/run_<UTC timestamp>."),
-    ("duration_s", "0.0", float, "Stop after this much sim time (s); 0 = until stopped."),
+from drill_sim_ros.ros.parameters import (
+    EXECUTABLE,
+    NODE_NAME,
+    PARAMETERS,
+    launch_default,
+    launch_parameters,
 )
 
 
-def generate_launch_description() -> LaunchDescription:
-    """Declare the launch arguments and the ``drill_sim`` node."""
-    declared = [
-        DeclareLaunchArgument(name, default_value=default, description=description)
-        for name, default, _, description in _ARGUMENTS
+def _node(context: object) -> list[Node]:
+    """The ``drill_sim`` node with the launch arguments as typed parameters (an argument left
+    '' where the default is the case's is not passed)."""
+    texts = {p.name: LaunchConfiguration(p.name).perform(context) for p in PARAMETERS}
+    return [
+        Node(
+            package="drill_sim_ros",
+            executable=EXECUTABLE,
+            name=NODE_NAME,
+            output="screen",
+            emulate_tty=True,
+            parameters=[launch_parameters(texts)],
+        )
     ]
-    parameters = {
-        name: ParameterValue(LaunchConfiguration(name), value_type=kind)
-        for name, _, kind, _ in _ARGUMENTS
-    }
-    return LaunchDescription(
-        [
-            *declared,
-            Node(
-                package="drill_sim_ros",
-                executable="drill_sim_node",
-                name="drill_sim",
-                output="screen",
-                emulate_tty=True,
-                parameters=[parameters],
-            ),
-        ]
-    )
+
+
+def generate_launch_description() -> LaunchDescription:
+    """Declare one launch argument per node parameter, then the ``drill_sim`` node."""
+    declared = [
+        DeclareLaunchArgument(p.name, default_value=launch_default(p), description=p.description)
+        for p in PARAMETERS
+    ]
+    return LaunchDescription([*declared, OpaqueFunction(function=_node)])

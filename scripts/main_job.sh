@@ -12,7 +12,4 @@ bash scripts/setup_venv.sh
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-78}"
 stamp="$(date -u +%Y%m%dT%H%M%SZ)"
-if .venv/bin/drill-sim demo --help >/dev/null 2>&1; then
-  exec .venv/bin/drill-sim demo --bag "bags/run_${stamp}" "$@"
-fi
-exec .venv/bin/drill-sim simulate --duration 20 --bag "bags/run_${stamp}" "$@"
+exec .venv/bin/drill-sim demo --bag "bags/run_${stamp}" "$@"

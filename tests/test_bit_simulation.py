@@ -19,7 +19,6 @@ from typing import Any
 import numpy as np
 import pytest
 
-from drill_sim_ros.app.headless import drilling_verdict
 from drill_sim_ros.core.bit_model import TORQUE_REGULARISATION_RAD_S
 from drill_sim_ros.core.case import (
     Case,
@@ -32,6 +31,7 @@ from drill_sim_ros.core.case import (
 from drill_sim_ros.core.errors import CaseError
 from drill_sim_ros.core.simulation import Simulation
 from drill_sim_ros.core.statistics import RunStatistics
+from drill_sim_ros.run.summary import drilling_verdict
 
 ROLLER_CONE: dict[str, Any] = {
     "type": "roller_cone",

@@ -15,7 +15,7 @@ import subprocess
 import sys
 import types
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -75,6 +75,22 @@ class _Bit:
     type_name: str = "pdc"
 
 
+def _fake_mapping() -> dict[str, Any] | None:
+    """A real case mapping with the fake's step and points: what ``override_case`` (the
+    convergence study's dt) revalidates."""
+    if not HAVE_CASE:
+        return None
+    from drill_sim_ros.core.case import load_case_mapping
+
+    mapping = load_case_mapping(None)
+    mapping["solver"]["dt_s"] = 2e-4
+    mapping["telemetry"]["points"] = [
+        {"name": "md1000", "md_m": 1000.0},
+        {"name": "near_bit", "above_bit_m": 5.0},
+    ]
+    return mapping
+
+
 @dataclass(frozen=True)
 class FakeCase:
     """The part of ``Case`` that headless / bench / convergence read."""
@@ -84,6 +100,9 @@ class FakeCase:
     operation: _Operation = _Operation()
     telemetry_points: tuple[_Point, ...] = (_Point("md1000"), _Point("near_bit"))
     bit: _Bit = _Bit()
+    source: str = "fake"
+    base_dir: Path | None = None
+    mapping: dict[str, Any] | None = field(default_factory=_fake_mapping)
 
 
 def _fake_case() -> Any:
@@ -132,6 +151,16 @@ class FakeSimulation:
 
     def set_setpoints(self, rpm: float | None = None, wob_n: float | None = None) -> None:
         self.setpoints.append((rpm, wob_n))
+
+    @property
+    def rpm_setpoint(self) -> float:
+        values = [r for r, _ in self.setpoints if r is not None]
+        return values[-1] if values else float(self.case.operation.rpm)
+
+    @property
+    def wob_setpoint_n(self) -> float:
+        values = [w for _, w in self.setpoints if w is not None]
+        return values[-1] if values else float(self.case.operation.wob_n)
 
     def _reset_window(self) -> None:
         self._steps = 0
@@ -442,7 +471,7 @@ def test_python_dash_m_package_help() -> None:
 
 
 def test_decimation_arithmetic(fake_sim: type[FakeSimulation]) -> None:
-    from drill_sim_ros.app.headless import steps_for_duration, telemetry_decimation
+    from drill_sim_ros.run.events import steps_for_duration, telemetry_decimation
 
     assert steps_for_duration(1.0, 200_000) == 5000
     assert steps_for_duration(0.3, 200_000) == 1500  # 0.3 s is not exact in binary
@@ -456,8 +485,9 @@ def test_decimation_arithmetic(fake_sim: type[FakeSimulation]) -> None:
 
 
 def test_headless_bag_200_samples_per_topic(fake_sim: type[FakeSimulation], tmp_path: Path) -> None:
-    from drill_sim_ros.app.headless import format_summary, run_headless
+    from drill_sim_ros.app.headless import run_headless
     from drill_sim_ros.bag.messages import TOPIC_DIAGNOSTICS, TOPIC_WELL_PATH
+    from drill_sim_ros.run.summary import format_summary
 
     bag = tmp_path / "run"
     summary = run_headless(_fake_case(), 1.0, bag_path=bag, telemetry_rate_hz=200.0, progress=False)
@@ -485,7 +515,8 @@ def test_headless_bag_200_samples_per_topic(fake_sim: type[FakeSimulation], tmp_
 
 
 def test_headless_settle_and_no_bag(fake_sim: type[FakeSimulation]) -> None:
-    from drill_sim_ros.app.headless import run_headless, summary_to_dict
+    from drill_sim_ros.app.headless import run_headless
+    from drill_sim_ros.run.summary import summary_to_dict
 
     summary = run_headless(_fake_case(), 0.4, rpm=90.0, wob_n=50e3, progress=False, settle_s=0.1)
     sim = fake_sim.instances[-1]
@@ -616,7 +647,7 @@ def test_convergence_report(fake_sim: type[FakeSimulation]) -> None:
 
 
 def test_convergence_refuses_fractional_ns(fake_sim: type[FakeSimulation]) -> None:
-    from drill_sim_ros.app.convergence import dt_to_ns
+    from drill_sim_ros.app.convergence import checked_dt_ns as dt_to_ns
 
     assert dt_to_ns(2e-4) == 200_000
     assert dt_to_ns(5e-5) == 50_000

@@ -31,8 +31,9 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E
 
 from drill_sim_ros.core.case import load_case_mapping  # noqa: E402
 from drill_sim_ros.core.case_scaling import scale_case_mapping  # noqa: E402
+from drill_sim_ros.core.errors import NodeParameterError  # noqa: E402
 from drill_sim_ros.ros.msg_config import default_msg_config_path  # noqa: E402
-from drill_sim_ros.ros.sim_node import NodeParameterError, NodeSession  # noqa: E402
+from drill_sim_ros.ros.session import NodeSession  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -215,10 +216,10 @@ def test_bad_setpoint_is_rejected_and_node_keeps_publishing(
     diagnostics = probe.subscribe("/diagnostics", DiagnosticArray)
     assert probe.spin_until(lambda: len(twist) > 10, 20.0)
     probe.publish(topic, value)
-    assert probe.spin_until(lambda: node.rejected_count == 1, 5.0)
+    assert probe.spin_until(lambda: node.run.rejected_count == 1, 5.0)
     assert node.sim.rpm_setpoint == 60.0
     assert node.sim.wob_setpoint_n == 40000.0
-    assert node.rejection is not None and reason in node.rejection.reason
+    assert node.run.rejection is not None and reason in node.run.rejection.reason
     count = len(twist)
     assert probe.spin_until(lambda: len(twist) > count + 10, 10.0), "node stopped publishing"
 
@@ -235,7 +236,7 @@ def test_bad_setpoint_is_rejected_and_node_keeps_publishing(
         return False
 
     assert probe.spin_until(warned, 5.0), [s.message for a in diagnostics for s in a.status]
-    assert node.diverged is None
+    assert node.run.diverged is None
 
 
 def test_parameter_ranges_at_start(small: dict[str, str]) -> None:
@@ -261,7 +262,7 @@ def test_parameters_at_run_time(node_session: Callable[..., Any]) -> None:
         (result,) = node.set_parameters([Parameter("rpm", Parameter.Type.DOUBLE, bad)])
         assert not result.successful
         assert node.sim.rpm_setpoint == 60.0
-    assert node.rejected_count == 3
+    assert node.run.rejected_count == 3
     (result,) = node.set_parameters([Parameter("rpm", Parameter.Type.INTEGER, 90)])
     assert result.successful, result.reason
     assert node.sim.rpm_setpoint == 90.0
@@ -284,10 +285,10 @@ def test_batches_stop_at_events_and_bursts_stay_within_the_qos_depth(
     assert node.output.burst_limit_steps() == 10 * 20 // 2
     assert node.output.steps_to_next_output(0) == 20
     assert node.output.steps_to_next_output(7) == 13
-    assert 1 <= node._steps_to_next_event() <= 20
+    assert 1 <= node.run.steps_to_next_event() <= 20
     assert not node.keeps_core_warm  # as fast as possible: nothing to wait for
     probe.spin_for(1.0)
-    c = node.counters
+    c = node.clock.counters
     assert c.steps > 0
     assert c.steps <= c.stepping_ticks * node.output.burst_limit_steps()
     (result,) = node.set_parameters([Parameter("real_time_factor", Parameter.Type.DOUBLE, 1.0)])

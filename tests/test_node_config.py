@@ -18,7 +18,7 @@ from drill_sim_ros.ros.msg_config import (
     msg_config_from_mapping,
 )
 from drill_sim_ros.ros.pacing import RateMeter, RealTimePacer
-from drill_sim_ros.ros.schedule import load_schedule, parse_schedule_csv
+from drill_sim_ros.run.schedule import load_schedule, parse_schedule_csv
 
 DEFAULT = yaml.safe_load(default_msg_config_path().read_text())
 

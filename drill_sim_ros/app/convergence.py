@@ -24,12 +24,15 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from drill_sim_ros.app.headless import default_settle_s, run_headless
+from drill_sim_ros.app.headless import run_headless
+from drill_sim_ros.core.case import override_case
 from drill_sim_ros.core.errors import CaseError, SolverDivergedError
-from drill_sim_ros.core.statistics import G_M_S2, RunStatistics
+from drill_sim_ros.core.statistics import RunStatistics
+from drill_sim_ros.core.units import acceleration_g, dt_to_ns
+from drill_sim_ros.run.events import default_settle_s
 
 if TYPE_CHECKING:
     from drill_sim_ros.core.case import Case
@@ -39,7 +42,7 @@ __all__ = [
     "TOLERANCE_PCT",
     "ConvergenceReport",
     "case_with_dt",
-    "dt_to_ns",
+    "checked_dt_ns",
     "format_convergence",
     "metrics_from_statistics",
     "relative_change_pct",
@@ -59,52 +62,46 @@ ABSOLUTE_FLOORS: dict[str, float] = {
 """Absolute changes below these count as converged, by metric kind (units of the metric)."""
 
 
-def dt_to_ns(dt_s: float) -> int:
-    """Convert a time step to integer ns, refusing steps that are not a whole number of ns.
+def checked_dt_ns(dt_s: float) -> int:
+    """A time step of the study as whole nanoseconds (:func:`drill_sim_ros.core.units.dt_to_ns`).
 
     Args:
         dt_s: time step (s).
 
     Returns:
-        ``round(dt_s · 1e9)``.
+        The step in ns.
 
     Raises:
-        CaseError: if dt is not positive and finite, or not a whole number of ns (to 1e-6 ns).
+        CaseError: if dt is not positive and finite, or not a whole number of ns.
     """
-    if not (math.isfinite(dt_s) and dt_s > 0.0):
-        raise CaseError(
-            "<convergence>", "solver.dt_s", f"must be a positive number of seconds, got {dt_s!r}"
-        )
-    ns = dt_s * 1e9
-    dt_ns = round(ns)
-    if dt_ns < 1 or abs(ns - dt_ns) > 1e-6:
+    dt_ns = dt_to_ns(dt_s)
+    if dt_ns is None:
         raise CaseError(
             "<convergence>",
             "solver.dt_s",
-            f"{dt_s!r} s is not a whole number of nanoseconds ({ns!r} ns); "
+            f"must be a positive, whole number of nanoseconds, got {dt_s!r} s; "
             "the simulation clock is integer ns",
         )
     return dt_ns
 
 
 def case_with_dt(case: Case, dt_s: float) -> Case:
-    """A copy of ``case`` with solver time step ``dt_s`` (``solver.dt_ns`` stays consistent).
+    """The case with solver time step ``dt_s``, validated again as a whole (``override_case``).
 
     Args:
         case: the case.
         dt_s: new time step (s), a whole number of ns.
 
     Returns:
-        The modified case.
+        The case itself when its step is already ``dt_s``, else the overridden case.
 
     Raises:
-        CaseError: if dt is not a whole number of ns.
+        CaseError: if dt is not a whole number of ns, or the case refuses it.
     """
-    dt_ns = dt_to_ns(dt_s)
-    changes: dict[str, Any] = {"dt_s": dt_ns * 1e-9}
-    if "dt_ns" in {f.name for f in fields(case.solver)}:  # a field, not a derived property
-        changes["dt_ns"] = dt_ns
-    return replace(case, solver=replace(case.solver, **changes))
+    dt_ns = checked_dt_ns(dt_s)
+    if dt_ns == int(case.solver.dt_ns):
+        return case
+    return override_case(case, {"solver.dt_s": dt_ns * 1e-9}, "<convergence>")
 
 
 def metrics_from_statistics(stats: RunStatistics) -> dict[str, float]:
@@ -120,8 +117,8 @@ def metrics_from_statistics(stats: RunStatistics) -> dict[str, float]:
     """
     out: dict[str, float] = {}
     for p in stats.points:
-        out[f"{p.name}.rms_lat_y_g"] = p.rms_acceleration_m_s2[1] / G_M_S2
-        out[f"{p.name}.rms_lat_z_g"] = p.rms_acceleration_m_s2[2] / G_M_S2
+        out[f"{p.name}.rms_lat_y_g"] = acceleration_g(p.rms_acceleration_m_s2[1])
+        out[f"{p.name}.rms_lat_z_g"] = acceleration_g(p.rms_acceleration_m_s2[2])
     out["mean_surface_torque_n_m"] = stats.mean_surface_torque_n_m
     out["mean_hook_load_n"] = stats.mean_hook_load_n
     out["bit_speed_range_rad_s"] = stats.bit_speed_max_rad_s - stats.bit_speed_min_rad_s
@@ -256,7 +253,7 @@ def run_convergence(
     if dts is None:
         base_ns = int(case.solver.dt_ns)
         dts = (base_ns * 1e-9, base_ns * 0.5e-9, base_ns * 0.25e-9)
-    dts_ns = [dt_to_ns(float(dt)) for dt in dts]
+    dts_ns = [checked_dt_ns(float(dt)) for dt in dts]
     if len(dts_ns) < 2:
         raise CaseError("<convergence>", "dts", "a convergence study needs at least two time steps")
     if settle_s is None:

@@ -63,6 +63,11 @@ def positive_int(text: str) -> int:
     return value
 
 
-def error(message: str) -> None:
-    """Print the one-line error every command uses: ``drill-sim: error: <message>``."""
-    print(f"drill-sim: error: {message}", file=sys.stderr)
+def error(message: str, prog: str = "drill-sim") -> None:
+    """Print the one-line error every command uses: ``<prog>: error: <message>``.
+
+    Args:
+        message: what went wrong.
+        prog: the program (``drill-sim``; the node's entry point: ``drill_sim_node``).
+    """
+    print(f"{prog}: error: {message}", file=sys.stderr)

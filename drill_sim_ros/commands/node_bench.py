@@ -39,7 +39,7 @@ def run_node_bench(
     Returns:
         :meth:`DrillSimNode.bench_summary` plus ``case`` and ``wall_limit_s``.
     """
-    from drill_sim_ros.ros.sim_node import NodeSession
+    from drill_sim_ros.ros.session import NodeSession
 
     params: dict[str, Any] = {
         "case": case,

@@ -3,7 +3,7 @@
 ``drill-sim setpoint --rpm R [--wob N | --wob-kn KN]``: waits (``--timeout``) until the node
 subscribes to the setpoint topics, publishes once (``std_msgs/Float64``, reliable) and waits
 for the node to acknowledge. ``drill-sim setpoint --schedule FILE``: plays rows
-``time_s,rpm,wob_n`` (CSV or YAML, see :mod:`drill_sim_ros.ros.schedule`) in wall time from
+``time_s,rpm,wob_n`` (CSV or YAML, see :mod:`drill_sim_ros.run.schedule`) in wall time from
 the moment the node is found. Uses the caller's ROS environment (``ROS_DOMAIN_ID``, discovery
 range), like the node.
 
@@ -14,15 +14,20 @@ range), like the node.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from typing import Any
 
+from drill_sim_ros.commands.common import (
+    EXIT_DIVERGED,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_USAGE,
+)
+from drill_sim_ros.commands.common import error as _err
 from drill_sim_ros.commands.common import nonnegative_float as _nonnegative
 
 __all__ = ["register", "send_setpoints"]
 
-PROG = "drill-sim"
 EXIT_NO_NODE = 1
 
 
@@ -31,10 +36,6 @@ def _positive(text: str) -> float:
     if value <= 0.0:
         raise argparse.ArgumentTypeError(f"must be positive, got {text!r}")
     return value
-
-
-def _err(message: str) -> None:
-    print(f"{PROG}: error: {message}", file=sys.stderr)
 
 
 def send_setpoints(
@@ -119,19 +120,19 @@ def _cmd_setpoint(args: argparse.Namespace) -> int:
     if args.schedule is not None:
         if args.rpm is not None or wob is not None:
             _err("give either --schedule or --rpm / --wob, not both")
-            return 2
-        from drill_sim_ros.ros.schedule import load_schedule
+            return EXIT_USAGE
+        from drill_sim_ros.run.schedule import load_schedule
 
         rows = [(r.time_s, r.rpm, r.wob_n) for r in load_schedule(args.schedule)]
     else:
         if args.rpm is None and wob is None:
             _err("give --rpm and/or --wob (or --wob-kn), or --schedule FILE")
-            return 2
+            return EXIT_USAGE
         rows = [(0.0, args.rpm, wob)]
     ok = send_setpoints(
         rows, rpm_topic=args.rpm_topic, wob_topic=args.wob_topic, timeout_s=args.timeout
     )
-    return 0 if ok else EXIT_NO_NODE
+    return EXIT_OK if ok else EXIT_NO_NODE
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -149,17 +150,17 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     except SolverDivergedError as err:
         partial = getattr(err, "summary", None)
         if partial is not None:
-            from drill_sim_ros.app.headless import format_summary
+            from drill_sim_ros.run.summary import format_summary
 
             print(format_summary(partial))
         _err(f"{err}; bag closed: {getattr(partial, 'bag_path', None)}")
-        return 3
+        return EXIT_DIVERGED
     print(text)
     print(
         f"bag: {summary.bag_path}  (ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID')}, "
         f"ROS_AUTOMATIC_DISCOVERY_RANGE={os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE')})"
     )
-    return 130 if summary.interrupted else 0
+    return EXIT_INTERRUPTED if summary.interrupted else EXIT_OK
 
 
 def register(subparsers: Any) -> None:

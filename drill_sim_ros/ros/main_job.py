@@ -3,8 +3,8 @@
 :func:`run_main_job` starts ``drill_sim_node`` in-process on the embedded default case with
 the default msg_config, plays a setpoint schedule against it in **sim** time (default: 60 rpm /
 40 kN, a step to 120 rpm at 12 s), records every published message to a bag under ``bags/``,
-stops by itself at ``duration_s`` of sim time and returns the summary text of
-:func:`drill_sim_ros.app.headless.format_summary`.
+stops by itself at ``duration_s`` of sim time and returns the node's run summary
+(:class:`~drill_sim_ros.run.summary.RunSummary`) and its text.
 
 The node runs on ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and its own ``ROS_DOMAIN_ID``
 unless the environment sets them (network hygiene); the domain id is printed so that
@@ -14,13 +14,14 @@ unless the environment sets them (network hygiene); the domain id is printed so 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from drill_sim_ros.ros.schedule import ScheduleRow
+from drill_sim_ros.run.paths import default_bag_path
+from drill_sim_ros.run.schedule import ScheduleRow
+from drill_sim_ros.run.summary import RunSummary
 
-__all__ = ["DEFAULT_SCHEDULE", "default_demo_bag_path", "run_main_job"]
+__all__ = ["DEFAULT_SCHEDULE", "run_main_job"]
 
 DEFAULT_SCHEDULE: tuple[ScheduleRow, ...] = (
     ScheduleRow(0.0, 60.0, 40_000.0),
@@ -29,12 +30,6 @@ DEFAULT_SCHEDULE: tuple[ScheduleRow, ...] = (
 """60 rpm / 40 kN from the start, a step to 120 rpm at 12 s of sim time."""
 
 DEFAULT_DURATION_S = 20.0
-
-
-def default_demo_bag_path(now: datetime | None = None) -> Path:
-    """``bags/demo_<UTC timestamp>``."""
-    stamp = (now or datetime.now(UTC)).strftime("%Y%m%dT%H%M%SZ")
-    return Path("bags") / f"demo_{stamp}"
 
 
 def run_main_job(
@@ -46,7 +41,7 @@ def run_main_job(
     case: str = "",
     msg_config: str = "",
     parameters: dict[str, Any] | None = None,
-) -> tuple[str, Any]:
+) -> tuple[str, RunSummary]:
     """Run the node with a schedule, record a bag, stop by itself, summarise.
 
     Args:
@@ -59,20 +54,20 @@ def run_main_job(
         parameters: further node parameters.
 
     Returns:
-        (summary text, :class:`~drill_sim_ros.app.headless.RunSummary`).
+        (summary text, the node's :class:`RunSummary`; its stop reason says whether the run
+        was interrupted).
 
     Raises:
-        DrillSimError: bad case / msg_config / parameters, existing bag path, divergence.
+        SolverDivergedError: the solver diverged (the partial summary as ``err.summary``).
+        DrillSimError: bad case / msg_config / parameters, existing bag path.
     """
-    from drill_sim_ros.app.headless import RunSummary, format_summary
     from drill_sim_ros.core.errors import SolverDivergedError
     from drill_sim_ros.ros.environment import isolate_ros_environment
-    from drill_sim_ros.ros.sim_node import NodeSession
+    from drill_sim_ros.ros.session import NodeSession
+    from drill_sim_ros.run.summary import format_summary
 
     isolate_ros_environment()
-    path = Path(bag_dir) if bag_dir is not None else default_demo_bag_path()
-    if path.parent != Path(""):
-        path.parent.mkdir(parents=True, exist_ok=True)
+    path = Path(bag_dir) if bag_dir is not None else default_bag_path(prefix="demo")
     params: dict[str, Any] = {
         "case": case,
         "msg_config": msg_config,
@@ -88,31 +83,11 @@ def run_main_job(
         params["wob_n"] = float(first.wob_n)
     params.update(parameters or {})
     session = NodeSession(params)
-    node = session.node
     try:
         session.install_signal_handlers()
-        node.schedule_setpoints((r.time_s, r.rpm, r.wob_n) for r in schedule)
+        session.node.run.schedule(schedule)
         session.spin(timeout_s=max(120.0, 10.0 * duration_s / max(real_time_factor, 0.1)))
-        interrupted = not node.done or node.stop_reason.endswith("received")
-        sim = node.sim
-        bench = node.bench_summary()
-        summary = RunSummary(
-            case_name=str(node.case.name),
-            sim_time_s=node.stamp_ns * 1e-9,
-            wall_time_s=float(bench["wall_time_s"]),
-            real_time_factor=float(bench["achieved_real_time_factor"]),
-            steps=int(node.steps_done),
-            dt_s=float(sim.dt_s),
-            n_nodes=int(sim.n_nodes),
-            n_dofs=int(sim.n_dofs),
-            bag_path=str(path),
-            statistics=sim.statistics(),
-            diverged=node.diverged,
-            settle_s=min(float(node.case.operation.statistics_start_s), node.stamp_ns * 1e-9),
-            setup_time_s=float(node.setup_time_s),
-            telemetry_samples=int(node.steps_done // max(1, _min_decimation(node))),
-            interrupted=interrupted,
-        )
+        summary = session.node.run_summary()
     finally:
         session.close()
     if summary.diverged is not None:
@@ -120,8 +95,3 @@ def run_main_job(
         err.summary = summary  # type: ignore[attr-defined]
         raise err
     return format_summary(summary), summary
-
-
-def _min_decimation(node: Any) -> int:
-    decimations = [d for d in node.output._sample_decimations if d > 0]
-    return min(decimations) if decimations else 1

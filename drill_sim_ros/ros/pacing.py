@@ -12,16 +12,23 @@ achieved factor, measured separately (:class:`RateMeter`), shows it.
 
 ``real_time_factor`` 0 means as fast as possible: :meth:`RealTimePacer.due_steps` returns
 ``None`` and the caller steps until its per-tick wall budget is spent.
+
+:class:`TickClock` is the node's timer tick put together: pacing, the achieved factor, where
+the tick's time goes, and when diagnostics are due.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["RateMeter", "RealTimePacer", "TickCounters"]
+from drill_sim_ros.core.units import NS_PER_S
+from drill_sim_ros.run.diagnostics import RealTimeStatus
 
-_NS_PER_S = 1_000_000_000
+__all__ = ["RateMeter", "RealTimePacer", "TickClock", "TickCounters"]
+
+_NS_PER_S = NS_PER_S
 
 
 class RealTimePacer:
@@ -212,3 +219,158 @@ class TickCounters:
             "publish_us_per_step": self.publish_ns / max(self.steps, 1) / 1e3,
             "solver_us_per_step": self.solver_ns / max(self.steps, 1) / 1e3,
         }
+
+
+class TickClock:
+    """The node's steady timer: steps due per tick, counters, the achieved factor.
+
+    Pacing and the achieved factor count from the first tick, not from construction (set-up
+    and the first publications are not time the solver fell behind).
+
+    Args:
+        dt_ns: solver step (ns).
+        real_time_factor: target factor (0 = as fast as possible).
+        tick_hz: timer rate (Hz).
+        diagnostics_rate_hz: wall-time diagnostics rate (Hz; 0 = none).
+        burst_limit_steps: most steps per tick as fast as possible.
+        now_ns: steady clock now (ns).
+    """
+
+    def __init__(
+        self,
+        dt_ns: int,
+        real_time_factor: float,
+        tick_hz: float,
+        diagnostics_rate_hz: float,
+        burst_limit_steps: int,
+        now_ns: int,
+    ) -> None:
+        self.dt_ns = int(dt_ns)
+        self.tick_hz = float(tick_hz)
+        self.pacer = RealTimePacer(self.dt_ns, real_time_factor)
+        self.meter = RateMeter(now_ns)
+        self.counters = TickCounters()
+        self.period_ns = round(_NS_PER_S / tick_hz)
+        self.burst_limit = int(burst_limit_steps)
+        self.last_tick_ns: int | None = None
+        self.first_tick_ns: int | None = None
+        self._diag_period_ns = round(_NS_PER_S / diagnostics_rate_hz) if diagnostics_rate_hz else 0
+        self._next_diag_ns = now_ns + self._diag_period_ns
+
+    def begin(self, now_ns: int, steps_done: int, paused: bool) -> None:
+        """Count a tick starting now (and the timer periods that passed without one)."""
+        c = self.counters
+        c.ticks += 1
+        if self.last_tick_ns is not None:
+            gap = now_ns - self.last_tick_ns
+            if gap > 1.5 * self.period_ns:
+                c.dropped_ticks += round(gap / self.period_ns) - 1
+        else:
+            self.first_tick_ns = now_ns
+            self.pacer.anchor(now_ns, steps_done)
+            self.meter = RateMeter(now_ns)
+            if paused:
+                self.meter.pause(now_ns)
+        self.last_tick_ns = now_ns
+
+    def budget(self, now_ns: int, steps_done: int) -> tuple[int, int | None, int] | None:
+        """What this tick may step: (most steps, steps due or None, wall deadline in ns), or
+        None when nothing is due.
+
+        As fast as possible, a fifth of each period is left to the executor (services,
+        setpoints, in-process subscribers: rclpy takes one message per subscription per wait)
+        and no more steps than :attr:`burst_limit` are taken.
+        """
+        due = self.pacer.due_steps(now_ns, steps_done)
+        if due == 0:
+            return None
+        if due is None:
+            return self.burst_limit, None, now_ns + self.period_ns * 4 // 5
+        return due, due, now_ns + self.period_ns
+
+    def account(self, steps: int, solver_ns: int, output_ns: int, late: bool) -> None:
+        """Count a stepping tick: steps taken, time in the solver and in the outputs."""
+        c = self.counters
+        c.steps += steps
+        c.stepping_ticks += 1
+        c.solver_ns += solver_ns
+        c.publish_ns += output_ns
+        if late:
+            c.late_ticks += 1
+        self.meter.add_sim(steps * self.dt_ns)
+
+    def diagnostics_due(self, now_ns: int) -> bool:
+        """Whether a wall-time diagnostics message is due now (then the next is scheduled)."""
+        period = self._diag_period_ns
+        if not period or now_ns < self._next_diag_ns:
+            return False
+        self._next_diag_ns += period * max(1, (now_ns - self._next_diag_ns) // period + 1)
+        return True
+
+    def end(self, start_ns: int, end_ns: int) -> None:
+        """Count the tick's duration."""
+        c = self.counters
+        c.tick_ns += end_ns - start_ns
+        c.max_tick_ns = max(c.max_tick_ns, end_ns - start_ns)
+        if self.first_tick_ns is not None:
+            c.wall_ns = end_ns - self.first_tick_ns
+
+    def pause(self, now_ns: int) -> None:
+        """Stop counting wall time."""
+        self.meter.pause(now_ns)
+
+    def resume(self, now_ns: int, steps_done: int) -> None:
+        """Count wall time again, pacing from now (no catch-up of the paused time)."""
+        self.meter.resume(now_ns)
+        self.pacer.anchor(now_ns, steps_done)
+
+    def real_time_status(self, now_ns: int, paused: bool) -> RealTimeStatus:
+        """The real-time part of the diagnostics (starts a new achieved-factor window)."""
+        c = self.counters
+        wall = max(c.wall_ns, 1)
+        return RealTimeStatus(
+            target_real_time_factor=self.pacer.real_time_factor,
+            achieved_real_time_factor=self.meter.window(now_ns),
+            achieved_real_time_factor_total=self.meter.total(now_ns),
+            solver_share_of_wall=c.solver_ns / wall,
+            publish_share_of_wall=c.publish_ns / wall,
+            paused=paused,
+            extra={
+                "late_ticks": str(c.late_ticks),
+                "dropped_ticks": str(c.dropped_ticks),
+                "lag_resets": str(self.pacer.lag_resets),
+            },
+        )
+
+    def bench(self, steps_done: int, ended: bool, now_ns: int) -> dict[str, Any]:
+        """Counters of the run so far: achieved RTF, shares of the tick, late/dropped ticks.
+
+        The achieved factor is sim time over wall time both taken at tick starts: the steps a
+        tick takes count at the wall time they were due (docs/node.md, "Real-time scaling").
+
+        Args:
+            steps_done: steps taken.
+            ended: the run has stopped (it ended inside a tick).
+            now_ns: steady clock now, if no tick ran yet (ns).
+        """
+        now = self.last_tick_ns if self.last_tick_ns is not None else now_ns
+        total = self.meter.total(now)
+        due = self.pacer.due_wall_ns(steps_done)
+        if due is not None and ended and self.meter.wall_s > 0.0:
+            # A run that ends at its duration ends inside a tick: count its wall time to when
+            # the last step was due (at most one tick earlier), not to that tick's start.
+            early = min(max(now - due, 0), self.period_ns) / 1e9
+            total = self.meter.sim_s / max(self.meter.wall_s - early, 1e-9)
+        out: dict[str, Any] = dict(self.counters.as_dict())
+        out.update(
+            {
+                "target_real_time_factor": self.pacer.real_time_factor,
+                "achieved_real_time_factor": total,
+                "sim_time_s": self.meter.sim_s,
+                "wall_time_s": self.meter.wall_s,
+                "lag_resets": self.pacer.lag_resets,
+                "tick_hz": self.tick_hz,
+                "dt_s": self.dt_ns / _NS_PER_S,
+            }
+        )
+        return out

@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 from collections.abc import Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -30,11 +31,13 @@ from drill_sim_ros.ros.msg_config import ChannelConfig, MsgConfig, QosConfig
 if TYPE_CHECKING:
     from drill_sim_ros.bag.writer import TelemetryBagWriter
     from drill_sim_ros.core.simulation import Simulation
+    from drill_sim_ros.core.telemetry import TelemetrySample
 
 __all__ = [
     "SAMPLE_CHANNELS",
     "STRING_SHAPE_LINE_WIDTH_M",
     "TelemetryOutput",
+    "open_recorder",
     "qos_profile",
     "rclpy_msg_class",
 ]
@@ -79,6 +82,31 @@ def qos_profile(qos: QosConfig) -> Any:
             if qos.durability == "transient_local"
             else DurabilityPolicy.VOLATILE
         ),
+    )
+
+
+def open_recorder(path: Path, sim: Simulation, msg_config_source: str) -> TelemetryBagWriter:
+    """The in-node recorder: a new bag at ``path`` (its parent created) for ``sim``'s points.
+
+    Raises:
+        BagError: the path exists or cannot be written.
+    """
+    from drill_sim_ros.bag.writer import TelemetryBagWriter
+
+    if path.parent != Path(""):
+        path.parent.mkdir(parents=True, exist_ok=True)
+    case = sim.case
+    return TelemetryBagWriter(
+        path,
+        [p.name for p in sim.telemetry_points],
+        int(sim.blade_count),
+        custom_data={
+            "recorded_by": "drill_sim_node (in-node recording, exact published bytes)",
+            "case": str(case.name),
+            "case_source": str(case.source),
+            "msg_config": msg_config_source,
+            "dt_s": f"{sim.dt_s:g}",
+        },
     )
 
 
@@ -183,11 +211,14 @@ class TelemetryOutput:
         limits = [r.depth * r.decimation // 2 for r in routes if r is not None and r.decimation]
         return max(1, min(limits)) if limits else 1 << 30
 
-    def steps_to_next_output(self, step: int) -> int:
-        """Solver steps from ``step`` to the next step that publishes anything (≥ 1).
+    @property
+    def step_decimations(self) -> tuple[int, ...]:
+        """The step periods after which something is published (the run loop's output
+        events)."""
+        return tuple(d for d in self._step_decimations if d > 0)
 
-        The node advances the solver that many steps in one compiled call.
-        """
+    def steps_to_next_output(self, step: int) -> int:
+        """Solver steps from ``step`` to the next step that publishes anything (≥ 1)."""
         gaps = [d - step % d for d in self._step_decimations if d > 0]
         return min(gaps) if gaps else 1 << 30
 
@@ -231,26 +262,24 @@ class TelemetryOutput:
                 route.topic, route.msgtype, stamp_ns, raw, transient_local=route.transient_local
             )
 
-    def after_step(self, sim: Simulation, time_offset_ns: int = 0) -> bool:
-        """Publish whatever is due after the step just taken.
+    def after_step(self, sim: Simulation, time_offset_ns: int = 0) -> TelemetrySample | None:
+        """Publish whatever is due after the steps just taken (the run loop's output callback).
 
         Args:
-            sim: the simulation, right after ``sim.step()``.
+            sim: the simulation, right after a batch of steps.
             time_offset_ns: added to the sim time for the stamps (the node's timeline keeps
                 going across resets).
 
         Returns:
-            Whether a telemetry sample was taken (the caller may watch it).
+            The telemetry sample taken (stamped with the offset), or None when none was due.
         """
         step = sim.step_count
-        took = False
+        sample = None
         due = [d for d in self._sample_decimations if step % d == 0]
         if due:
             sample = sim.sample()
             if time_offset_ns:
                 sample = dataclasses.replace(sample, time_ns=sample.time_ns + time_offset_ns)
-            self.last_sample = sample
-            took = True
             encoded = self.messages.encode(sample)
             stamp = sample.time_ns
             for route in self._sample_routes:
@@ -263,9 +292,7 @@ class TelemetryOutput:
         shape = self.shape_route
         if shape is not None and step % shape.decimation == 0:
             self._emit(shape, self.string_shape(stamp_ns, sim.string_shape_ned_m()), stamp_ns)
-        return took
-
-    last_sample: Any = None
+        return sample
 
     def publish_well_path(self, sim: Simulation, time_offset_ns: int = 0) -> None:
         """Publish (and record) the well path once (transient local)."""

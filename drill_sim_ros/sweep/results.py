@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from drill_sim_ros.app.headless import RunSummary
+    from drill_sim_ros.run.summary import RunSummary
     from drill_sim_ros.sweep.spec import SweepSpec
 
 __all__ = [

@@ -170,9 +170,10 @@ def run_point(task: PointTask) -> dict[str, Any]:
     t_start = time.perf_counter()
     cpu_start = time.process_time()
     _ensure_warm()
-    from drill_sim_ros.app.headless import run_headless, summary_to_dict
+    from drill_sim_ros.app.headless import run_headless
     from drill_sim_ros.core.case import case_from_mapping
     from drill_sim_ros.core.errors import DrillSimError, SolverDivergedError
+    from drill_sim_ros.run.summary import summary_to_dict
     from drill_sim_ros.sweep.results import indicators_from_summary
 
     pdir = _point_dir(task.out_dir, task.point_id)

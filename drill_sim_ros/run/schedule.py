@@ -13,8 +13,9 @@ YAML: a list of mappings (or a mapping with key ``schedule`` holding the list)::
     - {time_s: 12, rpm: 120}
 
 Times are seconds from the start of playing (wall time for ``drill-sim setpoint --schedule``,
-sim time for the in-process main job); rows are sorted by time. Values are checked to be
-finite numbers here; the node applies its own rig limits.
+sim time for the run loop, :meth:`~drill_sim_ros.run.loop.RunLoop.schedule`); rows are sorted
+by time. Values are checked to be finite numbers here; the rig limits are the core's setpoint
+rules, applied when a row is played.
 """
 
 from __future__ import annotations

@@ -1,0 +1,41 @@
+"""The case the node runs: the case file, the msg_config's telemetry points, the ``dt_s``
+parameter — every override through the one case validator (no ROS import)."""
+
+from __future__ import annotations
+
+from drill_sim_ros.core.case import Case, load_case, override_case
+from drill_sim_ros.ros.msg_config import MsgConfig
+
+__all__ = ["build_case"]
+
+
+def build_case(case_path: str, msg_config: MsgConfig, dt_s: float = 0.0) -> Case:
+    """The case the node runs: the file (or embedded default) with the msg_config's telemetry
+    points and the ``dt_s`` parameter, through the one case validator (``override_case``).
+
+    Args:
+        case_path: case YAML; ``""`` = the embedded default case.
+        msg_config: the validated msg_config.
+        dt_s: time step override (s); 0 keeps the case's.
+
+    Raises:
+        CaseError: bad case, a telemetry point outside the string, a dt that is not a whole
+            number of ns, or a rate above 1/dt.
+    """
+    case = load_case(case_path or None)
+    if msg_config.telemetry_points is not None:
+        points = [
+            {"name": p.name, "md_m": p.md_m}
+            if p.md_m is not None
+            else {"name": p.name, "above_bit_m": p.above_bit_m}
+            for p in msg_config.telemetry_points
+        ]
+        # The case may have no point list to replace: then the section is given whole.
+        has_list = "points" in (case.mapping.get("telemetry") or {})
+        key, value = ("telemetry.points", points) if has_list else ("telemetry", {"points": points})
+        case = override_case(case, {key: value}, msg_config.source)
+    if dt_s > 0.0:
+        case = override_case(case, {"solver.dt_s": dt_s}, "<parameters>")
+    msg_config.check_rates(float(case.solver.dt_s))
+    msg_config.check_points([p.name for p in case.telemetry_points])
+    return case

@@ -1,0 +1,335 @@
+"""The node's parameters, in one table (ROS is imported only inside :func:`declare` and
+:func:`as_double`).
+
+:data:`PARAMETERS` drives everything that names a parameter: the node's ``declare_parameter``
+calls (:mod:`~drill_sim_ros.ros.sim_node`), ``drill_sim_node --help`` (:func:`help_text`) and
+the launch file's arguments (``launch/drill_sim.launch.py``, :func:`launch_default` and
+:func:`launch_parameters`), so the three cannot disagree.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from drill_sim_ros.core.errors import NodeParameterError
+
+__all__ = [
+    "EXECUTABLE",
+    "MAX_DT_S",
+    "MAX_DURATION_S",
+    "MAX_RTF",
+    "NODE_NAME",
+    "PARAMETERS",
+    "ParameterSpec",
+    "as_double",
+    "declare",
+    "help_text",
+    "launch_default",
+    "launch_parameters",
+    "spec",
+]
+
+NODE_NAME = "drill_sim"
+EXECUTABLE = "drill_sim_node"
+
+MAX_RTF = 100.0
+MAX_DT_S = 0.01
+MAX_DURATION_S = 1.0e7
+
+Kind = Literal["string", "double", "bool"]
+
+
+@dataclass(frozen=True, slots=True)
+class ParameterSpec:
+    """One node parameter.
+
+    Attributes:
+        name: parameter name (SI unit in the name where it has one).
+        kind: ``string``, ``double`` or ``bool``.
+        default: the default, or None when it comes from the case (``case_default``).
+        description: one line for ``ros2 param describe``, ``--help`` and the launch file.
+        low: lower bound of a double (inclusive), or None.
+        high: upper bound of a double (inclusive), or None.
+        case_default: the case key whose value is the default (``operation.rpm``), or ''.
+        case_high: the case key whose value is the upper bound (``top_drive.max_rpm``), or ''.
+        settable: may be set at run time (else read-only).
+        constraints: extra rules in words (``ros2 param describe``).
+    """
+
+    name: str
+    kind: Kind
+    default: str | float | bool | None
+    description: str
+    low: float | None = None
+    high: float | None = None
+    case_default: str = ""
+    case_high: str = ""
+    settable: bool = False
+    constraints: str = ""
+
+    @property
+    def default_text(self) -> str:
+        """The default as typed on a command line (``1.0``, ``true``, ``''``), or the case
+        key it comes from."""
+        if self.default is None:
+            return f"case {self.case_default}"
+        if isinstance(self.default, bool):
+            return str(self.default).lower()
+        if isinstance(self.default, float):
+            return repr(self.default)
+        return self.default or "''"
+
+    def from_case(self, case: Any) -> tuple[float, float]:
+        """(default, upper bound) of a parameter whose default and bound are the case's.
+
+        Args:
+            case: the validated case (``case_default`` / ``case_high`` are dotted keys of it).
+        """
+
+        def value(key: str) -> float:
+            return float(functools.reduce(getattr, key.split("."), case))
+
+        return value(self.case_default), value(self.case_high)
+
+    @property
+    def range_text(self) -> str:
+        """``0..100``, ``0..top_drive.max_rpm``, or '' for strings and booleans."""
+        if self.low is None:
+            return ""
+        high = self.case_high or (f"{self.high:g}" if self.high is not None else "")
+        return f"{self.low:g}..{high}"
+
+
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec("case", "string", "", "Case YAML file; '' = the embedded paper case."),
+    ParameterSpec(
+        "msg_config",
+        "string",
+        "",
+        "Telemetry config YAML (channels, topics, rates, QoS, telemetry points); "
+        "'' = the package's msg_configs/default.yaml.",
+    ),
+    ParameterSpec(
+        "dt_s",
+        "double",
+        0.0,
+        "Solver time step (s, a whole number of ns); 0 = the case's solver.dt_s.",
+        low=0.0,
+        high=MAX_DT_S,
+    ),
+    ParameterSpec(
+        "real_time_factor",
+        "double",
+        1.0,
+        "Sim time per wall time: 1.0 = wall clock, 0.5 = half speed, 0 = as fast as possible.",
+        low=0.0,
+        high=MAX_RTF,
+        settable=True,
+    ),
+    ParameterSpec(
+        "rpm",
+        "double",
+        None,
+        "Top-drive speed setpoint (rev/min); same rules as /drill/setpoint/rpm.",
+        low=0.0,
+        case_default="operation.rpm",
+        case_high="top_drive.max_rpm",
+        settable=True,
+        constraints="finite, >= 0, <= the case's top_drive.max_rpm",
+    ),
+    ParameterSpec(
+        "wob_n",
+        "double",
+        None,
+        "Weight-on-bit setpoint (N); same rules as /drill/setpoint/wob.",
+        low=0.0,
+        case_default="operation.wob_n",
+        case_high="hoist.max_wob_n",
+        settable=True,
+        constraints="finite, >= 0, <= the case's hoist.max_wob_n",
+    ),
+    ParameterSpec("publish_clock", "bool", True, "Publish the simulation time on /clock."),
+    ParameterSpec(
+        "busy_wait",
+        "bool",
+        True,
+        "Between paced ticks, poll instead of sleeping, so the solver's core stays warm (a "
+        "sleeping core costs ~25 % on the next ticks' steps); false yields the core.",
+    ),
+    ParameterSpec(
+        "record",
+        "bool",
+        False,
+        "Record every published message (exact bytes) to a rosbag2 MCAP bag.",
+    ),
+    ParameterSpec(
+        "bag_path",
+        "string",
+        "",
+        "Bag directory to create when record is true (must not exist); "
+        "'' = bags/run_<UTC timestamp>.",
+    ),
+    ParameterSpec(
+        "duration_s",
+        "double",
+        0.0,
+        "Stop (exit 0) after this much sim time (s); 0 = run until stopped.",
+        low=0.0,
+        high=MAX_DURATION_S,
+        settable=True,
+    ),
+)
+"""Every parameter of the node, in declaration order."""
+
+
+def spec(name: str) -> ParameterSpec:
+    """The spec of a parameter.
+
+    Raises:
+        KeyError: no such parameter.
+    """
+    for s in PARAMETERS:
+        if s.name == name:
+            return s
+    raise KeyError(name)
+
+
+def help_text() -> str:
+    """The parameter part of ``drill_sim_node --help``: one line per parameter.
+
+    Each line: ``name:=TYPE``, the description, then default, range and whether it can be set
+    at run time.
+    """
+    width = max(len(s.name) + len(s.kind) + 2 for s in PARAMETERS)
+    lines = []
+    for s in PARAMETERS:
+        facts = [f"default {s.default_text}"]
+        if s.range_text:
+            facts.append(f"range {s.range_text}")
+        facts.append("settable at run time" if s.settable else "read-only")
+        head = f"{s.name}:={s.kind.upper()}"
+        lines.append(f"  {head:<{width}}  {s.description} ({'; '.join(facts)})")
+    return "\n".join(lines) + "\n"
+
+
+def launch_default(parameter: ParameterSpec) -> str:
+    """The launch argument's default text ('' for a default that comes from the case: the
+    node then keeps the case's value)."""
+    if parameter.default is None:
+        return ""
+    if isinstance(parameter.default, bool):
+        return str(parameter.default).lower()
+    return str(parameter.default)
+
+
+def _parse(parameter: ParameterSpec, text: str) -> str | float | bool:
+    if parameter.kind == "string":
+        return text
+    if parameter.kind == "bool":
+        word = text.strip().lower()
+        if word not in ("true", "false"):
+            raise ValueError(f"launch argument {parameter.name}:={text!r}: must be true or false")
+        return word == "true"
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"launch argument {parameter.name}:={text!r}: not a number") from None
+    if not math.isfinite(value):
+        raise ValueError(f"launch argument {parameter.name}:={text!r}: not finite")
+    return value
+
+
+def launch_parameters(arguments: Mapping[str, str]) -> dict[str, str | float | bool]:
+    """The node parameters from launch argument texts (every parameter of the table).
+
+    Args:
+        arguments: parameter name → the launch argument's text.
+
+    Returns:
+        Name → typed value; a case-derived parameter left '' is left out (the node uses the
+        case's value). Ranges are the node's to check.
+
+    Raises:
+        ValueError: a text is not of the parameter's type.
+    """
+    out: dict[str, str | float | bool] = {}
+    for s in PARAMETERS:
+        text = arguments.get(s.name, launch_default(s))
+        if s.default is None and text.strip() == "":
+            continue
+        out[s.name] = _parse(s, text)
+    return out
+
+
+def as_double(param: Any) -> Any:
+    """An rclpy ``Parameter`` of a double parameter given as an integer, as a double
+    (``-p real_time_factor:=1``, ``ros2 param set /drill_sim rpm 90``); others unchanged."""
+    from rclpy.parameter import Parameter
+
+    name = param.name
+    if param.type_ == Parameter.Type.INTEGER and any(
+        s.name == name and s.kind == "double" for s in PARAMETERS
+    ):
+        return Parameter(name, Parameter.Type.DOUBLE, float(param.value))
+    return param
+
+
+def declare(
+    node: Any,
+    parameter: ParameterSpec,
+    default: Any = None,
+    high: float | None = None,
+    given: Any = None,
+) -> Any:
+    """Declare a parameter on an rclpy node from its spec; its value.
+
+    Args:
+        node: the rclpy node.
+        parameter: the spec.
+        default: the default when it comes from the case (else the spec's).
+        high: the upper bound when it comes from the case (else the spec's).
+        given: the override given for it (an rclpy ``Parameter``), for the error message.
+
+    Raises:
+        NodeParameterError: out of range or of the wrong type, naming the parameter and value.
+    """
+    from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+    from rclpy.exceptions import (
+        InvalidParameterTypeException,
+        InvalidParameterValueException,
+        ParameterException,
+    )
+
+    types = {
+        "string": ParameterType.PARAMETER_STRING,
+        "double": ParameterType.PARAMETER_DOUBLE,
+        "bool": ParameterType.PARAMETER_BOOL,
+    }
+    descriptor = ParameterDescriptor(
+        description=parameter.description,
+        type=types[parameter.kind],
+        read_only=not parameter.settable,
+        additional_constraints=parameter.constraints,
+    )
+    top = parameter.high if high is None else high
+    if parameter.low is not None and top is not None:
+        descriptor.floating_point_range = [
+            FloatingPointRange(from_value=parameter.low, to_value=top, step=0.0)
+        ]
+    name = parameter.name
+    value = parameter.default if default is None else default
+    shown = None if given is None else given.value
+    try:
+        return node.declare_parameter(name, value, descriptor).value
+    except InvalidParameterValueException as exc:
+        reason = str(exc).split("Reason:", 1)[-1].strip() or str(exc)
+        raise NodeParameterError(f"parameter {name} = {shown!r} refused: {reason}") from None
+    except InvalidParameterTypeException:
+        msg = f"parameter {name} = {shown!r} refused: must be of type {parameter.kind}"
+        raise NodeParameterError(msg) from None
+    except ParameterException as exc:
+        raise NodeParameterError(f"parameter {name}: {exc}") from None

@@ -1,0 +1,400 @@
+"""The run loop: a :class:`~drill_sim_ros.core.simulation.Simulation` advanced in batches.
+
+Every consumer of the solver — a headless run writing a bag, the ROS node publishing — runs
+the same loop. One batch is one compiled call of the core's stepping loop and ends exactly on
+the next step where anything happens, so each event is handled right after the step it
+belongs to while Python runs once per batch, not once per step. Events, all on whole steps:
+
+* outputs: after each step that is a multiple of one of the consumer's periods (telemetry
+  samples, ``/clock``, the string shape, a progress bar), the output callback runs;
+* diagnostics in sim time: every ``diagnostics_every`` steps (headless runs; the node's are in
+  wall time, on its own timer);
+* setpoint schedule rows, at the first step at or after their time;
+* the start of the statistics window (``settle_step``): the statistics are reset there;
+* stationarity: bit-speed reads and statistics checkpoints inside the window
+  (:mod:`~drill_sim_ros.run.stationarity`);
+* the stop, after ``stop_after_steps`` steps.
+
+Decimation counts the simulation's own step count (``sim.step_count``, restarted by a reset);
+the run's stamp (:attr:`RunLoop.stamp_ns`) goes on across resets, so time never goes back
+for subscribers and bags. Setpoints from anywhere go through :meth:`RunLoop.set_setpoint`
+(the core's rules via ``Simulation.set_setpoints``), which records refusals for the
+diagnostics.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from drill_sim_ros.core.errors import SetpointError, SolverDivergedError
+from drill_sim_ros.core.setpoints import setpoint_refusal
+from drill_sim_ros.core.statistics import stick_slip_severity
+from drill_sim_ros.core.units import NS_PER_S
+from drill_sim_ros.run.events import steps_to_multiple, steps_until_ns, telemetry_decimation
+from drill_sim_ros.run.schedule import ScheduleRow
+from drill_sim_ros.run.stationarity import (
+    CHECKPOINT_INTERVAL_S,
+    PROBE_RATE_HZ,
+    Stationarity,
+    StationarityMonitor,
+)
+
+if TYPE_CHECKING:
+    from drill_sim_ros.core.simulation import Simulation
+    from drill_sim_ros.core.statistics import RunStatistics
+    from drill_sim_ros.core.telemetry import TelemetrySample
+
+__all__ = [
+    "SETPOINTS",
+    "SETPOINT_UNITS",
+    "OutputCallback",
+    "Rejection",
+    "RunLoop",
+]
+
+SETPOINTS = ("rpm", "wob_n")
+"""The operator setpoints: top-drive speed (rev/min) and weight on bit (N)."""
+
+SETPOINT_UNITS = {"rpm": "rev/min", "wob_n": "N"}
+
+OutputCallback = Callable[["Simulation", int], "TelemetrySample | None"]
+"""Called after every batch with the simulation and the stamp offset (ns); publishes or
+writes what is due at this step and returns the telemetry sample it took, if any."""
+
+_NO_LIMIT = 1 << 62
+
+
+@dataclass(frozen=True, slots=True)
+class Rejection:
+    """The last refused setpoint.
+
+    Attributes:
+        name: ``rpm`` or ``wob_n``.
+        value: the value as received.
+        reason: why it was refused (the core's rule).
+        source: ``topic``, ``parameter``, ``schedule``, ...
+        wall_ns: steady-clock time of the refusal (ns).
+        stamp_ns: the run's stamp at the refusal (ns).
+    """
+
+    name: str
+    value: object
+    reason: str
+    source: str
+    wall_ns: int
+    stamp_ns: int
+
+
+class RunLoop:
+    """One run of a simulation.
+
+    Args:
+        sim: the simulation (its setpoints already set).
+        settle_step: simulation step at which the statistics window starts (0 = at once).
+        stop_after_steps: steps after which the run is finished, or None to run on.
+        output: the output callback (see :data:`OutputCallback`), or None.
+        output_every: step periods after which ``output`` must run (≥ 1 each).
+        diagnostics_every: steps between sim-time diagnostics (0 = none).
+        on_diagnostics: called with the run at those steps.
+        on_scheduled_setpoint: called with (name, value, refusal or None) after each setpoint
+            a schedule row applied or tried.
+        max_batch_steps: most steps per compiled call, or None for no bound.
+        window_midpoint_step: simulation step of the statistics window's middle, when the end
+            is known (a checkpoint there splits the window exactly).
+        clock: steady clock (ns).
+    """
+
+    def __init__(
+        self,
+        sim: Simulation,
+        *,
+        settle_step: int = 0,
+        stop_after_steps: int | None = None,
+        output: OutputCallback | None = None,
+        output_every: Sequence[int] = (),
+        diagnostics_every: int = 0,
+        on_diagnostics: Callable[[RunLoop], None] | None = None,
+        on_scheduled_setpoint: Callable[[str, float, SetpointError | None], None] | None = None,
+        max_batch_steps: int | None = None,
+        window_midpoint_step: int | None = None,
+        clock: Callable[[], int] = time.perf_counter_ns,
+    ) -> None:
+        self.sim = sim
+        self.dt_ns = int(sim.dt_ns)
+        self.settle_step = max(0, int(settle_step))
+        self.stop_after_steps = stop_after_steps
+        self._output = output
+        self._periods = tuple(sorted({int(p) for p in output_every if p > 0}))
+        self.diagnostics_every = int(diagnostics_every)
+        self._on_diagnostics = on_diagnostics
+        self._on_scheduled = on_scheduled_setpoint
+        self.max_batch_steps = max_batch_steps
+        self._midpoint_step = window_midpoint_step
+        self._clock = clock
+
+        self.time_offset_ns = 0
+        self.steps_done = 0
+        self.samples = 0
+        self.diverged: str | None = None
+        self.rejection: Rejection | None = None
+        self.accepted_count = 0
+        self.rejected_count = 0
+        self.solver_ns = 0
+        self.output_ns = 0
+        self._wall_start_ns: int | None = None
+        self._wall_end_ns: int | None = None
+        self._schedule: list[tuple[int, float | None, float | None]] = []
+        self._settled = self.settle_step == 0
+        self._window_start_steps = 0
+        dt_s = float(sim.dt_s)
+        self._probe_every = telemetry_decimation(PROBE_RATE_HZ, dt_s)
+        self._monitor = StationarityMonitor(round(CHECKPOINT_INTERVAL_S * NS_PER_S / self.dt_ns))
+        self._bit_speed = [math.inf, -math.inf, 0.0, 0]  # reads since last taken: min max sum n
+
+    # ------------------------------------------------------------------------------ time
+
+    @property
+    def stamp_ns(self) -> int:
+        """The run's time (ns): sim time, continued across resets."""
+        return self.time_offset_ns + int(self.sim.time_ns)
+
+    @property
+    def finished(self) -> bool:
+        """Whether ``stop_after_steps`` steps have been taken."""
+        return self.stop_after_steps is not None and self.steps_done >= self.stop_after_steps
+
+    @property
+    def settled(self) -> bool:
+        """Whether the statistics window has started."""
+        return self._settled
+
+    @property
+    def window_start_s(self) -> float:
+        """Run time at which the statistics window started (s; 0 before settling)."""
+        return self._window_start_steps * float(self.sim.dt_s)
+
+    @property
+    def wall_s(self) -> float:
+        """Wall time from the first batch's start to the last batch's end (s)."""
+        if self._wall_start_ns is None or self._wall_end_ns is None:
+            return 0.0
+        return (self._wall_end_ns - self._wall_start_ns) / NS_PER_S
+
+    # ------------------------------------------------------------------------------ setpoints
+
+    def _limit(self, name: str) -> float:
+        case = self.sim.case
+        return float(case.top_drive.max_rpm if name == "rpm" else case.hoist.max_wob_n)
+
+    def _refuse(self, name: str, value: object, reason: str, source: str) -> SetpointError:
+        self.rejection = Rejection(name, value, reason, source, self._clock(), self.stamp_ns)
+        self.rejected_count += 1
+        return SetpointError(name, value, reason)
+
+    def check_setpoint(self, name: str, value: object, source: str) -> float:
+        """The setpoint as a float if the core's rules accept it; nothing is applied.
+
+        Args:
+            name: ``rpm`` (rev/min) or ``wob_n`` (N).
+            value: the value as received.
+            source: where it came from (kept with a refusal).
+
+        Raises:
+            SetpointError: unknown name, or refused (recorded as the last rejection).
+        """
+        if name not in SETPOINTS:
+            raise self._refuse(name, value, "unknown setpoint", source)
+        reason = setpoint_refusal(value, self._limit(name))
+        if reason is not None:
+            raise self._refuse(name, value, reason, source)
+        assert isinstance(value, int | float)
+        return float(value)
+
+    def set_setpoint(self, name: str, value: float, source: str) -> None:
+        """Apply a setpoint through the core's rules (``Simulation.set_setpoints``).
+
+        Args:
+            name: ``rpm`` (rev/min) or ``wob_n`` (N).
+            value: the value.
+            source: where it came from (``topic``, ``parameter``, ``schedule``, ...).
+
+        Raises:
+            SetpointError: unknown name, or refused; the previous setpoint stays and the
+                refusal is recorded for the diagnostics.
+        """
+        try:
+            if name == "rpm":
+                self.sim.set_setpoints(rpm=value)
+            elif name == "wob_n":
+                self.sim.set_setpoints(wob_n=value)
+            else:
+                raise SetpointError(name, value, "unknown setpoint")
+        except SetpointError as err:
+            raise self._refuse(name, value, err.message, source) from None
+        self.accepted_count += 1
+
+    def schedule(self, rows: Iterable[ScheduleRow]) -> None:
+        """Apply setpoints at given run times (sim s from the start; resets do not rewind it).
+
+        Args:
+            rows: schedule rows, any order.
+        """
+        for row in rows:
+            self._schedule.append((round(row.time_s * NS_PER_S), row.rpm, row.wob_n))
+        self._schedule.sort(key=lambda r: r[0])
+
+    def _play_schedule(self) -> None:
+        schedule = self._schedule
+        stamp = self.stamp_ns
+        while schedule and schedule[0][0] <= stamp:
+            _, rpm, wob = schedule.pop(0)
+            for name, value in (("rpm", rpm), ("wob_n", wob)):
+                if value is None:
+                    continue
+                refusal: SetpointError | None = None
+                try:
+                    self.set_setpoint(name, value, "schedule")
+                except SetpointError as err:
+                    refusal = err
+                if self._on_scheduled is not None:
+                    self._on_scheduled(name, value, refusal)
+
+    # ------------------------------------------------------------------------------ stepping
+
+    def steps_to_next_event(self) -> int:
+        """Solver steps until the next step after which the run must act (≥ 1)."""
+        sim = self.sim
+        step = int(sim.step_count)
+        k = self.max_batch_steps or _NO_LIMIT
+        for period in self._periods:
+            k = min(k, period - step % period)
+        if self.diagnostics_every:
+            k = min(k, steps_to_multiple(step, self.diagnostics_every))
+        if not self._settled:
+            k = min(k, max(1, self.settle_step - step))
+        else:
+            k = min(
+                k,
+                steps_to_multiple(step, self._probe_every),
+                steps_to_multiple(step, self._monitor.checkpoint_every),
+            )
+            mid = self._midpoint_step
+            if mid is not None and step < mid:
+                k = min(k, mid - step)
+        if self._schedule:
+            k = min(k, steps_until_ns(self._schedule[0][0], self.stamp_ns, self.dt_ns))
+        if self.stop_after_steps is not None:
+            k = min(k, max(1, self.stop_after_steps - self.steps_done))
+        return int(k)
+
+    def advance(self, max_steps: int | None = None, deadline_ns: int | None = None) -> int:
+        """Step until finished, ``max_steps`` taken or the clock passes ``deadline_ns``.
+
+        Each batch runs to the next event (:meth:`steps_to_next_event`); the deadline is
+        checked after each batch, so a batch in progress always ends on its event.
+
+        Args:
+            max_steps: most steps to take now, or None for no bound.
+            deadline_ns: steady-clock time (ns) after which no new batch starts, or None.
+
+        Returns:
+            The steps taken.
+
+        Raises:
+            SolverDivergedError: the solver diverged; the steps before it count, and
+                :attr:`diverged` holds the message.
+        """
+        sim = self.sim
+        clock = self._clock
+        n = 0
+        if self._wall_start_ns is None:
+            self._wall_start_ns = clock()
+        try:
+            while not self.finished and (max_steps is None or n < max_steps):
+                k = self.steps_to_next_event()
+                if max_steps is not None:
+                    k = min(k, max_steps - n)
+                s0 = clock()
+                start = int(sim.step_count)
+                try:
+                    sim.advance(k)
+                finally:
+                    taken = int(sim.step_count) - start
+                    n += taken
+                    self.steps_done += taken
+                    s1 = clock()
+                    self.solver_ns += s1 - s0
+                    self._wall_end_ns = s1
+                self._after_batch()
+                s2 = clock()
+                self.output_ns += s2 - s1
+                if deadline_ns is not None and s2 >= deadline_ns:
+                    break
+        except SolverDivergedError as err:
+            self.diverged = str(err)
+            raise
+        return n
+
+    def _after_batch(self) -> None:
+        sim = self.sim
+        step = int(sim.step_count)
+        if not self._settled and step >= self.settle_step:
+            sim.reset_statistics()
+            self._settled = True
+            self._window_start_steps = self.steps_done
+            self._monitor.restart()
+        if self._schedule:
+            self._play_schedule()
+        sample = None
+        if self._output is not None:
+            sample = self._output(sim, self.time_offset_ns)
+            if sample is not None:
+                self.samples += 1
+                w = self._bit_speed
+                bit = sample.bit.angular_velocity_rad_s
+                w[0] = min(w[0], bit)
+                w[1] = max(w[1], bit)
+                w[2] += bit
+                w[3] += 1
+        if self._settled:
+            monitor = self._monitor
+            if step % self._probe_every == 0:
+                if sample is None:
+                    sample = sim.sample()
+                monitor.probe(sample.bit.angular_velocity_rad_s)
+            if step % monitor.checkpoint_every == 0 or step == self._midpoint_step:
+                monitor.checkpoint(sim.statistics())
+        diag = self.diagnostics_every
+        if diag and step % diag == 0 and self._on_diagnostics is not None:
+            self._on_diagnostics(self)
+
+    def reset(self) -> None:
+        """Back to the static initial state; setpoints are kept and the stamp goes on."""
+        self.time_offset_ns = self.stamp_ns
+        self.sim.reset()
+        self.diverged = None
+        self._settled = self.settle_step == 0
+
+    # ------------------------------------------------------------------------------ readings
+
+    def take_bit_speed_severity(self) -> float:
+        """Stick-slip severity of the bit speed in the samples since the last call (nan when
+        none), and start a new period."""
+        w = self._bit_speed
+        mean = w[2] / w[3] if w[3] else math.nan
+        ssi = stick_slip_severity(w[0], w[1], mean) if w[3] else math.nan
+        self._bit_speed = [math.inf, -math.inf, 0.0, 0]
+        return ssi
+
+    def stationarity(self, stats: RunStatistics | None = None) -> Stationarity | None:
+        """The two halves of the statistics window compared (None when too short).
+
+        Args:
+            stats: the statistics now, if already read (else read here).
+        """
+        current = self.sim.statistics() if stats is None else stats
+        return self._monitor.result(current, float(self.sim.dt_s))

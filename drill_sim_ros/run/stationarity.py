@@ -1,0 +1,277 @@
+"""Is the statistics window stationary? Its first and second halves compared.
+
+A window is called stationary when, between its two halves, none of these changes by
+:data:`TOLERANCE_PCT` (5 %) or more (or, for values near zero, by more than the metric's
+absolute floor, :data:`ABSOLUTE_FLOORS`):
+
+* the RMS resultant lateral acceleration ``√(RMS_y² + RMS_z²)`` at each telemetry point (g),
+* the mean bit speed (rad/s),
+* the stick-slip severity ``(max − min) / (2 · mean)`` of the bit speed.
+
+No Python runs per solver step. The core's statistics are cumulative sums over the window,
+so the run loop takes a snapshot of them (:meth:`StationarityMonitor.checkpoint`) every
+:data:`CHECKPOINT_INTERVAL_S` of sim time and at the window's midpoint when the end is known;
+the second half's RMS and mean are the full window's sums minus the first half's: exact, at
+the full solver rate. A minimum and a maximum do not subtract, so the bit speed's extremes of
+each half come from the bit speed read at :data:`PROBE_RATE_HZ` (the run loop reuses a
+telemetry sample when one falls on that step). Between checkpoints the window is kept as
+blocks; past :data:`MAX_BLOCKS` neighbours merge (and the checkpoint interval doubles), so a
+run of any length holds a bounded amount. The split is the block boundary nearest the
+window's middle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from drill_sim_ros.core.statistics import RunStatistics, stick_slip_severity
+from drill_sim_ros.core.units import G_M_S2
+
+__all__ = [
+    "ABSOLUTE_FLOORS",
+    "CHECKPOINT_INTERVAL_S",
+    "MAX_BLOCKS",
+    "PROBE_RATE_HZ",
+    "TOLERANCE_PCT",
+    "HalfComparison",
+    "Stationarity",
+    "StationarityMonitor",
+    "half_change_pct",
+]
+
+TOLERANCE_PCT = 5.0
+"""A metric is stationary when its two halves differ by less than this (%)."""
+
+ABSOLUTE_FLOORS: dict[str, float] = {
+    "rms_lateral_g": 1e-3,
+    "bit_speed_mean_rad_s": 0.05,
+    "stick_slip_severity": 0.01,
+}
+"""Differences below these count as stationary whatever the relative change (the RMS and bit
+speed floors are the time-step study's noise floors; 0.01 SSI is 1 % of the stick-slip
+threshold SSI = 1)."""
+
+PROBE_RATE_HZ = 50.0
+"""Bit-speed reads per second of sim time for each half's extremes (a stick-slip period is
+seconds long: tens of reads per period)."""
+
+CHECKPOINT_INTERVAL_S = 0.1
+"""Sim time between snapshots of the cumulative statistics (s)."""
+
+MAX_BLOCKS = 2048
+"""Most blocks kept; beyond, neighbours merge."""
+
+MIN_PROBES = 4
+"""A half with fewer bit-speed reads has no stick-slip severity: no verdict."""
+
+
+def half_change_pct(first: float, second: float) -> float:
+    """Relative change between the halves, ``|second − first| / max(|first|, |second|)`` (%).
+
+    Args:
+        first: the first half's value.
+        second: the second half's value.
+
+    Returns:
+        The change in % (0 when both are 0; ``nan`` when either is not finite).
+    """
+    if not (math.isfinite(first) and math.isfinite(second)):
+        return math.nan
+    scale = max(abs(first), abs(second))
+    return 0.0 if scale == 0.0 else 100.0 * abs(second - first) / scale
+
+
+@dataclass(frozen=True, slots=True)
+class HalfComparison:
+    """One metric in both halves of the window.
+
+    Attributes:
+        name: ``rms_lateral_g@<point>``, ``bit_speed_mean_rad_s`` or ``stick_slip_severity``
+            (the unit in the name).
+        first: value in the first half.
+        second: value in the second half.
+        change_pct: :func:`half_change_pct` (%).
+        passed: the change is below the tolerance or below the metric's absolute floor.
+    """
+
+    name: str
+    first: float
+    second: float
+    change_pct: float
+    passed: bool
+
+
+@dataclass(frozen=True, slots=True)
+class Stationarity:
+    """The verdict on a statistics window.
+
+    Attributes:
+        first_s: sim time covered by the first half (s).
+        second_s: sim time covered by the second half (s).
+        metrics: the compared metrics, points first.
+        tolerance_pct: the relative tolerance (%).
+    """
+
+    first_s: float
+    second_s: float
+    metrics: tuple[HalfComparison, ...]
+    tolerance_pct: float = TOLERANCE_PCT
+
+    @property
+    def stationary(self) -> bool:
+        """Every metric passed."""
+        return all(m.passed for m in self.metrics)
+
+    @property
+    def worst(self) -> HalfComparison | None:
+        """The metric that changed most among those that failed (else among all)."""
+        pool = [m for m in self.metrics if not m.passed] or list(self.metrics)
+        return max(pool, key=lambda m: -1.0 if math.isnan(m.change_pct) else m.change_pct)
+
+
+@dataclass(slots=True)
+class _Block:
+    """The window up to a checkpoint (cumulative sums) and the bit-speed reads since the last.
+
+    ``steps``, ``sum_sq_lateral`` and ``sum_omega`` are cumulative from the window's start;
+    the ``probe_*`` fields cover this block only.
+    """
+
+    steps: int
+    sum_sq_lateral: tuple[float, ...]
+    sum_omega: float
+    probe_min: float
+    probe_max: float
+    probe_sum: float
+    probe_count: int
+
+
+def _sums(stats: RunStatistics) -> tuple[int, tuple[float, ...], float]:
+    """Cumulative (steps, Σ a_y² + a_z² per point, Σ ω) of a statistics window."""
+    n = stats.steps
+    lateral = tuple(
+        (p.rms_acceleration_m_s2[1] ** 2 + p.rms_acceleration_m_s2[2] ** 2) * n
+        for p in stats.points
+    )
+    return n, lateral, stats.bit_speed_mean_rad_s * n if n else 0.0
+
+
+class StationarityMonitor:
+    """Collects the window's halves; the run loop feeds it, :meth:`result` judges.
+
+    Args:
+        checkpoint_every: steps between checkpoints (≥ 1); doubles when blocks merge.
+    """
+
+    def __init__(self, checkpoint_every: int) -> None:
+        self.checkpoint_every = max(1, int(checkpoint_every))
+        self._base_every = self.checkpoint_every
+        self.restart()
+
+    def restart(self) -> None:
+        """Start a new window (the statistics were reset)."""
+        self.checkpoint_every = self._base_every
+        self._blocks: list[_Block] = []
+        self._open_probes()
+
+    def _open_probes(self) -> None:
+        self._min = math.inf
+        self._max = -math.inf
+        self._sum = 0.0
+        self._count = 0
+
+    def probe(self, bit_speed_rad_s: float) -> None:
+        """Add one read of the bit speed (rad/s)."""
+        self._min = min(self._min, bit_speed_rad_s)
+        self._max = max(self._max, bit_speed_rad_s)
+        self._sum += bit_speed_rad_s
+        self._count += 1
+
+    def checkpoint(self, stats: RunStatistics) -> None:
+        """Close a block at the statistics of the window so far.
+
+        Args:
+            stats: the cumulative statistics now (``Simulation.statistics()``).
+        """
+        block = self._block(stats)
+        if block is None:
+            return
+        self._blocks.append(block)
+        self._open_probes()
+        if len(self._blocks) > MAX_BLOCKS:
+            self._merge()
+
+    def _block(self, stats: RunStatistics) -> _Block | None:
+        steps, lateral, omega = _sums(stats)
+        last = self._blocks[-1].steps if self._blocks else 0
+        if steps <= last:
+            return None  # nothing stepped since the last checkpoint
+        return _Block(steps, lateral, omega, self._min, self._max, self._sum, self._count)
+
+    def _merge(self) -> None:
+        blocks = self._blocks
+        merged: list[_Block] = []
+        for i in range(0, len(blocks) - 1, 2):
+            a, b = blocks[i], blocks[i + 1]
+            low, high = min(a.probe_min, b.probe_min), max(a.probe_max, b.probe_max)
+            total, count = a.probe_sum + b.probe_sum, a.probe_count + b.probe_count
+            merged.append(_Block(b.steps, b.sum_sq_lateral, b.sum_omega, low, high, total, count))
+        if len(blocks) % 2:
+            merged.append(blocks[-1])
+        self._blocks = merged
+        self.checkpoint_every *= 2
+
+    def result(self, stats: RunStatistics, dt_s: float) -> Stationarity | None:
+        """The verdict on the window up to now.
+
+        Args:
+            stats: the cumulative statistics now (``Simulation.statistics()``).
+            dt_s: solver step (s).
+
+        Returns:
+            The :class:`Stationarity`, or None when the window is too short to be split (under
+            two blocks, or a half with fewer than :data:`MIN_PROBES` bit-speed reads).
+        """
+        blocks = list(self._blocks)
+        tail = self._block(stats)
+        if tail is not None:
+            blocks.append(tail)
+        if len(blocks) < 2:
+            return None
+        total = blocks[-1].steps
+        split = min(range(len(blocks) - 1), key=lambda i: abs(2 * blocks[i].steps - total))
+        first, second = blocks[: split + 1], blocks[split + 1 :]
+        mid, end = blocks[split], blocks[-1]
+        n1, n2 = mid.steps, end.steps - mid.steps
+        count1 = sum(b.probe_count for b in first)
+        count2 = sum(b.probe_count for b in second)
+        if min(count1, count2) < MIN_PROBES:
+            return None
+        metrics: list[HalfComparison] = []
+        for k, point in enumerate(stats.points):
+            rms1 = math.sqrt(mid.sum_sq_lateral[k] / n1) / G_M_S2
+            rms2 = math.sqrt(max(end.sum_sq_lateral[k] - mid.sum_sq_lateral[k], 0.0) / n2) / G_M_S2
+            metrics.append(_compare(f"rms_lateral_g@{point.name}", rms1, rms2, "rms_lateral_g"))
+        mean1 = mid.sum_omega / n1
+        mean2 = (end.sum_omega - mid.sum_omega) / n2
+        metrics.append(_compare("bit_speed_mean_rad_s", mean1, mean2, "bit_speed_mean_rad_s"))
+        ssi1 = stick_slip_severity(
+            min(b.probe_min for b in first), max(b.probe_max for b in first), mean1
+        )
+        ssi2 = stick_slip_severity(
+            min(b.probe_min for b in second), max(b.probe_max for b in second), mean2
+        )
+        metrics.append(_compare("stick_slip_severity", ssi1, ssi2, "stick_slip_severity"))
+        return Stationarity(first_s=n1 * dt_s, second_s=n2 * dt_s, metrics=tuple(metrics))
+
+
+def _compare(name: str, first: float, second: float, floor_key: str) -> HalfComparison:
+    change = half_change_pct(first, second)
+    if math.isnan(first) and math.isnan(second):
+        # Undefined in both halves (an SSI with the bit not turning): nothing changed.
+        return HalfComparison(name, first, second, change, True)
+    passed = math.isfinite(change) and (
+        change < TOLERANCE_PCT or abs(second - first) < ABSOLUTE_FLOORS[floor_key]
+    )
+    return HalfComparison(name, first, second, change, passed)
