@@ -498,3 +498,41 @@ def test_setpoint_command_one_shot_and_schedule(
     assert node.sim.rpm_setpoint == 70.0
     code, out = run(["--rpm", "90", "--rpm-topic", "/nobody/listens", "--timeout", "1"])
     assert code == 1 and "no subscriber" in out
+
+
+def test_the_node_declares_the_parameter_table(node_session: Callable[..., Any]) -> None:
+    from drill_sim_ros.ros.parameters import PARAMETERS
+
+    session, _ = node_session(real_time_factor=0.0)
+    node = session.node
+    names = [p.name for p in PARAMETERS]
+    assert set(names) <= set(node._parameters)
+    for p, descriptor in zip(PARAMETERS, node.describe_parameters(names), strict=True):
+        assert descriptor.description == p.description
+        assert descriptor.read_only == (not p.settable)
+        ranges = list(descriptor.floating_point_range)
+        assert bool(ranges) == (p.low is not None)
+        if p.default is not None and p.name not in ("case", "msg_config", "real_time_factor"):
+            assert node.get_parameter(p.name).value == p.default, p.name
+    case = node.case
+    (rpm_range,) = node.describe_parameters(["rpm"])[0].floating_point_range
+    assert rpm_range.to_value == case.top_drive.max_rpm
+    assert node.get_parameter("rpm").value == case.operation.rpm  # the case's default
+
+
+def test_schedule_and_duration_through_the_run(node_session: Callable[..., Any]) -> None:
+    from drill_sim_ros.run.schedule import ScheduleRow
+    from drill_sim_ros.run.summary import StopReason
+
+    session, _ = node_session(real_time_factor=0.0, duration_s=0.5)
+    node = session.node
+    node.run.schedule([ScheduleRow(0.1, 75.0, None), ScheduleRow(0.2, 1.0e6, None)])
+    session.spin(timeout_s=30.0)
+    assert node.done and node.exit_code == 0
+    assert node.sim.rpm_setpoint == 75.0  # the second row is refused (beyond the rig limit)
+    assert node.get_parameter("rpm").value == 75.0  # a scheduled setpoint shows as the parameter
+    assert node.run.rejection is not None and node.run.rejection.source == "schedule"
+    summary = node.run_summary()
+    assert summary.stop is StopReason.DURATION_REACHED
+    assert summary.steps == node.run.steps_done and summary.sim_time_s == pytest.approx(0.5)
+    assert summary.telemetry_samples == node.run.samples > 0

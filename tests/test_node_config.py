@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -177,3 +178,116 @@ def test_schedule_csv_and_yaml(tmp_path: Path) -> None:
     assert info.value.key == "rows[0].rpm"
     with pytest.raises(CaseError):
         parse_schedule_csv("time,rpm\n0,1\n", "s.csv")
+
+
+# ------------------------------------------------------------------------------ parameters
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_node_help_lists_the_parameter_table(capsys: pytest.CaptureFixture[str]) -> None:
+    from drill_sim_ros import node
+    from drill_sim_ros.ros.parameters import PARAMETERS
+
+    assert node.main(["--help"]) == 0
+    out = capsys.readouterr().out
+    part = out.split("parameters (-p NAME:=VALUE):\n", 1)[1].split("services:", 1)[0]
+    blocks = [b for b in re.split(r"\n(?=  \S)", part) if b.strip()]  # one per parameter
+    assert [b.strip().split(":=", 1)[0] for b in blocks] == [p.name for p in PARAMETERS]
+    for p, block in zip(PARAMETERS, blocks, strict=True):
+        head, *rest = block.strip().splitlines()
+        assert head.startswith(f"{p.name}:={p.kind.upper()}  (default {p.default_text};")
+        assert ("settable at run time" if p.settable else "read-only") in head
+        assert (f"range {p.range_text}" in head) == bool(p.range_text)
+        assert " ".join(line.strip() for line in rest) == p.description
+
+
+class _Recorded:
+    """Stand-in for a launch class: keeps its arguments."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self.args, self.kwargs = args, kwargs
+
+
+class _Configuration:
+    """Stand-in for LaunchConfiguration: ``perform`` reads the fake context."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def perform(self, context: dict[str, str]) -> str:
+        return context[self.name]
+
+
+def _load_launch_file(monkeypatch: pytest.MonkeyPatch) -> Any:
+    """Import launch/drill_sim.launch.py against stand-ins of ``launch`` / ``launch_ros``
+    (not installed here): what it declares is then visible."""
+    import importlib.util
+    import sys
+    import types
+
+    fakes = {
+        "launch": {"LaunchDescription": _Recorded},
+        "launch.actions": {"DeclareLaunchArgument": _Recorded, "OpaqueFunction": _Recorded},
+        "launch.substitutions": {"LaunchConfiguration": _Configuration},
+        "launch_ros": {},
+        "launch_ros.actions": {"Node": _Recorded},
+    }
+    for name, attrs in fakes.items():
+        module = types.ModuleType(name)
+        for key, value in attrs.items():
+            setattr(module, key, value)
+        monkeypatch.setitem(sys.modules, name, module)
+    path = REPO / "launch" / "drill_sim.launch.py"
+    spec = importlib.util.spec_from_file_location("drill_sim_launch_under_test", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_launch_arguments_are_the_parameter_table(monkeypatch: pytest.MonkeyPatch) -> None:
+    from drill_sim_ros.ros.parameters import NODE_NAME, PARAMETERS, launch_default
+
+    description = _load_launch_file(monkeypatch).generate_launch_description()
+    (actions,) = description.args
+    *declared, opaque = actions
+    assert [d.args[0] for d in declared] == [p.name for p in PARAMETERS]
+    for d, p in zip(declared, PARAMETERS, strict=True):
+        assert d.kwargs == {"default_value": launch_default(p), "description": p.description}
+    # The node gets every argument at its default, typed; rpm / wob_n left '' are not passed
+    # (the node keeps the case's values).
+    context = {d.args[0]: d.kwargs["default_value"] for d in declared}
+    (node,) = opaque.kwargs["function"](context)
+    assert node.kwargs["name"] == NODE_NAME and node.kwargs["executable"] == "drill_sim_node"
+    (parameters,) = node.kwargs["parameters"]
+    assert parameters == {p.name: p.default for p in PARAMETERS if p.default is not None}
+    context.update({"rpm": "90", "record": "true", "real_time_factor": "0.5"})
+    (node,) = opaque.kwargs["function"](context)
+    (parameters,) = node.kwargs["parameters"]
+    assert (parameters["rpm"], parameters["record"], parameters["real_time_factor"]) == (
+        90.0,
+        True,
+        0.5,
+    )
+    context["record"] = "yes"
+    with pytest.raises(ValueError, match="record"):
+        opaque.kwargs["function"](context)
+
+
+def test_docs_list_every_parameter_with_its_default() -> None:
+    from drill_sim_ros.ros.parameters import PARAMETERS
+
+    text = (REPO / "docs" / "node.md").read_text(encoding="utf-8")
+    rows = {
+        line.split("|")[1].strip().strip("`"): line
+        for line in text.splitlines()
+        if line.startswith("| `")
+    }
+    for p in PARAMETERS:
+        assert p.name in rows, p.name
+        row = rows[p.name]
+        assert f"| {p.kind} |" in row
+        assert ("| yes |" if p.settable else "| read-only |") in row
+        if p.default is not None:
+            assert f"`{p.default_text}`" in row

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import math
+import textwrap
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -100,8 +101,13 @@ class ParameterSpec:
         """``0..100``, ``0..top_drive.max_rpm``, or '' for strings and booleans."""
         if self.low is None:
             return ""
-        high = self.case_high or (f"{self.high:g}" if self.high is not None else "")
-        return f"{self.low:g}..{high}"
+        high = self.case_high or (_number(self.high) if self.high is not None else "")
+        return f"{_number(self.low)}..{high}"
+
+
+def _number(value: float) -> str:
+    """A bound as written in the docs: ``0``, ``0.01``, ``1e7``."""
+    return f"{value:g}".replace("e+0", "e").replace("e+", "e")
 
 
 PARAMETERS: tuple[ParameterSpec, ...] = (
@@ -199,20 +205,21 @@ def spec(name: str) -> ParameterSpec:
 
 
 def help_text() -> str:
-    """The parameter part of ``drill_sim_node --help``: one line per parameter.
+    """The parameter part of ``drill_sim_node --help``.
 
-    Each line: ``name:=TYPE``, the description, then default, range and whether it can be set
-    at run time.
+    Per parameter: ``name:=TYPE`` with its default, range and whether it can be set at run
+    time, then the description on the following, indented lines.
     """
-    width = max(len(s.name) + len(s.kind) + 2 for s in PARAMETERS)
     lines = []
     for s in PARAMETERS:
         facts = [f"default {s.default_text}"]
         if s.range_text:
             facts.append(f"range {s.range_text}")
         facts.append("settable at run time" if s.settable else "read-only")
-        head = f"{s.name}:={s.kind.upper()}"
-        lines.append(f"  {head:<{width}}  {s.description} ({'; '.join(facts)})")
+        lines.append(f"  {s.name}:={s.kind.upper()}  ({'; '.join(facts)})")
+        lines.extend(
+            textwrap.wrap(s.description, 94, initial_indent=" " * 6, subsequent_indent=" " * 6)
+        )
     return "\n".join(lines) + "\n"
 
 
