@@ -218,11 +218,11 @@ def run_headless(
     if settle_step >= n_steps:
         settle_step = 0  # a window past the end would leave no statistics: keep the whole run
 
-    bar = _progress_bar(progress, n_steps * dt_s, str(case.name))
     writer: TelemetryBagWriter | None = None
     if bag_path is not None:
         names = [p.name for p in sim.telemetry_points]
         writer = TelemetryBagWriter(bag_path, names, int(sim.blade_count), compression=compression)
+    bar = _progress_bar(progress, n_steps * dt_s, str(case.name))
     out = _HeadlessOutput(writer, bar, sample_every, progress_every, n_steps)
 
     run = RunLoop(

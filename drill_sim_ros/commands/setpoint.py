@@ -25,6 +25,7 @@ from drill_sim_ros.commands.common import (
 )
 from drill_sim_ros.commands.common import error as _err
 from drill_sim_ros.commands.common import nonnegative_float as _nonnegative
+from drill_sim_ros.core.units import kn_to_n
 
 __all__ = ["register", "send_setpoints"]
 
@@ -116,7 +117,7 @@ def send_setpoints(
 
 
 def _cmd_setpoint(args: argparse.Namespace) -> int:
-    wob = args.wob if args.wob_kn is None else args.wob_kn * 1e3
+    wob = args.wob if args.wob_kn is None else kn_to_n(args.wob_kn)
     if args.schedule is not None:
         if args.rpm is not None or wob is not None:
             _err("give either --schedule or --rpm / --wob, not both")

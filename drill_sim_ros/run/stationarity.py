@@ -26,7 +26,7 @@ import math
 from dataclasses import dataclass
 
 from drill_sim_ros.core.statistics import RunStatistics, stick_slip_severity
-from drill_sim_ros.core.units import G_M_S2
+from drill_sim_ros.core.units import acceleration_g
 
 __all__ = [
     "ABSOLUTE_FLOORS",
@@ -250,8 +250,9 @@ class StationarityMonitor:
             return None
         metrics: list[HalfComparison] = []
         for k, point in enumerate(stats.points):
-            rms1 = math.sqrt(mid.sum_sq_lateral[k] / n1) / G_M_S2
-            rms2 = math.sqrt(max(end.sum_sq_lateral[k] - mid.sum_sq_lateral[k], 0.0) / n2) / G_M_S2
+            rms1 = acceleration_g(math.sqrt(mid.sum_sq_lateral[k] / n1))
+            second_sq = max(end.sum_sq_lateral[k] - mid.sum_sq_lateral[k], 0.0)
+            rms2 = acceleration_g(math.sqrt(second_sq / n2))
             metrics.append(_compare(f"rms_lateral_g@{point.name}", rms1, rms2, "rms_lateral_g"))
         mean1 = mid.sum_omega / n1
         mean2 = (end.sum_omega - mid.sum_omega) / n2

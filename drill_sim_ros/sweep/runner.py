@@ -320,8 +320,10 @@ class _Progress:
         self.bar: Any = None
         isatty = getattr(sys.stderr, "isatty", None)
         if enabled and isatty is not None and isatty():
-            from tqdm import tqdm
-
+            try:  # an optional extra: without it, one line per point
+                from tqdm import tqdm
+            except ImportError:
+                return
             self.bar = tqdm(total=total, initial=done, desc=desc, unit="pt", file=sys.stderr)
 
     def update(self, result: dict[str, Any]) -> None:
