@@ -31,8 +31,9 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E
 
 from drill_sim_ros.core.case import load_case_mapping  # noqa: E402
 from drill_sim_ros.core.case_scaling import scale_case_mapping  # noqa: E402
+from drill_sim_ros.core.errors import NodeParameterError  # noqa: E402
 from drill_sim_ros.ros.msg_config import default_msg_config_path  # noqa: E402
-from drill_sim_ros.ros.sim_node import NodeParameterError, NodeSession  # noqa: E402
+from drill_sim_ros.ros.session import NodeSession  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -215,10 +216,10 @@ def test_bad_setpoint_is_rejected_and_node_keeps_publishing(
     diagnostics = probe.subscribe("/diagnostics", DiagnosticArray)
     assert probe.spin_until(lambda: len(twist) > 10, 20.0)
     probe.publish(topic, value)
-    assert probe.spin_until(lambda: node.rejected_count == 1, 5.0)
+    assert probe.spin_until(lambda: node.run.rejected_count == 1, 5.0)
     assert node.sim.rpm_setpoint == 60.0
     assert node.sim.wob_setpoint_n == 40000.0
-    assert node.rejection is not None and reason in node.rejection.reason
+    assert node.run.rejection is not None and reason in node.run.rejection.reason
     count = len(twist)
     assert probe.spin_until(lambda: len(twist) > count + 10, 10.0), "node stopped publishing"
 
@@ -235,7 +236,7 @@ def test_bad_setpoint_is_rejected_and_node_keeps_publishing(
         return False
 
     assert probe.spin_until(warned, 5.0), [s.message for a in diagnostics for s in a.status]
-    assert node.diverged is None
+    assert node.run.diverged is None
 
 
 def test_parameter_ranges_at_start(small: dict[str, str]) -> None:
@@ -261,7 +262,7 @@ def test_parameters_at_run_time(node_session: Callable[..., Any]) -> None:
         (result,) = node.set_parameters([Parameter("rpm", Parameter.Type.DOUBLE, bad)])
         assert not result.successful
         assert node.sim.rpm_setpoint == 60.0
-    assert node.rejected_count == 3
+    assert node.run.rejected_count == 3
     (result,) = node.set_parameters([Parameter("rpm", Parameter.Type.INTEGER, 90)])
     assert result.successful, result.reason
     assert node.sim.rpm_setpoint == 90.0
@@ -284,10 +285,10 @@ def test_batches_stop_at_events_and_bursts_stay_within_the_qos_depth(
     assert node.output.burst_limit_steps() == 10 * 20 // 2
     assert node.output.steps_to_next_output(0) == 20
     assert node.output.steps_to_next_output(7) == 13
-    assert 1 <= node._steps_to_next_event() <= 20
+    assert 1 <= node.run.steps_to_next_event() <= 20
     assert not node.keeps_core_warm  # as fast as possible: nothing to wait for
     probe.spin_for(1.0)
-    c = node.counters
+    c = node.clock.counters
     assert c.steps > 0
     assert c.steps <= c.stepping_ticks * node.output.burst_limit_steps()
     (result,) = node.set_parameters([Parameter("real_time_factor", Parameter.Type.DOUBLE, 1.0)])
@@ -497,3 +498,41 @@ def test_setpoint_command_one_shot_and_schedule(
     assert node.sim.rpm_setpoint == 70.0
     code, out = run(["--rpm", "90", "--rpm-topic", "/nobody/listens", "--timeout", "1"])
     assert code == 1 and "no subscriber" in out
+
+
+def test_the_node_declares_the_parameter_table(node_session: Callable[..., Any]) -> None:
+    from drill_sim_ros.ros.parameters import PARAMETERS
+
+    session, _ = node_session(real_time_factor=0.0)
+    node = session.node
+    names = [p.name for p in PARAMETERS]
+    assert set(names) <= set(node._parameters)
+    for p, descriptor in zip(PARAMETERS, node.describe_parameters(names), strict=True):
+        assert descriptor.description == p.description
+        assert descriptor.read_only == (not p.settable)
+        ranges = list(descriptor.floating_point_range)
+        assert bool(ranges) == (p.low is not None)
+        if p.default is not None and p.name not in ("case", "msg_config", "real_time_factor"):
+            assert node.get_parameter(p.name).value == p.default, p.name
+    case = node.case
+    (rpm_range,) = node.describe_parameters(["rpm"])[0].floating_point_range
+    assert rpm_range.to_value == case.top_drive.max_rpm
+    assert node.get_parameter("rpm").value == case.operation.rpm  # the case's default
+
+
+def test_schedule_and_duration_through_the_run(node_session: Callable[..., Any]) -> None:
+    from drill_sim_ros.run.schedule import ScheduleRow
+    from drill_sim_ros.run.summary import StopReason
+
+    session, _ = node_session(real_time_factor=0.0, duration_s=0.5)
+    node = session.node
+    node.run.schedule([ScheduleRow(0.1, 75.0, None), ScheduleRow(0.2, 1.0e6, None)])
+    session.spin(timeout_s=30.0)
+    assert node.done and node.exit_code == 0
+    assert node.sim.rpm_setpoint == 75.0  # the second row is refused (beyond the rig limit)
+    assert node.get_parameter("rpm").value == 75.0  # a scheduled setpoint shows as the parameter
+    assert node.run.rejection is not None and node.run.rejection.source == "schedule"
+    summary = node.run_summary()
+    assert summary.stop is StopReason.DURATION_REACHED
+    assert summary.steps == node.run.steps_done and summary.sim_time_s == pytest.approx(0.5)
+    assert summary.telemetry_samples == node.run.samples > 0

@@ -3,7 +3,7 @@
 ``drill-sim setpoint --rpm R [--wob N | --wob-kn KN]``: waits (``--timeout``) until the node
 subscribes to the setpoint topics, publishes once (``std_msgs/Float64``, reliable) and waits
 for the node to acknowledge. ``drill-sim setpoint --schedule FILE``: plays rows
-``time_s,rpm,wob_n`` (CSV or YAML, see :mod:`drill_sim_ros.ros.schedule`) in wall time from
+``time_s,rpm,wob_n`` (CSV or YAML, see :mod:`drill_sim_ros.run.schedule`) in wall time from
 the moment the node is found. Uses the caller's ROS environment (``ROS_DOMAIN_ID``, discovery
 range), like the node.
 
@@ -121,7 +121,7 @@ def _cmd_setpoint(args: argparse.Namespace) -> int:
         if args.rpm is not None or wob is not None:
             _err("give either --schedule or --rpm / --wob, not both")
             return EXIT_USAGE
-        from drill_sim_ros.ros.schedule import load_schedule
+        from drill_sim_ros.run.schedule import load_schedule
 
         rows = [(r.time_s, r.rpm, r.wob_n) for r in load_schedule(args.schedule)]
     else:
@@ -150,7 +150,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     except SolverDivergedError as err:
         partial = getattr(err, "summary", None)
         if partial is not None:
-            from drill_sim_ros.app.headless import format_summary
+            from drill_sim_ros.run.summary import format_summary
 
             print(format_summary(partial))
         _err(f"{err}; bag closed: {getattr(partial, 'bag_path', None)}")

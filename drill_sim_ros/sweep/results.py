@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 from drill_sim_ros.core.units import acceleration_g, m_s_to_m_h, n_to_kn, rad_s_to_rpm
 
 if TYPE_CHECKING:
-    from drill_sim_ros.app.headless import RunSummary
+    from drill_sim_ros.run.summary import RunSummary
     from drill_sim_ros.sweep.spec import SweepSpec
 
 __all__ = [
