@@ -45,7 +45,7 @@ def test_block_and_band_solves_match_dense_solve(solver) -> None:  # type: ignor
     b = rng.standard_normal(j0.shape[0])
     exact = np.linalg.solve(j0, b)
     x_band = np.empty_like(b)
-    band_cholesky_solve(solver.factor, solver._inv_diag, b, x_band)
+    band_cholesky_solve(solver.factor, solver.inv_diag, b, x_band)
     x_block = np.empty_like(b)
     block_cholesky_solve(block_factor(solver.factor), b, x_block)
     scale = np.abs(exact).max()
@@ -57,13 +57,13 @@ def test_block_and_band_solves_match_dense_solve(solver) -> None:  # type: ignor
 
 
 def test_block_and_band_products_match_dense_product(solver) -> None:  # type: ignore[no-untyped-def]
-    k0 = _dense(solver._stiffness_t)
+    k0 = _dense(solver.arrays.stiffness_t)
     x = np.random.default_rng(8).standard_normal(k0.shape[0])
     exact = k0 @ x
     y_band = np.empty_like(x)
-    band_symv(solver._stiffness_t, x, y_band)
+    band_symv(solver.arrays.stiffness_t, x, y_band)
     y_block = np.empty_like(x)
-    block_symv(block_rows(solver._stiffness_t), x, y_block)
+    block_symv(block_rows(solver.arrays.stiffness_t), x, y_block)
     scale = np.abs(exact).max()
     assert np.abs(y_band - exact).max() <= 1e-12 * scale
     assert np.abs(y_block - exact).max() <= 1e-12 * scale

@@ -12,10 +12,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
+    "BIT_OFF_BOTTOM",
+    "BIT_PDC",
+    "BIT_QUASI_STATIC",
+    "BIT_ROLLER_CONE",
+    "BO_DEPTH",
+    "BO_DT_DPHI",
+    "BO_DT_DU",
+    "BO_DW_DPHI",
+    "BO_DW_DU",
+    "BO_ON_BOTTOM",
+    "BO_PER_BLADE_DEPTH",
+    "BO_SIZE",
+    "BO_TOB",
+    "BO_WOB",
     "BV_HOLE_DEPTH",
     "BV_MAX_ANGLE",
     "BV_ROP",
@@ -27,6 +42,7 @@ __all__ = [
     "BitModel",
     "BitState",
     "EvaluateByForces",
+    "bit_is_stuck",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -106,6 +122,50 @@ BV_MAX_ANGLE = 2
 """Slot: running maximum of the bit angle (rad)."""
 BV_SIZE = 3
 
+# Slots of the output vector a compiled bit evaluation writes (one per model, same layout).
+BO_WOB = 0
+"""Slot of the bit output: WOB (N)."""
+BO_TOB = 1
+"""Slot: TOB (N·m)."""
+BO_DW_DU = 2
+"""Slot: ∂W/∂u (N/m)."""
+BO_DW_DPHI = 3
+"""Slot: ∂W/∂φ (N/rad)."""
+BO_DT_DU = 4
+"""Slot: ∂T/∂u (N·m/m)."""
+BO_DT_DPHI = 5
+"""Slot: ∂T/∂φ (N·m/rad)."""
+BO_ON_BOTTOM = 6
+"""Slot: 1.0 when the bit touches the rock, else 0.0."""
+BO_DEPTH = 7
+"""Slot: the model's depth of cut (m): per revolution for the roller-cone and quasi-static
+models, the deepest cutter's for the PDC bit."""
+BO_PER_BLADE_DEPTH = 8
+"""Slot: the depth of cut every blade (cone) reports (m), for the models that report one value
+for all (the PDC bit reports its per-cutter depths instead)."""
+BO_SIZE = 9
+
+# Discriminator of the compiled bit evaluation.
+BIT_OFF_BOTTOM = 0
+"""Bit kind: a free end (no rock)."""
+BIT_PDC = 1
+"""Bit kind: the PDC bit with state-dependent delays."""
+BIT_ROLLER_CONE = 2
+"""Bit kind: the roller-cone bit on a lobed bottom."""
+BIT_QUASI_STATIC = 3
+"""Bit kind: the delay-free quasi-static bit."""
+
+
+@numba.njit(cache=True, error_model="numpy")
+def bit_is_stuck(on_bottom: bool, omega_rad_s: float) -> bool:  # pragma: no cover
+    """Whether the bit is in its stick phase: on bottom and turning slower than about 1 rpm.
+
+    Args:
+        on_bottom: whether the bit touches the rock.
+        omega_rad_s: bit rotation rate (rad/s).
+    """
+    return on_bottom and abs(omega_rad_s) < STUCK_SPEED_RAD_S
+
 
 class BitModel(Protocol):
     """What the string needs from a bit model."""
@@ -137,7 +197,11 @@ class BitModel(Protocol):
         ...
 
     def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
-        """Whether the bit is in its stick phase."""
+        """Whether the bit is in its stick phase (:func:`bit_is_stuck`)."""
+        ...
+
+    def forces_from_out(self, out: FloatArray) -> BitForces:
+        """:class:`BitForces` of the compiled evaluation that wrote ``out`` (``BO_*`` slots)."""
         ...
 
     def tangent(

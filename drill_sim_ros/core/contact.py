@@ -1,4 +1,4 @@
-"""Wall contact with resultant-slip friction (paper eq. 5, MODEL.md §4).
+"""Wall contact with resultant-slip friction (paper eq. 5; docs/model.md, "Wall contact").
 
 Normal force: penalty spring k_c (r − c) plus a contact damper, for r beyond the clearance c.
 Friction opposes the resultant slip of the contact point — axial sliding plus the
@@ -10,14 +10,22 @@ falls from static to kinetic (exponential Stribeck curve) and is regularised nea
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from .banded import FAST
+from .case import ContactConfig
 
-__all__ = ["friction_coefficient", "wall_contact_forces"]
+__all__ = [
+    "ContactArrays",
+    "contact_arrays",
+    "contact_forces",
+    "friction_coefficient",
+    "wall_contact_forces",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -111,8 +119,65 @@ def wall_contact_forces(
     return count
 
 
-def contact_check_normal(q: FloatArray, clearance_m: FloatArray) -> FloatArray:
-    """Radial penetration per node (m), ≥ 0; numpy reference for tests and diagnostics."""
-    lateral = q.reshape(-1, 6)[:, 1:3]
-    r = np.hypot(lateral[:, 0], lateral[:, 1])
-    return np.maximum(r - clearance_m, 0.0)
+class ContactArrays(NamedTuple):
+    """The wall contact as the compiled step sees it (:func:`wall_contact_forces`'s inputs).
+
+    Attributes:
+        clearance_m: radial clearance per node (m).
+        contact_radius_m: contact surface radius per node (m).
+        stiffness_n_m: contact stiffness k_c (N/m).
+        damping_n_s_m: contact damping (N·s/m).
+        mu_static: static friction coefficient (-).
+        mu_kinetic: kinetic friction coefficient (-).
+        stribeck_m_s: Stribeck decay velocity (m/s).
+        regularisation_m_s: friction regularisation velocity (m/s).
+        normal_force_n: output, normal force per node at the last evaluation (N).
+    """
+
+    clearance_m: FloatArray
+    contact_radius_m: FloatArray
+    stiffness_n_m: float
+    damping_n_s_m: float
+    mu_static: float
+    mu_kinetic: float
+    stribeck_m_s: float
+    regularisation_m_s: float
+    normal_force_n: FloatArray
+
+
+def contact_arrays(
+    clearance_m: FloatArray, contact_radius_m: FloatArray, config: ContactConfig
+) -> ContactArrays:
+    """:class:`ContactArrays` of a model's nodes and the case's contact section.
+
+    Args:
+        clearance_m: radial clearance per node (m).
+        contact_radius_m: contact surface radius per node (m).
+        config: the case's contact parameters.
+    """
+    c = config
+    return ContactArrays(
+        clearance_m, contact_radius_m, c.stiffness_n_m, c.damping_n_s_m, c.mu_static,
+        c.mu_kinetic, c.stribeck_velocity_m_s, c.regularisation_velocity_m_s,
+        np.zeros(clearance_m.size),
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
+def contact_forces(
+    contact: ContactArrays, q: FloatArray, vel: FloatArray, force: FloatArray
+) -> int:  # pragma: no cover
+    """:func:`wall_contact_forces` with the parameters of ``contact``; returns the contacts.
+
+    Args:
+        contact: the contact data; its ``normal_force_n`` is written.
+        q: displacements (n,).
+        vel: velocities (n,).
+        force: force vector (n,), accumulated into.
+    """
+    c = contact
+    return wall_contact_forces(
+        q, vel, c.clearance_m, c.contact_radius_m, c.stiffness_n_m, c.damping_n_s_m,
+        c.mu_static, c.mu_kinetic, c.stribeck_m_s, c.regularisation_m_s, force,
+        c.normal_force_n,
+    )  # fmt: skip

@@ -1,4 +1,4 @@
-"""Hook, travelling block and autodriller (MODEL.md §5).
+"""Hook, travelling block and autodriller (docs/model.md, "Rig").
 
 The string's top hangs from the hook through a stiff spring–damper (drilling line and derrick).
 The start-up is the driller's routine: hold the block while the string comes up to speed off
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -36,6 +37,7 @@ __all__ = [
     "HS_STATE_SIZE",
     "HS_WOB_REFERENCE",
     "Hoist",
+    "HoistArrays",
     "HoistPhase",
     "HoistState",
     "hoist_command",
@@ -117,10 +119,21 @@ class HoistState:
         return self.off_bottom_hook_load_n - self.hook_load_n
 
 
+class HoistArrays(NamedTuple):
+    """The hoist as the compiled updates see it.
+
+    Attributes:
+        state: the ``HS_*`` state array, updated in place.
+        params: :attr:`Hoist.params`.
+    """
+
+    state: FloatArray
+    params: FloatArray
+
+
 @numba.njit(cache=True, error_model="numpy")
 def hoist_command(
-    state: FloatArray,
-    params: FloatArray,
+    hoist: HoistArrays,
     wob_setpoint_n: float,
     bit_on_bottom: bool,
     dt_s: float,
@@ -133,13 +146,14 @@ def hoist_command(
     the tagging speed; when the bit touches bottom the PI law on surface WOB takes over.
 
     Args:
-        state: ``HS_*`` state array (its hook load is the last accepted step's).
-        params: :attr:`Hoist.params`.
+        hoist: the ``HS_*`` state (its hook load is the last accepted step's) and parameters.
         wob_setpoint_n: WOB setpoint (N).
         bit_on_bottom: whether the bit touched the rock in the last step.
         dt_s: step (s).
         rotation_settled_s: how long the top drive has been at its speed setpoint (s).
     """
+    state = hoist.state
+    params = hoist.params
     phase = state[HS_PHASE]
     hook = state[HS_HOOK_LOAD]
     if phase == _HOLD:
@@ -178,10 +192,15 @@ def hoist_command(
 
 
 @numba.njit(cache=True, error_model="numpy")
-def hoist_force_constant(
-    state: FloatArray, params: FloatArray, dt_s: float
-) -> float:  # pragma: no cover
-    """Block-side part of the hook force on the top axial DOF at the end of the step (N)."""
+def hoist_force_constant(hoist: HoistArrays, dt_s: float) -> float:  # pragma: no cover
+    """Block-side part of the hook force on the top axial DOF at the end of the step (N).
+
+    Args:
+        hoist: the hoist's state and parameters.
+        dt_s: step (s).
+    """
+    state = hoist.state
+    params = hoist.params
     end = state[HS_BLOCK_POSITION] + state[HS_BLOCK_VELOCITY] * dt_s
     force: float = params[_K] * end + params[_C] * state[HS_BLOCK_VELOCITY]
     return force
@@ -189,17 +208,18 @@ def hoist_force_constant(
 
 @numba.njit(cache=True, error_model="numpy")
 def hoist_commit(
-    state: FloatArray, params: FloatArray, top_u_m: float, top_udot_m_s: float, dt_s: float
+    hoist: HoistArrays, top_u_m: float, top_udot_m_s: float, dt_s: float
 ) -> None:  # pragma: no cover
     """Accept a step: the block has moved by its velocity × dt; the new hook load.
 
     Args:
-        state: ``HS_*`` state array, updated in place.
-        params: :attr:`Hoist.params`.
+        hoist: the hoist's state (updated in place) and parameters.
         top_u_m: axial displacement of the string's top (m).
         top_udot_m_s: its velocity (m/s).
         dt_s: step (s).
     """
+    state = hoist.state
+    params = hoist.params
     state[HS_BLOCK_POSITION] += state[HS_BLOCK_VELOCITY] * dt_s
     state[HS_HOOK_LOAD] = params[_K] * (top_u_m - state[HS_BLOCK_POSITION]) + params[_C] * (
         top_udot_m_s - state[HS_BLOCK_VELOCITY]

@@ -1,4 +1,4 @@
-"""Newmark time integration with the paper's improved Newton–Raphson (§4, MODEL.md §7).
+"""Newmark time integration with the paper's improved Newton–Raphson (paper §4).
 
 Equations of motion, with everything linear on the left and the nonlinear forces on the right:
 
@@ -11,7 +11,8 @@ hook) and ``β_R K0`` the stiffness-proportional Rayleigh damping.
 Newmark(γ, β) relations turn the step into an algebraic problem in the increment Δ = q₁ − q₀.
 The iteration matrix ``J0 = c1 M + c4 D + (1 + c4 β_R) K0`` is the exact Jacobian of the
 linear part. In ``reuse`` mode (default) it is factorised once and reused across steps — the
-paper's "fixed Jacobian" idea one level up (MODEL.md §7): at the default step the inertia term
+paper's "fixed Jacobian" idea one level up (docs/model.md, "Time integration"): at the default
+step the inertia term
 c1 M dominates contact and friction stiffness by one to two orders of magnitude, so the
 iteration contracts fast. Because J0 is exact for the linear part, each iteration needs only
 the change of the nonlinear forces (R_{j+1} = −(f_nl,j+1 − f_nl,j)), never a matrix product.
@@ -26,13 +27,23 @@ iteration of every step and reused for that step's iterations.
 Convergence test (eq. 22, made meaningful for an unbounded twist): the correction of each DOF
 kind — translations and rotations — is compared with that kind's increment within the step,
 ``‖δ‖ ≤ ε ‖Δ‖ + floor``; at most ``max_iterations`` iterations, after which the step is
-accepted (as the paper does) and counted as not converged.
+accepted (as the paper does) and counted as not converged. The step is refused (diverged) on a
+non-finite correction, or on one that grows ``CORRECTION_GROWTH_FACTOR``-fold from one iteration
+to the next while larger than ``CORRECTION_GROWTH_FLOOR``.
+
+One iteration's arithmetic and its verdict (:func:`newton_iterate`), the predictor and the
+predicted residual are compiled kernels on named arrays (:class:`SolverArrays`,
+:class:`NewtonScratch`, :class:`NewmarkState`), shared by :meth:`NewmarkSolver.step` (forces
+from a Python callback; the only path for ``per_step``) and the compiled step
+(:func:`.fused_step.fused_step`).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -40,6 +51,7 @@ from numpy.typing import NDArray
 
 from .banded import (
     FAST,
+    BlockFactor,
     band_cholesky,
     band_cholesky_solve,
     band_matvec2,
@@ -50,15 +62,125 @@ from .banded import (
 )
 from .errors import SolverDivergedError
 
-__all__ = ["MechanicalState", "NewmarkSolver", "StepReport"]
+__all__ = [
+    "CORRECTION_GROWTH_FACTOR",
+    "CORRECTION_GROWTH_FLOOR",
+    "NEWTON_AT_LIMIT",
+    "NEWTON_CONTINUE",
+    "NEWTON_CONVERGED",
+    "NEWTON_DIVERGED",
+    "NEWTON_GROWING",
+    "NEWTON_NONFINITE",
+    "MechanicalState",
+    "NewmarkSolver",
+    "NewmarkState",
+    "NewtonScratch",
+    "SolverArrays",
+    "StepReport",
+    "newton_failure",
+    "newton_iterate",
+    "predict",
+    "predicted_residual",
+    "prepare_linear",
+]
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 NonlinearForces = Callable[[FloatArray, FloatArray, FloatArray, FloatArray], None]
 TangentExtra = Callable[[FloatArray, FloatArray], FloatArray]
 
 _REFRESH_STEPS = 1000
 _FLOOR = 1e-13
 """Absolute floor of the convergence test (m or rad): below it a correction is round-off."""
+
+CORRECTION_GROWTH_FACTOR = 10.0
+"""A Newton correction this many times the previous one means the iteration diverges..."""
+CORRECTION_GROWTH_FLOOR = 1e-3
+"""...once it is larger than this (m or rad); smaller corrections may grow harmlessly."""
+
+# Verdicts of one Newton iteration (:func:`newton_iterate`).
+NEWTON_CONTINUE = 0
+"""Iterate again."""
+NEWTON_CONVERGED = 1
+"""The convergence test is met: accept the step."""
+NEWTON_AT_LIMIT = 2
+"""``max_iterations`` reached: accept the step as not converged."""
+NEWTON_NONFINITE = 3
+"""A non-finite correction: the step diverged."""
+NEWTON_GROWING = 4
+"""A growing correction (see ``CORRECTION_GROWTH_*``): the step diverged."""
+NEWTON_DIVERGED = NEWTON_NONFINITE
+"""Verdicts from this one up mean the step diverged."""
+
+
+class NewmarkState(NamedTuple):
+    """Displacements, velocities and accelerations (n,) the compiled kernels work on."""
+
+    q: FloatArray
+    v: FloatArray
+    a: FloatArray
+
+
+class NewtonScratch(NamedTuple):
+    """Work vectors (n,) of a step.
+
+    Attributes:
+        dq: the increment Δ = q₁ − q₀.
+        work: Δq + β_R Δv for the predictor, else scratch.
+        delta: the correction of an iteration.
+        rhs: the residual R.
+        fnl: the nonlinear forces of the last iterate.
+        fnl_new: the nonlinear forces of the new iterate.
+    """
+
+    dq: FloatArray
+    work: FloatArray
+    delta: FloatArray
+    rhs: FloatArray
+    fnl: FloatArray
+    fnl_new: FloatArray
+
+
+class SolverArrays(NamedTuple):
+    """The iteration matrix and what the Newton iteration keeps between steps.
+
+    Attributes:
+        mass_t: M, transposed band (n, kd+1).
+        stiffness_t: K0, transposed band (n, kd+1).
+        k0_rows: K0 in node row blocks (:func:`.banded.block_rows`).
+        blocks: the factor of J0 in node blocks (:func:`.banded.block_factor`).
+        damping: D (n,).
+        z: Woodbury basis Z = J0⁻¹ U (n, k) of the boundary DOFs.
+        s: S = Uᵀ Z (k, k).
+        dofs: the k boundary DOFs whose tangent a boundary model supplies (the bit's).
+        corr: C Uᵀ x of the low-rank update (k,).
+        linear: the tracked linear forces L = M a + D v + K0 (q + β_R v) (n,).
+        refresh: (L valid, steps since L was recomputed).
+        dt_s: time step (s).
+        beta_r: Rayleigh β_R (s).
+        c1: ∂q̈/∂q = 1 / (β dt²) (1/s²).
+        c4: ∂q̇/∂q = γ / (β dt) (1/s).
+        tolerance: ε of the convergence test.
+        max_iterations: Newton iterations per step.
+    """
+
+    mass_t: FloatArray
+    stiffness_t: FloatArray
+    k0_rows: FloatArray
+    blocks: BlockFactor
+    damping: FloatArray
+    z: FloatArray
+    s: FloatArray
+    dofs: IntArray
+    corr: FloatArray
+    linear: FloatArray
+    refresh: IntArray
+    dt_s: float
+    beta_r: float
+    c1: float
+    c4: float
+    tolerance: float
+    max_iterations: int
 
 
 @dataclass(frozen=True, slots=True)
@@ -261,30 +383,135 @@ def linear_forces(
 
 @numba.njit(cache=True, error_model="numpy")
 def prepare_linear(
-    refresh: NDArray[np.int64],
-    q: FloatArray,
-    v: FloatArray,
-    a: FloatArray,
-    mass_t: FloatArray,
-    stiffness_t: FloatArray,
-    damping: FloatArray,
-    beta_r: float,
-    work: FloatArray,
-    linear: FloatArray,
+    solver: SolverArrays, start: NewmarkState, work: FloatArray
 ) -> None:  # pragma: no cover
-    """Make the tracked linear forces valid for (q, v, a): recompute if stale or due.
+    """Make the tracked linear forces valid for ``start``: recompute if stale or due.
 
-    ``refresh`` = (valid, steps since the last recomputation), updated.
+    Args:
+        solver: the solver's arrays; ``linear`` and ``refresh`` are updated.
+        start: the state at the start of the step.
+        work: scratch (n,).
     """
+    refresh = solver.refresh
     if refresh[0] == 0 or refresh[1] >= _REFRESH_STEPS:
-        linear_forces(q, v, a, mass_t, stiffness_t, damping, beta_r, work, linear)
+        linear_forces(
+            start.q, start.v, start.a, solver.mass_t, solver.stiffness_t, solver.damping,
+            solver.beta_r, work, solver.linear,
+        )  # fmt: skip
         refresh[0] = 1
         refresh[1] = 0
     refresh[1] += 1
 
 
+@numba.njit(cache=True, error_model="numpy")
+def predict(
+    solver: SolverArrays, scratch: NewtonScratch, start: NewmarkState, trial: NewmarkState
+) -> None:  # pragma: no cover
+    """Constant-acceleration predictor into ``trial``; sets Δ and the K0 work vector.
+
+    Args:
+        solver: the solver's arrays.
+        scratch: the step's work vectors (``dq`` and ``work`` written).
+        start: the state at the start of the step.
+        trial: receives the predicted state.
+    """
+    _predict(
+        start.q, start.v, start.a, solver.dt_s, solver.beta_r, trial.q, trial.v, trial.a,
+        scratch.dq, scratch.work,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
+def predicted_residual(
+    solver: SolverArrays, scratch: NewtonScratch, start: NewmarkState, f_ext: FloatArray
+) -> None:  # pragma: no cover
+    """Residual of the predictor, R = L − f_ext − f_nl, with L advanced by K0 work + D Δv.
+
+    Args:
+        solver: the solver's arrays; ``linear`` is advanced and ``corr`` cleared.
+        scratch: the step's work vectors, with ``fnl`` at the predicted state; ``rhs`` is
+            written (``delta`` used as scratch).
+        start: the state at the start of the step.
+        f_ext: external force of the step (n,).
+    """
+    block_symv(solver.k0_rows, scratch.work, scratch.delta)
+    _predicted_residual(
+        solver.linear, scratch.delta, solver.damping, start.a, solver.dt_s, f_ext, scratch.fnl,
+        scratch.rhs,
+    )  # fmt: skip
+    corr = solver.corr
+    for k in range(corr.size):
+        corr[k] = 0.0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def newton_iterate(
+    solver: SolverArrays,
+    scratch: NewtonScratch,
+    tangent: FloatArray,
+    q0: FloatArray,
+    trial: NewmarkState,
+    iteration: int,
+    previous: float,
+) -> tuple[int, float, float]:  # pragma: no cover
+    """One Newton iteration: solve, low-rank boundary update, apply, test.
+
+    Args:
+        solver: the solver's arrays (with the factor and Woodbury basis to use); ``linear`` and
+            ``corr`` are updated; no boundary DOFs means no low-rank update.
+        scratch: the step's work vectors (``rhs`` in, ``delta`` and ``dq`` updated).
+        tangent: the boundary tangent (k, k) at the last force evaluation.
+        q0: displacements at the start of the step (n,).
+        trial: the iterate, corrected in place.
+        iteration: 1-based iteration number.
+        previous: max |δ| of the previous iteration (inf at the first).
+
+    Returns:
+        (``NEWTON_*`` verdict, correction ratio, max |δ|); the ratio is NaN for a non-finite
+        correction.
+    """
+    delta = scratch.delta
+    block_cholesky_solve(solver.blocks, scratch.rhs, delta)
+    if solver.dofs.size > 0:
+        _low_rank_correct(delta, solver.z, solver.s, tangent, solver.dofs, solver.corr)
+    finite = _update(
+        delta, scratch.dq, trial.q, trial.v, trial.a, q0, solver.c1, solver.c4, solver.linear,
+        scratch.rhs, solver.dofs, solver.corr,
+    )  # fmt: skip
+    if not finite:
+        return NEWTON_NONFINITE, math.nan, math.nan
+    ratio, size = _correction_ratio(delta, scratch.dq, solver.tolerance)
+    if ratio <= 1.0:
+        return NEWTON_CONVERGED, ratio, size
+    if (
+        iteration >= 2
+        and size > CORRECTION_GROWTH_FACTOR * previous
+        and size > CORRECTION_GROWTH_FLOOR
+    ):
+        return NEWTON_GROWING, ratio, size
+    if iteration >= solver.max_iterations:
+        return NEWTON_AT_LIMIT, ratio, size
+    return NEWTON_CONTINUE, ratio, size
+
+
+def newton_failure(verdict: int, size: float) -> str:
+    """What went wrong in a step that diverged with ``verdict`` (the error's ``what``).
+
+    Args:
+        verdict: ``NEWTON_NONFINITE`` or ``NEWTON_GROWING``.
+        size: the last max |δ| (m or rad).
+    """
+    if verdict == NEWTON_NONFINITE:
+        return "non-finite Newton correction"
+    return f"Newton correction growing ({size:.3g} m or rad)"
+
+
 class NewmarkSolver:
     """Newmark(γ, β) stepper with a modified Newton iteration on banded matrices.
+
+    :meth:`step` takes the nonlinear forces from a Python callback: it is the reference path
+    of the compiled step (:func:`.fused_step.fused_step`, which runs the same kernels on
+    :attr:`arrays` and :attr:`scratch`) and the only path for ``jacobian: per_step``.
 
     Args:
         mass_band: M, upper band storage (kd+1, n).
@@ -328,28 +555,41 @@ class NewmarkSolver:
         self.j0_band = self.c1 * mass_band + (1.0 + self.c4 * stiffness_beta_s) * stiffness_band
         self.j0_band[kd] += self.c4 * damping_diagonal
         self.factor = band_cholesky(self.j0_band)
-        self._inv_diag = 1.0 / self.factor[:, kd]
+        self.inv_diag = 1.0 / self.factor[:, kd]
+        """1 / diagonal of :attr:`factor`, for :func:`.banded.band_cholesky_solve`."""
         self.factor_blocks = block_factor(self.factor)
         """The factor in node blocks, for the per-iteration solves."""
-        self._mass_t = np.ascontiguousarray(mass_band.T)
-        self._stiffness_t = np.ascontiguousarray(stiffness_band.T)
-        self._k0_rows = block_rows(self._stiffness_t)
-        self._linear = np.zeros(mass_band.shape[1])
         self.refresh = np.zeros(2, dtype=np.int64)
         """(linear forces valid, steps since recomputed), shared with the compiled loop."""
-        self._boundary_dofs = np.zeros(0, dtype=np.int64)
-        self._no_dofs = np.zeros(0, dtype=np.int64)
-        self._no_corr = np.zeros(0)
-        self._corr = np.zeros(0)
-        self._z = np.zeros((mass_band.shape[1], 0))
-        self._s = np.zeros((0, 0))
-        self.factorizations = 1
         n = mass_band.shape[1]
-        self._rhs = np.empty(n)
-        self._delta = np.empty(n)
-        self._fnl = np.empty(n)
-        self._fnl_new = np.empty(n)
-        self._work = np.empty(n)
+        stiffness_t = np.ascontiguousarray(stiffness_band.T)
+        self.arrays = SolverArrays(
+            mass_t=np.ascontiguousarray(mass_band.T),
+            stiffness_t=stiffness_t,
+            k0_rows=block_rows(stiffness_t),
+            blocks=self.factor_blocks,
+            damping=damping_diagonal,
+            z=np.zeros((n, 0)),
+            s=np.zeros((0, 0)),
+            dofs=np.zeros(0, dtype=np.int64),
+            corr=np.zeros(0),
+            linear=np.zeros(n),
+            refresh=self.refresh,
+            dt_s=float(dt_s),
+            beta_r=float(stiffness_beta_s),
+            c1=float(self.c1),
+            c4=float(self.c4),
+            tolerance=float(tolerance),
+            max_iterations=int(max_iterations),
+        )
+        """The iteration matrix and tracked forces, shared with the compiled step (the boundary
+        DOFs and their Woodbury basis are set by :meth:`set_boundary_dofs`)."""
+        self.scratch = NewtonScratch(
+            np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        )
+        """Work vectors of a step, shared with the compiled step."""
+        self._no_tangent = np.zeros((0, 0))
+        self.factorizations = 1
 
     def set_boundary_dofs(self, dofs: tuple[int, ...]) -> None:
         """Declare the few DOFs whose tangent a boundary model supplies every iteration.
@@ -357,19 +597,19 @@ class NewmarkSolver:
         The bit's tangent (WOB and TOB against the bit's axial and twist motion) changes at
         every iteration and is far stiffer than the frozen matrix on those DOFs near stick;
         it enters the solve as a rank-k update of the factorised J0 (Woodbury), so no
-        refactorisation is needed.
+        refactorisation is needed. Call before the compiled loop takes :attr:`arrays`.
 
         Args:
             dofs: global DOF indices.
         """
-        self._boundary_dofs = np.asarray(dofs, dtype=np.int64)
-        self._corr = np.zeros(len(dofs))
-        self._z, self._s = self._woodbury_basis(self.factor, self._inv_diag)
+        index = np.asarray(dofs, dtype=np.int64)
+        z, s = self._woodbury_basis(self.factor, self.inv_diag, index)
+        self.arrays = self.arrays._replace(dofs=index, corr=np.zeros(len(dofs)), z=z, s=s)
 
+    @staticmethod
     def _woodbury_basis(
-        self, factor: FloatArray, inv_diag: FloatArray
+        factor: FloatArray, inv_diag: FloatArray, dofs: IntArray
     ) -> tuple[FloatArray, FloatArray]:
-        dofs = self._boundary_dofs
         n = factor.shape[0]
         z = np.zeros((n, dofs.size))
         unit = np.zeros(n)
@@ -383,17 +623,16 @@ class NewmarkSolver:
 
     def linear_residual(self, q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         """out = M a + D v + K0 (q + β_R v)."""
+        arrays = self.arrays
         linear_forces(
-            q, v, a, self._mass_t, self._stiffness_t, self.damping_diagonal, self.beta_r,
-            self._work, out,
+            q, v, a, arrays.mass_t, arrays.stiffness_t, arrays.damping, arrays.beta_r,
+            self.scratch.work, out,
         )  # fmt: skip
 
     def prepare_linear(self, state: MechanicalState) -> None:
         """Make the tracked linear forces valid for ``state`` (refresh if stale or due)."""
-        prepare_linear(
-            self.refresh, state.q, state.v, state.a, self._mass_t, self._stiffness_t,
-            self.damping_diagonal, self.beta_r, self._work, self._linear,
-        )  # fmt: skip
+        start = NewmarkState(state.q, state.v, state.a)
+        prepare_linear(self.arrays, start, self.scratch.work)
 
     def invalidate(self) -> None:
         """Forget the tracked linear forces (call when the state is replaced from outside)."""
@@ -426,71 +665,57 @@ class NewmarkSolver:
 
         Raises:
             SolverDivergedError: on non-finite values or a growing correction.
+            ValueError: in ``per_step`` mode without ``tangent_extra``.
         """
-        dt = self.dt_s
-        q0, v0, a0 = state.q, state.v, state.a
-        n = q0.size
-        q = np.empty(n)
-        v = np.empty(n)
-        a = np.empty(n)
-        dq = np.empty(n)
-        work = self._work
-        linear = self._linear
-        fnl, fnl_new, rhs, delta = self._fnl, self._fnl_new, self._rhs, self._delta
-        self.prepare_linear(state)
-        _predict(q0, v0, a0, dt, self.beta_r, q, v, a, dq, work)
-        nonlinear(q, v, a, fnl)
-        block_symv(self._k0_rows, work, delta)
-        _predicted_residual(linear, delta, self.damping_diagonal, a0, dt, f_ext, fnl, rhs)
-        blocks = self.factor_blocks
+        arrays = self.arrays
+        scratch = self.scratch
+        n = state.q.size
+        start = NewmarkState(state.q, state.v, state.a)
+        trial = NewmarkState(np.empty(n), np.empty(n), np.empty(n))
+        fnl, fnl_new, rhs = scratch.fnl, scratch.fnl_new, scratch.rhs
+        prepare_linear(arrays, start, scratch.work)
+        predict(arrays, scratch, start, trial)
+        nonlinear(trial.q, trial.v, trial.a, fnl)
+        predicted_residual(arrays, scratch, start, f_ext)
         incremental = True
         if self.jacobian == "per_step":
             if tangent_extra is None:
                 msg = "per_step Jacobian needs tangent_extra"
                 raise ValueError(msg)
-            factor = band_cholesky(self.j0_band + tangent_extra(q, v), time_s)
+            factor = band_cholesky(self.j0_band + tangent_extra(trial.q, trial.v), time_s)
             inv_diag = 1.0 / factor[:, -1]
-            blocks = block_factor(factor)
+            z, s = self._woodbury_basis(factor, inv_diag, arrays.dofs)
+            arrays = arrays._replace(blocks=block_factor(factor), z=z, s=s)
             self.factorizations += 1
             incremental = False
-            z, s = self._woodbury_basis(factor, inv_diag)
-        else:
-            z, s = self._z, self._s
-        low_rank = boundary_tangent is not None and self._boundary_dofs.size > 0
-        dofs = self._boundary_dofs if low_rank else self._no_dofs
-        corr = self._corr if low_rank else self._no_corr
-        corr[:] = 0.0
+        if boundary_tangent is None:
+            arrays = arrays._replace(
+                dofs=np.zeros(0, dtype=np.int64), corr=np.zeros(0), z=np.zeros((n, 0)),
+                s=np.zeros((0, 0)),
+            )  # fmt: skip
         ratio = np.inf
         previous = np.inf
         iterations = 0
         for iterations in range(1, self.max_iterations + 1):
-            block_cholesky_solve(blocks, rhs, delta)
-            if low_rank:
-                assert boundary_tangent is not None
-                _low_rank_correct(delta, z, s, boundary_tangent(), dofs, corr)
-            if not _update(delta, dq, q, v, a, q0, self.c1, self.c4, linear, rhs, dofs, corr):
+            tangent = boundary_tangent() if boundary_tangent is not None else self._no_tangent
+            verdict, ratio, size = newton_iterate(
+                arrays, scratch, tangent, start.q, trial, iterations, previous
+            )
+            if verdict >= NEWTON_DIVERGED:
                 self.refresh[0] = 0
-                raise SolverDivergedError(time_s=time_s, what="non-finite Newton correction")
-            ratio, size = _correction_ratio(delta, dq, self.tolerance)
-            if ratio <= 1.0:
+                raise SolverDivergedError(time_s=time_s, what=newton_failure(verdict, size))
+            if verdict != NEWTON_CONTINUE:
                 break
-            if iterations >= 2 and size > 10.0 * previous and size > 1e-3:
-                self.refresh[0] = 0
-                raise SolverDivergedError(
-                    time_s=time_s, what=f"Newton correction growing ({size:.3g} m or rad)"
-                )
             previous = size
-            if iterations == self.max_iterations:
-                break
-            nonlinear(q, v, a, fnl_new)
+            nonlinear(trial.q, trial.v, trial.a, fnl_new)
             if incremental:
-                _incremental_rhs(fnl, fnl_new, rhs, dofs, corr)
+                _incremental_rhs(fnl, fnl_new, rhs, arrays.dofs, arrays.corr)
             else:
-                self.linear_residual(q, v, a, linear)
-                np.subtract(linear, f_ext, out=rhs)
+                self.linear_residual(trial.q, trial.v, trial.a, arrays.linear)
+                np.subtract(arrays.linear, f_ext, out=rhs)
                 rhs -= fnl_new
             fnl, fnl_new = fnl_new, fnl
-        self._fnl, self._fnl_new = fnl, fnl_new
         if not incremental:
             self.refresh[0] = 0
-        return MechanicalState(q, v, a), StepReport(iterations, ratio <= 1.0, float(ratio))
+        report = StepReport(iterations, ratio <= 1.0, float(ratio))
+        return MechanicalState(trial.q, trial.v, trial.a), report

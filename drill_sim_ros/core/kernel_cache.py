@@ -2,9 +2,11 @@
 
 numba keys each cache entry on its own source file only, so a kernel that calls kernels of
 other modules (the fused step, the rig loop) would keep a stale compiled copy of them after
-they change. :func:`refresh_kernel_cache` therefore hashes the sources of all kernel modules
-(those that use ``numba.njit``) and drops the cached kernels when the hash differs from the
-one stored beside them. Nothing happens at import.
+they change, and one compiled for a named container (a ``NamedTuple`` of arrays) would keep
+reading its fields at their old positions. :func:`refresh_kernel_cache` therefore hashes the
+sources of all kernel modules (those that use ``numba.njit`` or define a ``NamedTuple``) and
+drops the cached kernels when the hash differs from the one stored beside them. Nothing
+happens at import.
 """
 
 from __future__ import annotations
@@ -32,10 +34,11 @@ def refresh_kernel_cache() -> None:
     _refreshed = True
     here = Path(__file__).resolve().parent
     digest = hashlib.sha1()
-    # Every module that defines a kernel (found, not listed: a new one cannot be forgotten).
+    # Every module that defines a kernel or a kernel's argument type (found, not listed: a new
+    # one cannot be forgotten).
     for path in sorted(here.glob("*.py")):
         source = path.read_bytes()
-        if b"numba.njit" in source:
+        if b"numba.njit" in source or b"NamedTuple" in source:
             digest.update(path.name.encode() + source)
     cache = here / "__pycache__"
     stamp = cache / "kernel_sources.sha1"

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
-from .bit_model import BitForces, BitKinematics, BitState, EvaluateByForces
+import numpy as np
+from numpy.typing import NDArray
+
+from .bit_model import BitForces, BitKinematics, BitState, EvaluateByForces, bit_is_stuck
 
 __all__ = ["OffBottomBit"]
+
+FloatArray = NDArray[np.float64]
 
 
 class OffBottomBit(EvaluateByForces):
@@ -25,6 +30,10 @@ class OffBottomBit(EvaluateByForces):
         """No forces."""
         return BitForces(0.0, 0.0, 0.0, (), False)
 
+    def forces_from_out(self, out: FloatArray) -> BitForces:
+        """No forces (the compiled loop evaluates no bit)."""
+        return BitForces(0.0, 0.0, 0.0, (), False)
+
     def commit(
         self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float
     ) -> BitState:
@@ -32,8 +41,8 @@ class OffBottomBit(EvaluateByForces):
         return state
 
     def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
-        """A free bit is never stuck by rock."""
-        return False
+        """A free bit is never stuck by rock (it is never on bottom)."""
+        return bool(bit_is_stuck(forces.on_bottom, kin.angular_velocity_rad_s))
 
     def tangent(
         self, state: BitState, kin: BitKinematics, forces: BitForces, c4: float

@@ -28,6 +28,7 @@ the cutters' exposure (buried cutters) the bit body bears on the rock through a 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -35,22 +36,41 @@ from numpy.typing import NDArray
 
 from .banded import FAST
 from .bit_model import (
+    BO_DEPTH,
+    BO_DT_DPHI,
+    BO_DT_DU,
+    BO_DW_DPHI,
+    BO_DW_DU,
+    BO_ON_BOTTOM,
+    BO_PER_BLADE_DEPTH,
+    BO_SIZE,
+    BO_TOB,
+    BO_WOB,
     BV_HOLE_DEPTH,
     BV_MAX_ANGLE,
     BV_ROP,
     BV_SIZE,
-    STUCK_SPEED_RAD_S,
     TORQUE_REGULARISATION_RAD_S,
     BitForces,
     BitKinematics,
     BitState,
+    bit_is_stuck,
 )
 from .case import PdcBitConfig
 from .delay_history import DelayHistory, history_lookup, history_push
 
-__all__ = ["PdcBit", "circular_segment_area", "pdc_commit", "predecessor_angles"]
+__all__ = [
+    "PdcArrays",
+    "PdcBit",
+    "circular_segment_area",
+    "no_pdc_arrays",
+    "pdc_commit",
+    "pdc_forces",
+    "predecessor_angles",
+]
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 BODY_STIFFNESS_N_M = 2.0e8
 """Bit body against rock once the cutters are buried (same order as the wall contact)."""
 _TRACK_TOLERANCE = 0.25
@@ -93,41 +113,112 @@ def predecessor_angles(config: PdcBitConfig) -> tuple[FloatArray, FloatArray]:
     return angles, heights
 
 
+class PdcArrays(NamedTuple):
+    """What the compiled PDC evaluation reads and writes: history, cutters, parameters.
+
+    Attributes:
+        history_angle_rad: history ring of running-max angles (rad).
+        history_surface_m: history ring of surfaces (m).
+        history_step: history ring of step indices.
+        history_cursor: the history's (head, count), updated by the commit.
+        history_resolution_rad: angle between history entries (rad).
+        history_lead_rad: smallest predecessor angle Φ_min (rad).
+        cutter_radius_m: cutter distance from the bit axis (n_c,) (m).
+        cutter_half_diameter_m: half the cutter diameter (n_c,) (m).
+        cutter_cos_rake: cosine of the back rake (n_c,).
+        cutter_height_m: cutter profile height (n_c,) (m).
+        predecessor_angle_rad: Φ_ij (n_c, N_r) (rad).
+        predecessor_height_m: the predecessors' profile heights (n_c, N_r) (m).
+        specific_energy_pa: intrinsic specific energy ε (Pa).
+        zeta: cutting-force orientation ζ (-).
+        wear_flat_force_n: full wear-flat contact force σ a l (N).
+        wear_flat_arm_m: wear-flat torque arm μ γ a / 2 (m).
+        contact_depth_m: depth of cut over which the wear-flat force ramps in (m).
+        torque_regularisation_rad_s: ω_r of the torque regularisation (rad/s).
+        exposure_m: cutter exposure, beyond which the bit body bears on the rock (m).
+        body_stiffness_n_m: bit body against the rock (N/m).
+        depth_m: output, each cutter's depth of cut at the last evaluation (n_c,) (m).
+        delay_steps: output, each cutter's governing delay (n_c,) (steps).
+    """
+
+    history_angle_rad: FloatArray
+    history_surface_m: FloatArray
+    history_step: FloatArray
+    history_cursor: IntArray
+    history_resolution_rad: float
+    history_lead_rad: float
+    cutter_radius_m: FloatArray
+    cutter_half_diameter_m: FloatArray
+    cutter_cos_rake: FloatArray
+    cutter_height_m: FloatArray
+    predecessor_angle_rad: FloatArray
+    predecessor_height_m: FloatArray
+    specific_energy_pa: float
+    zeta: float
+    wear_flat_force_n: float
+    wear_flat_arm_m: float
+    contact_depth_m: float
+    torque_regularisation_rad_s: float
+    exposure_m: float
+    body_stiffness_n_m: float
+    depth_m: FloatArray
+    delay_steps: FloatArray
+
+
+def no_pdc_arrays() -> PdcArrays:
+    """Placeholder :class:`PdcArrays` (one cutter, empty history) for the other bit kinds."""
+    one = np.zeros(1)
+    return PdcArrays(
+        one.copy(), one.copy(), one.copy(), np.zeros(2, dtype=np.int64), 1.0, 1.0, one.copy(),
+        one.copy(), one.copy(), one.copy(), np.zeros((1, 1)), np.zeros((1, 1)), 0.0, 0.0, 0.0,
+        0.0, 1.0, TORQUE_REGULARISATION_RAD_S, 0.0, 0.0, one.copy(), one.copy(),
+    )  # fmt: skip
+
+
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
-def _pdc_forces(
-    angle: FloatArray,
-    surface: FloatArray,
-    step: FloatArray,
-    head: int,
-    count: int,
-    radius: FloatArray,
-    half_diameter: FloatArray,
-    cos_rake: FloatArray,
-    height: FloatArray,
-    pred_angle: FloatArray,
-    pred_height: FloatArray,
+def pdc_forces(
+    pdc: PdcArrays,
     md_now: float,
     phi_now: float,
     phi_max: float,
     omega: float,
-    epsilon: float,
-    zeta: float,
-    wear_flat_force: float,
-    wear_flat_torque_arm: float,
-    contact_depth: float,
-    omega_reg: float,
     c4: float,
     now_step: float,
-    exposure: float,
-    body_stiffness: float,
-    depth_out: FloatArray,
-    delay_out: FloatArray,
     out: FloatArray,
 ) -> None:  # pragma: no cover
     """Forces and tangent of the PDC bit; see the module docstring for the physics.
 
-    ``out`` receives (W, T, ∂W/∂u, ∂W/∂φ, ∂T/∂u, ∂T/∂φ, on_bottom, d_max).
+    Args:
+        pdc: the bit's arrays; its ``depth_m`` and ``delay_steps`` are written.
+        md_now: bit MD (m).
+        phi_now: bit angle (rad).
+        phi_max: running maximum of the bit angle before this step (rad).
+        omega: bit rotation rate (rad/s).
+        c4: ∂q̇/∂q of the integrator (1/s), for the velocity terms of the tangent.
+        now_step: index of the step being solved.
+        out: receives the ``BO_*`` slots (W, T, the 2×2 tangent, on bottom, deepest cut).
     """
+    angle = pdc.history_angle_rad
+    surface = pdc.history_surface_m
+    step = pdc.history_step
+    head = pdc.history_cursor[0]
+    count = pdc.history_cursor[1]
+    radius = pdc.cutter_radius_m
+    half_diameter = pdc.cutter_half_diameter_m
+    cos_rake = pdc.cutter_cos_rake
+    height = pdc.cutter_height_m
+    pred_angle = pdc.predecessor_angle_rad
+    pred_height = pdc.predecessor_height_m
+    epsilon = pdc.specific_energy_pa
+    zeta = pdc.zeta
+    wear_flat_force = pdc.wear_flat_force_n
+    wear_flat_torque_arm = pdc.wear_flat_arm_m
+    contact_depth = pdc.contact_depth_m
+    omega_reg = pdc.torque_regularisation_rad_s
+    exposure = pdc.exposure_m
+    body_stiffness = pdc.body_stiffness_n_m
+    depth_out = pdc.depth_m
+    delay_out = pdc.delay_steps
     advancing = phi_now > phi_max
     phi_hat = phi_now if advancing else phi_max
     w_cut = 0.0
@@ -228,51 +319,48 @@ def _pdc_forces(
     slope_g = omega_reg * omega_reg / (root * root * root)
     dwf_du = wear_flat_force * dlevel_du + dbody_du
     dwf_dphi = wear_flat_force * dlevel_dphi + dbody_dphi
-    out[0] = w_cut + w_f
-    out[1] = t_static * shape
-    out[2] = dw_du + dwf_du
-    out[3] = dw_dphi + dwf_dphi
-    out[4] = shape * (dt_du + wear_flat_torque_arm * dwf_du)
-    out[5] = t_static * slope_g * c4 + shape * (dt_dphi_cut + wear_flat_torque_arm * dwf_dphi)
-    out[6] = 1.0 if d_max > 0.0 else 0.0
-    out[7] = d_max
+    out[BO_WOB] = w_cut + w_f
+    out[BO_TOB] = t_static * shape
+    out[BO_DW_DU] = dw_du + dwf_du
+    out[BO_DW_DPHI] = dw_dphi + dwf_dphi
+    out[BO_DT_DU] = shape * (dt_du + wear_flat_torque_arm * dwf_du)
+    out[BO_DT_DPHI] = t_static * slope_g * c4 + shape * (
+        dt_dphi_cut + wear_flat_torque_arm * dwf_dphi
+    )
+    out[BO_ON_BOTTOM] = 1.0 if d_max > 0.0 else 0.0
+    out[BO_DEPTH] = d_max
+    out[BO_PER_BLADE_DEPTH] = 0.0
 
 
 @numba.njit(cache=True, error_model="numpy")
 def pdc_commit(
-    hist_angle: FloatArray,
-    hist_surface: FloatArray,
-    hist_step: FloatArray,
-    cursor: NDArray[np.int64],
-    bit_vec: FloatArray,
+    pdc: PdcArrays,
+    bit_state: FloatArray,
     clock: NDArray[np.int64],
     angle_rad: float,
     md_m: float,
     dt_s: float,
-    resolution_rad: float,
-    lead_rad: float,
 ) -> None:  # pragma: no cover
     """Push an accepted step into the history; hole depth and ROP from one revolution back.
 
     Args:
-        hist_angle: history ring of angles (rad).
-        hist_surface: history ring of surfaces (m).
-        hist_step: history ring of steps.
-        cursor: the history's (head, count), updated.
-        bit_vec: the bit state's ``BV_*`` array, updated.
+        pdc: the bit's arrays; the history ring and its cursor are updated.
+        bit_state: the bit state's ``BV_*`` array, updated.
         clock: the bit's step counter (1,), incremented.
         angle_rad: bit angle after the step (rad).
         md_m: bit MD after the step (m).
         dt_s: step (s).
-        resolution_rad: the history's resolution (rad).
-        lead_rad: smallest predecessor angle (rad).
     """
+    hist_angle = pdc.history_angle_rad
+    hist_surface = pdc.history_surface_m
+    hist_step = pdc.history_step
+    cursor = pdc.history_cursor
     clock[0] += 1
     step = clock[0]
-    phi_hat = max(bit_vec[BV_MAX_ANGLE], angle_rad)
+    phi_hat = max(bit_state[BV_MAX_ANGLE], angle_rad)
     head, count = history_push(
         hist_angle, hist_surface, hist_step, cursor[0], cursor[1], phi_hat, md_m, float(step),
-        resolution_rad, lead_rad,
+        pdc.history_resolution_rad, pdc.history_lead_rad,
     )  # fmt: skip
     cursor[0] = head
     cursor[1] = count
@@ -283,9 +371,9 @@ def pdc_commit(
     rop = 0.0
     if found and step - back_step > 0.5:
         rop = max(now_surface - back, 0.0) / ((step - back_step) * dt_s)
-    bit_vec[BV_HOLE_DEPTH] = max(bit_vec[BV_HOLE_DEPTH], now_surface)
-    bit_vec[BV_ROP] = rop
-    bit_vec[BV_MAX_ANGLE] = phi_hat
+    bit_state[BV_HOLE_DEPTH] = max(bit_state[BV_HOLE_DEPTH], now_surface)
+    bit_state[BV_ROP] = rop
+    bit_state[BV_MAX_ANGLE] = phi_hat
 
 
 class PdcBit:
@@ -322,25 +410,10 @@ class PdcBit:
         self._span_rad = span
         self.depth_m = np.zeros(len(cutters))
         self.delay_steps = np.zeros(len(cutters))
-        self._out = np.zeros(8)
+        self._out = np.zeros(BO_SIZE)
         # Cutter exposure: the depth at which the first cutter is buried (face height × cos θ);
         # deeper, the bit body meets the rock.
         self.exposure_m = float(np.min(2.0 * self.half_diameter * self.cos_rake))
-        cfg = config
-        self._params = np.array(
-            [
-                cfg.intrinsic_specific_energy_pa,
-                cfg.zeta,
-                self.wear_flat_force_n,
-                self.wear_flat_arm_m,
-                cfg.contact_depth_m,
-                TORQUE_REGULARISATION_RAD_S,
-                0.0,
-                0.0,
-                self.exposure_m,
-                BODY_STIFFNESS_N_M,
-            ]
-        )
         self._c4 = 0.0
         self.clock = np.zeros(1, dtype=np.int64)
         """The bit's step counter (steps committed), shared with the compiled loop."""
@@ -350,20 +423,24 @@ class PdcBit:
     def _step(self) -> int:
         return int(self.clock[0])
 
-    def kernel_params(self) -> FloatArray:
-        """Scalar parameters of :func:`_pdc_forces` for the compiled step (updated in place)."""
-        p = self._params
-        p[7] = float(self._step + 1)
-        return p
+    def arrays(self) -> PdcArrays:
+        """The compiled evaluation's view of this bit (its own arrays, not copies).
 
-    def kernel_out(self) -> FloatArray:
-        """The output buffer the compiled step writes (W, T, tangent, on_bottom, d_max)."""
-        return self._out
+        Built from the current :attr:`history`, so a replaced history is seen at the next call.
+        """
+        h = self.history
+        cfg = self.config
+        return PdcArrays(
+            h.angle, h.surface, h.step, h.cursor, h.resolution_rad, h.lead_rad, self.radius,
+            self.half_diameter, self.cos_rake, self.height, self.pred_angle, self.pred_height,
+            cfg.intrinsic_specific_energy_pa, cfg.zeta, self.wear_flat_force_n,
+            self.wear_flat_arm_m, cfg.contact_depth_m, TORQUE_REGULARISATION_RAD_S,
+            self.exposure_m, BODY_STIFFNESS_N_M, self.depth_m, self.delay_steps,
+        )  # fmt: skip
 
     def set_c4(self, c4: float) -> None:
         """∂q̇/∂q of the integrator, for the tangent's velocity terms."""
         self._c4 = c4
-        self._params[6] = c4
 
     def initial_state(self, hole_depth_m: float, kin: BitKinematics, step: int) -> BitState:
         """A flat-bottomed hole at ``hole_depth_m``; history filled with it."""
@@ -376,41 +453,27 @@ class PdcBit:
     ) -> tuple[float, float]:
         """Fast path inside the Newton loop: (WOB, TOB) and the tangent."""
         out = self._compute(state, kin)
-        tangent[0, 0], tangent[0, 1], tangent[1, 0], tangent[1, 1] = out[2], out[3], out[4], out[5]
-        return float(out[0]), float(out[1])
+        tangent[0, 0], tangent[0, 1] = out[BO_DW_DU], out[BO_DW_DPHI]
+        tangent[1, 0], tangent[1, 1] = out[BO_DT_DU], out[BO_DT_DPHI]
+        return float(out[BO_WOB]), float(out[BO_TOB])
 
     def forces(self, state: BitState, kin: BitKinematics) -> BitForces:
         """Cutting and wear-flat forces at a trial motion (history untouched)."""
-        out = self._compute(state, kin)
-        per_blade = self._blade_mean @ self.depth_m
-        return BitForces(
-            float(out[0]), float(out[1]), float(per_blade.sum()), tuple(per_blade.tolist()),
-            out[6] > 0.0,
-        )  # fmt: skip
+        return self.forces_from_out(self._compute(state, kin))
 
-    def last_forces(self) -> BitForces:
-        """:class:`BitForces` of the last evaluation (by :meth:`forces`, :meth:`evaluate` or the
-        compiled step), without evaluating again."""
-        out = self._out
+    def forces_from_out(self, out: FloatArray) -> BitForces:
+        """:class:`BitForces` of the evaluation that wrote ``out`` and this bit's depths."""
         per_blade = self._blade_mean @ self.depth_m
         return BitForces(
-            float(out[0]), float(out[1]), float(per_blade.sum()), tuple(per_blade.tolist()),
-            out[6] > 0.0,
+            float(out[BO_WOB]), float(out[BO_TOB]), float(per_blade.sum()),
+            tuple(per_blade.tolist()), bool(out[BO_ON_BOTTOM] > 0.0),
         )  # fmt: skip
 
     def _compute(self, state: BitState, kin: BitKinematics) -> FloatArray:
-        h = self.history
         out = self._out
-        _pdc_forces(
-            h.angle, h.surface, h.step, h.head, h.count,
-            self.radius, self.half_diameter, self.cos_rake, self.height,
-            self.pred_angle, self.pred_height,
-            kin.md_m, kin.angle_rad, state.max_angle_rad, kin.angular_velocity_rad_s,
-            self.config.intrinsic_specific_energy_pa, self.config.zeta,
-            self.wear_flat_force_n, self.wear_flat_arm_m, self.config.contact_depth_m,
-            TORQUE_REGULARISATION_RAD_S, self._c4, float(self._step + 1),
-            self.exposure_m, BODY_STIFFNESS_N_M,
-            self.depth_m, self.delay_steps, out,
+        pdc_forces(
+            self.arrays(), kin.md_m, kin.angle_rad, state.max_angle_rad,
+            kin.angular_velocity_rad_s, self._c4, float(self._step + 1), out,
         )  # fmt: skip
         return out
 
@@ -419,7 +482,10 @@ class PdcBit:
     ) -> tuple[float, float, float, float]:
         """(∂W/∂u, ∂W/∂φ, ∂T/∂u, ∂T/∂φ) from the last :meth:`forces` call."""
         out = self._out
-        return (float(out[2]), float(out[3]), float(out[4]), float(out[5]))
+        return (
+            float(out[BO_DW_DU]), float(out[BO_DW_DPHI]), float(out[BO_DT_DU]),
+            float(out[BO_DT_DPHI]),
+        )  # fmt: skip
 
     def commit(
         self, state: BitState, kin: BitKinematics, forces: BitForces, dt_s: float
@@ -427,16 +493,12 @@ class PdcBit:
         """Push the accepted step into the history; ROP from one revolution of surface."""
         vec = self._vec
         state.to_array(vec)
-        h = self.history
-        pdc_commit(
-            h.angle, h.surface, h.step, h.cursor, vec, self.clock, kin.angle_rad, kin.md_m,
-            dt_s, h.resolution_rad, h.lead_rad,
-        )  # fmt: skip
+        pdc_commit(self.arrays(), vec, self.clock, kin.angle_rad, kin.md_m, dt_s)
         return BitState.from_array(vec)
 
     def is_stuck(self, kin: BitKinematics, forces: BitForces) -> bool:
-        """Stuck: on bottom and turning slower than about 1 rpm."""
-        return forces.on_bottom and abs(kin.angular_velocity_rad_s) < STUCK_SPEED_RAD_S
+        """Stuck: on bottom and turning slower than about 1 rpm (:func:`.bit_is_stuck`)."""
+        return bool(bit_is_stuck(forces.on_bottom, kin.angular_velocity_rad_s))
 
     def delays_s(self) -> FloatArray:
         """Delay of each cutter's governing predecessor at the last evaluation (s)."""

@@ -1,49 +1,68 @@
-"""The rig's stepping loop compiled: controllers, solver step, bit history and statistics.
+"""The rig's stepping loop compiled: controllers, solver step, bit commit and statistics.
 
 :func:`advance_rig` runs ``n_steps`` whole steps of :class:`~.simulation.Simulation` in one
-compiled call, in exactly the order of the Python reference path
-(:meth:`.simulation.Simulation._python_step`): top-drive ramp, autodriller command, external
-load, the compiled solver step (:func:`.fused_step.fused_step`), then the commits — top-drive
-integral, block and hook load, the PDC bit's angle history and ROP — and the run statistics.
-Every update is the same compiled function the Python path calls, so the two paths agree to
-round-off (a test checks it); what the loop saves is the Python between the steps (≈ 45 µs
-a step measured, a quarter of a step's cost), which is what lets the node keep up with real
-time. The loop stops early, before committing, at a step the solver cannot take.
+compiled call. A step is, in this order (the Python reference path,
+:meth:`.simulation.Simulation._python_step`, calls the same compiled pieces in the same order):
 
-State lives in arrays owned by the Python objects (``TD_*``, ``HS_*``, ``BV_*`` slots, the
-history cursor, the statistics sums), updated in place, so the adapters read it between calls.
+1. :func:`begin_step` — top-drive ramp, autodriller command, the step's external load;
+2. the solver step (:func:`.fused_step.fused_step`; in Python :meth:`.NewmarkSolver.step`);
+3. :func:`end_step` — top-drive integral, block and hook load;
+4. the bit commit (:func:`.bit_kernel.bit_commit`; in Python the bit model's ``commit``);
+5. the run statistics (:func:`.statistics.accumulate_step`).
+
+The two paths agree to round-off (a test checks it for every bit type); what the loop saves is
+the Python between the steps (≈ 45 µs a step measured, a quarter of a step's cost), which is
+what lets the node keep up with real time. The loop stops early, before committing, at a step
+the solver cannot take.
+
+:class:`RigLoop` builds the loop's arrays once (:class:`RigKernel`, named by what they hold)
+and owns them; the simulation reads what it publishes through their fields, between calls.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .bit_model import BV_MAX_ANGLE, BV_ROP, STUCK_SPEED_RAD_S
-from .fused_step import fused_step
+from .bit_kernel import BitArrays, bit_commit
+from .bit_model import BO_ON_BOTTOM, BO_TOB, BO_WOB, BV_ROP, bit_is_stuck
+from .contact import ContactArrays
+from .fused_step import R_CONVERGED, R_ITERATIONS, REPORT_SLOTS, STATUS_OK, fused_step
 from .hoist import (
     HS_HOOK_LOAD,
     HS_OFF_BOTTOM_HOOK_LOAD,
+    HoistArrays,
     hoist_command,
     hoist_commit,
     hoist_force_constant,
 )
-from .integrator import prepare_linear
-from .pdc_bit import pdc_commit
-from .statistics import accumulate_step
+from .integrator import NewmarkSolver, NewmarkState, NewtonScratch, SolverArrays
+from .statistics import StatisticsArrays, StepOutcome, accumulate_step
+from .string_forces import StringArrays
 from .top_drive import (
     TD_AT_SPEED_S,
-    TD_INTEGRAL,
-    TD_REFERENCE,
     TD_TORQUE,
+    TopDriveArrays,
+    pi_torque,
     top_drive_commit,
     top_drive_ramp,
 )
 
-__all__ = ["OUT_ITERATIONS", "OUT_STATUS", "OUT_STEPS", "advance_rig", "compiled_entry"]
+__all__ = [
+    "OUT_ITERATIONS",
+    "OUT_STATUS",
+    "OUT_STEPS",
+    "RigArrays",
+    "RigKernel",
+    "RigLoop",
+    "advance_rig",
+    "begin_step",
+    "compiled_entry",
+    "end_step",
+]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -59,146 +78,259 @@ _U0 = 0
 _PHI0 = 3
 
 
+class RigArrays(NamedTuple):
+    """The rig's controllers and the load they put on the string.
+
+    Attributes:
+        top_drive: the top drive's state and parameters.
+        hoist: the hoist's state and parameters.
+        external_force_n: the step's external load (n,): weight, the top drive's
+            speed-independent torque, the hook's block-side force (N, N·m).
+    """
+
+    top_drive: TopDriveArrays
+    hoist: HoistArrays
+    external_force_n: FloatArray
+
+
+class RigKernel(NamedTuple):
+    """Everything :func:`advance_rig` reads and writes.
+
+    Attributes:
+        start: the state at the start of a step (the current state between calls).
+        end: the state at the end of a step (scratch between calls).
+        scratch: the step's work vectors.
+        solver: the iteration matrix and the tracked linear forces.
+        string: the string's own loads.
+        contact: the wall contact.
+        bit: the bit end.
+        rig: the top drive and hoist.
+        statistics: the run statistics' sums.
+        point_nodes: node of each telemetry point.
+        report: ``R_*`` slots of the last step (:mod:`.fused_step`).
+        counts: ``OUT_*`` slots of the last call.
+    """
+
+    start: NewmarkState
+    end: NewmarkState
+    scratch: NewtonScratch
+    solver: SolverArrays
+    string: StringArrays
+    contact: ContactArrays
+    bit: BitArrays
+    rig: RigArrays
+    statistics: StatisticsArrays
+    point_nodes: IntArray
+    report: FloatArray
+    counts: IntArray
+
+
 @numba.njit(cache=True, error_model="numpy")
-def advance_rig(
-    n_steps: int,
-    state: tuple[Any, ...],
-    scratch: tuple[Any, ...],
-    solver: tuple[Any, ...],
-    dofs: IntArray,
-    refresh: IntArray,
-    max_iterations: int,
-    model: tuple[Any, ...],
-    has_bit: bool,
-    bit_dof: int,
-    bit_md_ref: float,
-    bit: tuple[Any, ...],
-    cursor: IntArray,
-    clock: IntArray,
-    rig: tuple[Any, ...],
+def begin_step(
+    rig: RigArrays,
+    weight_n: FloatArray,
     rpm_setpoint_rad_s: float,
     wob_setpoint_n: float,
-    statistics: tuple[Any, ...],
-    point_nodes: IntArray,
-    report: FloatArray,
-    counts: IntArray,
+    bit_on_bottom: bool,
+    dt_s: float,
+) -> None:  # pragma: no cover
+    """Controllers before a step: top-drive ramp, autodriller command, the external load.
+
+    Args:
+        rig: the controllers; their states and ``external_force_n`` are written.
+        weight_n: the string's weight on every DOF (n,) (N).
+        rpm_setpoint_rad_s: top-drive speed setpoint (rad/s).
+        wob_setpoint_n: WOB setpoint (N).
+        bit_on_bottom: whether the bit touched the rock in the last step.
+        dt_s: step (s).
+    """
+    top_drive = rig.top_drive
+    top_drive_ramp(top_drive.state, top_drive.params, rpm_setpoint_rad_s, dt_s)
+    hoist_command(rig.hoist, wob_setpoint_n, bit_on_bottom, dt_s, top_drive.state[TD_AT_SPEED_S])
+    f_ext = rig.external_force_n
+    for i in range(f_ext.size):
+        f_ext[i] = weight_n[i]
+    f_ext[_PHI0] += pi_torque(top_drive, 0.0)
+    f_ext[_U0] += hoist_force_constant(rig.hoist, dt_s)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def end_step(rig: RigArrays, q: FloatArray, v: FloatArray, dt_s: float) -> None:  # pragma: no cover
+    """Controllers after an accepted step: top-drive torque and integral, block and hook load.
+
+    Args:
+        rig: the controllers; their states are updated.
+        q: displacements after the step (n,).
+        v: velocities after the step (n,).
+        dt_s: step (s).
+    """
+    top_drive_commit(rig.top_drive, v[_PHI0], dt_s)
+    hoist_commit(rig.hoist, q[_U0], v[_U0], dt_s)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def advance_rig(
+    n_steps: int, k: RigKernel, rpm_setpoint_rad_s: float, wob_setpoint_n: float
 ) -> None:  # pragma: no cover
     """Advance up to ``n_steps`` steps in place (see the module docstring).
 
     Args:
         n_steps: steps to take.
-        state: (q, v, a) of the current state, overwritten with the final one, then three
-            scratch vectors of the same size.
-        scratch: (dq, work, delta, rhs, fnl, fnl_new, f_ext), each (n,).
-        solver: (tracked linear forces, K0ᵀ band, Mᵀ band, K0 node row blocks, J0 factor in
-            node blocks, damping diagonal, Woodbury Z, S, correction,
-            (dt, β_R, c1, c4, tolerance)).
-        dofs: boundary DOFs of the low-rank bit tangent.
-        refresh: the solver's (linear forces valid, steps since recomputed).
-        max_iterations: Newton iteration limit.
-        model: (axial-force row, torque row, reference tension, node-to-chord map, K_G, K_T,
-            G element blocks, imbalance, held string force, axial force, torque, clearance,
-            contact radius, contact parameters, normal force, gravity load).
-        has_bit: whether a PDC bit is on the end (else a free end).
-        bit_dof: the bit node's first DOF.
-        bit_md_ref: the bit node's reference MD (m).
-        bit: (history angle, surface, step rings, cutter radius, half diameter, cos rake,
-            height, predecessor angles, heights, kernel parameters, depth out, delay out,
-            force out, 2×2 tangent, bit state ``BV_*``, (history resolution, lead)).
-        cursor: the history's (head, count).
-        clock: the bit's step counter.
-        rig: (top-drive state, its parameters, its iteration parameters, hoist state, its
-            parameters).
+        k: the loop's arrays; ``k.start`` holds the current state before and after.
         rpm_setpoint_rad_s: top-drive speed setpoint (rad/s).
         wob_setpoint_n: WOB setpoint (N).
-        statistics: the accumulator's arrays (:meth:`.StatisticsAccumulator.arrays`).
-        point_nodes: telemetry point nodes.
-        report: the last step's (iterations, converged, ratio, contacts, last max |δ|).
-        counts: receives ``OUT_*`` (steps done, status, iterations).
     """
-    q0, v0, a0, q1, v1, a1 = state
-    qa, va, aa = q0, v0, a0
-    dq, work, delta, rhs, fnl, fnl_new, f_ext = scratch
-    linear, stiffness_t, mass_t, k0_rows, blocks, damping, z, s, corr, solver_params = solver
-    (
-        axial_row, torque_row, reference_tension, node_to_chord, kg4, kt4, gy4, imbalance,
-        string_force, axial_force, torque, clearance, contact_radius, contact_params,
-        normal_force, gravity,
-    ) = model  # fmt: skip
-    (
-        h_angle, h_surface, h_step, c_radius, c_half, c_cos, c_height, p_angle, p_height,
-        bit_params, depth_out, delay_out, bit_out, tangent, bit_vec, hist_params,
-    ) = bit  # fmt: skip
-    td, td_params, td_iter, hs, hs_params = rig
-    dt = solver_params[0]
-    beta_r = solver_params[1]
+    start = k.start
+    end = k.end
+    first = k.start
+    counts = k.counts
+    bit = k.bit
+    rig = k.rig
+    hoist = rig.hoist.state
+    dt = k.solver.dt_s
     counts[OUT_STEPS] = 0
     counts[OUT_STATUS] = 0
     counts[OUT_ITERATIONS] = 0
     done = 0
     for _ in range(n_steps):
-        top_drive_ramp(td, td_params, rpm_setpoint_rad_s, dt)
-        hoist_command(hs, hs_params, wob_setpoint_n, bit_out[6] > 0.0, dt, td[TD_AT_SPEED_S])
-        for i in range(f_ext.size):
-            f_ext[i] = gravity[i]
-        f_ext[_PHI0] += td_params[0] * td[TD_REFERENCE] + td_params[1] * td[TD_INTEGRAL]
-        f_ext[_U0] += hoist_force_constant(hs, hs_params, dt)
-        td_iter[0] = td_params[0]
-        td_iter[1] = td[TD_REFERENCE]
-        td_iter[2] = td_params[1] * td[TD_INTEGRAL]
-        td_iter[3] = td_params[3]
-        if has_bit:
-            bit_params[7] = float(clock[0] + 1)
-        prepare_linear(refresh, q0, v0, a0, mass_t, stiffness_t, damping, beta_r, work, linear)
-        status = fused_step(
-            q0, v0, a0, q1, v1, a1, dq, work, delta, rhs, fnl, fnl_new, linear, f_ext,
-            k0_rows, blocks, damping, z, s, dofs, corr, solver_params,
-            max_iterations, axial_row, torque_row, reference_tension, node_to_chord, kg4, kt4,
-            gy4, imbalance, string_force, axial_force, torque, clearance, contact_radius,
-            contact_params, normal_force, has_bit, bit_dof, bit_md_ref, h_angle, h_surface,
-            h_step, cursor[0], cursor[1], c_radius, c_half, c_cos, c_height, p_angle, p_height,
-            bit_params, bit_vec[BV_MAX_ANGLE], depth_out, delay_out, bit_out, tangent, td_iter,
-            report,
+        begin_step(
+            rig, k.string.weight_n, rpm_setpoint_rad_s, wob_setpoint_n,
+            bit.out[BO_ON_BOTTOM] > 0.0, dt,
         )  # fmt: skip
-        if status != 0:
-            refresh[0] = 0
+        status = fused_step(
+            start, end, rig.external_force_n, k.scratch, k.solver, k.string, k.contact, bit,
+            rig.top_drive, k.report,
+        )  # fmt: skip
+        if status != STATUS_OK:
             counts[OUT_STATUS] = status
             break
-        counts[OUT_ITERATIONS] += int(report[0])
-        top_drive_commit(td, td_params, v1[_PHI0], dt)
-        hoist_commit(hs, hs_params, q1[_U0], v1[_U0], dt)
-        if has_bit:
-            pdc_commit(
-                h_angle, h_surface, h_step, cursor, bit_vec, clock, q1[bit_dof + 3],
-                bit_md_ref + q1[bit_dof], dt, hist_params[0], hist_params[1],
-            )  # fmt: skip
-        on_bottom = bit_out[6] > 0.0
-        omega = v1[bit_dof + 3]
-        accumulate_step(
-            q1, v1, a1, normal_force, point_nodes, statistics, td[TD_TORQUE], hs[HS_HOOK_LOAD],
-            hs[HS_OFF_BOTTOM_HOOK_LOAD] - hs[HS_HOOK_LOAD], bit_out[0], bit_out[1],
-            bit_vec[BV_ROP], omega, on_bottom, on_bottom and abs(omega) < STUCK_SPEED_RAD_S,
-            v1[bit_dof], report[1] > 0.5,
+        counts[OUT_ITERATIONS] += int(k.report[R_ITERATIONS])
+        end_step(rig, end.q, end.v, dt)
+        bit_commit(bit, end.q, end.v, dt)
+        on_bottom = bit.out[BO_ON_BOTTOM] > 0.0
+        omega = end.v[bit.dof + 3]
+        outcome = StepOutcome(
+            rig.top_drive.state[TD_TORQUE], hoist[HS_HOOK_LOAD],
+            hoist[HS_OFF_BOTTOM_HOOK_LOAD] - hoist[HS_HOOK_LOAD], bit.out[BO_WOB],
+            bit.out[BO_TOB], bit.state[BV_ROP], omega, on_bottom,
+            bit_is_stuck(on_bottom, omega), end.v[bit.dof], k.report[R_CONVERGED] > 0.5,
         )  # fmt: skip
-        q0, q1 = q1, q0
-        v0, v1 = v1, v0
-        a0, a1 = a1, a0
+        accumulate_step(
+            k.statistics, end.q, end.v, end.a, k.contact.normal_force_n, k.point_nodes, outcome
+        )
+        start, end = end, start
         done += 1
     counts[OUT_STEPS] = done
     if done % 2 == 1:
         # The newest state sits in the scratch vectors: hand it back in the state vectors.
-        for i in range(qa.size):
-            qa[i] = q0[i]
-            va[i] = v0[i]
-            aa[i] = a0[i]
+        for i in range(first.q.size):
+            first.q[i] = start.q[i]
+            first.v[i] = start.v[i]
+            first.a[i] = start.a[i]
 
 
 def compiled_entry(dispatcher: Any) -> Any:
     """The compiled entry point of a numba function with exactly one signature, else itself.
 
-    Calling it skips the dispatcher's type resolution of the arguments (≈ 10 µs for the
-    long argument lists of the step kernels).
+    Calling it skips the dispatcher's type resolution of the arguments (several µs for the
+    nested named arrays of the loop).
     """
     if len(dispatcher.signatures) == 1:
         return dispatcher.overloads[dispatcher.signatures[0]].entry_point
     return dispatcher
+
+
+class RigLoop:
+    """The compiled loop of one simulation, with the arrays it owns (built once).
+
+    The arrays are the simulation's working storage on both paths: the compiled loop
+    updates them in place, the Python reference path reads and writes the same ones, and
+    the simulation reads what it publishes from :attr:`arrays` between calls.
+
+    Args:
+        solver: the solver (its :attr:`~.NewmarkSolver.arrays` and scratch are used; set its
+            boundary DOFs first).
+        string: the string's loads.
+        contact: the wall contact.
+        bit: the bit end.
+        rig: the controllers.
+        statistics: the statistics' sums (cleared in place by their accumulator).
+        point_nodes: node of each telemetry point.
+    """
+
+    def __init__(
+        self,
+        solver: NewmarkSolver,
+        string: StringArrays,
+        contact: ContactArrays,
+        bit: BitArrays,
+        rig: RigArrays,
+        statistics: StatisticsArrays,
+        point_nodes: IntArray,
+    ) -> None:
+        n = string.weight_n.size
+        self.arrays = RigKernel(
+            start=NewmarkState(np.zeros(n), np.zeros(n), np.zeros(n)),
+            end=NewmarkState(np.zeros(n), np.zeros(n), np.zeros(n)),
+            scratch=solver.scratch,
+            solver=solver.arrays,
+            string=string,
+            contact=contact,
+            bit=bit,
+            rig=rig,
+            statistics=statistics,
+            point_nodes=point_nodes,
+            report=np.zeros(REPORT_SLOTS),
+            counts=np.zeros(3, dtype=np.int64),
+        )
+        """The loop's arrays (:class:`RigKernel`)."""
+        self._call: Any = advance_rig
+
+    def run(
+        self,
+        n_steps: int,
+        q: FloatArray,
+        v: FloatArray,
+        a: FloatArray,
+        rpm_setpoint_rad_s: float,
+        wob_setpoint_n: float,
+    ) -> None:
+        """Advance from (q, v, a) by up to ``n_steps``; 0 only loads (or compiles) the kernel.
+
+        The final state is in ``arrays.start``, what happened in ``arrays.counts``
+        (``OUT_*``) and the last step's report in ``arrays.report``.
+
+        Args:
+            n_steps: steps to take.
+            q: displacements at the start (n,), copied.
+            v: velocities (n,), copied.
+            a: accelerations (n,), copied.
+            rpm_setpoint_rad_s: top-drive speed setpoint (rad/s).
+            wob_setpoint_n: WOB setpoint (N).
+
+        Raises:
+            ArithmeticError, numpy.linalg.LinAlgError, ValueError: raised inside the kernel
+                on a blown-up state (the caller reports them as a divergence).
+        """
+        start = self.arrays.start
+        np.copyto(start.q, q)
+        np.copyto(start.v, v)
+        np.copyto(start.a, a)
+        self._call(n_steps, self.arrays, rpm_setpoint_rad_s, wob_setpoint_n)
+        if self._call is advance_rig:
+            self._call = compiled_entry(advance_rig)
+
+    @property
+    def steps_done(self) -> int:
+        """Steps completed by the last :meth:`run`."""
+        return int(self.arrays.counts[OUT_STEPS])
+
+    @property
+    def status(self) -> int:
+        """Solver status of the step that stopped the last :meth:`run` (0 when all ran)."""
+        return int(self.arrays.counts[OUT_STATUS])
+
+    @property
+    def iterations(self) -> int:
+        """Newton iterations of the steps the last :meth:`run` completed."""
+        return int(self.arrays.counts[OUT_ITERATIONS])

@@ -1,4 +1,4 @@
-"""Run statistics: the indicators drilling engineers read off a run (MODEL.md §8).
+"""Run statistics: the indicators drilling engineers read off a run.
 
 Accumulated at the full solver rate (never from decimated telemetry), so RMS values and shock
 counts do not depend on publish rates.
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -22,8 +22,15 @@ __all__ = [
     "PointStatistics",
     "RunStatistics",
     "StatisticsAccumulator",
+    "StatisticsArrays",
+    "StepOutcome",
+    "accumulate_step",
     "stick_slip_severity",
 ]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
 
 
 SHOCK_THRESHOLDS_G: tuple[float, ...] = (5.0, 10.0, 25.0)
@@ -58,31 +65,109 @@ AXIAL_STICK_SPEED_M_S = 1e-3
 """Near-bit axial speed below which the string counts as axially stuck while on bottom."""
 
 
+class StatisticsArrays(NamedTuple):
+    """The accumulator's sums, updated in place by :func:`accumulate_step`.
+
+    Attributes:
+        thresholds: lateral shock thresholds (m/s²).
+        sum_sq: Σ a² per point and direction (axial, y, z) (n_p, 3).
+        peak_lateral: largest resultant lateral acceleration per point (m/s²).
+        above: whether each point was above each threshold at the last step (n_p, n_t).
+        shocks: upward threshold crossings (n_p, n_t).
+        max_contact_force: largest normal force per point (N).
+        contact_steps: steps in contact per point.
+        sectors: wall sectors visited in contact (n_p, sectors).
+        last_angle: orbit angle at the last step in contact, NaN when not (rad).
+        backward_steps: in-contact steps whose orbit turns against the rotation per point.
+        sums: the scalar sums (``S_*`` slots; counts are exact in float64).
+    """
+
+    thresholds: FloatArray
+    sum_sq: FloatArray
+    peak_lateral: FloatArray
+    above: BoolArray
+    shocks: IntArray
+    max_contact_force: FloatArray
+    contact_steps: IntArray
+    sectors: BoolArray
+    last_angle: FloatArray
+    backward_steps: IntArray
+    sums: FloatArray
+
+
+class StepOutcome(NamedTuple):
+    """The scalars of one accepted step that the statistics need.
+
+    Attributes:
+        td_torque_n_m: top-drive torque (N·m).
+        hook_load_n: hook load (N).
+        surface_wob_n: surface WOB (N).
+        wob_n: downhole WOB (N).
+        tob_n_m: torque on bit (N·m).
+        rop_m_s: rate of penetration (m/s).
+        bit_omega_rad_s: bit rotation rate (rad/s).
+        on_bottom: bit in contact with rock.
+        stuck: bit in stick phase.
+        near_bit_axial_velocity_m_s: axial velocity of the bit (m/s).
+        converged: whether the step met the Newton test.
+    """
+
+    td_torque_n_m: float
+    hook_load_n: float
+    surface_wob_n: float
+    wob_n: float
+    tob_n_m: float
+    rop_m_s: float
+    bit_omega_rad_s: float
+    on_bottom: bool
+    stuck: bool
+    near_bit_axial_velocity_m_s: float
+    converged: bool
+
+
 @numba.njit(cache=True, error_model="numpy")
 def accumulate_step(
-    q: NDArray[np.float64],
-    v: NDArray[np.float64],
-    a: NDArray[np.float64],
-    normal_force_n: NDArray[np.float64],
-    nodes: NDArray[np.int64],
-    acc: tuple[Any, ...],
-    td_torque_n_m: float,
-    hook_load_n: float,
-    surface_wob_n: float,
-    wob_n: float,
-    tob_n_m: float,
-    rop_m_s: float,
-    bit_omega_rad_s: float,
-    on_bottom: bool,
-    stuck: bool,
-    near_bit_axial_velocity_m_s: float,
-    converged: bool,
+    acc: StatisticsArrays,
+    q: FloatArray,
+    v: FloatArray,
+    a: FloatArray,
+    normal_force_n: FloatArray,
+    nodes: IntArray,
+    step: StepOutcome,
 ) -> None:  # pragma: no cover
-    """Add one accepted step to the arrays ``acc`` (:meth:`StatisticsAccumulator.arrays`)."""
-    (
-        thresholds, sum_sq, peak, above, shocks, max_fc, contact_steps, sectors, last_angle,
-        backward, sums,
-    ) = acc  # fmt: skip
+    """Add one accepted step to the sums ``acc``.
+
+    Args:
+        acc: the sums, updated.
+        q: displacements of all DOFs (n,).
+        v: velocities (n,).
+        a: accelerations (n,).
+        normal_force_n: wall normal force per node (N).
+        nodes: node index of each telemetry point.
+        step: the step's scalars.
+    """
+    thresholds = acc.thresholds
+    sum_sq = acc.sum_sq
+    peak = acc.peak_lateral
+    above = acc.above
+    shocks = acc.shocks
+    max_fc = acc.max_contact_force
+    contact_steps = acc.contact_steps
+    sectors = acc.sectors
+    last_angle = acc.last_angle
+    backward = acc.backward_steps
+    sums = acc.sums
+    td_torque_n_m = step.td_torque_n_m
+    hook_load_n = step.hook_load_n
+    surface_wob_n = step.surface_wob_n
+    wob_n = step.wob_n
+    tob_n_m = step.tob_n_m
+    rop_m_s = step.rop_m_s
+    bit_omega_rad_s = step.bit_omega_rad_s
+    on_bottom = step.on_bottom
+    stuck = step.stuck
+    near_bit_axial_velocity_m_s = step.near_bit_axial_velocity_m_s
+    converged = step.converged
     for k in range(nodes.size):
         b = 6 * nodes[k]
         for j in range(3):
@@ -260,42 +345,43 @@ class StatisticsAccumulator:
         self._names = names
         self._md_m = md_m
         self._dt_s = dt_s
+        n = len(names)
+        shape = (n, len(SHOCK_THRESHOLDS_G))
+        self.arrays = StatisticsArrays(
+            thresholds=np.asarray(SHOCK_THRESHOLDS_G) * G_M_S2,
+            sum_sq=np.zeros((n, 3)),
+            peak_lateral=np.zeros(n),
+            above=np.zeros(shape, dtype=np.bool_),
+            shocks=np.zeros(shape, dtype=np.int64),
+            max_contact_force=np.zeros(n),
+            contact_steps=np.zeros(n, dtype=np.int64),
+            sectors=np.zeros((n, _WHIRL_SECTORS), dtype=np.bool_),
+            last_angle=np.full(n, np.nan),
+            backward_steps=np.zeros(n, dtype=np.int64),
+            sums=np.zeros(S_SIZE),
+        )
+        """The sums, shared with the compiled stepping loop (cleared in place by :meth:`reset`)."""
+        self.refactorizations = 0
         self.reset()
 
     def reset(self) -> None:
-        """Start a new window."""
-        n = len(self._names)
-        shape = (n, len(SHOCK_THRESHOLDS_G))
-        self._thresholds = np.asarray(SHOCK_THRESHOLDS_G) * G_M_S2
-        self._sum_sq = np.zeros((n, 3))
-        self._peak_lat = np.zeros(n)
-        self._above = np.zeros(shape, dtype=np.bool_)
-        self._shocks = np.zeros(shape, dtype=np.int64)
-        self._max_fc = np.zeros(n)
-        self._contact_steps = np.zeros(n, dtype=np.int64)
-        self._sectors = np.zeros((n, _WHIRL_SECTORS), dtype=np.bool_)
-        self._last_angle = np.full(n, np.nan)
-        self._backward_steps = np.zeros(n, dtype=np.int64)
-        self._sums = np.zeros(S_SIZE)
-        self._sums[S_OMEGA_MIN] = math.inf
-        self._sums[S_OMEGA_MAX] = -math.inf
+        """Start a new window (the arrays are cleared in place, never replaced)."""
+        arrays = self.arrays
+        for values in (
+            arrays.sum_sq, arrays.peak_lateral, arrays.above, arrays.shocks,
+            arrays.max_contact_force, arrays.contact_steps, arrays.sectors,
+            arrays.backward_steps, arrays.sums,
+        ):  # fmt: skip
+            values[...] = 0
+        arrays.last_angle[:] = np.nan
+        arrays.sums[S_OMEGA_MIN] = math.inf
+        arrays.sums[S_OMEGA_MAX] = -math.inf
         self.refactorizations = 0
-
-    def arrays(self) -> tuple[Any, ...]:
-        """The accumulator's arrays, in the order :func:`accumulate_step` takes them.
-
-        Valid until the next :meth:`reset` (which allocates new ones).
-        """
-        return (
-            self._thresholds, self._sum_sq, self._peak_lat, self._above, self._shocks,
-            self._max_fc, self._contact_steps, self._sectors, self._last_angle,
-            self._backward_steps, self._sums,
-        )  # fmt: skip
 
     @property
     def nonconverged_steps(self) -> int:
         """Steps accepted at the iteration limit in this window."""
-        return int(self._sums[S_NONCONVERGED])
+        return int(self.arrays.sums[S_NONCONVERGED])
 
     def add_state(
         self,
@@ -337,35 +423,36 @@ class StatisticsAccumulator:
             near_bit_axial_velocity_m_s: axial velocity of the bit (m/s).
             converged: whether the step met the Newton test.
         """
-        accumulate_step(
-            q, v, a, normal_force_n, point_nodes, self.arrays(), float(td_torque_n_m),
-            float(hook_load_n), float(surface_wob_n), float(wob_n), float(tob_n_m),
-            float(rop_m_s), float(bit_omega_rad_s), bool(on_bottom), bool(stuck),
-            float(near_bit_axial_velocity_m_s), bool(converged),
+        step = StepOutcome(
+            float(td_torque_n_m), float(hook_load_n), float(surface_wob_n), float(wob_n),
+            float(tob_n_m), float(rop_m_s), float(bit_omega_rad_s), bool(on_bottom),
+            bool(stuck), float(near_bit_axial_velocity_m_s), bool(converged),
         )  # fmt: skip
+        accumulate_step(self.arrays, q, v, a, normal_force_n, point_nodes, step)
 
     def result(self) -> RunStatistics:
         """The statistics of the current window."""
-        sums = self._sums
+        arrays = self.arrays
+        sums = arrays.sums
         steps = int(sums[S_STEPS])
         n = max(steps, 1)
-        rms = np.sqrt(self._sum_sq / n)
+        rms = np.sqrt(arrays.sum_sq / n)
         points = []
         for k, name in enumerate(self._names):
-            contact = int(self._contact_steps[k])
+            contact = int(arrays.contact_steps[k])
             points.append(
                 PointStatistics(
                     name=name,
                     md_m=self._md_m[k],
                     rms_acceleration_m_s2=(float(rms[k, 0]), float(rms[k, 1]), float(rms[k, 2])),
-                    peak_lateral_acceleration_m_s2=float(self._peak_lat[k]),
+                    peak_lateral_acceleration_m_s2=float(arrays.peak_lateral[k]),
                     shock_counts=tuple(
-                        (g, int(self._shocks[k, j])) for j, g in enumerate(SHOCK_THRESHOLDS_G)
+                        (g, int(arrays.shocks[k, j])) for j, g in enumerate(SHOCK_THRESHOLDS_G)
                     ),
-                    max_contact_force_n=float(self._max_fc[k]),
+                    max_contact_force_n=float(arrays.max_contact_force[k]),
                     contact_fraction=contact / n,
-                    whirl_coverage=float(self._sectors[k].mean()),
-                    backward_whirl_fraction=float(self._backward_steps[k]) / max(contact, 1),
+                    whirl_coverage=float(arrays.sectors[k].mean()),
+                    backward_whirl_fraction=float(arrays.backward_steps[k]) / max(contact, 1),
                 )
             )
         mean_omega = sums[S_OMEGA] / n

@@ -9,6 +9,7 @@ string's own simulated twist angle (so it follows stick-slip).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -17,7 +18,13 @@ from numpy.typing import NDArray
 from .banded import FAST
 from .model import FEModel
 
-__all__ = ["model_string_forces", "string_nonlinear_forces"]
+__all__ = [
+    "StringArrays",
+    "model_string_forces",
+    "string_arrays",
+    "string_forces",
+    "string_nonlinear_forces",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -167,9 +174,73 @@ def model_string_forces(
     )  # fmt: skip
 
 
-def element_axial_force(q: FloatArray, axial_force_row: FloatArray) -> FloatArray:
-    """Element tensions N = row · q_e (N), numpy reference."""
-    n_el = axial_force_row.shape[0]
-    idx = 6 * np.arange(n_el)[:, None] + np.arange(12)[None, :]
-    out: FloatArray = np.einsum("ek,ek->e", axial_force_row, q[idx])
-    return out
+class StringArrays(NamedTuple):
+    """The string's own loads as the compiled step sees them.
+
+    Attributes:
+        axial_force_row: (n_el, 12) element tension = row · q_e.
+        torque_row: (n_el, 12) element torque = row · q_e.
+        reference_tension_n: element tension already in the linear stiffness (N).
+        node_to_chord: (n_el, 2, 3, 3) chord ← node rotation of each end node.
+        geometric_axial_4: (n_el, 4, 4) unit geometric stiffness blocks (per N).
+        geometric_torque_4: (n_el, 4, 4) unit torque coupling blocks.
+        gyroscopic_4: (n_el, 4, 4) unit gyroscopic blocks.
+        imbalance_mass_m: steel mass × eccentricity per node (kg·m).
+        weight_n: the string's weight less buoyancy on every DOF (n,) (N).
+        force: output, the held nonlinear string force of the step (n,) (N, N·m).
+        axial_force_n: output, element tension at the last evaluation (N).
+        torque_n_m: output, element torque at the last evaluation (N·m).
+    """
+
+    axial_force_row: FloatArray
+    torque_row: FloatArray
+    reference_tension_n: FloatArray
+    node_to_chord: FloatArray
+    geometric_axial_4: FloatArray
+    geometric_torque_4: FloatArray
+    gyroscopic_4: FloatArray
+    imbalance_mass_m: FloatArray
+    weight_n: FloatArray
+    force: FloatArray
+    axial_force_n: FloatArray
+    torque_n_m: FloatArray
+
+
+def string_arrays(model: FEModel, reference_tension_n: FloatArray) -> StringArrays:
+    """:class:`StringArrays` of an assembled model (its own arrays; new outputs).
+
+    Args:
+        model: the assembled model.
+        reference_tension_n: element tension already in the linear stiffness (N).
+    """
+    m = model
+    return StringArrays(
+        m.axial_force_row, m.torque_row, reference_tension_n, m.node_to_chord,
+        m.geometric_axial_4, m.geometric_torque_4, m.gyroscopic_4, m.imbalance_mass_m,
+        m.gravity_load, np.zeros(m.n_dofs), np.zeros(m.n_elements), np.zeros(m.n_elements),
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
+def string_forces(
+    string: StringArrays, q: FloatArray, vel: FloatArray, acc: FloatArray
+) -> None:  # pragma: no cover
+    """Overwrite ``string.force`` with the string's nonlinear forces at (q, q̇, q̈).
+
+    Gyroscopics included; also writes the element tensions and torques.
+
+    Args:
+        string: the string's data and outputs.
+        q: displacements (n,).
+        vel: velocities (n,).
+        acc: accelerations (n,).
+    """
+    s = string
+    force = s.force
+    for i in range(force.size):
+        force[i] = 0.0
+    string_nonlinear_forces(
+        q, vel, acc, s.axial_force_row, s.torque_row, s.reference_tension_n, s.node_to_chord,
+        s.geometric_axial_4, s.geometric_torque_4, s.gyroscopic_4, s.imbalance_mass_m, True,
+        force, s.axial_force_n, s.torque_n_m,
+    )  # fmt: skip

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -29,7 +30,10 @@ __all__ = [
     "TD_STATE_SIZE",
     "TD_TORQUE",
     "TopDrive",
+    "TopDriveArrays",
     "TopDriveState",
+    "pi_saturation",
+    "pi_torque",
     "rpm_to_rad_s",
     "top_drive_commit",
     "top_drive_ramp",
@@ -83,6 +87,54 @@ class TopDriveState:
         )
 
 
+class TopDriveArrays(NamedTuple):
+    """The top drive as the compiled updates see it.
+
+    Attributes:
+        state: the ``TD_*`` state array, updated in place.
+        params: :attr:`TopDrive.params` (Kp, Ki, ramp rate, rated torque).
+    """
+
+    state: FloatArray
+    params: FloatArray
+
+
+@numba.njit(cache=True, error_model="numpy")
+def pi_torque(drive: TopDriveArrays, speed_rad_s: float) -> float:  # pragma: no cover
+    """The PI law before saturation, Kp (Ω_ref − Ω) + Ki ∫(Ω_ref − Ω) dt (N·m).
+
+    At ``speed_rad_s`` = 0 it is the part of the torque that does not depend on the unknown
+    end-of-step speed (the −Kp Ω part is a damper in the iteration matrix).
+
+    Args:
+        drive: the top drive's state and parameters.
+        speed_rad_s: top-drive speed Ω (rad/s).
+    """
+    state = drive.state
+    params = drive.params
+    torque: float = (
+        params[_KP] * (state[TD_REFERENCE] - speed_rad_s) + params[_KI] * state[TD_INTEGRAL]
+    )
+    return torque
+
+
+@numba.njit(cache=True, error_model="numpy")
+def pi_saturation(drive: TopDriveArrays, speed_rad_s: float) -> float:  # pragma: no cover
+    """Saturated minus unsaturated PI torque at ``speed_rad_s`` (N·m); 0 within the rating.
+
+    Args:
+        drive: the top drive's state and parameters.
+        speed_rad_s: top-drive speed Ω (rad/s).
+    """
+    linear = pi_torque(drive, speed_rad_s)
+    limit: float = drive.params[_MAX]
+    if linear > limit:
+        return limit - linear
+    if linear < -limit:
+        return -limit - linear
+    return 0.0
+
+
 @numba.njit(cache=True, error_model="numpy")
 def top_drive_ramp(
     state: FloatArray, params: FloatArray, setpoint_rad_s: float, dt_s: float
@@ -107,19 +159,19 @@ def top_drive_ramp(
 
 @numba.njit(cache=True, error_model="numpy")
 def top_drive_commit(
-    state: FloatArray, params: FloatArray, speed_rad_s: float, dt_s: float
+    drive: TopDriveArrays, speed_rad_s: float, dt_s: float
 ) -> None:  # pragma: no cover
     """Accept a step: delivered torque, and integrate the speed error unless saturated.
 
     Args:
-        state: ``TD_*`` state array, updated in place.
-        params: :attr:`TopDrive.params`.
+        drive: the top drive's state (updated in place) and parameters.
         speed_rad_s: top-drive speed at the end of the step (rad/s).
         dt_s: step (s).
     """
+    state = drive.state
     error = state[TD_REFERENCE] - speed_rad_s
-    unsaturated = params[_KP] * error + params[_KI] * state[TD_INTEGRAL]
-    limit = params[_MAX]
+    unsaturated = pi_torque(drive, speed_rad_s)
+    limit = drive.params[_MAX]
     state[TD_TORQUE] = max(-limit, min(limit, unsaturated))
     if abs(unsaturated) <= limit:
         state[TD_INTEGRAL] += error * dt_s
@@ -146,8 +198,10 @@ class TopDrive:
         """Stopped: zero reference, integral and torque."""
         return np.zeros(TD_STATE_SIZE)
 
+    def arrays(self, state: FloatArray) -> TopDriveArrays:
+        """The compiled updates' view of this drive with the state array ``state``."""
+        return TopDriveArrays(state, self.params)
+
     def unsaturated_torque(self, state: FloatArray, speed_rad_s: float) -> float:
-        """PI torque before saturation (N·m)."""
-        return float(
-            self.kp_n_m_s * (state[TD_REFERENCE] - speed_rad_s) + self.ki_n_m * state[TD_INTEGRAL]
-        )
+        """PI torque before saturation (N·m), :func:`pi_torque`."""
+        return float(pi_torque(self.arrays(state), speed_rad_s))
