@@ -1,4 +1,4 @@
-"""The PDC bit's state-dependent delay and depth of cut (paper §3 eqs. 6–8; MODEL.md §6, §9).
+"""The PDC bit's state-dependent delay and depth of cut (paper §3 eqs. 6–8; docs/model.md).
 
 The bit model is driven directly with a prescribed bit motion (angle φ(t), position u(t)), no
 string: ``PdcBit.forces`` at the trial step, then ``PdcBit.commit`` as the integrator does for
@@ -7,10 +7,10 @@ an accepted step. References:
 * constant speed: eq. (7) with θ̇ = 0 gives t_ij = Φ_ij / Ω, and eq. (6)/(8) d = v Φ / Ω;
 * varying speed: an independent root-find (``scipy.optimize.brentq``) of
   φ(t) − φ(t − τ) = Φ on the exact φ, and d = u(t) − u(t − τ) on the exact u — the check
-  MODEL.md §6 asks of an "equivalent representation" (our history stores the rock surface
+  an "equivalent representation" of the delay must pass (our history stores the rock surface
   max(u, previous surface), which equals u while u is monotone);
-* stick / backward rotation / off bottom: MODEL.md §6 ("when the bit stops or turns back the
-  delay grows", "use the running maximum of φ_b", no phantom rock).
+* stick / backward rotation / off bottom: when the bit stops or turns back the delay grows,
+  cutting follows the running maximum of φ_b, and a lifted bit leaves no phantom rock.
 
 Accuracy: the history is indexed by angle with resolution Δθ = 2π/2048; entries closer than
 Δθ are merged. The tolerance on a delay is therefore max(dt, Δθ/Ω) plus one step, and the
@@ -139,7 +139,7 @@ def test_history_lookup_gives_constant_speed_delay_for_every_predecessor(rpm: fl
         assert abs((H0 + v * n * DT - surface) - v * phi / omega) <= v * tol_t
         assert slope == pytest.approx(v / omega, rel=1e-3)  # H0 ≈ 2 km: ~1e-13 m rounding
     # The ring covers at least the stated span; beyond its oldest entry it says so instead of
-    # extrapolating (MODEL.md §6: the cutter then rests on its own groove, d = 0).
+    # extrapolating (the cutter then rests on its own groove, d = 0).
     oldest = hist.angle[(hist.head - hist.count + 1) % capacity]
     assert hist.newest_angle_rad - oldest >= span
     assert hist.lookup(oldest)[3]
@@ -147,7 +147,7 @@ def test_history_lookup_gives_constant_speed_delay_for_every_predecessor(rpm: fl
 
 
 def test_delay_is_step_exact_at_low_speed() -> None:
-    """Constant-speed closed form t = Φ/Ω to one solver step at 10 rpm (MODEL.md §9)."""
+    """Constant-speed closed form t = Φ/Ω to one solver step at 10 rpm."""
     omega = 10.0 * TWO_PI / 60.0
     span = 4.0 * TWO_PI
     hist = DelayHistory(span, RES, math.pi / 2.0)
@@ -200,7 +200,7 @@ def test_varying_speed_delay_matches_root_find_and_depth_matches_u_difference() 
 
 
 def test_stick_delay_grows_linearly_history_bounded_depth_is_groove() -> None:
-    """Stick (MODEL.md §6): φ held for 12 s while u creeps: t_ij = t − t_pass grows at 1 s/s,
+    """Stick: φ held for 12 s while u creeps: t_ij = t − t_pass grows at 1 s/s,
     the ring buffer neither grows nor moves, d = u(now) − u(t_pass) (the cutter presses into
     the groove it left); eq. (7) with φ(t) − φ(t − τ) = Φ satisfied at the last pass."""
     omega, v, creep = TWO_PI, 2.0e-3, 1.0e-4
@@ -240,9 +240,9 @@ def test_stick_delay_grows_linearly_history_bounded_depth_is_groove() -> None:
 
 
 def test_backward_rotation_makes_no_new_surface_and_keeps_depth() -> None:
-    """Turning back (MODEL.md §6, running max of φ): no new history entries, the running max is
-    frozen, and for fixed u the depth stays what it was at the turn-around; turning forward
-    again, cutting resumes only past the old maximum."""
+    """Turning back (cutting follows the running max of φ): no new history entries, the
+    running max is frozen, and for fixed u the depth stays what it was at the turn-around;
+    turning forward again, cutting resumes only past the old maximum."""
     omega, v = TWO_PI, 2.0e-3
     t_turn, back_s = 2.0, 0.5
 
@@ -280,7 +280,7 @@ def test_backward_rotation_makes_no_new_surface_and_keeps_depth() -> None:
 def test_no_phantom_rock_after_rotating_off_bottom() -> None:
     """A bit that rotates 10 mm off bottom for 3 s, then is lowered at 5 mm/s, cuts nothing
     until its MD reaches the original hole depth, then d = u − max(h0, u(t − Φ/Ω)) (eq. 6/8
-    against rock that exists; MODEL.md §6 — no rock at the bit's own off-bottom height)."""
+    against rock that exists — no rock at the bit's own off-bottom height)."""
     omega, lift, v = TWO_PI, 0.01, 5.0e-3
     t_lower = 3.0
 
@@ -310,7 +310,7 @@ def test_no_phantom_rock_after_rotating_off_bottom() -> None:
 
 
 def test_cutter_with_no_history_reaching_back_has_zero_depth() -> None:
-    """MODEL.md §6: a cutter whose predecessors are older than the history cuts nothing."""
+    """A cutter whose predecessors are older than the history cuts nothing."""
     bit = PdcBit(_config(4), DT)
     state = bit.initial_state(H0, BitKinematics(H0, 0.0, 0.0, TWO_PI), 0)
     short = DelayHistory(math.pi / 4.0, RES, math.pi / 2.0)  # shorter than Φ_min = π/2

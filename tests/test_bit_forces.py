@@ -4,13 +4,15 @@ References:
 
 * Richard, Germay & Detournay (2007), Detournay, Richard & Shepherd (2008) — per cutter a
   tangential force ε A and an axial one ζ ε A on the engaged area A, wear flats
-  W_f = σ a l and T_f = μ γ a W_f / 2 (MODEL.md §6); the engaged area of a circular cutter
-  with back rake θ is the segment of the ellipse of semi-axes R, R cos θ (the "projection
-  principle" of the paper's §6), checked here against numerical integration;
+  W_f = σ a l and T_f = μ γ a W_f / 2 (docs/model.md, "Bit–rock interaction"); the engaged
+  area of a circular cutter with back rake θ is the segment of the ellipse of semi-axes R,
+  R cos θ (the "projection principle" of the paper's §6), checked here against numerical
+  integration;
 * paper eqs. (9)–(10) for the roller-cone bit: T = (1/3) r_h μ_f W;
 * the tangents: central finite differences of the forces with respect to the bit's axial
   position and angle, the velocities perturbed consistently (dv = c4 · du), as the Newmark
-  Newton iteration sees them (MODEL.md §7, issue 3 item 3).
+  Newton iteration sees them (docs/model.md, "Time integration"; issue 3 item 3);
+* the compiled bit kernels the stepping loop runs: the Python bit models (their oracle).
 """
 
 from __future__ import annotations
@@ -21,13 +23,20 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from drill_sim_ros.core.bit_model import TORQUE_REGULARISATION_RAD_S, BitKinematics, BitState
+from drill_sim_ros.core.bit_kernel import bit_arrays, bit_commit, bit_evaluate
+from drill_sim_ros.core.bit_model import (
+    TORQUE_REGULARISATION_RAD_S,
+    BitKinematics,
+    BitModel,
+    BitState,
+)
 from drill_sim_ros.core.case import (
     CutterConfig,
     PdcBitConfig,
     QuasiStaticBitConfig,
     RollerConeBitConfig,
 )
+from drill_sim_ros.core.kernel_cache import refresh_kernel_cache
 from drill_sim_ros.core.pdc_bit import PdcBit, circular_segment_area
 from drill_sim_ros.core.quasi_static_bit import QuasiStaticBit
 from drill_sim_ros.core.roller_cone_bit import RollerConeBit
@@ -39,6 +48,13 @@ RES = 2.0 * math.pi / 2048.0
 C4 = 0.5 / (0.25 * DT)  # Newmark γ / (β dt): ∂q̇/∂q of the default integrator
 EPS, ZETA, SIGMA, MU, GAMMA, A_BIT = 60.0e6, 0.6, 60.0e6, 0.6, 1.0, 0.0825
 CUTTER_D, RAKE = 0.013, math.radians(20.0)
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _fresh_kernels() -> None:
+    """The kernels are called directly here, not through a Simulation (which refreshes the
+    cache): drop compiled copies older than their sources first."""
+    refresh_kernel_cache()
 
 
 def _config(wear_flat_m: float = 1.0e-3, blades: int = 4, per_blade: int = 3) -> PdcBitConfig:
@@ -171,7 +187,7 @@ def test_cutting_torque_to_weight_ratio_is_mean_radius_over_zeta() -> None:
 
 
 def test_wear_flat_friction_only_while_in_contact() -> None:
-    """σ a l and μ γ a σ a l / 2 appear only while the bit touches rock (MODEL.md §6): the
+    """σ a l and μ γ a σ a l / 2 appear only while the bit touches rock: the
     same bit lifted 1 mm off bottom carries no force at all."""
     bit, state, kin = _steady_bit(_config(), TWO_PI, 4e-3)
     lifted = BitKinematics(kin.md_m - 0.05, kin.axial_velocity_m_s, kin.angle_rad, TWO_PI)
@@ -339,3 +355,53 @@ def test_roller_cone_forces_follow_eqs_9_and_10() -> None:
     # Three lobes: three separate contact arcs per revolution.
     on = wobs_arr > 0.0
     assert np.count_nonzero(on[1:] & ~on[:-1]) == 3
+
+
+# ------------------------------------------------------------------ compiled kernels vs Python
+
+
+def _kernel_vs_python(bit: BitModel, hole_m: float, kin: BitKinematics) -> None:
+    """One evaluation and one commit of the compiled bit kernels against the Python model."""
+    dof = 6
+    md_ref = H0 - 1.0
+    q = np.zeros(12)
+    v = np.zeros(12)
+    q[dof], q[dof + 3] = kin.md_m - md_ref, kin.angle_rad
+    v[dof], v[dof + 3] = kin.axial_velocity_m_s, kin.angular_velocity_rad_s
+    arrays = bit_arrays(bit, dof, md_ref)
+    state = bit.initial_state(hole_m, BitKinematics(hole_m, 0.0, 0.0, 0.0), 0)
+    state = BitState(state.hole_depth_m, 0.0, 0.5 * kin.angle_rad)
+    state.to_array(arrays.state)
+    wob, tob = bit_evaluate(arrays, q, v, C4)
+    kin = BitKinematics(md_ref + q[dof], v[dof], q[dof + 3], v[dof + 3])  # the kernel's MD
+    forces = bit.forces(state, kin)
+    assert (wob, tob) == (forces.wob_n, forces.tob_n_m)
+    assert bit.forces_from_out(arrays.out) == forces
+    tangent = bit.tangent(state, kin, forces, C4)
+    np.testing.assert_array_equal(arrays.tangent.ravel(), tangent)
+    committed = bit.commit(state, kin, forces, DT)
+    bit_commit(arrays, q, v, DT)
+    assert BitState.from_array(arrays.state) == committed
+
+
+@pytest.mark.parametrize("omega", [TWO_PI, 0.03, -0.5])
+@pytest.mark.parametrize("penetration_m", [-1e-4, 2e-4, 2e-3])
+@pytest.mark.parametrize("angle", [0.1, 2.2])
+def test_roller_cone_kernel_is_the_python_model(
+    omega: float, penetration_m: float, angle: float
+) -> None:
+    """The compiled roller-cone evaluation and commit reproduce RollerConeBit exactly, in and
+    out of contact, turning forward, nearly stuck and backward."""
+    _kernel_vs_python(_roller_cone(), H0, BitKinematics(H0 + penetration_m, 1e-3, angle, omega))
+
+
+@pytest.mark.parametrize("omega", [TWO_PI, 0.03, -0.5])
+@pytest.mark.parametrize("penetration_m", [-1e-5, 1e-5, 4e-5])  # off, W below / above σ a l
+@pytest.mark.parametrize("wear_flat_m", [1e-3, 1e-2])
+def test_quasi_static_kernel_is_the_python_model(
+    omega: float, penetration_m: float, wear_flat_m: float
+) -> None:
+    """The compiled quasi-static evaluation and commit reproduce QuasiStaticBit exactly on
+    both sides of the wear-flat threshold and off bottom."""
+    bit = _quasi_static(wear_flat_m)
+    _kernel_vs_python(bit, H0, BitKinematics(H0 + penetration_m, 1e-3, 3.0, omega))

@@ -3,9 +3,9 @@
 A 500 m vertical string (300 m drill pipe, 195 m collars, stabiliser, bit; paper Table 1
 sizes) keeps these runs to seconds. References:
 
-* roller-cone bit, paper eqs. (9)–(10) and MODEL.md §6: on a lobed bottom at low WOB the bit
+* roller-cone bit, paper eqs. (9)–(10) and docs/model.md: on a lobed bottom at low WOB the bit
   loses contact (bit bounce) and in contact T = (1/3) r_h μ_f W;
-* stick-slip, MODEL.md §5/§6 and issue 3 ("a low-RPM soft-top-drive case sticks and slips"):
+* stick-slip, docs/model.md and issue 3 ("a low-RPM soft-top-drive case sticks and slips"):
   bit speed reaches zero (stick) and SSI = (max − min)/(2 mean) > 1;
 * issue 3 "Bad input": bit and rock parameters validated with the key named; a case whose WOB
   is below the frictional threshold σ a l runs without crashing and barely drills.

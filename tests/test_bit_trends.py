@@ -1,6 +1,6 @@
 """The paper's qualitative findings (§5.1.2, §5.2, §6) on shortened runs of the default case.
 
-The default case (paper Table 1 string in the MODEL.md §1 horizontal well, PDC bit) is run for
+The default case (paper Table 1 string in the default case's horizontal well, PDC bit) is run for
 16 s of simulated time — start-up (spin-up, zeroing, tag, WOB ramp) and a statistics window
 from 10 s to 16 s — at the four corners of the paper's studies: 30 and 120 rpm at 40 kN,
 10 and 60 kN at 60 rpm. The four runs share one module fixture and run in parallel.

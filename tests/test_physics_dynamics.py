@@ -1,4 +1,4 @@
-"""Dynamics (MODEL.md §3, §7, §9): Newmark energy conservation and order, the chord-frame
+"""Dynamics (docs/model.md): Newmark energy conservation and order, the chord-frame
 nonlinear-force kernel against the dense node-frame formulation, and imbalance whirl.
 """
 
@@ -97,7 +97,7 @@ def test_newmark_observed_order_is_two(physics_case, band_to_dense) -> None:
 
 def test_chord_kernel_equals_dense_node_frame_formulation(physics_case) -> None:
     """``string_nonlinear_forces`` against f = −Σ_e [(N_e − N_ref,e) K_G,e + T_e K_T,e] q_e
-    − Ω_e G_e q̇_e in node frames (MODEL.md §3), N_e = row·q_e, T_e = row·q_e, Ω_e the mean
+    − Ω_e G_e q̇_e in node frames (docs/model.md), N_e = row·q_e, T_e = row·q_e, Ω_e the mean
     twist rate of the element's nodes. 3-D build-and-turn well (kick-off 50 m, 10°/30 m to
     80°, azimuth 10°→60°), 81 nodes = 486 DOFs, random q, q̇, q̈ and reference tensions, large
     twist. Each of the three terms is checked separately. Reference: the dense formulation is
@@ -189,7 +189,7 @@ def test_chord_kernel_equals_dense_node_frame_formulation(physics_case) -> None:
 
 
 def test_imbalance_forcing_is_centrifugal_force_in_node_frame(physics_case) -> None:
-    """Mass-imbalance load at steady spin Ω and angle φ (paper eq. 2, MODEL.md §3).
+    """Mass-imbalance load at steady spin Ω and angle φ (paper eq. 2).
 
     Closed form (rotor dynamics, e.g. Genta, "Dynamics of Rotating Systems", unbalance):
     F = m e Ω² (cos φ, sin φ) in (y, z), plus m e φ̈ (sin φ, −cos φ). m e per node = steel

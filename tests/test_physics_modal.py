@@ -1,4 +1,4 @@
-"""Linear FE model against closed forms (MODEL.md §3, §9): natural frequencies, cantilever
+"""Linear FE model against closed forms (docs/model.md): natural frequencies, cantilever
 deflection, Euler buckling and Greenhill torque from the geometric stiffnesses.
 
 All checks assemble dense K, M (small models) from the banded storage of ``build_model`` and
@@ -230,7 +230,7 @@ def test_greenhill_torque_pinned_shaft_2pi(physics_case, band_to_dense) -> None:
 
     Closed form (Greenhill 1883; Timoshenko & Gere, "Theory of Elastic Stability", buckling
     of shafts under torsion):
-    T_cr = 2π E I / L (the value MODEL.md §3 asks to check, quoted for the semi-tangential
+    T_cr = 2π E I / L (the closed form for a shaft under torque, quoted for the semi-tangential
     torque after Ziegler). Expected within 2 %.
     """
     length = 20.0

@@ -1,6 +1,6 @@
-"""Static equilibrium against closed forms (MODEL.md §3, §4, §9): hanging-string tension,
-a string resting on the low side of a horizontal hole, and the tension side force N/R in a
-curve (the soft-string model's main term).
+"""Static equilibrium against closed forms (docs/model.md, "Beam elements", "Wall contact"):
+hanging-string tension, a string resting on the low side of a horizontal hole, and the tension
+side force N/R in a curve (the soft-string model's main term).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ U, V, W = 0, 1, 2
 def test_hanging_string_tension_is_buoyed_weight_below(physics_case) -> None:
     """Vertical well, string off bottom hanging from the hook, fluid 1200 kg/m³.
 
-    Closed form (statics of a hanging bar with buoyancy; MODEL.md §4, e.g. Mitchell & Miska,
+    Closed form (statics of a hanging bar with buoyancy; e.g. Mitchell & Miska,
     "Fundamentals of Drilling Engineering", buoyed weight): N(s) = ∫_s^L (ρ_s − ρ_f) A g ds'.
     A linear bar element with consistent loads is nodally exact, so its constant force is N at
     the element midpoint. Two sections (400 m pipe over 100 m collars). Hook load = total
@@ -124,7 +124,7 @@ def _pulled_arc(physics_case, stations, gravity: float, fluid: float):
 def test_tension_in_a_circular_arc_presses_with_n_over_r(physics_case, stations) -> None:
     """A taut string in a circular arc (gravity ~0: g = 1e-6 m/s², no fluid).
 
-    Closed form (MODEL.md §3; capstan / soft-string side force, Johancsik et al. 1984): the
+    Closed form (capstan / soft-string side force, Johancsik et al. 1984): the
     wall force per length is N/R toward the centre of curvature, i.e. the high side in a pure
     build (v > 0); per node f_n = N L_e / R. N is the pull (200 kN) within 0.05 %.
     Measured max error against N_node L_e / R: 3e-4 (chord vs. arc and the clearance offset).

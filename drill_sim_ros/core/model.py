@@ -1,4 +1,4 @@
-"""The assembled finite-element model of the string in its well (MODEL.md §3–4).
+"""The assembled finite-element model of the string in its well (docs/model.md).
 
 Each node carries six DOFs (u, v, w, φ, θy, θz) in its own borehole frame (x = tangent,
 y = high side, z = x × y). Each element is straight along its chord; its matrices are built in

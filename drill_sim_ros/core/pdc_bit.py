@@ -1,4 +1,4 @@
-"""PDC bit–rock interaction with state-dependent delays (paper §3, eqs. 6–8; MODEL.md §6).
+"""PDC bit–rock interaction with state-dependent delays (paper §3, eqs. 6–8).
 
 For every cutter i and each of its N_r predecessors j on the same radial track (the cutters
 that swept that track before it: Φ_ij = (θ_j − θ_i) mod 2π, its own previous pass being
@@ -19,7 +19,7 @@ so the force is continuous). The torque is regularised in the bit speed,
 T = (T_c + T_f) · ω / sqrt(ω² + ω_r²), so a stuck bit resists up to its static torque.
 
 Defaults (default case): ε = 60 MPa, ζ = 0.6, σ = 60 MPa, μ = 0.6, γ = 1, 4 blades — the
-Richard–Germay–Detournay-type set used in public axial–torsional codes (MODEL.md §6);
+Richard–Germay–Detournay-type set used in public axial–torsional codes (docs/model.md);
 bit radius 82.5 mm; wear flat 1 mm; 13 mm cutters, 20° back rake. Once the deepest cut exceeds
 the cutters' exposure (buried cutters) the bit body bears on the rock through a stiff contact
 (2×10⁸ N/m) with the wear-flat friction law, so WOB is not capped at full engagement.

@@ -1,4 +1,4 @@
-"""The static equilibrium the run starts from (MODEL.md §5: t = 0 is not a drop test).
+"""The static equilibrium the run starts from (t = 0 is not a drop test).
 
 The string hangs from the hook (block at its start position), off bottom, under buoyed gravity,
 resting on the wall where gravity and the tension in the curves push it. Solved by Newton's
