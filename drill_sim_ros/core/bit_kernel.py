@@ -116,8 +116,8 @@ def bit_arrays(bit: BitModel, dof: int, md_ref_m: float) -> BitArrays:
         msg = f"no compiled evaluation for {type(bit).__name__}"
         raise TypeError(msg)
     return BitArrays(
-        kind, dof, md_ref_m, np.zeros(BV_SIZE), np.zeros(BO_SIZE), np.zeros((2, 2)), clock, pdc,
-        roller_cone, quasi_static,
+        int(kind), int(dof), float(md_ref_m), np.zeros(BV_SIZE), np.zeros(BO_SIZE),
+        np.zeros((2, 2)), clock, pdc, roller_cone, quasi_static,
     )  # fmt: skip
 
 

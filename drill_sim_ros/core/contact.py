@@ -157,9 +157,9 @@ def contact_arrays(
     """
     c = config
     return ContactArrays(
-        clearance_m, contact_radius_m, c.stiffness_n_m, c.damping_n_s_m, c.mu_static,
-        c.mu_kinetic, c.stribeck_velocity_m_s, c.regularisation_velocity_m_s,
-        np.zeros(clearance_m.size),
+        clearance_m, contact_radius_m, float(c.stiffness_n_m), float(c.damping_n_s_m),
+        float(c.mu_static), float(c.mu_kinetic), float(c.stribeck_velocity_m_s),
+        float(c.regularisation_velocity_m_s), np.zeros(clearance_m.size),
     )  # fmt: skip
 
 

@@ -629,11 +629,6 @@ class NewmarkSolver:
             self.scratch.work, out,
         )  # fmt: skip
 
-    def prepare_linear(self, state: MechanicalState) -> None:
-        """Make the tracked linear forces valid for ``state`` (refresh if stale or due)."""
-        start = NewmarkState(state.q, state.v, state.a)
-        prepare_linear(self.arrays, start, self.scratch.work)
-
     def invalidate(self) -> None:
         """Forget the tracked linear forces (call when the state is replaced from outside)."""
         self.refresh[0] = 0

@@ -431,11 +431,12 @@ class PdcBit:
         h = self.history
         cfg = self.config
         return PdcArrays(
-            h.angle, h.surface, h.step, h.cursor, h.resolution_rad, h.lead_rad, self.radius,
-            self.half_diameter, self.cos_rake, self.height, self.pred_angle, self.pred_height,
-            cfg.intrinsic_specific_energy_pa, cfg.zeta, self.wear_flat_force_n,
-            self.wear_flat_arm_m, cfg.contact_depth_m, TORQUE_REGULARISATION_RAD_S,
-            self.exposure_m, BODY_STIFFNESS_N_M, self.depth_m, self.delay_steps,
+            h.angle, h.surface, h.step, h.cursor, float(h.resolution_rad), float(h.lead_rad),
+            self.radius, self.half_diameter, self.cos_rake, self.height, self.pred_angle,
+            self.pred_height, float(cfg.intrinsic_specific_energy_pa), float(cfg.zeta),
+            float(self.wear_flat_force_n), float(self.wear_flat_arm_m),
+            float(cfg.contact_depth_m), TORQUE_REGULARISATION_RAD_S, float(self.exposure_m),
+            BODY_STIFFNESS_N_M, self.depth_m, self.delay_steps,
         )  # fmt: skip
 
     def set_c4(self, c4: float) -> None:

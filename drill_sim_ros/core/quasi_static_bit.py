@@ -39,7 +39,13 @@ from .bit_model import (
 )
 from .case import QuasiStaticBitConfig
 
-__all__ = ["QuasiStaticBit", "QuasiStaticParams", "quasi_static_commit", "quasi_static_forces"]
+__all__ = [
+    "NO_QUASI_STATIC",
+    "QuasiStaticBit",
+    "QuasiStaticParams",
+    "quasi_static_commit",
+    "quasi_static_forces",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -178,8 +184,9 @@ class QuasiStaticBit(EvaluateByForces):
     def params(self) -> QuasiStaticParams:
         """The parameters of the compiled evaluation."""
         return QuasiStaticParams(
-            self.radius_m, self.stiffness_n_m, self.damping_n_s_m, self.epsilon_pa, self.zeta,
-            self.sigma_pa, self.wear_flat_m, self.mu, self.gamma, self.blade_count,
+            float(self.radius_m), float(self.stiffness_n_m), float(self.damping_n_s_m),
+            float(self.epsilon_pa), float(self.zeta), float(self.sigma_pa),
+            float(self.wear_flat_m), float(self.mu), float(self.gamma), int(self.blade_count),
         )  # fmt: skip
 
     def initial_state(self, hole_depth_m: float, kin: BitKinematics, step: int) -> BitState:

@@ -43,7 +43,13 @@ from .bit_model import (
 )
 from .case import RollerConeBitConfig
 
-__all__ = ["RollerConeBit", "RollerConeParams", "roller_cone_commit", "roller_cone_forces"]
+__all__ = [
+    "NO_ROLLER_CONE",
+    "RollerConeBit",
+    "RollerConeParams",
+    "roller_cone_commit",
+    "roller_cone_forces",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -166,9 +172,9 @@ class RollerConeBit(EvaluateByForces):
         """The parameters of the compiled evaluation."""
         cfg = self.config
         return RollerConeParams(
-            cfg.formation_stiffness_n_m, cfg.formation_damping_n_s_m,
-            0.5 * cfg.lobe_amplitude_m, cfg.cones, cfg.radius_m, cfg.friction_coefficient,
-            cfg.drillability_m_per_n_rev,
+            float(cfg.formation_stiffness_n_m), float(cfg.formation_damping_n_s_m),
+            0.5 * float(cfg.lobe_amplitude_m), int(cfg.cones), float(cfg.radius_m),
+            float(cfg.friction_coefficient), float(cfg.drillability_m_per_n_rev),
         )  # fmt: skip
 
     def initial_state(self, hole_depth_m: float, kin: BitKinematics, step: int) -> BitState:

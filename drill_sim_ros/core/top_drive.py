@@ -201,7 +201,3 @@ class TopDrive:
     def arrays(self, state: FloatArray) -> TopDriveArrays:
         """The compiled updates' view of this drive with the state array ``state``."""
         return TopDriveArrays(state, self.params)
-
-    def unsaturated_torque(self, state: FloatArray, speed_rad_s: float) -> float:
-        """PI torque before saturation (N·m), :func:`pi_torque`."""
-        return float(pi_torque(self.arrays(state), speed_rad_s))
