@@ -13,7 +13,7 @@ Findings tested (paper):
 * §5.2.1 / Fig. 10: torsional stick-slip at 30 rpm that disappears by 90–120 rpm;
 * §5.2.1–5.2.2 / Fig. 10–11, §6 (2): ROP rises with RPM and with WOB.
 
-Where our model does not reproduce a finding the assertion is an ``xfail(strict=False)``
+Where our model does not reproduce a finding the assertion is an ``xfail(strict=True)``
 whose reason carries the numbers measured when it was written.
 """
 
@@ -118,7 +118,7 @@ def test_rms_lateral_acceleration_highest_near_the_bit(
 
 
 @pytest.mark.xfail(
-    strict=False,
+    strict=True,
     reason=(
         "not reproduced: paper Fig. 8 reports ~30 g lateral amplitude near the bit at 120 rpm "
         "(and < 5 g at 30 rpm); measured peak lateral at md2140 ≈ 0.43 g at 120 rpm and "
@@ -144,7 +144,7 @@ def test_torsional_stick_slip_at_30_rpm_fades_by_120_rpm(runs: dict[str, dict[st
 
 
 @pytest.mark.xfail(
-    strict=False,
+    strict=True,
     reason=(
         "partly reproduced: the paper says torsional stick-slip 'completely disappears' at "
         "90–120 rpm; at 120 rpm / 40 kN our bit never sticks but still oscillates strongly: "
