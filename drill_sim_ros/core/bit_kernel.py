@@ -121,7 +121,7 @@ def bit_arrays(bit: BitModel, dof: int, md_ref_m: float) -> BitArrays:
     )  # fmt: skip
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def bit_evaluate(
     bit: BitArrays, q: FloatArray, v: FloatArray, c4: float
 ) -> tuple[float, float]:  # pragma: no cover
@@ -161,7 +161,7 @@ def bit_evaluate(
     return out[BO_WOB], out[BO_TOB]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def bit_commit(
     bit: BitArrays, q: FloatArray, v: FloatArray, dt_s: float
 ) -> None:  # pragma: no cover

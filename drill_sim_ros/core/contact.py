@@ -163,7 +163,7 @@ def contact_arrays(
     )  # fmt: skip
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def contact_forces(
     contact: ContactArrays, q: FloatArray, vel: FloatArray, force: FloatArray
 ) -> int:  # pragma: no cover

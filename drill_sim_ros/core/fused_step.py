@@ -75,7 +75,7 @@ REPORT_SLOTS = 5
 _PHI0 = 3
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def iteration_forces(
     q: FloatArray,
     v: FloatArray,
@@ -110,7 +110,7 @@ def iteration_forces(
     return count
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def fused_step(
     start: NewmarkState,
     trial: NewmarkState,
@@ -143,8 +143,16 @@ def fused_step(
     c4 = solver.c4
     contacts = iteration_forces(trial.q, trial.v, scratch.fnl, string, contact, bit, top_drive, c4)
     predicted_residual(solver, scratch, start, f_ext)
+    # Fields read once, outside the loop (see :func:`.rig_loop.advance_rig`).
     fnl = scratch.fnl
     fnl_new = scratch.fnl_new
+    rhs = scratch.rhs
+    dofs = solver.dofs
+    corr = solver.corr
+    tangent = bit.tangent
+    q0 = start.q
+    q = trial.q
+    v = trial.v
     ratio = np.inf
     previous = np.inf
     size = 0.0
@@ -152,14 +160,12 @@ def fused_step(
     verdict = NEWTON_CONTINUE
     for it in range(1, solver.max_iterations + 1):
         iterations = it
-        verdict, ratio, size = newton_iterate(
-            solver, scratch, bit.tangent, start.q, trial, it, previous
-        )
+        verdict, ratio, size = newton_iterate(solver, scratch, tangent, q0, trial, it, previous)
         if verdict != NEWTON_CONTINUE:
             break
         previous = size
-        contacts = iteration_forces(trial.q, trial.v, fnl_new, string, contact, bit, top_drive, c4)
-        _incremental_rhs(fnl, fnl_new, scratch.rhs, solver.dofs, solver.corr)
+        contacts = iteration_forces(q, v, fnl_new, string, contact, bit, top_drive, c4)
+        _incremental_rhs(fnl, fnl_new, rhs, dofs, corr)
         for i in range(fnl.size):
             fnl[i] = fnl_new[i]
     report[R_ITERATIONS] = iterations

@@ -381,7 +381,7 @@ def linear_forces(
         out[i] += damping[i] * v[i]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def prepare_linear(
     solver: SolverArrays, start: NewmarkState, work: FloatArray
 ) -> None:  # pragma: no cover
@@ -403,7 +403,7 @@ def prepare_linear(
     refresh[1] += 1
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def predict(
     solver: SolverArrays, scratch: NewtonScratch, start: NewmarkState, trial: NewmarkState
 ) -> None:  # pragma: no cover
@@ -421,7 +421,7 @@ def predict(
     )  # fmt: skip
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def predicted_residual(
     solver: SolverArrays, scratch: NewtonScratch, start: NewmarkState, f_ext: FloatArray
 ) -> None:  # pragma: no cover
@@ -444,7 +444,7 @@ def predicted_residual(
         corr[k] = 0.0
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def newton_iterate(
     solver: SolverArrays,
     scratch: NewtonScratch,

@@ -332,7 +332,7 @@ def pdc_forces(
     out[BO_PER_BLADE_DEPTH] = 0.0
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def pdc_commit(
     pdc: PdcArrays,
     bit_state: FloatArray,

@@ -17,6 +17,14 @@ the solver cannot take.
 
 :class:`RigLoop` builds the loop's arrays once (:class:`RigKernel`, named by what they hold)
 and owns them; the simulation reads what it publishes through their fields, between calls.
+
+The kernels that only route named containers to the arithmetic (this module's, the fused
+step's, the integrator's predictor and iteration, the bit dispatch, the contact and string
+wrappers, the PI law) are compiled inline (``inline="always"``): an array read from a
+container and handed to a separately compiled function costs a reference-count pair per call,
+which added ≈ 2–3 µs a step before they were inlined (measured). The leaf kernels that loop
+over the arrays stay separate functions; the ``fastmath`` ones must (inlined, their arithmetic
+would take the caller's flags and the results would change).
 """
 
 from __future__ import annotations
@@ -125,7 +133,7 @@ class RigKernel(NamedTuple):
     counts: IntArray
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def begin_step(
     rig: RigArrays,
     weight_n: FloatArray,
@@ -154,7 +162,7 @@ def begin_step(
     f_ext[_U0] += hoist_force_constant(rig.hoist, dt_s)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def end_step(rig: RigArrays, q: FloatArray, v: FloatArray, dt_s: float) -> None:  # pragma: no cover
     """Controllers after an accepted step: top-drive torque and integral, block and hook load.
 
@@ -180,44 +188,55 @@ def advance_rig(
         rpm_setpoint_rad_s: top-drive speed setpoint (rad/s).
         wob_setpoint_n: WOB setpoint (N).
     """
+    # Every field read once, outside the loop: a named container read inside it would take
+    # and drop a reference to each of its arrays at every step.
     start = k.start
     end = k.end
     first = k.start
     counts = k.counts
+    report = k.report
+    scratch = k.scratch
+    solver = k.solver
+    string = k.string
+    contact = k.contact
+    statistics = k.statistics
+    point_nodes = k.point_nodes
+    normal_force = contact.normal_force_n
+    weight = string.weight_n
     bit = k.bit
+    bit_out = bit.out
+    bit_state = bit.state
+    b = bit.dof
     rig = k.rig
+    top_drive = rig.top_drive
+    top_drive_state = top_drive.state
     hoist = rig.hoist.state
-    dt = k.solver.dt_s
+    f_ext = rig.external_force_n
+    dt = solver.dt_s
     counts[OUT_STEPS] = 0
     counts[OUT_STATUS] = 0
     counts[OUT_ITERATIONS] = 0
     done = 0
     for _ in range(n_steps):
-        begin_step(
-            rig, k.string.weight_n, rpm_setpoint_rad_s, wob_setpoint_n,
-            bit.out[BO_ON_BOTTOM] > 0.0, dt,
-        )  # fmt: skip
+        begin_step(rig, weight, rpm_setpoint_rad_s, wob_setpoint_n, bit_out[BO_ON_BOTTOM] > 0.0, dt)
         status = fused_step(
-            start, end, rig.external_force_n, k.scratch, k.solver, k.string, k.contact, bit,
-            rig.top_drive, k.report,
-        )  # fmt: skip
+            start, end, f_ext, scratch, solver, string, contact, bit, top_drive, report
+        )
         if status != STATUS_OK:
             counts[OUT_STATUS] = status
             break
-        counts[OUT_ITERATIONS] += int(k.report[R_ITERATIONS])
+        counts[OUT_ITERATIONS] += int(report[R_ITERATIONS])
         end_step(rig, end.q, end.v, dt)
         bit_commit(bit, end.q, end.v, dt)
-        on_bottom = bit.out[BO_ON_BOTTOM] > 0.0
-        omega = end.v[bit.dof + 3]
+        on_bottom = bit_out[BO_ON_BOTTOM] > 0.0
+        omega = end.v[b + 3]
         outcome = StepOutcome(
-            rig.top_drive.state[TD_TORQUE], hoist[HS_HOOK_LOAD],
-            hoist[HS_OFF_BOTTOM_HOOK_LOAD] - hoist[HS_HOOK_LOAD], bit.out[BO_WOB],
-            bit.out[BO_TOB], bit.state[BV_ROP], omega, on_bottom,
-            bit_is_stuck(on_bottom, omega), end.v[bit.dof], k.report[R_CONVERGED] > 0.5,
+            top_drive_state[TD_TORQUE], hoist[HS_HOOK_LOAD],
+            hoist[HS_OFF_BOTTOM_HOOK_LOAD] - hoist[HS_HOOK_LOAD], bit_out[BO_WOB],
+            bit_out[BO_TOB], bit_state[BV_ROP], omega, on_bottom,
+            bit_is_stuck(on_bottom, omega), end.v[b], report[R_CONVERGED] > 0.5,
         )  # fmt: skip
-        accumulate_step(
-            k.statistics, end.q, end.v, end.a, k.contact.normal_force_n, k.point_nodes, outcome
-        )
+        accumulate_step(statistics, end.q, end.v, end.a, normal_force, point_nodes, outcome)
         start, end = end, start
         done += 1
     counts[OUT_STEPS] = done

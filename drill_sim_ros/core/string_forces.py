@@ -221,7 +221,7 @@ def string_arrays(model: FEModel, reference_tension_n: FloatArray) -> StringArra
     )  # fmt: skip
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def string_forces(
     string: StringArrays, q: FloatArray, vel: FloatArray, acc: FloatArray
 ) -> None:  # pragma: no cover

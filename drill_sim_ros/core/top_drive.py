@@ -99,7 +99,7 @@ class TopDriveArrays(NamedTuple):
     params: FloatArray
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def pi_torque(drive: TopDriveArrays, speed_rad_s: float) -> float:  # pragma: no cover
     """The PI law before saturation, Kp (Ω_ref − Ω) + Ki ∫(Ω_ref − Ω) dt (N·m).
 
@@ -118,7 +118,7 @@ def pi_torque(drive: TopDriveArrays, speed_rad_s: float) -> float:  # pragma: no
     return torque
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def pi_saturation(drive: TopDriveArrays, speed_rad_s: float) -> float:  # pragma: no cover
     """Saturated minus unsaturated PI torque at ``speed_rad_s`` (N·m); 0 within the rating.
 
