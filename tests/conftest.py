@@ -1,4 +1,4 @@
-"""Shared helpers for the physics tests (tests/test_physics_*.py)."""
+"""Shared helpers for the physics tests (tests/test_physics_*.py); the kernel cache check."""
 
 from __future__ import annotations
 
@@ -10,6 +10,11 @@ import pytest
 from numpy.typing import NDArray
 
 from drill_sim_ros.core.case import Case, apply_overrides, case_from_mapping, load_case_mapping
+from drill_sim_ros.core.kernel_cache import refresh_kernel_cache
+
+# Tests call kernels directly, not only through a Simulation (which refreshes the cache itself):
+# drop compiled kernels whose sources changed before any test runs them.
+refresh_kernel_cache()
 
 
 def _stations(*rows: tuple[float, float, float]) -> dict[str, Any]:
