@@ -52,9 +52,8 @@ from .top_drive import (
     TopDrive,
     TopDriveState,
     pi_saturation,
-    rpm_to_rad_s,
 )
-from .units import rad_s_to_rpm
+from .units import rad_s_to_rpm, rpm_to_rad_s
 
 __all__ = ["Simulation", "TelemetryPointInfo"]
 

@@ -13,7 +13,6 @@ loop (:mod:`.rig_loop`) and the Python reference path run the same compiled upda
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -22,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .case import TopDriveConfig
+from .units import rpm_to_rad_s
 
 __all__ = [
     "TD_AT_SPEED_S",
@@ -34,7 +34,6 @@ __all__ = [
     "TopDriveState",
     "pi_saturation",
     "pi_torque",
-    "rpm_to_rad_s",
     "top_drive_commit",
     "top_drive_ramp",
 ]
@@ -53,11 +52,6 @@ TD_STATE_SIZE = 4
 
 # parameter slots
 _KP, _KI, _RAMP, _MAX = 0, 1, 2, 3
-
-
-def rpm_to_rad_s(rpm: float) -> float:
-    """Convert rev/min to rad/s."""
-    return rpm * 2.0 * math.pi / 60.0
 
 
 @dataclass(frozen=True, slots=True)

@@ -44,8 +44,12 @@ NS_PER_S = 1_000_000_000
 
 
 def rpm_to_rad_s(rpm: float) -> float:
-    """Rotation speed: rev/min → rad/s."""
-    return rpm * RAD_S_PER_RPM
+    """Rotation speed: rev/min → rad/s.
+
+    Computed as rpm · 2π / 60 (not rpm · RAD_S_PER_RPM): the order the solver's setpoints have
+    always used, so results stay identical to the last bit.
+    """
+    return rpm * 2.0 * math.pi / 60.0
 
 
 def rad_s_to_rpm(omega_rad_s: float) -> float:

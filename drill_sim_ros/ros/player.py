@@ -27,6 +27,7 @@ from rosbags.interfaces import Qos, QosDurability, QosReliability
 
 from drill_sim_ros.bag.reader import damaged_message, open_raw
 from drill_sim_ros.core.errors import BagError
+from drill_sim_ros.core.units import NS_PER_S
 from drill_sim_ros.ros.recorder import message_class, ros_context, stop_signals
 
 __all__ = ["DEFAULT_CLOCK_HZ", "PlayResult", "play", "qos_to_rclpy"]
@@ -276,7 +277,7 @@ def _play(
                 assert clock_cls is not None and clock_pub is not None
                 bag_ns = t_first + round((now_wall - wall0) * rate * 1e9)
                 message = clock_cls()
-                message.clock.sec, message.clock.nanosec = divmod(bag_ns, 1_000_000_000)
+                message.clock.sec, message.clock.nanosec = divmod(bag_ns, NS_PER_S)
                 clock_pub.publish(message)
 
             try:

@@ -50,6 +50,7 @@ from rosbags.interfaces import (
 from drill_sim_ros.bag.messages import jazzy_typestore
 from drill_sim_ros.bag.writer import TelemetryBagWriter
 from drill_sim_ros.core.errors import BagError
+from drill_sim_ros.core.units import NS_PER_S
 
 __all__ = [
     "DEFAULT_TOPICS",
@@ -133,14 +134,14 @@ def stamp_of(raw: bytes) -> int | None:
         return None
     fmt = "<iI" if (raw[0], raw[1]) == _ENCAPSULATION_LE else ">iI"
     sec, nanosec = struct.unpack_from(fmt, raw, 4)
-    return sec * 1_000_000_000 + nanosec
+    return sec * NS_PER_S + nanosec
 
 
 def _qos_time(duration: Any) -> QosTime:
     ns = int(duration.nanoseconds)
     if ns >= _INFINITE_NS:
         return _INFINITE
-    return QosTime(ns // 1_000_000_000, ns % 1_000_000_000)
+    return QosTime(ns // NS_PER_S, ns % NS_PER_S)
 
 
 def qos_from_rclpy(profile: Any) -> Qos:
