@@ -18,10 +18,12 @@ __all__ = [
     "CaseError",
     "DrillSimError",
     "MissingDependencyError",
+    "NodeParameterError",
     "SetpointError",
     "SolverDivergedError",
     "SurveyError",
     "SweepError",
+    "WorkerDiedError",
 ]
 
 
@@ -159,3 +161,7 @@ class MissingDependencyError(DrillSimError):
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (type(self), (self.package, self.extra, self.purpose))
+
+
+class WorkerDiedError(DrillSimError):
+    """A local sweep worker process died (killed, out of memory); finished points are kept."""

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from drill_sim_ros.core.errors import WorkerDiedError
 from drill_sim_ros.sweep.results import (
     ReportWriter,
     SweepOutcome,
@@ -66,10 +67,6 @@ _THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NU
 
 _WORKER: dict[str, Any] = {}
 """Per-process state: pid, start-up timings (import, JIT warm-up)."""
-
-
-class WorkerDiedError(RuntimeError):
-    """A local worker process died (killed, out of memory); finished points are kept."""
 
 
 @dataclass(frozen=True, slots=True)
