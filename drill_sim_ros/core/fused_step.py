@@ -20,6 +20,7 @@ from .bit_kernel import BitArrays, bit_evaluate
 from .bit_model import BIT_OFF_BOTTOM
 from .contact import ContactArrays, contact_forces
 from .integrator import (
+    HARD_STEP_EXTRA_ITERATIONS,
     NEWTON_CONTINUE,
     NEWTON_DIVERGED,
     NEWTON_GROWING,
@@ -158,7 +159,7 @@ def fused_step(
     size = 0.0
     iterations = 0
     verdict = NEWTON_CONTINUE
-    for it in range(1, solver.max_iterations + 1):
+    for it in range(1, solver.max_iterations + HARD_STEP_EXTRA_ITERATIONS + 1):
         iterations = it
         verdict, ratio, size = newton_iterate(solver, scratch, tangent, q0, trial, it, previous)
         if verdict != NEWTON_CONTINUE:

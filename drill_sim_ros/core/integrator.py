@@ -26,7 +26,8 @@ iteration of every step and reused for that step's iterations.
 
 Convergence test (eq. 22, made meaningful for an unbounded twist): the correction of each DOF
 kind — translations and rotations — is compared with that kind's increment within the step,
-``‖δ‖ ≤ ε ‖Δ‖ + floor``; at most ``max_iterations`` iterations, after which the step is
+``‖δ‖ ≤ ε ‖Δ‖ + floor``; normally at most ``max_iterations`` iterations, more on a hard step
+while its correction still shrinks (``HARD_STEP_EXTRA_ITERATIONS``), after which the step is
 accepted (as the paper does) and counted as not converged. The step is refused (diverged) on a
 non-finite correction, or on one that grows ``CORRECTION_GROWTH_FACTOR``-fold from one iteration
 to the next while larger than ``CORRECTION_GROWTH_FLOOR``.
@@ -65,6 +66,7 @@ from .errors import SolverDivergedError
 __all__ = [
     "CORRECTION_GROWTH_FACTOR",
     "CORRECTION_GROWTH_FLOOR",
+    "HARD_STEP_EXTRA_ITERATIONS",
     "NEWTON_AT_LIMIT",
     "NEWTON_CONTINUE",
     "NEWTON_CONVERGED",
@@ -92,6 +94,16 @@ TangentExtra = Callable[[FloatArray, FloatArray], FloatArray]
 _REFRESH_STEPS = 1000
 _FLOOR = 1e-13
 """Absolute floor of the convergence test (m or rad): below it a correction is round-off."""
+
+HARD_STEP_EXTRA_ITERATIONS = 9
+"""Iterations a step may take beyond ``max_iterations`` while its correction still shrinks.
+
+The normal cap stays the case's ``max_iterations`` (paper: 3); a step that has not met the
+convergence test by then (an impact, a contact onset or lift-off, a stick transition: terms
+the kept iteration matrix lacks) iterates on while each correction is smaller than the one
+before, and is accepted as not converged only when the correction stops shrinking or after
+these extra iterations. Measured on the roller-cone bounce case (vertical 500 m, 120 rpm,
+5 kN): not-converged steps 127 → 0 of 8000, mean iterations per step 2.28 → 2.30."""
 
 CORRECTION_GROWTH_FACTOR = 10.0
 """A Newton correction this many times the previous one means the iteration diverges..."""
@@ -489,7 +501,9 @@ def newton_iterate(
         and size > CORRECTION_GROWTH_FLOOR
     ):
         return NEWTON_GROWING, ratio, size
-    if iteration >= solver.max_iterations:
+    if iteration >= solver.max_iterations and (
+        iteration >= solver.max_iterations + HARD_STEP_EXTRA_ITERATIONS or not size < previous
+    ):
         return NEWTON_AT_LIMIT, ratio, size
     return NEWTON_CONTINUE, ratio, size
 
@@ -691,7 +705,7 @@ class NewmarkSolver:
         ratio = np.inf
         previous = np.inf
         iterations = 0
-        for iterations in range(1, self.max_iterations + 1):
+        for iterations in range(1, self.max_iterations + HARD_STEP_EXTRA_ITERATIONS + 1):
             tangent = boundary_tangent() if boundary_tangent is not None else self._no_tangent
             verdict, ratio, size = newton_iterate(
                 arrays, scratch, tangent, start.q, trial, iterations, previous

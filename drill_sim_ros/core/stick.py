@@ -1,0 +1,83 @@
+"""Coulomb friction with a true stick state: an elastic–plastic (return-mapping) law.
+
+Each friction contact keeps an elastic tangential displacement ξ from its anchor (the point
+where it stuck). In a step, with Δ the tangential displacement increment and s the slip
+velocity at the iterate, the trial force is
+
+    F_tr = −k_t (ξ_n + Δ) − c_t s.
+
+If |F_tr| ≤ F_s (the static limit μ_s N) the contact sticks: F = F_tr and the anchor stays
+(no creep: the contact point moves only by the presliding displacement ξ, |ξ| ≤ F_s / k_t).
+Otherwise it slips: F = F_k F_tr / |F_tr| with F_k the sliding force (μ(|s|) N), and the
+anchor follows the contact point, ξ = −F / k_t. The stick spring k_t is stiff (a fraction of
+the iteration matrix's inertia term, so the stick is rigid on the motion's scale and the
+kept iteration matrix still contracts) and c_t = 2 ζ_t √(k_t m) damps only its own ringing:
+in slip the damper only turns the trial direction, the force is F_k.
+
+One kernel serves the wall (axial + circumferential slip, :mod:`.contact`) and the bit's
+rotation (one component, :mod:`.pdc_bit`); the belt and torsional-pendulum benchmarks of
+``tests/test_contact.py`` check it against their closed forms.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+
+__all__ = ["return_map"]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def return_map(
+    elastic_a: float,
+    elastic_t: float,
+    increment_a: float,
+    increment_t: float,
+    slip_a: float,
+    slip_t: float,
+    stick_stiffness: float,
+    stick_damping: float,
+    static_limit: float,
+    sliding_force: float,
+    c4: float,
+) -> tuple[float, float, float, float, float, float, float, bool]:  # pragma: no cover
+    """Friction force of one contact at a trial motion, and its new elastic displacement.
+
+    Args:
+        elastic_a: elastic displacement ξ from the anchor at the step's start, first
+            component (m or rad).
+        elastic_t: second component (m or rad); 0 for a one-component contact.
+        increment_a: tangential displacement increment over the step, first component.
+        increment_t: second component.
+        slip_a: slip velocity at the iterate, first component (m/s or rad/s).
+        slip_t: second component.
+        stick_stiffness: k_t (N/m or N·m/rad), > 0.
+        stick_damping: c_t (N·s/m or N·m·s/rad), ≥ 0.
+        static_limit: F_s, the largest force the stick holds (N or N·m), ≥ 0.
+        sliding_force: F_k, the force while slipping (N or N·m), ≥ 0.
+        c4: ∂q̇/∂q of the integrator (1/s).
+
+    Returns:
+        (F_a, F_t, ξ_a, ξ_t, the tangent (∂F/∂Δ, rank 2, as k_aa, k_at, k_tt of −F), stuck):
+        the force on the body, the elastic displacement to keep if the step is accepted, the
+        consistent tangent of −F with velocity terms scaled by c4 (stick: (k_t + c_t c4) I;
+        slip: F_k / |F_tr| (k_t + c_t c4) (I − t̂ t̂ᵀ)), and whether the contact sticks.
+    """
+    xa = elastic_a + increment_a
+    xt = elastic_t + increment_t
+    fa = -stick_stiffness * xa - stick_damping * slip_a
+    ft = -stick_stiffness * xt - stick_damping * slip_t
+    size = math.sqrt(fa * fa + ft * ft)
+    stiff = stick_stiffness + stick_damping * c4
+    if size <= static_limit:
+        return fa, ft, xa, xt, stiff, 0.0, stiff, True
+    ta = fa / size
+    tt = ft / size
+    fa = sliding_force * ta
+    ft = sliding_force * tt
+    scale = sliding_force / size * stiff
+    return (
+        fa, ft, -fa / stick_stiffness, -ft / stick_stiffness, scale * (1.0 - ta * ta),
+        -scale * ta * tt, scale * (1.0 - tt * tt), False,
+    )  # fmt: skip
