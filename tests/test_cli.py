@@ -641,6 +641,7 @@ def test_convergence_report(fake_sim: type[FakeSimulation]) -> None:
     assert "md1000.rms_lat_y_g" in report.metrics
     assert len(report.changes_pct) == 2
     text = format_convergence(report)
+    assert "(made at commit " in text.splitlines()[0]  # generated docs name their commit
     data = json.loads(text.strip().splitlines()[-1])
     assert data["dts_s"] == pytest.approx([2e-4, 1e-4, 5e-5])
     assert set(data["values"]) == set(report.metrics)

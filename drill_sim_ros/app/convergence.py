@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from drill_sim_ros.app.headless import run_headless
+from drill_sim_ros.app.provenance import source_revision
 from drill_sim_ros.core.case import override_case
 from drill_sim_ros.core.errors import CaseError, SolverDivergedError
 from drill_sim_ros.core.statistics import RunStatistics
@@ -36,6 +37,7 @@ from drill_sim_ros.run.events import default_settle_s
 
 if TYPE_CHECKING:
     from drill_sim_ros.core.case import Case
+
 
 __all__ = [
     "ABSOLUTE_FLOORS",
@@ -339,7 +341,8 @@ def format_convergence(report: ConvergenceReport) -> str:
     """
     lines = [
         f"case {report.case_name!r}: {report.duration_s:g} s per run, statistics from "
-        f"{report.settle_s:g} s, tolerance {report.tolerance_pct:g} %",
+        f"{report.settle_s:g} s, tolerance {report.tolerance_pct:g} % "
+        f"(made at commit {source_revision()})",
     ]
     for dt, wall, div in zip(report.dts_s, report.wall_s, report.diverged, strict=True):
         tail = f"DIVERGED: {div}" if div is not None else f"wall {wall:.2f} s"
