@@ -329,8 +329,18 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         f"case {result['case']!r}: {result['nodes']} nodes, {result['dofs']} dofs, "
         f"dt {result['dt_s'] * 1e6:g} us, setup {result['setup_s']:.2f} s"
     )
-    for k, (rtf, us) in enumerate(zip(result["rtf_runs"], result["us_per_step_runs"], strict=True)):
-        print(f"  run {k + 1}: {result['steps']} steps, RTF {rtf:.4g}, {us:.2f} us/step")
+    runs = zip(
+        result["rtf_runs"],
+        result["us_per_step_runs"],
+        result["nonconverged_steps_runs"],
+        result["max_correction_ratio_runs"],
+        strict=True,
+    )
+    for k, (rtf, us, unconverged, ratio) in enumerate(runs):
+        print(
+            f"  run {k + 1}: {result['steps']} steps, RTF {rtf:.4g}, {us:.2f} us/step, "
+            f"{unconverged} not converged, largest correction ratio {ratio:.3g}"
+        )
     print(
         f"median RTF {result['rtf']:.4g}, {result['us_per_step']:.2f} us/step, "
         f"peak RSS {result['peak_rss_mb']:.0f} MiB"

@@ -286,6 +286,8 @@ class FakeSimulation:
             bounce_count=0,
             axial_stick_fraction=0.0,
             nonconverged_steps=0,
+            nonconverged_fraction=0.0,
+            max_correction_ratio=0.0,
             refactorizations=1,
         )
 

@@ -61,6 +61,10 @@ def test_compiled_loop_statistics_and_rig_state_match_the_python_path(short_case
     a, b = fused.statistics(), python.statistics()
     assert a.steps == b.steps == steps
     assert a.nonconverged_steps == b.nonconverged_steps
+    assert a.nonconverged_fraction == b.nonconverged_fraction
+    # The same ratio of the same compiled iteration (measured: identical to the last bit).
+    assert a.max_correction_ratio == pytest.approx(b.max_correction_ratio, rel=1e-9)
+    assert a.max_correction_ratio > 0.0
     assert a.bounce_count == b.bounce_count
     assert a.mean_hook_load_n == pytest.approx(b.mean_hook_load_n, rel=1e-9)
     assert a.mean_surface_torque_n_m == pytest.approx(b.mean_surface_torque_n_m, rel=1e-6)

@@ -29,6 +29,7 @@ from drill_sim_ros.run.diagnostics import (
     STATUS_REAL_TIME,
     STATUS_SETPOINTS,
     STATUS_SOLVER,
+    DiagnosticStatus,
     RealTimeStatus,
     build_diagnostics,
 )
@@ -71,12 +72,15 @@ class StepSim:
     Args:
         lateral_m_s2: lateral acceleration (y) of every point after step k (m/s²).
         omega_rad_s: bit speed after step k (rad/s).
+        nonconverged: whether step k is accepted without convergence (its correction ratio
+            is then 2, else 0.5).
     """
 
     def __init__(
         self,
         lateral_m_s2: Callable[[int], float] = lambda k: 1.0,
         omega_rad_s: Callable[[int], float] = lambda k: 5.0,
+        nonconverged: Callable[[int], bool] = lambda k: False,
     ) -> None:
         self.dt_ns = DT_NS
         self.dt_s = DT_NS * 1e-9
@@ -84,6 +88,7 @@ class StepSim:
         self.n_nodes, self.n_dofs = 3, 18
         self.points = ("p1", "p2")
         self.lateral, self.omega = lateral_m_s2, omega_rad_s
+        self.nonconverged = nonconverged
         self.step_count = 0
         self.batches: list[tuple[int, int]] = []  # (first step, steps)
         self.stat_resets: list[int] = []
@@ -105,11 +110,17 @@ class StepSim:
             w = self.omega(k)
             self._w_sum += w
             self._w_min, self._w_max = min(self._w_min, w), max(self._w_max, w)
+            if self.nonconverged(k):
+                self._nc += 1
+                self._ratio = max(self._ratio, 2.0)
+            else:
+                self._ratio = max(self._ratio, 0.5)
 
     def reset_statistics(self) -> None:
         self.stat_resets.append(self.step_count)
         self._n, self._sum_sq, self._w_sum = 0, 0.0, 0.0
         self._w_min, self._w_max = math.inf, -math.inf
+        self._nc, self._ratio = 0, 0.0
 
     def reset(self) -> None:
         self.step_count = 0
@@ -128,7 +139,8 @@ class StepSim:
                             (0.0, 0.0, 0.0), (0.0, 0.0), 0.0, 0.0)  # fmt: skip
         bit = BitSample(0.0, self.omega(k), 0.0, (0.0,), 40e3, 1e3, True, False, 0.0, 1.0, 1.0)
         surface = SurfaceSample(6.0, 1e4, 1e6, 4e4, 0.0, 0.0, 60.0, 40e3)
-        return TelemetrySample(k, self.time_ns, (point,), bit, surface, 0.0, 0, 2, True)
+        converged = not self.nonconverged(k)
+        return TelemetrySample(k, self.time_ns, (point,), bit, surface, 0.0, 0, 2, converged)
 
     def statistics(self) -> RunStatistics:
         n = self._n
@@ -141,7 +153,8 @@ class StepSim:
         omin, omax = (self._w_min, self._w_max) if n else (math.nan, math.nan)
         return RunStatistics(
             n * self.dt_s, n, points, 0.0, 1e4, 1e6, 4e4, 40e3, 1e3, 0.0, omin, omax, mean,
-            stick_slip_severity(omin, omax, mean), 0.0, 0.0, 0, 0.0, 0, 1,
+            stick_slip_severity(omin, omax, mean), 0.0, 0.0, 0, 0.0, self._nc, self._nc / max(n, 1),
+            self._ratio, 1,
         )  # fmt: skip
 
 
@@ -345,7 +358,10 @@ _REAL_TIME_KEYS = [
     "sim_time_s", "stamp_s", "paused", "steps", "solver_share_of_wall", "publish_share_of_wall",
 ]  # fmt: skip
 _NODE_REAL_TIME_KEYS = ["late_ticks", "dropped_ticks", "lag_resets"]
-_SOLVER_KEYS = ["newton_iterations", "converged", "nonconverged_steps", "refactorizations", "dt_s"]
+_SOLVER_KEYS = [
+    "newton_iterations", "converged", "nonconverged_steps", "nonconverged_fraction",
+    "max_correction_ratio", "refactorizations", "dt_s",
+]  # fmt: skip
 _DRILLING_KEYS = [
     "stick_slip_severity", "stick_slip_severity_window", "stuck_fraction",
     "axial_stick_fraction", "bounce_count", "rop_m_h", "shocks_over_25g", "contact_count",
@@ -403,6 +419,35 @@ def test_diagnostics_levels() -> None:
     run.diverged = "solver diverged at t = 0.0100 s: test"
     status = {s[0]: s for s in build_diagnostics(run, behind, 0)}
     assert status[STATUS_SOLVER][1:3] == (2, f"diverged: {run.diverged}")
+
+
+def _solver_status(nonconverged: Callable[[int], bool], steps: int) -> DiagnosticStatus:
+    run = RunLoop(StepSim(nonconverged=nonconverged), stop_after_steps=steps)
+    run.advance()
+    return {s[0]: s for s in build_diagnostics(run, _headless_rt(), 0)}[STATUS_SOLVER]
+
+
+def test_solver_status_warns_above_a_tenth_of_a_percent_of_unconverged_steps() -> None:
+    """The issue's limit: WARN when more than 0.1 % of the window's steps were accepted
+    without convergence; exactly 0.1 % (2 of 2000) is still OK."""
+    at_limit = _solver_status(lambda k: k in (500, 1500), 2000)
+    assert at_limit[1:3] == (0, "ok")
+    values = at_limit[3]
+    assert values["nonconverged_steps"] == "2"
+    assert values["nonconverged_fraction"] == "0.001"
+    assert values["max_correction_ratio"] == "2"  # StepSim: ratio 2 on an unconverged step
+    over = _solver_status(lambda k: k in (500, 1000, 1500), 2000)
+    assert over[1:3] == (
+        1,
+        "0.15 % of the window's steps accepted without convergence (limit 0.1 %)",
+    )
+    assert over[3]["nonconverged_fraction"] == "0.0015"
+    clean = _solver_status(lambda k: False, 2000)
+    assert clean[1:3] == (0, "ok")
+    assert clean[3]["nonconverged_steps"] == "0"
+    assert clean[3]["max_correction_ratio"] == "0.5"
+    last = _solver_status(lambda k: k == 2000, 2000)  # 0.05 %, but the last step
+    assert last[1:3] == (1, "last step accepted without convergence")
 
 
 def test_every_diagnostics_key_is_documented() -> None:

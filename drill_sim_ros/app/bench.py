@@ -6,6 +6,10 @@
 the simulation is reset to its static initial state (untimed), warmed up again and re-timed, so
 every repeat covers the same physics; the reported numbers are the median over repeats.
 
+Each timed window is also a statistics window: the JSON reports, per repeat and over the
+repeats, the steps accepted without convergence, their share of the window and the largest
+final Newton correction ratio (so a speed-up that costs convergence shows in the same line).
+
 :func:`~drill_sim_ros.core.case_scaling.scale_string_length` builds the half-length /
 double-length benchmark cases (cost per step must grow linearly with the number of elements).
 """
@@ -80,7 +84,11 @@ def run_bench(
         step), ``dt_s`` (s), ``dofs``, ``nodes``, ``steps`` (timed steps per repeat),
         ``sim_time_s`` (per repeat), ``wall_s`` (median wall time per repeat), ``setup_s``
         (build + static equilibrium, s), ``peak_rss_mb`` (MiB), ``case``, ``rpm``, ``wob_n``,
-        ``repeats``, ``rtf_runs`` and ``us_per_step_runs`` (per repeat), ``median_rtf``.
+        ``repeats``, ``rtf_runs`` and ``us_per_step_runs`` (per repeat), ``median_rtf``;
+        the solver's convergence over the timed steps: ``nonconverged_steps_runs``,
+        ``nonconverged_fraction_runs`` and ``max_correction_ratio_runs`` (per repeat),
+        ``nonconverged_fraction`` (median), ``nonconverged_fraction_max``,
+        ``nonconverged_steps_max`` and ``max_correction_ratio`` (largest over the repeats).
 
     Raises:
         ValueError: if ``duration_s`` is not positive or ``repeats`` < 1.
@@ -101,6 +109,9 @@ def run_bench(
 
     walls: list[float] = []
     iterations: list[float] = []
+    nonconverged: list[int] = []
+    fractions: list[float] = []
+    ratios: list[float] = []
     settle_steps = round(settle_s * 1e9) // dt_ns
     if settle_steps > 0:
         sim.set_setpoints(rpm=rpm_v, wob_n=wob_v)
@@ -112,8 +123,13 @@ def run_bench(
             sim.set_setpoints(rpm=rpm_v, wob_n=wob_v)
             sim.advance(WARMUP_STEPS)
         before = getattr(sim, "total_iterations", 0)
+        sim.reset_statistics()  # untimed: the window is the timed steps
         walls.append(_time_steps(sim, n_steps))
         iterations.append((getattr(sim, "total_iterations", 0) - before) / n_steps)
+        window = sim.statistics()
+        nonconverged.append(int(window.nonconverged_steps))
+        fractions.append(float(window.nonconverged_fraction))
+        ratios.append(float(window.max_correction_ratio))
 
     sim_time_s = n_steps * dt_ns * 1e-9
     rtf_runs = [sim_time_s / w if w > 0.0 else math.inf for w in walls]
@@ -138,4 +154,11 @@ def run_bench(
         "rtf_runs": rtf_runs,
         "us_per_step_runs": us_runs,
         "median_rtf": median_rtf,
+        "nonconverged_steps_runs": nonconverged,
+        "nonconverged_fraction_runs": fractions,
+        "max_correction_ratio_runs": ratios,
+        "nonconverged_fraction": float(_stats.median(fractions)),
+        "nonconverged_fraction_max": max(fractions),
+        "nonconverged_steps_max": max(nonconverged),
+        "max_correction_ratio": max(ratios),
     }

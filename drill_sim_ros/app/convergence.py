@@ -172,6 +172,11 @@ class ConvergenceReport:
         passed: ``passed[k][j]``: refinement ``k`` changed metric ``j`` by less than the
             tolerance (or by less than its absolute floor).
         tolerance_pct: the relative tolerance (%).
+        nonconverged_steps: steps of each run's window accepted without convergence
+            (-1 for diverged runs).
+        nonconverged_fraction: their share of the window; ``nan`` for diverged runs.
+        max_correction_ratio: largest final Newton correction ratio of each run's window
+            (≤ 1 converged); ``nan`` for diverged runs.
     """
 
     case_name: str
@@ -185,6 +190,9 @@ class ConvergenceReport:
     changes_pct: tuple[tuple[float, ...], ...]
     passed: tuple[tuple[bool, ...], ...]
     tolerance_pct: float = TOLERANCE_PCT
+    nonconverged_steps: tuple[int, ...] = ()
+    nonconverged_fraction: tuple[float, ...] = ()
+    max_correction_ratio: tuple[float, ...] = ()
 
     @property
     def refinement_passed(self) -> tuple[bool, ...]:
@@ -217,6 +225,9 @@ class ConvergenceReport:
                 m: [clean(row[j]) for row in self.changes_pct] for j, m in enumerate(self.metrics)
             },
             "refinement_passed": list(self.refinement_passed),
+            "nonconverged_steps": list(self.nonconverged_steps),
+            "nonconverged_fraction": [clean(f) for f in self.nonconverged_fraction],
+            "max_correction_ratio": [clean(r) for r in self.max_correction_ratio],
             "converged": self.converged,
         }
 
@@ -262,6 +273,9 @@ def run_convergence(
     all_metrics: list[dict[str, float] | None] = []
     walls: list[float] = []
     diverged: list[str | None] = []
+    unconverged: list[int] = []
+    fractions: list[float] = []
+    ratios: list[float] = []
     for dt_ns in dts_ns:
         run_case = case_with_dt(case, dt_ns * 1e-9)
         try:
@@ -278,8 +292,14 @@ def run_convergence(
             all_metrics.append(None)
             walls.append(math.nan)
             diverged.append(str(err))
+            unconverged.append(-1)
+            fractions.append(math.nan)
+            ratios.append(math.nan)
             continue
         all_metrics.append(metrics_from_statistics(summary.statistics))
+        unconverged.append(summary.statistics.nonconverged_steps)
+        fractions.append(summary.statistics.nonconverged_fraction)
+        ratios.append(summary.statistics.max_correction_ratio)
         walls.append(summary.wall_time_s)
         diverged.append(None)
 
@@ -317,6 +337,9 @@ def run_convergence(
         values=values,
         changes_pct=tuple(changes),
         passed=tuple(passed),
+        nonconverged_steps=tuple(unconverged),
+        nonconverged_fraction=tuple(fractions),
+        max_correction_ratio=tuple(ratios),
     )
 
 
@@ -334,15 +357,25 @@ def format_convergence(report: ConvergenceReport) -> str:
         report: the convergence report.
 
     Returns:
-        Multi-line text: one row per metric with its value at each dt and the change (%) of
-        each refinement marked ``ok`` / ``FAIL``, then a verdict line, then the JSON line.
+        Multi-line text: one line per dt (wall time, steps accepted without convergence and
+        the largest correction ratio), one row per metric with its value at each dt and the
+        change (%) of each refinement marked ``ok`` / ``FAIL``, then a verdict line, then the
+        JSON line.
     """
     lines = [
         f"case {report.case_name!r}: {report.duration_s:g} s per run, statistics from "
         f"{report.settle_s:g} s, tolerance {report.tolerance_pct:g} %",
     ]
-    for dt, wall, div in zip(report.dts_s, report.wall_s, report.diverged, strict=True):
+    for k, (dt, wall, div) in enumerate(
+        zip(report.dts_s, report.wall_s, report.diverged, strict=True)
+    ):
         tail = f"DIVERGED: {div}" if div is not None else f"wall {wall:.2f} s"
+        if div is None and k < len(report.nonconverged_steps):
+            tail += (
+                f", {report.nonconverged_steps[k]} steps not converged "
+                f"({_cell(100.0 * report.nonconverged_fraction[k], '.3g')} %), largest "
+                f"correction ratio {_cell(report.max_correction_ratio[k], '.3g')}"
+            )
         lines.append(f"  dt {dt * 1e6:g} us: {tail}")
     dt_heads = [f"dt={dt * 1e6:g}us" for dt in report.dts_s]
     ch_heads = [

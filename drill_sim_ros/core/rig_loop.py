@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 from .bit_kernel import BitArrays, bit_commit
 from .bit_model import BO_ON_BOTTOM, BO_TOB, BO_WOB, BV_ROP, bit_is_stuck
 from .contact import ContactArrays
-from .fused_step import R_CONVERGED, R_ITERATIONS, REPORT_SLOTS, STATUS_OK, fused_step
+from .fused_step import R_CONVERGED, R_ITERATIONS, R_RATIO, REPORT_SLOTS, STATUS_OK, fused_step
 from .hoist import (
     HS_HOOK_LOAD,
     HS_OFF_BOTTOM_HOOK_LOAD,
@@ -235,6 +235,7 @@ def advance_rig(
             hoist[HS_OFF_BOTTOM_HOOK_LOAD] - hoist[HS_HOOK_LOAD], bit_out[BO_WOB],
             bit_out[BO_TOB], bit_state[BV_ROP], omega, on_bottom,
             bit_is_stuck(on_bottom, omega), end.v[b], report[R_CONVERGED] > 0.5,
+            report[R_RATIO],
         )  # fmt: skip
         accumulate_step(statistics, end.q, end.v, end.a, normal_force, point_nodes, outcome)
         start, end = end, start

@@ -468,6 +468,7 @@ class Simulation:
             stuck=bit.is_stuck(kin, forces),
             near_bit_axial_velocity_m_s=kin.axial_velocity_m_s,
             converged=report.converged,
+            correction_ratio=report.correction_ratio,
         )
 
     # ----------------------------------------------------------------------------- outputs

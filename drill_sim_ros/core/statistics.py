@@ -18,6 +18,7 @@ from .units import G_M_S2
 
 __all__ = [
     "G_M_S2",
+    "NONCONVERGED_FRACTION_LIMIT",
     "SHOCK_THRESHOLDS_G",
     "PointStatistics",
     "RunStatistics",
@@ -37,6 +38,11 @@ SHOCK_THRESHOLDS_G: tuple[float, ...] = (5.0, 10.0, 25.0)
 """Lateral shock thresholds (g) counted per point; 25 g is a common MWD shock level."""
 
 _WHIRL_SECTORS = 36
+
+NONCONVERGED_FRACTION_LIMIT = 1e-3
+"""The largest share of a window's steps that may be accepted without convergence (0.1 %:
+the accuracy target of the reported statistics, docs/model.md §7); the run summary prints it
+and ``/diagnostics`` warns above it."""
 
 
 # Slots of the scalar sums (one float array, so the compiled stepping loop accumulates into
@@ -59,7 +65,8 @@ S_BOUNCES = 14
 S_WAS_ON_BOTTOM = 15
 S_TAGGED = 16
 S_NONCONVERGED = 17
-S_SIZE = 18
+S_MAX_RATIO = 18
+S_SIZE = 19
 
 AXIAL_STICK_SPEED_M_S = 1e-3
 """Near-bit axial speed below which the string counts as axially stuck while on bottom."""
@@ -110,6 +117,8 @@ class StepOutcome(NamedTuple):
         stuck: bit in stick phase.
         near_bit_axial_velocity_m_s: axial velocity of the bit (m/s).
         converged: whether the step met the Newton test.
+        correction_ratio: the step's final Newton correction ratio ‖δ‖ / (ε‖Δ‖ + floor) of
+            the worst DOF kind (the convergence test's own measure; ≤ 1 converged).
     """
 
     td_torque_n_m: float
@@ -123,6 +132,7 @@ class StepOutcome(NamedTuple):
     stuck: bool
     near_bit_axial_velocity_m_s: float
     converged: bool
+    correction_ratio: float
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -168,6 +178,7 @@ def accumulate_step(
     stuck = step.stuck
     near_bit_axial_velocity_m_s = step.near_bit_axial_velocity_m_s
     converged = step.converged
+    correction_ratio = step.correction_ratio
     for k in range(nodes.size):
         b = 6 * nodes[k]
         for j in range(3):
@@ -227,6 +238,8 @@ def accumulate_step(
     sums[S_WAS_ON_BOTTOM] = 1.0 if on_bottom else 0.0
     if not converged:
         sums[S_NONCONVERGED] += 1.0
+    if correction_ratio > sums[S_MAX_RATIO]:
+        sums[S_MAX_RATIO] = correction_ratio
 
 
 def stick_slip_severity(omega_min: float, omega_max: float, omega_mean: float) -> float:
@@ -307,6 +320,10 @@ class RunStatistics:
         axial_stick_fraction: fraction of steps with the string's axial motion stuck at the
             near-bit telemetry point (|axial velocity| below 1 mm/s while on bottom).
         nonconverged_steps: steps accepted at the iteration limit without meeting the test.
+        nonconverged_fraction: ``nonconverged_steps / steps`` (0 for an empty window).
+        max_correction_ratio: largest final Newton correction ratio ‖δ‖ / (ε‖Δ‖ + floor) of
+            any accepted step (the convergence test's own measure: ≤ 1 converged; 0 for an
+            empty window).
         refactorizations: Jacobian factorisations performed.
     """
 
@@ -329,6 +346,8 @@ class RunStatistics:
     bounce_count: int
     axial_stick_fraction: float
     nonconverged_steps: int
+    nonconverged_fraction: float
+    max_correction_ratio: float
     refactorizations: int
 
 
@@ -383,6 +402,11 @@ class StatisticsAccumulator:
         """Steps accepted at the iteration limit in this window."""
         return int(self.arrays.sums[S_NONCONVERGED])
 
+    @property
+    def max_correction_ratio(self) -> float:
+        """Largest final Newton correction ratio of the window's steps (0 when none)."""
+        return float(self.arrays.sums[S_MAX_RATIO])
+
     def add_state(
         self,
         q: np.ndarray,
@@ -402,6 +426,7 @@ class StatisticsAccumulator:
         stuck: bool,
         near_bit_axial_velocity_m_s: float,
         converged: bool = True,
+        correction_ratio: float = 0.0,
     ) -> None:
         """Add one accepted step.
 
@@ -422,11 +447,13 @@ class StatisticsAccumulator:
             stuck: bit in stick phase.
             near_bit_axial_velocity_m_s: axial velocity of the bit (m/s).
             converged: whether the step met the Newton test.
+            correction_ratio: the step's final Newton correction ratio (≤ 1 converged).
         """
         step = StepOutcome(
             float(td_torque_n_m), float(hook_load_n), float(surface_wob_n), float(wob_n),
             float(tob_n_m), float(rop_m_s), float(bit_omega_rad_s), bool(on_bottom),
             bool(stuck), float(near_bit_axial_velocity_m_s), bool(converged),
+            float(correction_ratio),
         )  # fmt: skip
         accumulate_step(self.arrays, q, v, a, normal_force_n, point_nodes, step)
 
@@ -478,5 +505,7 @@ class StatisticsAccumulator:
             bounce_count=int(sums[S_BOUNCES]),
             axial_stick_fraction=float(sums[S_AXIAL_STICK]) / n,
             nonconverged_steps=self.nonconverged_steps,
+            nonconverged_fraction=self.nonconverged_steps / n,
+            max_correction_ratio=self.max_correction_ratio,
             refactorizations=self.refactorizations,
         )

@@ -5,8 +5,11 @@ Four statuses, ``hardware_id`` ``drill_sim``, every value a string (see ``docs/n
 * ``drill_sim: real time`` — target and achieved real-time factor (the producer's own
   measurement: the node's pacing, a headless run's stepping time), sim time, stamp, steps,
   shares of the wall time; WARN when behind the target by more than 5 %;
-* ``drill_sim: solver`` — the last step's Newton iterations and convergence, non-converged
-  steps, refactorisations, dt; WARN on a non-converged step, ERROR when diverged;
+* ``drill_sim: solver`` — the last step's Newton iterations and convergence, the statistics
+  window's steps accepted without convergence (count and fraction) and largest final Newton
+  correction ratio, refactorisations, dt; WARN when more than 0.1 % of the window's steps
+  (:data:`~drill_sim_ros.core.statistics.NONCONVERGED_FRACTION_LIMIT`) were accepted without
+  convergence, or the last step was; ERROR when diverged;
 * ``drill_sim: drilling`` — stick-slip severity (statistics window and since the last
   diagnostics), stuck and axial-stick fractions, bounces, ROP, contacts, shocks, bit speed,
   WOB; WARN when SSI ≥ 1;
@@ -21,6 +24,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from drill_sim_ros.core.statistics import NONCONVERGED_FRACTION_LIMIT
 from drill_sim_ros.core.units import NS_PER_S, m_s_to_m_h
 
 if TYPE_CHECKING:
@@ -119,11 +123,20 @@ def _solver_and_drilling(run: RunLoop) -> tuple[DiagnosticStatus, DiagnosticStat
         "newton_iterations": str(sample.newton_iterations),
         "converged": str(bool(sample.converged)).lower(),
         "nonconverged_steps": str(stats.nonconverged_steps),
+        "nonconverged_fraction": f"{stats.nonconverged_fraction:.4g}",
+        "max_correction_ratio": f"{stats.max_correction_ratio:.4g}",
         "refactorizations": str(stats.refactorizations),
         "dt_s": f"{sim.dt_s:g}",
     }
+    fraction = stats.nonconverged_fraction
     if run.diverged is not None:
         solver = (STATUS_SOLVER, 2, f"diverged: {run.diverged}", solver_values)
+    elif fraction > NONCONVERGED_FRACTION_LIMIT:
+        text = (
+            f"{100.0 * fraction:.3g} % of the window's steps accepted without convergence "
+            f"(limit {100.0 * NONCONVERGED_FRACTION_LIMIT:g} %)"
+        )
+        solver = (STATUS_SOLVER, 1, text, solver_values)
     elif not sample.converged:
         solver = (STATUS_SOLVER, 1, "last step accepted without convergence", solver_values)
     else:

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, fields, is_dataclass
 from typing import TYPE_CHECKING, Any
 
+from drill_sim_ros.core.statistics import NONCONVERGED_FRACTION_LIMIT
 from drill_sim_ros.core.units import (
     acceleration_g,
     m_s_to_m_h,
@@ -199,7 +200,9 @@ def format_summary(summary: RunSummary) -> str:
         Multi-line text (no trailing newline): timing, the statistics window and whether it is
         stationary, per-point vibration indicators (RMS lateral acceleration y/z and peak
         resultant lateral acceleration in g, max contact force in kN), then surface / bit
-        indicators in engineering units (kN, kN·m, m/h, rpm).
+        indicators in engineering units (kN, kN·m, m/h, rpm), and the solver's steps
+        accepted without convergence (count and share of the window) with the largest final
+        Newton correction ratio (≤ 1 converged).
     """
     st = summary.statistics
     lines: list[str] = []
@@ -260,7 +263,12 @@ def format_summary(summary: RunSummary) -> str:
                 for g in (5.0, 10.0, 25.0)
             ),
         ),
-        ("nonconverged steps", str(st.nonconverged_steps)),
+        (
+            "nonconverged steps (of the window)",
+            f"{st.nonconverged_steps} ({_fmt(100.0 * st.nonconverged_fraction, '.3g')} %, "
+            f"target <= {100.0 * NONCONVERGED_FRACTION_LIMIT:g} %)",
+        ),
+        ("largest Newton correction ratio", _fmt(st.max_correction_ratio, ".3g")),
     ]
     width = max(len(k) for k, _ in rows)
     lines.extend(f"  {k:<{width}}  {v}" for k, v in rows)

@@ -90,8 +90,10 @@ def indicators_from_summary(summary: RunSummary) -> dict[str, Any]:
     ``stuck_fraction``, ``axial_stick_fraction``, ``off_bottom_fraction``, ``rop_m_h``,
     ``wob_surface_kn``, ``wob_downhole_kn``, ``tob_kn_m``, ``surface_torque_kn_m``,
     ``hook_load_kn``, ``bit_rpm_min`` / ``_mean`` / ``_max``, ``max_contact_force_kn``,
-    ``nonconverged_steps``, ``sim_time_s``, ``stats_window_s``, ``real_time_factor``,
-    ``wall_time_s`` (stepping), ``setup_time_s``.
+    ``nonconverged_steps``, ``nonconverged_fraction`` (of the window's steps),
+    ``max_correction_ratio`` (largest final Newton correction ratio, ≤ 1 converged),
+    ``sim_time_s``, ``stats_window_s``, ``real_time_factor``, ``wall_time_s`` (stepping),
+    ``setup_time_s``.
     """
     st = summary.statistics
     out: dict[str, Any] = {
@@ -113,6 +115,8 @@ def indicators_from_summary(summary: RunSummary) -> dict[str, Any]:
         "bit_rpm_max": _f(rad_s_to_rpm(st.bit_speed_max_rad_s)),
         "max_contact_force_kn": _f(n_to_kn(st.max_contact_force_n)),
         "nonconverged_steps": int(st.nonconverged_steps),
+        "nonconverged_fraction": _f(st.nonconverged_fraction),
+        "max_correction_ratio": _f(st.max_correction_ratio),
     }
     deepest = None
     for p in st.points:
