@@ -268,7 +268,7 @@ def format_summary(summary: RunSummary) -> str:
             f"{st.nonconverged_steps} ({_fmt(100.0 * st.nonconverged_fraction, '.3g')} %, "
             f"target <= {100.0 * NONCONVERGED_FRACTION_LIMIT:g} %)",
         ),
-        ("largest Newton correction ratio", _fmt(st.max_correction_ratio, ".3g")),
+        ("largest Newton correction ratio (<= 1 converged)", _fmt(st.max_correction_ratio, ".3g")),
     ]
     width = max(len(k) for k, _ in rows)
     lines.extend(f"  {k:<{width}}  {v}" for k, v in rows)
