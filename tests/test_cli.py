@@ -628,6 +628,12 @@ def test_cli_bench_last_line_json(
     assert result["dofs"] == 66 and result["nodes"] == 11
     sim = fake_sim.instances[-1]
     assert sim.step_count == 200 + 500  # reset before each repeat, then warm-up + timed
+    assert sim.stat_resets == [200, 200, 200]  # each timed window is a statistics window
+    assert result["nonconverged_steps_runs"] == [0, 0, 0]  # FakeSimulation: always converged
+    assert result["nonconverged_fraction_runs"] == [0.0, 0.0, 0.0]
+    assert result["max_correction_ratio_runs"] == [0.0, 0.0, 0.0]
+    assert result["nonconverged_fraction"] == result["nonconverged_fraction_max"] == 0.0
+    assert result["nonconverged_steps_max"] == 0 and result["max_correction_ratio"] == 0.0
 
 
 def test_convergence_report(fake_sim: type[FakeSimulation]) -> None:
@@ -646,6 +652,9 @@ def test_convergence_report(fake_sim: type[FakeSimulation]) -> None:
     data = json.loads(text.strip().splitlines()[-1])
     assert data["dts_s"] == pytest.approx([2e-4, 1e-4, 5e-5])
     assert set(data["values"]) == set(report.metrics)
+    assert data["nonconverged_steps"] == [0, 0, 0]  # FakeSimulation: always converged
+    assert data["max_correction_ratio"] == [0.0, 0.0, 0.0]
+    assert "0 steps not converged" in text
 
 
 def test_convergence_refuses_fractional_ns(fake_sim: type[FakeSimulation]) -> None:

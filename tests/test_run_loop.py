@@ -482,6 +482,23 @@ def test_summary_stop_reason_text_and_json() -> None:
     assert stopped.interrupted and "INTERRUPTED (SIGINT)" in format_summary(stopped)
 
 
+def test_summary_reports_unconverged_steps_and_the_largest_correction_ratio() -> None:
+    """3 unconverged steps in the 900-step window after settling (hand count): 0.333 %."""
+    sim = StepSim(nonconverged=lambda k: k in (50, 300, 600, 900))  # 50: before the window
+    run = RunLoop(sim, settle_step=100, stop_after_steps=1000)
+    run.advance()
+    done = summarize(run, case_name="c", stop=StopReason.COMPLETED)
+    assert done.statistics.steps == 900
+    text = format_summary(done)
+    assert "  3 (0.333 %, target <= 0.1 %)\n" in text
+    ratio = [line for line in text.splitlines() if "largest Newton correction ratio" in line]
+    assert len(ratio) == 1 and ratio[0].endswith("  2")  # StepSim: 2 on an unconverged step
+    data = summary_to_dict(done)["statistics"]
+    assert data["nonconverged_steps"] == 3
+    assert data["nonconverged_fraction"] == pytest.approx(3 / 900)
+    assert data["max_correction_ratio"] == 2.0
+
+
 # ------------------------------------------------------------------------------ layering
 
 
