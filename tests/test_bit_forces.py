@@ -105,7 +105,13 @@ def _ellipse_segment_numeric(radius: float, cos_rake: float, depth: float) -> fl
 
 
 def _shape(omega: float) -> float:
+    """The roller-cone and quasi-static bits' torque regularisation in the bit speed."""
     return omega / math.hypot(omega, TORQUE_REGULARISATION_RAD_S)
+
+
+def _pdc_sign(omega: float) -> float:
+    """A PDC bit without its stick spring (built alone) slides: T = T_s · sign ω."""
+    return math.copysign(1.0, omega) if omega != 0.0 else 0.0
 
 
 # ------------------------------------------------------------------------ areas
@@ -158,7 +164,7 @@ def test_steady_cutting_forces_are_the_rgd_sums(rpm: float, depth_mm: float) -> 
     darea = 2.0 * math.sqrt(2.0 * 0.5 * CUTTER_D * d_c)  # ∂A/∂d bound, for the tolerance
     w_f = SIGMA * A_BIT * config.wear_flat_length_m
     w_expected = radii.size * ZETA * EPS * area + w_f
-    t_expected = (EPS * area * radii.sum() + MU * GAMMA * A_BIT * w_f / 2.0) * _shape(omega)
+    t_expected = (EPS * area * radii.sum() + MU * GAMMA * A_BIT * w_f / 2.0) * _pdc_sign(omega)
     rel = darea * tol_d / area + 1e-9
     assert forces.wob_n == pytest.approx(w_expected, rel=rel)
     assert forces.tob_n_m == pytest.approx(t_expected, rel=rel)
@@ -168,7 +174,7 @@ def test_steady_cutting_forces_are_the_rgd_sums(rpm: float, depth_mm: float) -> 
         [_ellipse_segment_numeric(0.5 * CUTTER_D, math.cos(RAKE), d) for d in bit.depth_m]
     )
     assert forces.wob_n == pytest.approx(ZETA * EPS * areas.sum() + w_f, rel=1e-9)
-    t_exact = (EPS * (areas * radii).sum() + MU * GAMMA * A_BIT * w_f / 2.0) * _shape(omega)
+    t_exact = (EPS * (areas * radii).sum() + MU * GAMMA * A_BIT * w_f / 2.0) * _pdc_sign(omega)
     assert forces.tob_n_m == pytest.approx(t_exact, rel=1e-9)
     # Depth of cut per revolution reported = Σ over blades of the blade-mean depth = 4 d_c.
     assert forces.depth_of_cut_m == pytest.approx(4 * d_c, abs=4 * tol_d)
@@ -182,7 +188,9 @@ def test_cutting_torque_to_weight_ratio_is_mean_radius_over_zeta() -> None:
     bit, state, kin = _steady_bit(config, omega, 1.0e-2)
     forces = bit.forces(state, kin)
     mean_r = float(np.mean([c.radius_m for c in config.cutters]))
-    assert forces.tob_n_m / _shape(omega) / forces.wob_n == pytest.approx(mean_r / ZETA, rel=1e-9)
+    assert forces.tob_n_m / _pdc_sign(omega) / forces.wob_n == pytest.approx(
+        mean_r / ZETA, rel=1e-9
+    )
 
 
 def test_wear_flat_friction_only_while_in_contact() -> None:
@@ -223,7 +231,7 @@ def _assert_tangent(analytic: np.ndarray, numeric: np.ndarray, rel: float = 1e-4
         np.testing.assert_allclose(analytic[row], numeric[row], rtol=rel, atol=floor)
 
 
-@pytest.mark.parametrize("omega", [TWO_PI, 0.03])  # drilling, and almost stuck (regularised T)
+@pytest.mark.parametrize("omega", [TWO_PI, 0.03])  # drilling, and sliding slowly
 def test_pdc_tangent_matches_finite_differences(omega: float) -> None:
     """PdcBit.evaluate's 2×2 and .tangent vs central differences (cutting fully engaged)."""
     bit, state, kin = _steady_bit(_config(), TWO_PI, 8e-3)
@@ -241,6 +249,48 @@ def test_pdc_tangent_matches_finite_differences(omega: float) -> None:
     np.testing.assert_array_equal(
         np.array(bit.tangent(state, kin, forces, C4)).reshape(2, 2), tangent
     )
+
+
+def test_pdc_bit_sticks_below_its_static_torque_and_slides_at_it() -> None:
+    """The bit's rotation follows the elastic–plastic Coulomb law (core/stick.py): with its
+    stick spring k_θ, a trial twist whose torque k_θ ξ + c_θ ω stays below the static limit
+    T_s = T_c + T_f holds (T = that torque, tangent k_θ + c_θ c4, zero creep: the angle is
+    anchored), and beyond T_s it slides with T = T_s exactly; the stick tangent matches central
+    differences with the velocity perturbed consistently (dω = c4 dφ)."""
+    bit, state, kin = _steady_bit(_config(), TWO_PI, 8e-3)
+    t_static = bit.forces(state, kin).tob_n_m  # sliding forward: T = T_s
+    inertia = 0.5  # J of the bit node (kg·m²); c1 J is the iteration-matrix inertia term
+    c1 = 1.0 / (0.25 * DT * DT)
+    bit.set_stick(c1 * inertia, inertia)
+    k = bit.stick_stiffness_n_m_rad
+    c = bit.stick_damping_n_m_s_rad
+    assert k == pytest.approx(0.5 * c1 * inertia) and c == pytest.approx(math.sqrt(k * inertia))
+    # The step starts stuck at the current angle with no twist; a small forward twist θ.
+    bit.stick[:] = (0.0, kin.angle_rad, 0.0)
+    theta = 0.5 * t_static / k
+    held = BitKinematics(kin.md_m, kin.axial_velocity_m_s, kin.angle_rad + theta, 0.0)
+    forces = bit.forces(state, held)
+    # (rel 1e-8: θ is a few µrad on an angle of several rad, so its last digits are round-off)
+    assert forces.tob_n_m == pytest.approx(k * theta, rel=1e-8)  # below T_s: held
+    assert bit.stick[2] == pytest.approx(theta, rel=1e-8)
+
+    def force(kk: BitKinematics) -> tuple[float, float]:
+        f = bit.forces(state, kk)
+        return f.wob_n, f.tob_n_m
+
+    numeric = _fd(force, held, 1e-7, 1e-10)
+    tangent = np.zeros((2, 2))
+    bit.evaluate(state, held, tangent)
+    assert tangent[1, 1] == pytest.approx(k + c * C4, rel=1e-12)
+    assert tangent[1, 1] == pytest.approx(numeric[1][1], rel=1e-6)
+    # Twisted past the limit: it slides at T_s, and the anchor follows (ξ = T_s / k_θ).
+    past = BitKinematics(kin.md_m, kin.axial_velocity_m_s, kin.angle_rad + 3.0 * theta, 0.0)
+    bit.stick_stiffness_n_m_rad = 0.0  # T_s at that motion: the bit without its spring, sliding
+    limit = bit.forces(state, BitKinematics(past.md_m, 0.0, past.angle_rad, 1e-9)).tob_n_m
+    bit.stick_stiffness_n_m_rad = k
+    assert limit == pytest.approx(t_static, rel=1e-3)
+    assert bit.forces(state, past).tob_n_m == pytest.approx(limit, rel=1e-12)
+    assert bit.stick[2] == pytest.approx(limit / k, rel=1e-12)
 
 
 def test_pdc_tangent_in_the_wear_flat_ramp() -> None:

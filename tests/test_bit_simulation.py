@@ -26,6 +26,7 @@ from drill_sim_ros.core.case import (
     RollerConeBitConfig,
     apply_overrides,
     case_from_mapping,
+    load_case,
     load_case_mapping,
 )
 from drill_sim_ros.core.errors import CaseError
@@ -141,6 +142,25 @@ def test_low_rpm_soft_top_drive_sticks_and_slips() -> None:
     assert stats.bit_speed_max_rad_s > 1.5 * setpoint
     assert stats.stick_slip_severity > 1.0
     assert stats.bit_speed_mean_rad_s > 0.0
+
+
+@pytest.mark.slow
+def test_the_bit_holds_at_zero_during_stick_on_the_default_case() -> None:
+    """30 rpm / 40 kN on the default case (the paper's stick-slip point): the bit sticks for
+    real — during stick it holds at zero speed, not creeping: the window's lowest bit speed
+    is within 2×10⁻³ rad/s of zero (issue 11's limit; the regularised torque law it replaced
+    crept at 0.068 rad/s), while the bit does stick (stuck fraction > 5 %) and slips above
+    the setpoint (SSI > 1)."""
+    case = load_case(None)
+    sim = Simulation(case)
+    sim.set_setpoints(rpm=30.0, wob_n=40000.0)
+    sim.advance(round(8.0 / sim.dt_s))
+    sim.reset_statistics()
+    sim.advance(round(12.0 / sim.dt_s))
+    stats = sim.statistics()
+    assert stats.stuck_fraction > 0.05
+    assert abs(stats.bit_speed_min_rad_s) < 2.0e-3
+    assert stats.stick_slip_severity > 1.0
 
 
 # ------------------------------------------------------------------------ cannot drill

@@ -69,9 +69,11 @@ def _indicators(st: RunStatistics) -> dict[str, float]:
 
 @pytest.mark.slow  # per_step runs on the Python path: ≈ 15 s of stepping
 def test_kept_matrix_gives_the_statistics_of_the_per_step_tangent() -> None:
-    """Measured: every indicator within 1.4 %; the largest changes are the resultant RMS
-    lateral acceleration at md1840 (1.36 %), the wall contact peak (1.26 %) and the minimum
-    bit speed (0.82 %); means, SSI, WOB, TOB and ROP agree within 0.03 %."""
+    """Measured when written (before the bit's real stick): every indicator within 1.4 %; the
+    largest changes the resultant RMS lateral acceleration at md1840 (1.36 %), the wall
+    contact peak (1.26 %) and the minimum bit speed (0.82 %); means, SSI, WOB, TOB and ROP
+    within 0.03 %. With the real stick the lowest bit speed is ≈ −0.03 rad/s in both runs and
+    is compared on the bit speed's range."""
     reuse_case = _hard_case()
     per_step_case = override_case(reuse_case, {"solver.jacobian": "per_step"}, "<per_step>")
     reuse = _window(reuse_case, compiled=True)
@@ -79,6 +81,11 @@ def test_kept_matrix_gives_the_statistics_of_the_per_step_tangent() -> None:
     assert per_step.refactorizations >= per_step.steps  # the tangent was formed every step
     assert reuse.stick_slip_severity > 0.5  # a hard case: the frozen matrix is tested
     a, b = _indicators(reuse), _indicators(per_step)
-    changes = {k: 100.0 * abs(a[k] - b[k]) / abs(b[k]) for k in b}
+    # Each indicator against its own size; the lowest bit speed against the bit speed's range:
+    # with a real stick it is ≈ 0 (a few mrad/s of back-swing), where a change relative to
+    # itself says nothing (the time-step study's floors exist for the same reason).
+    scale = {k: abs(v) for k, v in b.items()}
+    scale["bit_speed_min_rad_s"] = b["bit_speed_max_rad_s"] - b["bit_speed_min_rad_s"]
+    changes = {k: 100.0 * abs(a[k] - b[k]) / scale[k] for k in b}
     failing = {k: (a[k], b[k], round(c, 2)) for k, c in changes.items() if not c < TOLERANCE_PCT}
     assert not failing, f"reuse vs per_step (reuse, per_step, change %): {failing}"

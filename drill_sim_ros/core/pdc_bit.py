@@ -15,8 +15,15 @@ area — the circular segment of the cutter face at depth d_i, projected on the 
 the cutting direction (a back rake θ turns the circle into an ellipse of semi-axes R and
 R cos θ, so A = cos θ · segment(R, d / cos θ)). The wear flats add W_f = σ a l and
 T_f = μ γ a W_f / 2 while the bit is in contact (ramped in over ``contact_depth_m`` of cut
-so the force is continuous). The torque is regularised in the bit speed,
-T = (T_c + T_f) · ω / sqrt(ω² + ω_r²), so a stuck bit resists up to its static torque.
+so the force is continuous). The bit **sticks for real**: its rotation follows the
+elastic–plastic Coulomb law of :mod:`.stick` with the static limit T_s = T_c + T_f (the torque
+the rock resists at the current engagement; the RGD model has no separate static coefficient):
+while the torque the string applies stays below T_s the bit holds its angle — no creep, only a
+presliding twist |ξ| ≤ T_s / k_θ of micro-radians — and above it the bit slides with
+T = T_s in the direction of the trial torque. k_θ = κ c1 J_bit (a fraction κ of the bit node's
+iteration-matrix inertia, so the stick is rigid on the motion's scale and its tangent, in the
+bit's rank-2 update, is exact); c_θ = 2 ζ √(k_θ J_bit) damps only the stick spring's ringing.
+A bit built alone (no :meth:`PdcBit.set_stick`) has no stick spring: T = T_s · sign ω.
 
 Defaults (default case): ε = 60 MPa, ζ = 0.6, σ = 60 MPa, μ = 0.6, γ = 1, 4 blades — the
 Richard–Germay–Detournay-type set used in public axial–torsional codes (docs/model.md);
@@ -50,7 +57,6 @@ from .bit_model import (
     BV_MAX_ANGLE,
     BV_ROP,
     BV_SIZE,
-    TORQUE_REGULARISATION_RAD_S,
     BitForces,
     BitKinematics,
     BitState,
@@ -58,6 +64,7 @@ from .bit_model import (
 )
 from .case import PdcBitConfig
 from .delay_history import DelayHistory, history_lookup, history_push
+from .stick import return_map
 
 __all__ = [
     "PdcArrays",
@@ -71,6 +78,11 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+BIT_STICK_STIFFNESS_FRACTION = 0.5
+"""κ: the bit's stick spring as a fraction of its node's iteration-matrix inertia c1 · J_bit
+(the value the belt and torsional-pendulum benchmarks hold the law with, tests/test_stick.py)."""
+BIT_STICK_DAMPING_RATIO = 0.5
+"""ζ of the stick spring: damps its own ringing only (zero effect while the bit slides)."""
 BODY_STIFFNESS_N_M = 2.0e8
 """Bit body against rock once the cutters are buried (same order as the wall contact)."""
 _TRACK_TOLERANCE = 0.25
@@ -134,7 +146,10 @@ class PdcArrays(NamedTuple):
         wear_flat_force_n: full wear-flat contact force σ a l (N).
         wear_flat_arm_m: wear-flat torque arm μ γ a / 2 (m).
         contact_depth_m: depth of cut over which the wear-flat force ramps in (m).
-        torque_regularisation_rad_s: ω_r of the torque regularisation (rad/s).
+        stick_stiffness_n_m_rad: k_θ of the stick spring (N·m/rad); 0 = no stick state.
+        stick_damping_n_m_s_rad: c_θ of the stick spring (N·m·s/rad).
+        stick: (ξ at the step's start (rad), bit angle at the step's start (rad), ξ of the
+            last evaluation (rad)); the commit moves the last into the first.
         exposure_m: cutter exposure, beyond which the bit body bears on the rock (m).
         body_stiffness_n_m: bit body against the rock (N/m).
         depth_m: output, each cutter's depth of cut at the last evaluation (n_c,) (m).
@@ -158,7 +173,9 @@ class PdcArrays(NamedTuple):
     wear_flat_force_n: float
     wear_flat_arm_m: float
     contact_depth_m: float
-    torque_regularisation_rad_s: float
+    stick_stiffness_n_m_rad: float
+    stick_damping_n_m_s_rad: float
+    stick: FloatArray
     exposure_m: float
     body_stiffness_n_m: float
     depth_m: FloatArray
@@ -171,7 +188,7 @@ def no_pdc_arrays() -> PdcArrays:
     return PdcArrays(
         one.copy(), one.copy(), one.copy(), np.zeros(2, dtype=np.int64), 1.0, 1.0, one.copy(),
         one.copy(), one.copy(), one.copy(), np.zeros((1, 1)), np.zeros((1, 1)), 0.0, 0.0, 0.0,
-        0.0, 1.0, TORQUE_REGULARISATION_RAD_S, 0.0, 0.0, one.copy(), one.copy(),
+        0.0, 1.0, 0.0, 0.0, np.zeros(3), 0.0, 0.0, one.copy(), one.copy(),
     )  # fmt: skip
 
 
@@ -214,7 +231,6 @@ def pdc_forces(
     wear_flat_force = pdc.wear_flat_force_n
     wear_flat_torque_arm = pdc.wear_flat_arm_m
     contact_depth = pdc.contact_depth_m
-    omega_reg = pdc.torque_regularisation_rad_s
     exposure = pdc.exposure_m
     body_stiffness = pdc.body_stiffness_n_m
     depth_out = pdc.depth_m
@@ -314,19 +330,32 @@ def pdc_forces(
     dbody_dphi = -body_stiffness * d_max_slope if (excess > 0.0 and advancing) else 0.0
     w_f += w_body
     t_static = t_cut + wear_flat_torque_arm * w_f
-    root = math.sqrt(omega * omega + omega_reg * omega_reg)
-    shape = omega / root
-    slope_g = omega_reg * omega_reg / (root * root * root)
     dwf_du = wear_flat_force * dlevel_du + dbody_du
     dwf_dphi = wear_flat_force * dlevel_dphi + dbody_dphi
     out[BO_WOB] = w_cut + w_f
-    out[BO_TOB] = t_static * shape
     out[BO_DW_DU] = dw_du + dwf_du
     out[BO_DW_DPHI] = dw_dphi + dwf_dphi
-    out[BO_DT_DU] = shape * (dt_du + wear_flat_torque_arm * dwf_du)
-    out[BO_DT_DPHI] = t_static * slope_g * c4 + shape * (
-        dt_dphi_cut + wear_flat_torque_arm * dwf_dphi
-    )
+    stick = pdc.stick
+    if pdc.stick_stiffness_n_m_rad > 0.0:
+        force, _ft, elastic, _xt, k_stick, _kat, _ktt, stuck = return_map(
+            stick[0], 0.0, phi_now - stick[1], 0.0, omega, 0.0, pdc.stick_stiffness_n_m_rad,
+            pdc.stick_damping_n_m_s_rad, t_static, t_static, c4,
+        )  # fmt: skip
+        stick[2] = elastic
+        tob = -force  # the torque on bit resists the rotation
+    else:
+        tob = t_static if omega > 0.0 else (-t_static if omega < 0.0 else 0.0)
+        k_stick = 0.0
+        stuck = omega == 0.0
+    out[BO_TOB] = tob
+    if stuck:
+        # Held by the stick spring: the torque depends on the twist only.
+        out[BO_DT_DU] = 0.0
+        out[BO_DT_DPHI] = k_stick
+    else:
+        sign = 1.0 if tob > 0.0 else -1.0
+        out[BO_DT_DU] = sign * (dt_du + wear_flat_torque_arm * dwf_du)
+        out[BO_DT_DPHI] = k_stick + sign * (dt_dphi_cut + wear_flat_torque_arm * dwf_dphi)
     out[BO_ON_BOTTOM] = 1.0 if d_max > 0.0 else 0.0
     out[BO_DEPTH] = d_max
     out[BO_PER_BLADE_DEPTH] = 0.0
@@ -374,6 +403,9 @@ def pdc_commit(
     bit_state[BV_HOLE_DEPTH] = max(bit_state[BV_HOLE_DEPTH], now_surface)
     bit_state[BV_ROP] = rop
     bit_state[BV_MAX_ANGLE] = phi_hat
+    stick = pdc.stick
+    stick[0] = stick[2]
+    stick[1] = angle_rad
 
 
 class PdcBit:
@@ -418,6 +450,10 @@ class PdcBit:
         self.clock = np.zeros(1, dtype=np.int64)
         """The bit's step counter (steps committed), shared with the compiled loop."""
         self._vec = np.zeros(BV_SIZE)
+        self.stick = np.zeros(3)
+        """(ξ at the step's start, angle at the step's start, ξ of the last evaluation) (rad)."""
+        self.stick_stiffness_n_m_rad = 0.0
+        self.stick_damping_n_m_s_rad = 0.0
 
     @property
     def _step(self) -> int:
@@ -435,7 +471,8 @@ class PdcBit:
             self.radius, self.half_diameter, self.cos_rake, self.height, self.pred_angle,
             self.pred_height, float(cfg.intrinsic_specific_energy_pa), float(cfg.zeta),
             float(self.wear_flat_force_n), float(self.wear_flat_arm_m),
-            float(cfg.contact_depth_m), TORQUE_REGULARISATION_RAD_S, float(self.exposure_m),
+            float(cfg.contact_depth_m), float(self.stick_stiffness_n_m_rad),
+            float(self.stick_damping_n_m_s_rad), self.stick, float(self.exposure_m),
             BODY_STIFFNESS_N_M, self.depth_m, self.delay_steps,
         )  # fmt: skip
 
@@ -443,10 +480,23 @@ class PdcBit:
         """∂q̇/∂q of the integrator, for the tangent's velocity terms."""
         self._c4 = c4
 
+    def set_stick(self, iteration_inertia_n_m_rad: float, inertia_kg_m2: float) -> None:
+        """Give the bit its stick spring (before the compiled loop is built).
+
+        Args:
+            iteration_inertia_n_m_rad: c1 · J_bit, the bit node's inertia term of the
+                iteration matrix (N·m/rad).
+            inertia_kg_m2: J_bit, the bit node's rotary inertia (kg·m²).
+        """
+        k = BIT_STICK_STIFFNESS_FRACTION * iteration_inertia_n_m_rad
+        self.stick_stiffness_n_m_rad = k
+        self.stick_damping_n_m_s_rad = 2.0 * BIT_STICK_DAMPING_RATIO * math.sqrt(k * inertia_kg_m2)
+
     def initial_state(self, hole_depth_m: float, kin: BitKinematics, step: int) -> BitState:
         """A flat-bottomed hole at ``hole_depth_m``; history filled with it."""
         self.history.reset_flat(kin.angle_rad, hole_depth_m, step, self._span_rad)
         self.clock[0] = step
+        self.stick[:] = (0.0, kin.angle_rad, 0.0)
         return BitState(hole_depth_m=hole_depth_m, rop_m_s=0.0, max_angle_rad=kin.angle_rad)
 
     def evaluate(

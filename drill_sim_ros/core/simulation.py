@@ -41,6 +41,7 @@ from .integrator import MechanicalState, NewmarkSolver, StepReport, newton_failu
 from .kernel_cache import refresh_kernel_cache
 from .model import DOF_PER_NODE, HALF_BANDWIDTH, FEModel, build_model
 from .off_bottom_bit import OffBottomBit
+from .pdc_bit import PdcBit
 from .rig_loop import RigArrays, RigLoop, begin_step, end_step
 from .setpoints import check_setpoint
 from .static_equilibrium import StaticSolution, add_element_band, contact_tangent_band, solve_static
@@ -141,6 +142,11 @@ class Simulation:
         )
 
         self.bit.set_c4(self.solver.c4)
+        if isinstance(self.bit, PdcBit):
+            # The stick spring scales with the bit node's own inertia term of the iteration
+            # matrix (c1 J): rigid on the motion's scale, its tangent exact in the rank-2 update.
+            inertia = float(mass[kd, self._bit_dof + 3])
+            self.bit.set_stick(self.solver.c1 * inertia, inertia)
         self._has_bit = not isinstance(self.bit, OffBottomBit)
         if self._has_bit:
             self.solver.set_boundary_dofs((self._bit_dof, self._bit_dof + 3))
