@@ -14,9 +14,9 @@ the iteration matrix's inertia term, so the stick is rigid on the motion's scale
 kept iteration matrix still contracts) and c_t = 2 ζ_t √(k_t m) damps only its own ringing:
 in slip the damper only turns the trial direction, the force is F_k.
 
-One kernel is meant for the wall (axial + circumferential slip, :mod:`.contact`) and the
-bit's rotation (one component, :mod:`.pdc_bit`); it is not wired into either yet (the wall
-and the bit still use their regularised laws). The belt and torsional-pendulum benchmarks of
+One kernel serves the PDC bit's rotation (one component, :mod:`.pdc_bit`) and is meant for
+the wall too (axial + circumferential slip, :mod:`.contact`, which still uses its regularised
+law). The belt and torsional-pendulum benchmarks of
 ``tests/test_stick.py`` check it through the production Newmark/Newton solver against their
 closed forms.
 """
