@@ -95,13 +95,17 @@ def _run(
         state, report = solver.step(state, f_ext, forces, step * dt_s, None, lambda: tangent)
         assert report.converged, f"step {step} did not converge"
         held["elastic"] = held["new"]
-        stuck = bool(held["stuck"])
-        if runs and runs[-1][0] == stuck:
-            runs[-1] = (stuck, runs[-1][1] + 1)
-        else:
-            runs.append((stuck, 1))
+        _count_step(runs, bool(held["stuck"]))
         peak = max(peak, abs(slip_of(float(state.v[dof]), step * dt_s)))
     return runs, peak
+
+
+def _count_step(runs: list[tuple[bool, int]], stuck: bool) -> None:
+    """Add one step to the run-length record of stick (True) and slip (False) phases."""
+    if runs and runs[-1][0] == stuck:
+        runs[-1] = (stuck, runs[-1][1] + 1)
+    else:
+        runs.append((stuck, 1))
 
 
 def _phases(runs: list[tuple[bool, int]], dt_s: float) -> tuple[float, float]:
@@ -205,10 +209,6 @@ def _run_driven(
         state, report = solver.step(state, f_ext, forces, step * dt_s, None, lambda: tangent)
         assert report.converged, f"step {step} did not converge"
         held["elastic"] = held["new"]
-        stuck = bool(held["stuck"])
-        if runs and runs[-1][0] == stuck:
-            runs[-1] = (stuck, runs[-1][1] + 1)
-        else:
-            runs.append((stuck, 1))
+        _count_step(runs, bool(held["stuck"]))
         peak = max(peak, abs(float(state.v[dof])))
     return runs, peak
