@@ -11,13 +11,16 @@ import numpy as np
 import pytest
 
 from drill_sim_ros.core.banded import (
+    CONTACT_DOFS,
     KD,
     band_cholesky_solve,
     band_symv,
     block_cholesky_solve,
     block_factor,
+    block_refactor,
     block_rows,
     block_symv,
+    full_blocks,
 )
 from drill_sim_ros.core.case import case_from_mapping, load_case_mapping
 from drill_sim_ros.core.case_scaling import scale_case_mapping
@@ -78,3 +81,33 @@ def test_block_form_refuses_a_matrix_that_is_not_block_tridiagonal() -> None:
         block_rows(abt)
     with pytest.raises(ValueError, match="6k"):
         block_rows(np.ones((10, KD + 1)))
+
+
+def test_block_refactor_from_a_node_solves_the_updated_matrix(solver) -> None:  # type: ignore[no-untyped-def]
+    """J0 + E (E: symmetric PSD 4×4 blocks on a run of nodes, contact-sized: ~c1 m) refactorised
+    in place from the first changed node solves like the dense matrix; the untouched rows keep
+    their factor."""
+    j0 = _dense(np.ascontiguousarray(solver.j0_band.T))
+    nb = j0.shape[0] // 6
+    rng = np.random.default_rng(9)
+    extra = np.zeros((nb, CONTACT_DOFS, CONTACT_DOFS))
+    first = nb // 2
+    for i in range(first, nb - 1):
+        g = rng.standard_normal((CONTACT_DOFS, CONTACT_DOFS))
+        extra[i] = g @ g.T * (0.1 * j0[6 * i + 1, 6 * i + 1])
+    updated = j0.copy()
+    for i in range(nb):
+        updated[6 * i : 6 * i + 4, 6 * i : 6 * i + 4] += extra[i]
+    blocks = tuple(b.copy() for b in block_factor(solver.factor))
+    above = blocks[0][:first].copy()
+    diag, upper = full_blocks(np.ascontiguousarray(solver.j0_band.T))
+    assert block_refactor(diag, upper, extra, first, blocks)
+    assert np.array_equal(blocks[0][:first], above)
+    b = rng.standard_normal(j0.shape[0])
+    exact = np.linalg.solve(updated, b)
+    x = np.empty_like(b)
+    block_cholesky_solve(blocks, b, x)
+    assert np.abs(x - exact).max() <= 1e-9 * np.abs(exact).max()
+    # not positive definite: refused, not a NaN factor
+    extra[first, 0, 0] = -10.0 * j0[6 * first, 6 * first]
+    assert not block_refactor(diag, upper, extra, first, blocks)

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from drill_sim_ros.core.integrator import MechanicalState, NewmarkSolver
 from drill_sim_ros.core.model import HALF_BANDWIDTH
-from drill_sim_ros.core.stick import return_map
+from drill_sim_ros.core.stick import MODE_FREE, return_map
 
 FloatArray = NDArray[np.float64]
 
@@ -76,7 +76,7 @@ def _run(
         increment = (q[dof] - held["q0"]) - (drive(held["t1"]) - drive(held["t0"]))
         fa, _ft, xa, _xt, kaa, _kat, _ktt, stuck = return_map(
             held["elastic"], 0.0, increment, 0.0, slip_of(v[dof], held["t1"]), 0.0,
-            k_t, c_t, f_s, f_k, c4,
+            k_t, c_t, f_s, f_k, c4, MODE_FREE,
         )  # fmt: skip
         out[dof] = fa
         tangent[0, 0] = kaa
@@ -190,7 +190,7 @@ def _run_driven(
     def forces(q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         out[:] = 0.0
         torque, _ft, xa, _xt, kaa, _kat, _ktt, stuck = return_map(
-            held["elastic"], 0.0, q[dof] - held["q0"], 0.0, v[dof], 0.0, k_t, c_t, t_s, t_k, c4
+            held["elastic"], 0.0, q[dof] - held["q0"], 0.0, v[dof], 0.0, k_t, c_t, t_s, t_k, c4, MODE_FREE
         )
         out[dof] = torque
         tangent[0, 0] = kaa

@@ -20,6 +20,7 @@ FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 """numba fastmath flags without nnan/ninf: the kernels must still see (and report) NaN and inf."""
 
 __all__ = [
+    "CONTACT_DOFS",
     "KD",
     "NODE",
     "BlockFactor",
@@ -29,8 +30,10 @@ __all__ = [
     "band_symv",
     "block_cholesky_solve",
     "block_factor",
+    "block_refactor",
     "block_rows",
     "block_symv",
+    "full_blocks",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -307,3 +310,106 @@ def block_cholesky_solve(
             for m in range(NODE):
                 acc += dinv[i, k, m] * r[m]
             x[o + k] = acc
+
+
+# --------------------------------------------------------------- refactorising node blocks
+#
+# The contact tangents of the wall (normal stiffness and Hunt–Crossley damping, the stick
+# springs) act inside a node's own 6×6 block, so adding them to the iteration matrix keeps it
+# block tridiagonal and its factor block bidiagonal. The compiled step refactorises in place,
+# from the first node whose block changed (the blocks above it are untouched: the Schur
+# complement only runs downward).
+
+CONTACT_DOFS = 4
+"""The DOFs of a node a contact tangent acts on: axial u, lateral v and w, twist φ."""
+
+
+def full_blocks(abt: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Symmetric diagonal and super-diagonal 6×6 blocks of a transposed upper band matrix.
+
+    Raises:
+        ValueError: if the matrix is not block tridiagonal in 6×6 node blocks.
+    """
+    diag, upper = _dense_blocks(abt)
+    full_diag = np.triu(diag) + np.transpose(np.triu(diag, 1), (0, 2, 1))
+    return np.ascontiguousarray(full_diag), np.ascontiguousarray(upper)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def block_refactor(
+    diag: FloatArray,
+    upper: FloatArray,
+    extra: FloatArray,
+    first: int,
+    blocks: BlockFactor,
+) -> bool:  # pragma: no cover
+    """Refactorise A = J + E in place from node ``first`` on (E node-diagonal, 4×4 per node).
+
+    Block Cholesky A = Uᵀ U: S_i = A_ii − U_{i−1,i}ᵀ U_{i−1,i} = U_iiᵀ U_ii and
+    U_{i,i+1} = U_ii⁻ᵀ A_{i,i+1}; the rows above ``first`` keep their factor.
+
+    Args:
+        diag: J's symmetric diagonal blocks (n_nodes, 6, 6).
+        upper: J's super-diagonal blocks (n_nodes, 6, 6) (the last is unused).
+        extra: E's blocks on each node's first :data:`CONTACT_DOFS` DOFs (n_nodes, 4, 4).
+        first: first node whose block (of J + E) changed.
+        blocks: the factor (:func:`block_factor`'s form), overwritten from ``first`` on.
+
+    Returns:
+        False if A is not positive definite (the factor is then invalid).
+    """
+    dinv, dinvt, c, ct = blocks
+    nb = diag.shape[0]
+    s = np.empty((NODE, NODE))
+    u = np.empty((NODE, NODE))
+    for i in range(max(first, 0), nb):
+        for r in range(NODE):
+            for k in range(NODE):
+                s[r, k] = diag[i, r, k]
+        for r in range(CONTACT_DOFS):
+            for k in range(CONTACT_DOFS):
+                s[r, k] += extra[i, r, k]
+        if i > 0:
+            for r in range(NODE):
+                for k in range(r, NODE):
+                    acc = 0.0
+                    for m in range(NODE):
+                        acc += c[i - 1, m, r] * c[i - 1, m, k]
+                    s[r, k] -= acc
+        # Upper Cholesky of the Schur complement (its upper triangle is read).
+        for r in range(NODE):
+            acc = s[r, r]
+            for m in range(r):
+                acc -= u[m, r] * u[m, r]
+            if not acc > 0.0:
+                return False
+            d = np.sqrt(acc)
+            u[r, r] = d
+            for k in range(r + 1, NODE):
+                acc = s[r, k]
+                for m in range(r):
+                    acc -= u[m, r] * u[m, k]
+                u[r, k] = acc / d
+            for k in range(r):
+                u[r, k] = 0.0
+        # Inverse of the upper-triangular U_ii, by columns.
+        for k in range(NODE):
+            for r in range(NODE - 1, -1, -1):
+                acc = 1.0 if r == k else 0.0
+                for m in range(r + 1, NODE):
+                    acc -= u[r, m] * dinv[i, m, k]
+                dinv[i, r, k] = acc / u[r, r]
+        for r in range(NODE):
+            for k in range(NODE):
+                dinvt[i, r, k] = dinv[i, k, r]
+        if i < nb - 1:
+            for r in range(NODE):
+                for k in range(NODE):
+                    acc = 0.0
+                    for m in range(NODE):
+                        acc += dinvt[i, r, m] * upper[i, m, k]
+                    c[i, r, k] = acc
+            for r in range(NODE):
+                for k in range(NODE):
+                    ct[i, r, k] = c[i, k, r]
+    return True

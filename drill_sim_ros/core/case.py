@@ -195,19 +195,18 @@ class ContactConfig:
 
     Attributes:
         stiffness_n_m: wall contact stiffness k_c (N/m).
-        damping_n_s_m: contact damping (N·s/m).
-        mu_static: static friction coefficient (-).
+        restitution: coefficient of restitution e of a wall impact (-), in (0, 1]; it sets
+            the Hunt–Crossley damping of the normal law (docs/model.md, §4).
+        mu_static: static friction coefficient (-): the stick limit μ_s F_n.
         mu_kinetic: kinetic friction coefficient (-), ≤ mu_static.
         stribeck_velocity_m_s: slip speed of the static → kinetic decay (m/s).
-        regularisation_velocity_m_s: slip speed below which friction is regularised (m/s).
     """
 
     stiffness_n_m: float
-    damping_n_s_m: float
+    restitution: float
     mu_static: float
     mu_kinetic: float
     stribeck_velocity_m_s: float
-    regularisation_velocity_m_s: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -922,28 +921,43 @@ def _fluid(value: object, source: str) -> FluidConfig:
     )
 
 
+_REMOVED_CONTACT_KEYS = {
+    "damping_n_s_m": (
+        "the linear wall damper was replaced by the Hunt–Crossley normal law: set "
+        "contact.restitution (coefficient of restitution, 0 < e <= 1) instead"
+    ),
+    "regularisation_velocity_m_s": (
+        "wall friction has a true stick state now (no regularisation): remove the key; "
+        "contact.mu_static is the stick limit"
+    ),
+}
+"""Contact keys of earlier case formats, refused with what replaces them."""
+
+
 def _contact(value: object, source: str) -> ContactConfig:
+    if isinstance(value, Mapping):
+        for name, why in _REMOVED_CONTACT_KEYS.items():
+            if name in value:
+                raise CaseError(source, f"contact.{name}", why)
     fields = _Fields(
         value,
         source,
         "contact",
         (
             "stiffness_n_m",
-            "damping_n_s_m",
+            "restitution",
             "mu_static",
             "mu_kinetic",
             "stribeck_velocity_m_s",
-            "regularisation_velocity_m_s",
         ),
     )
     mu_static = fields.number("mu_static", ge=0.0)
     return ContactConfig(
         stiffness_n_m=fields.number("stiffness_n_m", gt=0.0),
-        damping_n_s_m=fields.number("damping_n_s_m", ge=0.0),
+        restitution=fields.number("restitution", gt=0.0, le=1.0),
         mu_static=mu_static,
         mu_kinetic=fields.number("mu_kinetic", ge=0.0, le=mu_static),
         stribeck_velocity_m_s=fields.number("stribeck_velocity_m_s", gt=0.0),
-        regularisation_velocity_m_s=fields.number("regularisation_velocity_m_s", gt=0.0),
     )
 
 

@@ -21,6 +21,7 @@ from .bit_model import BIT_OFF_BOTTOM
 from .contact import ContactArrays, contact_forces
 from .integrator import (
     HARD_STEP_EXTRA_ITERATIONS,
+    KEPT_REFRESH_STEPS,
     NEWTON_CONTINUE,
     NEWTON_DIVERGED,
     NEWTON_GROWING,
@@ -28,11 +29,12 @@ from .integrator import (
     NewmarkState,
     NewtonScratch,
     SolverArrays,
-    _incremental_rhs,
     newton_iterate,
+    next_residual,
     predict,
     predicted_residual,
     prepare_linear,
+    refactor_with_tangent,
 )
 from .string_forces import StringArrays, string_forces
 from .top_drive import TopDriveArrays, pi_saturation
@@ -102,7 +104,7 @@ def iteration_forces(
     held = string.force
     for i in range(out.size):
         out[i] = held[i]
-    count = contact_forces(contact, q, v, out)
+    count = contact_forces(contact, q, v, c4, out)
     if bit.kind != BIT_OFF_BOTTOM:
         wob, tob = bit_evaluate(bit, q, v, c4)
         out[bit.dof] -= wob
@@ -139,6 +141,8 @@ def fused_step(
         report: receives the ``R_*`` slots.
     """
     prepare_linear(solver, start, scratch.work)
+    if solver.refresh[1] % KEPT_REFRESH_STEPS == 0:
+        refactor_with_tangent(solver, contact.tangent)
     predict(solver, scratch, start, trial)
     string_forces(string, trial.q, trial.v, trial.a)
     c4 = solver.c4
@@ -148,8 +152,6 @@ def fused_step(
     fnl = scratch.fnl
     fnl_new = scratch.fnl_new
     rhs = scratch.rhs
-    dofs = solver.dofs
-    corr = solver.corr
     tangent = bit.tangent
     q0 = start.q
     q = trial.q
@@ -166,7 +168,11 @@ def fused_step(
             break
         previous = size
         contacts = iteration_forces(q, v, fnl_new, string, contact, bit, top_drive, c4)
-        _incremental_rhs(fnl, fnl_new, rhs, dofs, corr)
+        next_residual(solver, fnl, fnl_new, rhs)
+        if it == solver.max_iterations:
+            # A hard step (an impact, a stick transition): the contacts' tangent enters the
+            # iteration matrix and the step iterates on with it (docs/model.md §7).
+            refactor_with_tangent(solver, contact.tangent)
         for i in range(fnl.size):
             fnl[i] = fnl_new[i]
     report[R_ITERATIONS] = iterations

@@ -51,15 +51,19 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .banded import (
+    CONTACT_DOFS,
     FAST,
+    NODE,
     BlockFactor,
     band_cholesky,
     band_cholesky_solve,
     band_matvec2,
     block_cholesky_solve,
     block_factor,
+    block_refactor,
     block_rows,
     block_symv,
+    full_blocks,
 )
 from .errors import SolverDivergedError
 
@@ -67,6 +71,8 @@ __all__ = [
     "CORRECTION_GROWTH_FACTOR",
     "CORRECTION_GROWTH_FLOOR",
     "HARD_STEP_EXTRA_ITERATIONS",
+    "KEPT_REFRESH_STEPS",
+    "KEPT_TANGENT_TOLERANCE",
     "NEWTON_AT_LIMIT",
     "NEWTON_CONTINUE",
     "NEWTON_CONVERGED",
@@ -84,6 +90,7 @@ __all__ = [
     "predict",
     "predicted_residual",
     "prepare_linear",
+    "refactor_with_tangent",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -104,6 +111,17 @@ the kept iteration matrix lacks) iterates on while each correction is smaller th
 before, and is accepted as not converged only when the correction stops shrinking or after
 these extra iterations. Measured on the roller-cone bounce case (vertical 500 m, 120 rpm,
 5 kN): not-converged steps 127 → 0 of 8000, mean iterations per step 2.28 → 2.30."""
+
+KEPT_TANGENT_TOLERANCE = 0.02
+"""A node's contact tangent enters the iteration matrix anew when it differs from the kept
+one by more than this fraction of the node's own diagonal of J0 (inertia-dominated): a
+smaller change costs the modified iteration at most this contraction, and leaving it out
+lets a refactorisation start further down the string (docs/model.md §7)."""
+
+KEPT_REFRESH_STEPS = 20
+"""Every this many steps the kept contact tangent is compared with the current one (and the
+matrix refactorised where it went stale), so contacts that ended, slid off or settled do not
+slow the iteration of the steps that follow; hard steps refresh it at once."""
 
 CORRECTION_GROWTH_FACTOR = 10.0
 """A Newton correction this many times the previous one means the iteration diverges..."""
@@ -168,6 +186,13 @@ class SolverArrays(NamedTuple):
         corr: C Uᵀ x of the low-rank update (k,).
         linear: the tracked linear forces L = M a + D v + K0 (q + β_R v) (n,).
         refresh: (L valid, steps since L was recomputed).
+        j0_diag: J0's symmetric diagonal node blocks (n_nodes, 6, 6), to refactorise from.
+        j0_upper: J0's super-diagonal node blocks (n_nodes, 6, 6).
+        kept: the node-block tangent E in the factor, A = J0 + E (n_nodes, 4, 4) on each
+            node's (u, v, w, φ) — the wall contacts' (:func:`refactor_with_tangent`).
+        kept_nodes: the nodes whose block of E is not zero, first ``kept_info[0]`` entries.
+        kept_corr: E δ of the last correction on those nodes (n_nodes, 4).
+        kept_info: (number of kept nodes, refactorisations so far).
         dt_s: time step (s).
         beta_r: Rayleigh β_R (s).
         c1: ∂q̈/∂q = 1 / (β dt²) (1/s²).
@@ -187,6 +212,12 @@ class SolverArrays(NamedTuple):
     corr: FloatArray
     linear: FloatArray
     refresh: IntArray
+    j0_diag: FloatArray
+    j0_upper: FloatArray
+    kept: FloatArray
+    kept_nodes: IntArray
+    kept_corr: FloatArray
+    kept_info: IntArray
     dt_s: float
     beta_r: float
     c1: float
@@ -278,6 +309,37 @@ def _update(
 
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+def _kept_product(
+    delta: FloatArray,
+    kept: FloatArray,
+    kept_nodes: IntArray,
+    count: int,
+    kept_corr: FloatArray,
+) -> None:  # pragma: no cover
+    """kept_corr = E δ on the kept nodes (E's blocks act on each node's first 4 DOFs)."""
+    for j in range(count):
+        i = kept_nodes[j]
+        b = NODE * i
+        for r in range(CONTACT_DOFS):
+            acc = 0.0
+            for k in range(CONTACT_DOFS):
+                acc += kept[i, r, k] * delta[b + k]
+            kept_corr[i, r] = acc
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+def _add_kept(
+    vec: FloatArray, kept_nodes: IntArray, count: int, kept_corr: FloatArray
+) -> None:  # pragma: no cover
+    """vec += E δ on the kept nodes."""
+    for j in range(count):
+        i = kept_nodes[j]
+        b = NODE * i
+        for r in range(CONTACT_DOFS):
+            vec[b + r] += kept_corr[i, r]
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _incremental_rhs(
     fnl: FloatArray,
     fnl_new: FloatArray,
@@ -290,6 +352,24 @@ def _incremental_rhs(
         rhs[i] = fnl[i] - fnl_new[i]
     for k in range(dofs.size):
         rhs[dofs[k]] += corr[k]
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def next_residual(
+    solver: SolverArrays, fnl: FloatArray, fnl_new: FloatArray, rhs: FloatArray
+) -> None:  # pragma: no cover
+    """R_{j+1} = f_nl,j − f_nl,j+1 + U·corr + E δ: the residual after a correction.
+
+    The tracked linear forces moved by J0 δ = A δ − U C Uᵀ δ − E δ, and A δ = R_j.
+
+    Args:
+        solver: the solver's arrays (the last correction's ``corr`` and ``kept_corr``).
+        fnl: the nonlinear forces of the last iterate (n,).
+        fnl_new: those of the new iterate (n,).
+        rhs: receives the residual (n,).
+    """
+    _incremental_rhs(fnl, fnl_new, rhs, solver.dofs, solver.corr)
+    _add_kept(rhs, solver.kept_nodes, solver.kept_info[0], solver.kept_corr)
 
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -486,10 +566,15 @@ def newton_iterate(
     block_cholesky_solve(solver.blocks, scratch.rhs, delta)
     if solver.dofs.size > 0:
         _low_rank_correct(delta, solver.z, solver.s, tangent, solver.dofs, solver.corr)
+    kept_count = solver.kept_info[0]
+    if kept_count > 0:
+        _kept_product(delta, solver.kept, solver.kept_nodes, kept_count, solver.kept_corr)
     finite = _update(
         delta, scratch.dq, trial.q, trial.v, trial.a, q0, solver.c1, solver.c4, solver.linear,
         scratch.rhs, solver.dofs, solver.corr,
     )  # fmt: skip
+    if kept_count > 0:
+        _add_kept(solver.linear, solver.kept_nodes, kept_count, solver.kept_corr)
     if not finite:
         return NEWTON_NONFINITE, math.nan, math.nan
     ratio, size = _correction_ratio(delta, scratch.dq, solver.tolerance)
@@ -501,11 +586,79 @@ def newton_iterate(
         and size > CORRECTION_GROWTH_FLOOR
     ):
         return NEWTON_GROWING, ratio, size
-    if iteration >= solver.max_iterations and (
-        iteration >= solver.max_iterations + HARD_STEP_EXTRA_ITERATIONS or not size < previous
+    # At ``max_iterations`` a hard step goes on (its caller may put the contacts' tangent into
+    # the matrix first); from then on while each correction is smaller than the one before.
+    if iteration >= solver.max_iterations + HARD_STEP_EXTRA_ITERATIONS or (
+        iteration > solver.max_iterations and not size < previous
     ):
         return NEWTON_AT_LIMIT, ratio, size
     return NEWTON_CONTINUE, ratio, size
+
+
+@numba.njit(cache=True, error_model="numpy")
+def refactor_with_tangent(solver: SolverArrays, tangent: FloatArray) -> bool:  # pragma: no cover
+    """Make the iteration matrix A = J0 + E with E the given node-block tangent, in place.
+
+    The factor is redone from the first node whose block changed (nothing when none did),
+    and the Woodbury basis of the boundary DOFs follows it. The wall contacts call this on a
+    hard step (docs/model.md §7): their normal, damping and stick tangents then enter the
+    iteration, paid for only in the steps that need it.
+
+    Args:
+        solver: the solver's arrays; ``kept``, ``kept_nodes``, ``kept_info``, ``blocks``,
+            ``z`` and ``s`` are updated.
+        tangent: the tangent (n_nodes, 4, 4) on each node's (u, v, w, φ), symmetric positive
+            semi-definite.
+
+    Returns:
+        False if the new matrix is not positive definite (the factor is then invalid).
+    """
+    kept = solver.kept
+    nodes = solver.kept_nodes
+    nb = kept.shape[0]
+    first = nb
+    count = 0
+    diag = solver.j0_diag
+    for i in range(nb):
+        changed = False
+        for r in range(CONTACT_DOFS):
+            for k in range(CONTACT_DOFS):
+                gap = abs(tangent[i, r, k] - kept[i, r, k])
+                if gap > KEPT_TANGENT_TOLERANCE * math.sqrt(diag[i, r, r] * diag[i, k, k]):
+                    changed = True
+        nonzero = False
+        for r in range(CONTACT_DOFS):
+            for k in range(CONTACT_DOFS):
+                if changed:
+                    kept[i, r, k] = tangent[i, r, k]
+                if kept[i, r, k] != 0.0:
+                    nonzero = True
+        if changed and first == nb:
+            first = i
+        if nonzero:
+            nodes[count] = i
+            count += 1
+    solver.kept_info[0] = count
+    if first == nb:
+        return True
+    solver.kept_info[1] += 1
+    if not block_refactor(solver.j0_diag, solver.j0_upper, kept, first, solver.blocks):
+        return False
+    dofs = solver.dofs
+    z = solver.z
+    n = z.shape[0]
+    unit = np.zeros(n)
+    col = np.empty(n)
+    for j in range(dofs.size):
+        unit[dofs[j]] = 1.0
+        block_cholesky_solve(solver.blocks, unit, col)
+        unit[dofs[j]] = 0.0
+        for i in range(n):
+            z[i, j] = col[i]
+    for a in range(dofs.size):
+        for b in range(dofs.size):
+            solver.s[a, b] = z[dofs[a], b]
+    return True
 
 
 def newton_failure(verdict: int, size: float) -> str:
@@ -576,7 +729,9 @@ class NewmarkSolver:
         self.refresh = np.zeros(2, dtype=np.int64)
         """(linear forces valid, steps since recomputed), shared with the compiled loop."""
         n = mass_band.shape[1]
+        nb = n // NODE
         stiffness_t = np.ascontiguousarray(stiffness_band.T)
+        j0_diag, j0_upper = full_blocks(np.ascontiguousarray(self.j0_band.T))
         self.arrays = SolverArrays(
             mass_t=np.ascontiguousarray(mass_band.T),
             stiffness_t=stiffness_t,
@@ -589,6 +744,12 @@ class NewmarkSolver:
             corr=np.zeros(0),
             linear=np.zeros(n),
             refresh=self.refresh,
+            j0_diag=j0_diag,
+            j0_upper=j0_upper,
+            kept=np.zeros((nb, CONTACT_DOFS, CONTACT_DOFS)),
+            kept_nodes=np.zeros(nb, dtype=np.int64),
+            kept_corr=np.zeros((nb, CONTACT_DOFS)),
+            kept_info=np.zeros(2, dtype=np.int64),
             dt_s=float(dt_s),
             beta_r=float(stiffness_beta_s),
             c1=float(self.c1),
@@ -655,6 +816,7 @@ class NewmarkSolver:
         time_s: float,
         tangent_extra: TangentExtra | None = None,
         boundary_tangent: Callable[[], FloatArray] | None = None,
+        contact_tangent: FloatArray | None = None,
     ) -> tuple[MechanicalState, StepReport]:
         """Advance one step.
 
@@ -668,6 +830,10 @@ class NewmarkSolver:
                 J0 at the first iteration.
             boundary_tangent: returns the (k, k) tangent ∂(−f_nl)/∂q on the boundary DOFs at
                 the state of the last ``nonlinear`` call (velocity terms scaled by c4).
+            contact_tangent: in ``reuse`` mode, the node-block tangent (n_nodes, 4, 4) that
+                ``nonlinear`` keeps up to date; a step not converged after
+                ``max_iterations`` puts it into the iteration matrix
+                (:func:`refactor_with_tangent`) and iterates on.
 
         Returns:
             The new state and a report.
@@ -683,6 +849,12 @@ class NewmarkSolver:
         trial = NewmarkState(np.empty(n), np.empty(n), np.empty(n))
         fnl, fnl_new, rhs = scratch.fnl, scratch.fnl_new, scratch.rhs
         prepare_linear(arrays, start, scratch.work)
+        if (
+            contact_tangent is not None
+            and self.jacobian == "reuse"
+            and self.refresh[1] % KEPT_REFRESH_STEPS == 0
+        ):
+            refactor_with_tangent(arrays, contact_tangent)
         predict(arrays, scratch, start, trial)
         nonlinear(trial.q, trial.v, trial.a, fnl)
         predicted_residual(arrays, scratch, start, f_ext)
@@ -718,7 +890,9 @@ class NewmarkSolver:
             previous = size
             nonlinear(trial.q, trial.v, trial.a, fnl_new)
             if incremental:
-                _incremental_rhs(fnl, fnl_new, rhs, arrays.dofs, arrays.corr)
+                next_residual(arrays, fnl, fnl_new, rhs)
+                if contact_tangent is not None and iterations == self.max_iterations:
+                    refactor_with_tangent(arrays, contact_tangent)
             else:
                 self.linear_residual(trial.q, trial.v, trial.a, arrays.linear)
                 np.subtract(arrays.linear, f_ext, out=rhs)

@@ -64,7 +64,7 @@ from .bit_model import (
 )
 from .case import PdcBitConfig
 from .delay_history import DelayHistory, history_lookup, history_push
-from .stick import return_map
+from .stick import MODE_FREE, return_map
 
 __all__ = [
     "PdcArrays",
@@ -339,7 +339,7 @@ def pdc_forces(
     if pdc.stick_stiffness_n_m_rad > 0.0:
         force, _ft, elastic, _xt, k_stick, _kat, _ktt, stuck = return_map(
             stick[0], 0.0, phi_now - stick[1], 0.0, omega, 0.0, pdc.stick_stiffness_n_m_rad,
-            pdc.stick_damping_n_m_s_rad, t_static, t_static, c4,
+            pdc.stick_damping_n_m_s_rad, t_static, t_static, c4, MODE_FREE,
         )  # fmt: skip
         stick[2] = elastic
         tob = -force  # the torque on bit resists the rotation

@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 
 from .bit_kernel import BitArrays, bit_commit
 from .bit_model import BO_ON_BOTTOM, BO_TOB, BO_WOB, BV_ROP, bit_is_stuck
-from .contact import ContactArrays
+from .contact import ContactArrays, contact_commit
 from .fused_step import R_CONVERGED, R_ITERATIONS, R_RATIO, REPORT_SLOTS, STATUS_OK, fused_step
 from .hoist import (
     HS_HOOK_LOAD,
@@ -227,6 +227,7 @@ def advance_rig(
             break
         counts[OUT_ITERATIONS] += int(report[R_ITERATIONS])
         end_step(rig, end.q, end.v, dt)
+        contact_commit(contact, end.q, end.v)
         bit_commit(bit, end.q, end.v, dt)
         on_bottom = bit_out[BO_ON_BOTTOM] > 0.0
         omega = end.v[b + 3]

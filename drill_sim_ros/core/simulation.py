@@ -25,7 +25,7 @@ from .bit_kernel import bit_arrays
 from .bit_model import BitForces, BitKinematics, BitState
 from .bit_selection import make_bit
 from .case import Case
-from .contact import contact_arrays, contact_forces
+from .contact import contact_arrays, contact_commit, contact_forces, contact_restart
 from .errors import SolverDivergedError
 from .fused_step import R_CONTACTS, R_CONVERGED, R_ITERATIONS, R_MAX_CORRECTION, R_RATIO
 from .hoist import (
@@ -167,7 +167,17 @@ class Simulation:
         self._loop = RigLoop(
             self.solver,
             string_arrays(model, reference_tension),
-            contact_arrays(model.clearance_m, model.contact_radius_m, case.contact),
+            # Wall stick springs scale with each node's inertia term of the iteration matrix.
+            contact_arrays(
+                model.clearance_m,
+                model.contact_radius_m,
+                case.contact,
+                np.minimum(
+                    mass[kd, 1::DOF_PER_NODE],
+                    mass[kd, 3::DOF_PER_NODE] / np.maximum(model.contact_radius_m, 1e-3) ** 2,
+                ),
+                self.solver.c1,
+            ),
             bit_arrays(self.bit, self._bit_dof, float(model.node_md_m[-1])),
             rig,
             self._stats.arrays,
@@ -200,6 +210,7 @@ class Simulation:
         self.solver.invalidate()
         self.step_count = 0
         # The compiled loop holds these arrays: overwrite them, never rebind.
+        contact_restart(k.contact, static.q)
         k.contact.normal_force_n[:] = static.contact_force_n
         self._contact_count = int((static.contact_force_n > 0).sum())
         on_rock = not isinstance(self.bit, OffBottomBit)
@@ -328,7 +339,7 @@ class Simulation:
             string_forces(k.string, q, v, a)
             self._string_force_fresh = False
         out[:] = k.string.force
-        self._contact_count = int(contact_forces(k.contact, q, v, out))
+        self._contact_count = int(contact_forces(k.contact, q, v, self.solver.c4, out))
         if self._has_bit:
             bit = self.bit
             state = self.bit_state
@@ -439,7 +450,7 @@ class Simulation:
         try:
             state, report = self.solver.step(
                 self.state, k.rig.external_force_n, self._nonlinear, time_s, tangent,
-                self._boundary_tangent,
+                self._boundary_tangent, k.contact.tangent,
             )  # fmt: skip
         except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
             # A blown-up state surfaces as a floating-point error somewhere in the kernels;
@@ -452,6 +463,7 @@ class Simulation:
         q, v = state.q, state.v
         self.step_count += 1
         end_step(k.rig, q, v, dt)
+        contact_commit(k.contact, q, v)
         kin = self._bit_kinematics(q, v)
         bit = self.bit
         forces = self.bit_forces  # the last Newton iterate's, as the compiled loop commits
@@ -482,7 +494,7 @@ class Simulation:
     def statistics(self) -> RunStatistics:
         """Indicators since the last :meth:`reset_statistics` (or the start)."""
         stats = self._stats
-        stats.refactorizations = self.solver.factorizations
+        stats.refactorizations = self.solver.factorizations + int(self.solver.arrays.kept_info[1])
         return stats.result()
 
     def reset_statistics(self) -> None:

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from scipy.linalg import solve_banded
 
 from .banded import band_matvec2
-from .contact import wall_contact_forces
+from .contact import static_wall_forces
 from .errors import SolverDivergedError
 from .model import FEModel
 from .string_forces import model_string_forces
@@ -150,20 +150,7 @@ def _relax(
     def nonlinear(x: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         out[:] = 0.0
         model_string_forces(model, x, v, a, no_reference, False, out, tension, torque)
-        wall_contact_forces(
-            x,
-            v,
-            model.clearance_m,
-            model.contact_radius_m,
-            contact_stiffness_n_m,
-            2.0e4,
-            0.0,
-            0.0,
-            0.05,
-            0.005,
-            out,
-            fn,
-        )
+        static_wall_forces(x, v, model.clearance_m, contact_stiffness_n_m, 2.0e4, out, fn)
         out += springs * x
 
     state = MechanicalState(q_start.copy(), np.zeros(n), np.zeros(n))
@@ -235,20 +222,7 @@ def solve_static(
     def residual(x: FloatArray) -> FloatArray:
         fnl = np.zeros(n)
         model_string_forces(model, x, zeros, zeros, no_reference, False, fnl, tension, torque)
-        wall_contact_forces(
-            x,
-            zeros,
-            model.clearance_m,
-            model.contact_radius_m,
-            contact_stiffness_n_m,
-            0.0,
-            0.3,
-            0.2,
-            0.05,
-            0.005,
-            fnl,
-            fn,
-        )
+        static_wall_forces(x, zeros, model.clearance_m, contact_stiffness_n_m, 0.0, fnl, fn)
         r = np.empty(n)
         band_matvec2(k_static_t, x, zero_mass_t, zeros, r)
         return r - external_force - fnl

@@ -27,7 +27,14 @@ import math
 
 import numba
 
-__all__ = ["return_map"]
+__all__ = ["MODE_FREE", "MODE_HOLD", "MODE_SLIP", "return_map"]
+
+MODE_FREE = 0
+"""The law decides: stick while the trial force is within the static limit."""
+MODE_HOLD = 1
+"""The contact is held (stuck) whatever the trial force: a status frozen within a step."""
+MODE_SLIP = 2
+"""The contact slides whatever the trial force: a status frozen within a step."""
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -43,6 +50,7 @@ def return_map(
     static_limit: float,
     sliding_force: float,
     c4: float,
+    mode: int,
 ) -> tuple[float, float, float, float, float, float, float, bool]:  # pragma: no cover
     """Friction force of one contact at a trial motion, and its new elastic displacement.
 
@@ -59,6 +67,10 @@ def return_map(
         static_limit: F_s, the largest force the stick holds (N or N·m), ≥ 0.
         sliding_force: F_k, the force while slipping (N or N·m), ≥ 0.
         c4: ∂q̇/∂q of the integrator (1/s).
+        mode: ``MODE_FREE`` (the law decides), or a status frozen by the caller
+            (``MODE_HOLD``, ``MODE_SLIP``): static friction above kinetic makes the law
+            discontinuous at break-away, so a Newton iteration may cycle between the two
+            verdicts; the wall contacts allow one switch per contact per step.
 
     Returns:
         (F_a, F_t, ξ_a, ξ_t, the tangent (∂F/∂Δ, rank 2, as k_aa, k_at, k_tt of −F), stuck):
@@ -72,7 +84,7 @@ def return_map(
     ft = -stick_stiffness * xt - stick_damping * slip_t
     size = math.sqrt(fa * fa + ft * ft)
     stiff = stick_stiffness + stick_damping * c4
-    if size <= static_limit:
+    if mode == MODE_HOLD or (mode == MODE_FREE and size <= static_limit) or size == 0.0:
         return fa, ft, xa, xt, stiff, 0.0, stiff, True
     ta = fa / size
     tt = ft / size

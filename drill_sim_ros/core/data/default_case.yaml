@@ -73,11 +73,10 @@ fluid:
 
 contact:                            # wall contact (paper Table 1, eq. 5)
   stiffness_n_m: 2.0e+8
-  damping_n_s_m: 1.0e+5
+  restitution: 0.5                  # Hunt-Crossley normal law; rock impacts 0.3-0.7 (docs/model.md 4)
   mu_static: 0.3
   mu_kinetic: 0.2
   stribeck_velocity_m_s: 0.05       # slip speed of the static -> kinetic decay
-  regularisation_velocity_m_s: 0.005  # friction is regularised below this slip speed
 
 damping:                            # Rayleigh-type structural damping
   lateral_alpha_1_s: 0.1

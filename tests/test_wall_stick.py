@@ -1,0 +1,85 @@
+"""Real stick at the wall: a string held by wall friction below break-off does not creep.
+
+Closed form (Coulomb, rigid stick): a string lying on the wall resists rotation up to the
+break-off torque T_bo = Σ μ_s N_i r_i of its contacts (N_i the static normal forces, r_i the
+contact radii). Below it every contact holds — the regularised friction law this replaced
+crept at a slip speed of λ v_r / √(1 − λ²) (≈ 10 mm/s, ≈ 0.2 rad/s of pipe rotation, at
+λ = 0.9 with v_r = 5 mm/s); above it the string breaks free and turns. The torque is built up
+slowly by the top drive (its setpoint ramp) on a short string lying in a horizontal hole, so
+no torsional wave overshoots the applied torque.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+
+from drill_sim_ros.core.case import Case, override_case
+from drill_sim_ros.core.simulation import Simulation
+
+RAMP_RPM_PER_S = 0.1
+"""Top-drive setpoint ramp: the torque rises over ≈ 9 s, many periods of the string's first
+torsional mode (≈ 0.5 s), so the load is quasi-static."""
+LOAD_S = 12.0
+"""Sim time to build the torque up to the top drive's limit."""
+HOLD_S = 10.0
+"""Then held this long (the issue's test)."""
+AVERAGE_S = 4.0
+"""The angles are averaged over the hold's first and last 4 s: the saturated top drive's rotor
+rings on the twisted pipe above the first contacts (period ≈ 2 s, lightly damped, as the
+fluid's torsional damping is), and the averages see through that ring to the creep."""
+
+
+def _lying_string(physics_case: Callable[..., Case], stations: Callable[..., Any]) -> Case:
+    """400 m of 127 mm pipe: 20 m vertical, a 100 m build to 90°, 280 m horizontal, fluid."""
+    return physics_case(
+        400.0,
+        5.0,
+        survey=stations((0, 0, 0), (20, 0, 0), (120, 90, 0), (400, 90, 0)),
+        fluid_density_kg_m3=1200.0,
+        added_mass_coefficient=1.0,
+    )
+
+
+def _creep(case: Case, fraction: float) -> tuple[float, float, int]:
+    """Hold the string at ``fraction`` × T_bo: (the largest creep speed of a contact node —
+    the change of its ring-averaged angle over the hold — (rad/s), T_bo (N·m), unconverged)."""
+    probe = Simulation(case)
+    normal = probe.static.contact_force_n
+    t_bo = float(np.sum(case.contact.mu_static * normal * probe.model.contact_radius_m))
+    touching = np.nonzero(normal > 0.0)[0]
+    loaded = override_case(
+        case,
+        {"top_drive.max_torque_n_m": fraction * t_bo, "top_drive.ramp_rpm_per_s": RAMP_RPM_PER_S},
+        "<held string>",
+    )
+    sim = Simulation(loaded)
+    sim.set_setpoints(rpm=60.0)
+    sim.advance(round(LOAD_S / sim.dt_s))
+    assert sim.top_drive_state.torque_n_m == pytest.approx(fraction * t_bo, rel=1e-6)
+    samples = 200
+    angles = np.empty((samples, touching.size))
+    for k in range(samples):
+        sim.advance(round(HOLD_S / samples / sim.dt_s))
+        angles[k] = sim.state.q[6 * touching + 3]
+    window = round(samples * AVERAGE_S / HOLD_S)
+    turn = angles[-window:].mean(axis=0) - angles[:window].mean(axis=0)
+    creep = float(np.abs(turn).max()) / (HOLD_S - AVERAGE_S)
+    return creep, t_bo, sim.statistics().nonconverged_steps
+
+
+@pytest.mark.slow
+def test_a_string_held_below_break_off_does_not_creep(physics_case, stations) -> None:
+    """0.9 T_bo for 10 s: no contact node creeps faster than 1e-4 rad/s (measured when
+    written: 3.4e-5 at the first contact, 1.2e-5 median); 1.1 T_bo: the same loading breaks
+    the string free (so the hold is the friction's)."""
+    case = _lying_string(physics_case, stations)
+    creep, t_bo, unconverged = _creep(case, 0.9)
+    assert t_bo > 100.0  # a real load: tens of contacts of kN each
+    assert creep < 1.0e-4, f"held string creeps at {creep:.3g} rad/s"
+    assert unconverged == 0
+    broken, _, _ = _creep(case, 1.1)
+    assert broken > 1.0e-2
