@@ -68,9 +68,7 @@ def test_the_linear_wall_damper_key_is_refused_naming_its_replacement() -> None:
     assert info.value.key == "contact.restitution"
 
 
-def _drop(
-    mass_kg: float, v0_m_s: float, e: float, dt_s: float
-) -> tuple[float, float, int, int]:
+def _drop(mass_kg: float, v0_m_s: float, e: float, dt_s: float) -> tuple[float, float, int, int]:
     """One free node (node 1 of a 2-node, 12-DOF system) flying into the wall at v0.
 
     The production contact kernel (:func:`contact_forces`, :func:`contact_commit`) and the

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
+from drill_sim_ros.core.contact import WALL_STICK_DAMPING_RATIO, WALL_STICK_STIFFNESS_FRACTION
 from drill_sim_ros.core.integrator import MechanicalState, NewmarkSolver
 from drill_sim_ros.core.model import HALF_BANDWIDTH
 from drill_sim_ros.core.stick import MODE_FREE, return_map
@@ -117,21 +118,25 @@ def _phases(runs: list[tuple[bool, int]], dt_s: float) -> tuple[float, float]:
     return float(np.mean(sticks)), float(np.mean(slips))
 
 
+@pytest.mark.parametrize(
+    ("kappa", "zeta"), [(0.5, 0.5), (WALL_STICK_STIFFNESS_FRACTION, WALL_STICK_DAMPING_RATIO)]
+)
 @pytest.mark.parametrize("dt_s", [1e-3, 2.5e-4])
 @pytest.mark.parametrize(
     ("belt_m_s", "expected"), [(0.1, (0.2000, 0.4712)), (0.02, (1.0000, 0.3536))]
 )
 def test_mass_on_a_moving_belt_sticks_and_slips_with_the_closed_form_periods(
-    dt_s: float, belt_m_s: float, expected: tuple[float, float]
+    dt_s: float, belt_m_s: float, expected: tuple[float, float], kappa: float, zeta: float
 ) -> None:
     """m = 1 kg, k = 100 N/m, F_s = 3 N, F_k = 2 N on a belt at v: T_stick = 2Δ/(kv),
     T_slip = (π + 2 arctan(kv/(ωΔ)))/ω (0.2000/0.4712 s at 0.1 m/s, 1.0000/0.3536 s at
-    0.02 m/s), within 2 %."""
+    0.02 m/s), within 2 %; with the law's benchmark stick spring (κ = 0.5) and the wall's."""
     t_stick, t_slip, _peak = _closed_form(1.0, 100.0, belt_m_s, 3.0, 2.0)
     assert (round(t_stick, 4), round(t_slip, 4)) == expected
     runs, _ = _run(
         1.0, 100.0, 3.0, 2.0, dt_s, 5.0 * (t_stick + t_slip), 6,
         slip_of=lambda velocity, _t: velocity - belt_m_s, drive=lambda t: belt_m_s * t,
+        kappa=kappa, zeta=zeta,
     )  # fmt: skip
     stick, slip = _phases(runs, dt_s)
     assert stick == pytest.approx(t_stick, rel=0.02)
@@ -190,7 +195,18 @@ def _run_driven(
     def forces(q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         out[:] = 0.0
         torque, _ft, xa, _xt, kaa, _kat, _ktt, stuck = return_map(
-            held["elastic"], 0.0, q[dof] - held["q0"], 0.0, v[dof], 0.0, k_t, c_t, t_s, t_k, c4, MODE_FREE
+            held["elastic"],
+            0.0,
+            q[dof] - held["q0"],
+            0.0,
+            v[dof],
+            0.0,
+            k_t,
+            c_t,
+            t_s,
+            t_k,
+            c4,
+            MODE_FREE,
         )
         out[dof] = torque
         tangent[0, 0] = kaa

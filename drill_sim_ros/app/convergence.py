@@ -56,6 +56,10 @@ TOLERANCE_PCT = 5.0
 
 ABSOLUTE_FLOORS: dict[str, float] = {
     "rms_lat_g": 1e-3,
+    "peak_lat_g": 1e-2,
+    "shocks": 2.0,
+    "stick_slip_severity": 0.01,
+    "stuck_fraction": 0.005,
     "mean_surface_torque_n_m": 10.0,
     "mean_hook_load_n": 100.0,
     "bit_speed_range_rad_s": 0.05,
@@ -113,17 +117,28 @@ def metrics_from_statistics(stats: RunStatistics) -> dict[str, float]:
         stats: statistics of the window after settling.
 
     Returns:
-        Ordered ``metric name → value``: ``<point>.rms_lat_y_g``, ``<point>.rms_lat_z_g`` (g)
-        for each point, then ``mean_surface_torque_n_m`` (N·m), ``mean_hook_load_n`` (N),
-        ``bit_speed_range_rad_s`` (rad/s), ``mean_rop_m_s`` (m/s).
+        Ordered ``metric name → value``: ``<point>.rms_lat_y_g``, ``<point>.rms_lat_z_g`` and
+        ``<point>.peak_lat_g`` (g) for each point, ``shocks_<T>g`` (lateral shocks above each
+        threshold T, all points together), then ``mean_surface_torque_n_m`` (N·m),
+        ``mean_hook_load_n`` (N), ``bit_speed_range_rad_s`` (rad/s), ``stick_slip_severity``
+        (-), ``stuck_fraction`` (-), ``mean_rop_m_s`` (m/s).
     """
     out: dict[str, float] = {}
     for p in stats.points:
         out[f"{p.name}.rms_lat_y_g"] = acceleration_g(p.rms_acceleration_m_s2[1])
         out[f"{p.name}.rms_lat_z_g"] = acceleration_g(p.rms_acceleration_m_s2[2])
+        out[f"{p.name}.peak_lat_g"] = acceleration_g(p.peak_lateral_acceleration_m_s2)
+    shocks: dict[float, int] = {}
+    for p in stats.points:
+        for threshold, count in p.shock_counts:
+            shocks[threshold] = shocks.get(threshold, 0) + count
+    for threshold, count in sorted(shocks.items()):
+        out[f"shocks_{threshold:g}g"] = float(count)
     out["mean_surface_torque_n_m"] = stats.mean_surface_torque_n_m
     out["mean_hook_load_n"] = stats.mean_hook_load_n
     out["bit_speed_range_rad_s"] = stats.bit_speed_max_rad_s - stats.bit_speed_min_rad_s
+    out["stick_slip_severity"] = stats.stick_slip_severity
+    out["stuck_fraction"] = stats.stuck_fraction
     out["mean_rop_m_s"] = stats.mean_rop_m_s
     return out
 
@@ -132,6 +147,10 @@ def _floor(metric: str) -> float:
     """Absolute noise floor of a metric name (see :data:`ABSOLUTE_FLOORS`)."""
     if metric.endswith(("rms_lat_y_g", "rms_lat_z_g")):
         return ABSOLUTE_FLOORS["rms_lat_g"]
+    if metric.endswith("peak_lat_g"):
+        return ABSOLUTE_FLOORS["peak_lat_g"]
+    if metric.startswith("shocks_"):
+        return ABSOLUTE_FLOORS["shocks"]
     return ABSOLUTE_FLOORS[metric]
 
 

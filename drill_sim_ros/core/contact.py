@@ -67,8 +67,12 @@ Rigid on the motion's scale (presliding μ_s F_n / k_t: about 2 µm at 10 kN on 
 the default step) and, being of the inertia term's order, a stuck contact still contracts the
 kept iteration until a hard step puts its exact tangent into the matrix."""
 
-WALL_STICK_DAMPING_RATIO = 0.5
-"""ζ of the wall-stick spring: damps its own ringing only (nothing while the contact slides)."""
+WALL_STICK_DAMPING_RATIO = 1.0
+"""ζ of the wall-stick spring: damps its own ringing only (nothing while the contact slides).
+
+Critical: at κ = 0.05 the spring's mode is resolved by the step (ω_t h ≈ 0.45) and, less
+damped, rings at entry into stick with the amplitude μ_s F_n − μ_k F_n and breaks away early
+(the belt benchmark's stick time −55 % at ζ = 0.5; 0.1 % at ζ = 1, tests/test_stick.py)."""
 
 
 def hunt_crossley_factor(restitution: float) -> float:
@@ -279,7 +283,9 @@ def contact_restart(contact: ContactArrays, q: FloatArray) -> None:  # pragma: n
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def contact_commit(contact: ContactArrays, q: FloatArray, vel: FloatArray) -> None:  # pragma: no cover
+def contact_commit(
+    contact: ContactArrays, q: FloatArray, vel: FloatArray
+) -> None:  # pragma: no cover
     """Advance the contact state with an accepted step (its last force evaluation's verdict).
 
     The step's elastic displacements are kept and its end is the next step's start. A node

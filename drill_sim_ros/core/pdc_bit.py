@@ -78,9 +78,16 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-BIT_STICK_STIFFNESS_FRACTION = 0.5
-"""κ: the bit's stick spring as a fraction of its node's iteration-matrix inertia c1 · J_bit
-(the value the belt and torsional-pendulum benchmarks hold the law with, tests/test_stick.py)."""
+BIT_STICK_STIFFNESS_FRACTION = 4.0
+"""κ: the bit's stick spring as a fraction of its node's iteration-matrix inertia c1 · J_bit.
+
+A stuck bit turns only by its presliding, at Ṫ / k_θ: the torque swings of the string above it
+(its wall contacts sticking and slipping) must not read as creep, and at κ = 4 the lowest bit
+speed at 30 rpm / 40 kN stays under 2×10⁻³ rad/s (1.5×10⁻³ measured; 5×10⁻³ at κ = 0.5). The
+bit's law has one limit (static = sliding torque), so it is continuous, and its tangent is
+exact in the rank-2 update: κ is not bounded by the kept iteration matrix. (The belt and
+pendulum benchmarks of tests/test_stick.py, whose laws have static above kinetic, hold the
+law at κ = 0.5.)"""
 BIT_STICK_DAMPING_RATIO = 0.5
 """ζ of the stick spring: damps its own ringing only (zero effect while the bit slides)."""
 BODY_STIFFNESS_N_M = 2.0e8
