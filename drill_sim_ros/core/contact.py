@@ -347,15 +347,18 @@ def _wall_forces(
         b = 6 * i
         y = q[b + 1]
         z = q[b + 2]
-        r = math.sqrt(y * y + z * z)
+        r2 = y * y + z * z
         c = clearance_m[i]
         fn = 0.0
         ny = 0.0
         nz = 0.0
-        depth = r - c
+        r = 0.0
+        depth = 0.0
         chi = 0.0
         factor = 0.0
-        if depth > 0.0 and r > 1e-12:
+        if r2 > c * c and r2 > 1e-24:  # off the wall needs no square root (most nodes)
+            r = math.sqrt(r2)
+            depth = r - c
             ny = y / r
             nz = z / r
             chi = hc_a / onset[i]

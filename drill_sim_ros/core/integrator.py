@@ -193,6 +193,8 @@ class SolverArrays(NamedTuple):
         kept_nodes: the nodes whose block of E is not zero, first ``kept_info[0]`` entries.
         kept_corr: E δ of the last correction on those nodes (n_nodes, 4).
         kept_info: (number of kept nodes, refactorisations so far).
+        kept_scale: the change of a block entry of E that makes it enter the matrix anew,
+            ``KEPT_TANGENT_TOLERANCE`` √(J0_rr J0_kk) (n_nodes, 4, 4).
         dt_s: time step (s).
         beta_r: Rayleigh β_R (s).
         c1: ∂q̈/∂q = 1 / (β dt²) (1/s²).
@@ -218,6 +220,7 @@ class SolverArrays(NamedTuple):
     kept_nodes: IntArray
     kept_corr: FloatArray
     kept_info: IntArray
+    kept_scale: FloatArray
     dt_s: float
     beta_r: float
     c1: float
@@ -618,13 +621,12 @@ def refactor_with_tangent(solver: SolverArrays, tangent: FloatArray) -> bool:  #
     nb = kept.shape[0]
     first = nb
     count = 0
-    diag = solver.j0_diag
+    scale = solver.kept_scale
     for i in range(nb):
         changed = False
         for r in range(CONTACT_DOFS):
             for k in range(CONTACT_DOFS):
-                gap = abs(tangent[i, r, k] - kept[i, r, k])
-                if gap > KEPT_TANGENT_TOLERANCE * math.sqrt(diag[i, r, r] * diag[i, k, k]):
+                if abs(tangent[i, r, k] - kept[i, r, k]) > scale[i, r, k]:
                     changed = True
         nonzero = False
         for r in range(CONTACT_DOFS):
@@ -750,6 +752,15 @@ class NewmarkSolver:
             kept_nodes=np.zeros(nb, dtype=np.int64),
             kept_corr=np.zeros((nb, CONTACT_DOFS)),
             kept_info=np.zeros(2, dtype=np.int64),
+            kept_scale=np.ascontiguousarray(
+                KEPT_TANGENT_TOLERANCE
+                * np.sqrt(
+                    np.abs(
+                        np.einsum("nrr->nr", j0_diag)[:, :CONTACT_DOFS, None]
+                        * np.einsum("nkk->nk", j0_diag)[:, None, :CONTACT_DOFS]
+                    )
+                )
+            ),
             dt_s=float(dt_s),
             beta_r=float(stiffness_beta_s),
             c1=float(self.c1),
