@@ -78,18 +78,19 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-BIT_STICK_STIFFNESS_FRACTION = 4.0
+BIT_STICK_STIFFNESS_FRACTION = 8.0
 """κ: the bit's stick spring as a fraction of its node's iteration-matrix inertia c1 · J_bit.
 
-A stuck bit turns only by its presliding, at Ṫ / k_θ: the torque swings of the string above it
-(its wall contacts sticking and slipping) must not read as creep, and at κ = 4 the lowest bit
-speed at 30 rpm / 40 kN stays under 2×10⁻³ rad/s (1.5×10⁻³ measured; 5×10⁻³ at κ = 0.5). The
-bit's law has one limit (static = sliding torque), so it is continuous, and its tangent is
-exact in the rank-2 update: κ is not bounded by the kept iteration matrix. (The belt and
-pendulum benchmarks of tests/test_stick.py, whose laws have static above kinetic, hold the
-law at κ = 0.5.)"""
-BIT_STICK_DAMPING_RATIO = 0.5
-"""ζ of the stick spring: damps its own ringing only (zero effect while the bit slides)."""
+A stuck bit turns only by its presliding: when it sticks, the spring unloads from the sliding
+torque to what the string applies, and with the wall contacts above it sticking and slipping
+the torque swings fast. A stiff, overdamped spring keeps that motion under the 2×10⁻³ rad/s of
+a bit that holds (lowest bit speed at 30 rpm / 40 kN: −5×10⁻³ rad/s at κ = 0.5, ζ = 0.5;
+−2.2×10⁻³ at κ = 8, ζ = 1; −1.3×10⁻³ at κ = 8, ζ = 2). The bit's law has one limit (static =
+sliding torque), so it is continuous, and its tangent is exact in the rank-2 update: κ is not
+bounded by the kept iteration matrix. (The belt and pendulum benchmarks of tests/test_stick.py,
+whose laws have static above kinetic, hold the law at κ = 0.5.)"""
+BIT_STICK_DAMPING_RATIO = 2.0
+"""ζ of the stick spring: damps its own unloading only (zero effect while the bit slides)."""
 BODY_STIFFNESS_N_M = 2.0e8
 """Bit body against rock once the cutters are buried (same order as the wall contact)."""
 _TRACK_TOLERANCE = 0.25
