@@ -36,7 +36,12 @@ from drill_sim_ros.core.case import (
     RollerConeBitConfig,
 )
 from drill_sim_ros.core.kernel_cache import refresh_kernel_cache
-from drill_sim_ros.core.pdc_bit import PdcBit, circular_segment_area
+from drill_sim_ros.core.pdc_bit import (
+    BIT_STICK_DAMPING_RATIO,
+    BIT_STICK_STIFFNESS_FRACTION,
+    PdcBit,
+    circular_segment_area,
+)
 from drill_sim_ros.core.quasi_static_bit import QuasiStaticBit
 from drill_sim_ros.core.roller_cone_bit import RollerConeBit
 
@@ -264,7 +269,8 @@ def test_pdc_bit_sticks_below_its_static_torque_and_slides_at_it() -> None:
     bit.set_stick(c1 * inertia, inertia)
     k = bit.stick_stiffness_n_m_rad
     c = bit.stick_damping_n_m_s_rad
-    assert k == pytest.approx(0.5 * c1 * inertia) and c == pytest.approx(math.sqrt(k * inertia))
+    assert k == pytest.approx(BIT_STICK_STIFFNESS_FRACTION * c1 * inertia)
+    assert c == pytest.approx(2.0 * BIT_STICK_DAMPING_RATIO * math.sqrt(k * inertia))
     # The step starts stuck at the current angle with no twist; a small forward twist θ.
     bit.stick[:] = (0.0, kin.angle_rad, 0.0)
     theta = 0.5 * t_static / k

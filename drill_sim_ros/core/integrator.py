@@ -590,9 +590,10 @@ def newton_iterate(
     ):
         return NEWTON_GROWING, ratio, size
     # At ``max_iterations`` a hard step goes on (its caller may put the contacts' tangent into
-    # the matrix first); from then on while each correction is smaller than the one before.
+    # the matrix first: the first correction with it may well be the larger, when the old
+    # matrix held stale stiffness), then while each correction is smaller than the one before.
     if iteration >= solver.max_iterations + HARD_STEP_EXTRA_ITERATIONS or (
-        iteration > solver.max_iterations and not size < previous
+        iteration > solver.max_iterations + 1 and not size < previous
     ):
         return NEWTON_AT_LIMIT, ratio, size
     return NEWTON_CONTINUE, ratio, size

@@ -84,7 +84,10 @@ def return_map(
     ft = -stick_stiffness * xt - stick_damping * slip_t
     size = math.sqrt(fa * fa + ft * ft)
     stiff = stick_stiffness + stick_damping * c4
-    if mode == MODE_HOLD or (mode == MODE_FREE and size <= static_limit) or size == 0.0:
+    # A frozen slip still holds where even the sliding force would hold the trial: there the
+    # slip direction F_tr / |F_tr| is undefined (and a slip forced through it would flip).
+    limit = static_limit if mode == MODE_FREE else sliding_force
+    if mode == MODE_HOLD or size <= limit or size == 0.0:
         return fa, ft, xa, xt, stiff, 0.0, stiff, True
     ta = fa / size
     tt = ft / size
