@@ -198,6 +198,10 @@ class ConvergenceReport:
         nonconverged_fraction: their share of the window; ``nan`` for diverged runs.
         max_correction_ratio: largest final Newton correction ratio of each run's window
             (≤ 1 converged); ``nan`` for diverged runs.
+        window_halves_pct: for each run, ``(metric, change %)`` between the first and second
+            half of its own window (the stationarity check's metrics): the sampling noise of
+            a chaotic run, against which a change between time steps is read; empty for a
+            diverged run or a window too short to split.
     """
 
     case_name: str
@@ -213,6 +217,7 @@ class ConvergenceReport:
     tolerance_pct: float = TOLERANCE_PCT
     nonconverged_steps: tuple[int, ...] = ()
     nonconverged_fraction: tuple[float, ...] = ()
+    window_halves_pct: tuple[tuple[tuple[str, float], ...], ...] = ()
     max_correction_ratio: tuple[float, ...] = ()
 
     @property
@@ -249,6 +254,7 @@ class ConvergenceReport:
             "nonconverged_steps": list(self.nonconverged_steps),
             "nonconverged_fraction": [clean(f) for f in self.nonconverged_fraction],
             "max_correction_ratio": [clean(r) for r in self.max_correction_ratio],
+            "window_halves_pct": [{m: clean(c) for m, c in run} for run in self.window_halves_pct],
             "converged": self.converged,
         }
 
@@ -297,6 +303,7 @@ def run_convergence(
     unconverged: list[int] = []
     fractions: list[float] = []
     ratios: list[float] = []
+    halves: list[tuple[tuple[str, float], ...]] = []
     for dt_ns in dts_ns:
         run_case = case_with_dt(case, dt_ns * 1e-9)
         try:
@@ -316,11 +323,16 @@ def run_convergence(
             unconverged.append(-1)
             fractions.append(math.nan)
             ratios.append(math.nan)
+            halves.append(())
             continue
         all_metrics.append(metrics_from_statistics(summary.statistics))
         unconverged.append(summary.statistics.nonconverged_steps)
         fractions.append(summary.statistics.nonconverged_fraction)
         ratios.append(summary.statistics.max_correction_ratio)
+        window = summary.stationarity
+        halves.append(
+            () if window is None else tuple((m.name, m.change_pct) for m in window.metrics)
+        )
         walls.append(summary.wall_time_s)
         diverged.append(None)
 
@@ -361,6 +373,7 @@ def run_convergence(
         nonconverged_steps=tuple(unconverged),
         nonconverged_fraction=tuple(fractions),
         max_correction_ratio=tuple(ratios),
+        window_halves_pct=tuple(halves),
     )
 
 
@@ -399,6 +412,9 @@ def format_convergence(report: ConvergenceReport) -> str:
                 f"correction ratio {_cell(report.max_correction_ratio[k], '.3g')}"
             )
         lines.append(f"  dt {dt * 1e6:g} us: {tail}")
+        if k < len(report.window_halves_pct) and report.window_halves_pct[k]:
+            noise = ", ".join(f"{m} {_cell(c, '.3g')}" for m, c in report.window_halves_pct[k])
+            lines.append(f"    window halves differ by (%): {noise}")
     dt_heads = [f"dt={dt * 1e6:g}us" for dt in report.dts_s]
     ch_heads = [
         f"{a * 1e6:g}->{b * 1e6:g} %"
