@@ -22,8 +22,10 @@ from drill_sim_ros.core.statistics import RunStatistics
 SETTLE_S = 3.0
 """Start-up (120 rpm/s ramp, 0.1 m/s tag) ends ≈ 1.9 s on this case: a second of drilling."""
 
-WINDOW_S = 3.0
-"""Statistics window after settling (12 000 steps at the default dt)."""
+WINDOW_S = 6.0
+"""Statistics window after settling (24 000 steps at the default dt): the wall impacts and
+stick-slip make the lateral motion chaotic, so two converged solvers part ways and only
+statistics over a long enough window compare."""
 
 
 def _hard_case() -> Case:

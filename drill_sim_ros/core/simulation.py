@@ -44,7 +44,7 @@ from .off_bottom_bit import OffBottomBit
 from .pdc_bit import PdcBit
 from .rig_loop import RigArrays, RigLoop, begin_step, end_step
 from .setpoints import check_setpoint
-from .static_equilibrium import StaticSolution, add_element_band, contact_tangent_band, solve_static
+from .static_equilibrium import StaticSolution, add_element_band, solve_static
 from .statistics import RunStatistics, StatisticsAccumulator
 from .string_forces import string_arrays, string_forces
 from .telemetry import BitSample, PointSample, SurfaceSample, TelemetrySample
@@ -366,14 +366,15 @@ class Simulation:
             (string.axial_force_n - string.reference_tension_n) * scale,
         )
         add_element_band(extra, model.geometric_torque, string.torque_n_m * scale)
-        contact_tangent_band(
-            extra,
-            q,
-            model.clearance_m,
-            self._arrays.contact.normal_force_n,
-            self.case.contact.stiffness_n_m,
-            1.0,
-        )
+        # The wall contacts' own tangent at the predicted state (normal law with its damping,
+        # the stick law's), as the kept matrix gets it on hard steps.
+        tangent = self._arrays.contact.tangent
+        kd = extra.shape[0] - 1
+        for node in np.nonzero(self._arrays.contact.normal_force_n > 0.0)[0]:
+            b = DOF_PER_NODE * int(node)
+            for col in range(4):
+                for row in range(col + 1):
+                    extra[kd + row - col, b + col] += tangent[node, row, col]
         return extra
 
     def step(self) -> None:
