@@ -272,7 +272,7 @@ def test_pdc_bit_sticks_below_its_static_torque_and_slides_at_it() -> None:
     assert k == pytest.approx(BIT_STICK_STIFFNESS_FRACTION * c1 * inertia)
     assert c == pytest.approx(2.0 * BIT_STICK_DAMPING_RATIO * math.sqrt(k * inertia))
     # The step starts stuck at the current angle with no twist; a small forward twist θ.
-    bit.stick[:] = (0.0, kin.angle_rad, 0.0)
+    bit.stick[:] = (0.0, kin.angle_rad, 0.0, 0.0, 0.0)
     theta = 0.5 * t_static / k
     held = BitKinematics(kin.md_m, kin.axial_velocity_m_s, kin.angle_rad + theta, 0.0)
     forces = bit.forces(state, held)

@@ -64,7 +64,7 @@ from .bit_model import (
 )
 from .case import PdcBitConfig
 from .delay_history import DelayHistory, history_lookup, history_push
-from .stick import MODE_FREE, return_map
+from .stick import MODE_FREE, MODE_HOLD, return_map
 
 __all__ = [
     "PdcArrays",
@@ -85,14 +85,14 @@ A stuck bit turns only by its presliding: when it sticks, the spring unloads fro
 torque to what the string applies, and with the wall contacts above it sticking and slipping
 the torque swings fast. A stiff, overdamped spring keeps that motion under the 2×10⁻³ rad/s of
 a bit that holds (lowest bit speed at 30 rpm / 40 kN: −5×10⁻³ rad/s at κ = 0.5, ζ = 0.5;
-−2.2×10⁻³ at κ = 8, ζ = 1; −1.3 to −2.4×10⁻³ at κ = 8, ζ = 2; −5.5×10⁻⁴ at κ = 8, ζ = 4; at
+−2.2×10⁻³ at κ = 8, ζ = 1; −1.3 to −2.4×10⁻³ at κ = 8, ζ = 2; −5.8×10⁻⁴ at κ = 8, ζ = 3; at
 κ = 32 the stuck bit rings at the step's Nyquist frequency). The bit's law has one limit (static =
 sliding torque), so it is continuous, and its tangent is exact in the rank-2 update: κ is not
 bounded by the kept iteration matrix. (The belt and pendulum benchmarks of tests/test_stick.py,
 whose laws have static above kinetic, hold the law at κ = 0.5.)"""
-BIT_STICK_DAMPING_RATIO = 4.0
+BIT_STICK_DAMPING_RATIO = 3.0
 """ζ of the stick spring: damps its own unloading only (zero effect while the bit slides);
-overdamped, its slow time constant is ≈ 0.3 ms at the default step."""
+overdamped, its slow time constant is a fraction of a millisecond at the default step."""
 BODY_STIFFNESS_N_M = 2.0e8
 """Bit body against rock once the cutters are buried (same order as the wall contact)."""
 _TRACK_TOLERANCE = 0.25
@@ -159,7 +159,9 @@ class PdcArrays(NamedTuple):
         stick_stiffness_n_m_rad: k_θ of the stick spring (N·m/rad); 0 = no stick state.
         stick_damping_n_m_s_rad: c_θ of the stick spring (N·m·s/rad).
         stick: (ξ at the step's start (rad), bit angle at the step's start (rad), ξ of the
-            last evaluation (rad)); the commit moves the last into the first.
+            last evaluation (rad), the step's sliding direction so far (±1; 0 none), 1.0
+            once it turned within the step); the commit moves the third into the first and
+            clears the last two.
         exposure_m: cutter exposure, beyond which the bit body bears on the rock (m).
         body_stiffness_n_m: bit body against the rock (N/m).
         depth_m: output, each cutter's depth of cut at the last evaluation (n_c,) (m).
@@ -347,11 +349,20 @@ def pdc_forces(
     out[BO_DW_DPHI] = dw_dphi + dwf_dphi
     stick = pdc.stick
     if pdc.stick_stiffness_n_m_rad > 0.0:
+        # A bit whose sliding torque turned round between two iterates of a step passes
+        # through zero speed in it: it is held for the rest of the step (Coulomb), the next
+        # step deciding afresh; else the sliding torque would flip with every iterate.
+        mode = MODE_HOLD if stick[4] != 0.0 else MODE_FREE
         force, _ft, elastic, _xt, k_stick, _kat, _ktt, stuck = return_map(
             stick[0], 0.0, phi_now - stick[1], 0.0, omega, 0.0, pdc.stick_stiffness_n_m_rad,
-            pdc.stick_damping_n_m_s_rad, t_static, t_static, c4, MODE_FREE,
+            pdc.stick_damping_n_m_s_rad, t_static, t_static, c4, mode,
         )  # fmt: skip
         stick[2] = elastic
+        if not stuck:
+            direction = 1.0 if force > 0.0 else -1.0
+            if stick[3] != 0.0 and direction != stick[3]:
+                stick[4] = 1.0
+            stick[3] = direction
         tob = -force  # the torque on bit resists the rotation
     else:
         tob = t_static if omega > 0.0 else (-t_static if omega < 0.0 else 0.0)
@@ -416,6 +427,8 @@ def pdc_commit(
     stick = pdc.stick
     stick[0] = stick[2]
     stick[1] = angle_rad
+    stick[3] = 0.0
+    stick[4] = 0.0
 
 
 class PdcBit:
@@ -460,8 +473,9 @@ class PdcBit:
         self.clock = np.zeros(1, dtype=np.int64)
         """The bit's step counter (steps committed), shared with the compiled loop."""
         self._vec = np.zeros(BV_SIZE)
-        self.stick = np.zeros(3)
-        """(ξ at the step's start, angle at the step's start, ξ of the last evaluation) (rad)."""
+        self.stick = np.zeros(5)
+        """(ξ at the step's start, angle at the step's start, ξ of the last evaluation) (rad),
+        the step's sliding direction so far (±1, 0 none), 1 once it turned (held)."""
         self.stick_stiffness_n_m_rad = 0.0
         self.stick_damping_n_m_s_rad = 0.0
 
@@ -506,7 +520,7 @@ class PdcBit:
         """A flat-bottomed hole at ``hole_depth_m``; history filled with it."""
         self.history.reset_flat(kin.angle_rad, hole_depth_m, step, self._span_rad)
         self.clock[0] = step
-        self.stick[:] = (0.0, kin.angle_rad, 0.0)
+        self.stick[:] = (0.0, kin.angle_rad, 0.0, 0.0, 0.0)
         return BitState(hole_depth_m=hole_depth_m, rop_m_s=0.0, max_angle_rad=kin.angle_rad)
 
     def evaluate(
