@@ -48,24 +48,23 @@ def test_hunt_crossley_factor_refuses_restitution_outside_0_1() -> None:
             hunt_crossley_factor(bad)
 
 
-def test_the_linear_wall_damper_key_is_refused_naming_its_replacement() -> None:
+@pytest.mark.parametrize(
+    ("key", "value", "named"),
+    [
+        ("damping_n_s_m", 1.0e5, "contact.restitution"),  # the linear damper it replaced
+        ("regularisation_velocity_m_s", 0.005, "stick"),  # the regularised friction
+        ("restitution", 0.0, "> 0"),  # e must be in (0, 1]
+    ],
+)
+def test_former_and_impossible_contact_keys_are_refused_naming_the_key(
+    key: str, value: float, named: str
+) -> None:
     mapping = load_case_mapping(None)
-    mapping["contact"]["damping_n_s_m"] = 1.0e5
+    mapping["contact"][key] = value
     with pytest.raises(CaseError) as info:
         case_from_mapping(mapping, "old")
-    assert info.value.key == "contact.damping_n_s_m"
-    assert "contact.restitution" in str(info.value)
-    mapping = load_case_mapping(None)
-    mapping["contact"]["regularisation_velocity_m_s"] = 0.005
-    with pytest.raises(CaseError) as info:
-        case_from_mapping(mapping, "old")
-    assert info.value.key == "contact.regularisation_velocity_m_s"
-    assert "stick" in str(info.value)
-    mapping = load_case_mapping(None)
-    mapping["contact"]["restitution"] = 0.0
-    with pytest.raises(CaseError) as info:
-        case_from_mapping(mapping, "zero")
-    assert info.value.key == "contact.restitution"
+    assert info.value.key == f"contact.{key}"
+    assert named in str(info.value)
 
 
 def _drop(mass_kg: float, v0_m_s: float, e: float, dt_s: float) -> tuple[float, float, int, int]:
