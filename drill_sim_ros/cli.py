@@ -6,7 +6,8 @@ Subcommands::
                        [--case FILE] [--rate HZ] [--settle S] [--compress] [--no-progress] [--json]
     drill-sim bench [--case FILE] [--duration S] [--rpm R] [--wob N | --wob-kn KN]
                     [--repeats K] [--scale-length F]
-    drill-sim convergence [--case FILE] [--duration S] [--dt S] [--rpm R] [--wob N | --wob-kn KN]
+    drill-sim convergence [--case FILE] [--duration S] [--dt S] [--settle S] [--rpm R]
+                          [--wob N | --wob-kn KN]
     drill-sim case (--dump | --check FILE)
 
 Setpoint units are converted here and only here: ``--rpm`` is rev/min, ``--wob`` is N and
@@ -212,6 +213,14 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="S",
         help="coarsest time step (s, whole ns; default: the case's solver.dt_s)",
     )
+    conv.add_argument(
+        "--settle",
+        type=_nonnegative_float,
+        default=None,
+        metavar="S",
+        help="start of the statistics window (s); default min(operation.statistics_start_s, "
+        "duration/2)",
+    )
     _add_setpoints(conv)
     conv.set_defaults(func=_cmd_convergence)
 
@@ -355,7 +364,13 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
     case = _load(args.case)
     dts = None if args.dt is None else (args.dt, args.dt / 2.0, args.dt / 4.0)
     report = run_convergence(
-        case, args.duration, dts=dts, rpm=args.rpm, wob_n=_wob_n(args), progress=False
+        case,
+        args.duration,
+        dts=dts,
+        rpm=args.rpm,
+        wob_n=_wob_n(args),
+        settle_s=args.settle,
+        progress=False,
     )
     print(format_convergence(report))
     return EXIT_OK

@@ -734,3 +734,15 @@ def test_scale_string_length_refuses_no_pipe(fake_sim: type[FakeSimulation]) -> 
     raw["well"]["survey"] = {"type": "csv", "path": "x.csv"}
     with pytest.raises(CaseError, match="build_and_turn"):
         scale_case_mapping(raw, 2.0)
+
+
+def test_convergence_refuses_a_window_outside_the_run(fake_sim: type[FakeSimulation]) -> None:
+    """A settle time at or past the duration would compare empty windows: refused, naming
+    the key, before any run."""
+    from drill_sim_ros.app.convergence import run_convergence
+
+    for settle in (0.2, 0.3, -0.1):
+        with pytest.raises(CaseError) as info:
+            run_convergence(_fake_case(), 0.2, settle_s=settle)
+        assert info.value.key == "settle_s"
+    assert fake_sim.instances == []

@@ -286,7 +286,8 @@ def run_convergence(
         values are ``nan``; the refinements involving it fail.
 
     Raises:
-        CaseError: if fewer than two dts are given or a dt is not a whole number of ns.
+        CaseError: if fewer than two dts are given, a dt is not a whole number of ns, or the
+            window would start outside the run.
     """
     if dts is None:
         base_ns = int(case.solver.dt_ns)
@@ -296,6 +297,13 @@ def run_convergence(
         raise CaseError("<convergence>", "dts", "a convergence study needs at least two time steps")
     if settle_s is None:
         settle_s = default_settle_s(case, duration_s)
+    elif not 0.0 <= settle_s < duration_s:
+        raise CaseError(
+            "<convergence>",
+            "settle_s",
+            f"the statistics window must start within the run: 0 <= settle < duration "
+            f"({duration_s:g} s), got {settle_s:g} s",
+        )
 
     all_metrics: list[dict[str, float] | None] = []
     walls: list[float] = []
