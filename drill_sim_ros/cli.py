@@ -57,6 +57,18 @@ def _add_case(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_window_settle(parser: argparse.ArgumentParser) -> None:
+    """``--settle S``: the start of the statistics window (``simulate``, ``convergence``)."""
+    parser.add_argument(
+        "--settle",
+        type=_nonnegative_float,
+        default=None,
+        metavar="S",
+        help="start of the statistics window (s); default min(operation.statistics_start_s, "
+        "duration/2)",
+    )
+
+
 def _add_setpoints(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--rpm",
@@ -134,14 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="HZ",
         help="telemetry rate in sim time (Hz, default 200), by step decimation",
     )
-    sim.add_argument(
-        "--settle",
-        type=_nonnegative_float,
-        default=None,
-        metavar="S",
-        help="start of the statistics window (s); default min(operation.statistics_start_s, "
-        "duration/2)",
-    )
+    _add_window_settle(sim)
     sim.add_argument("--compress", action="store_true", help="zstd-compress the bag chunks")
     sim.add_argument("--no-progress", action="store_true", help="no progress bar")
     sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
@@ -194,9 +199,10 @@ def build_parser() -> argparse.ArgumentParser:
     conv = sub.add_parser(
         "convergence",
         help="time-step convergence study (dt, dt/2, dt/4)",
-        description="Rerun the case at dt, dt/2 and dt/4 and compare RMS lateral accelerations, "
-        "surface torque, hook load, bit speed range and ROP (pass: < 5 % change per halving). "
-        "The last output line is a JSON object.",
+        description="Rerun the case at dt, dt/2 and dt/4 and compare RMS and peak lateral "
+        "accelerations, shock counts, surface torque, hook load, bit speed range, stick-slip "
+        "severity, stuck fraction and ROP (pass: < 5 % change per halving); each run also shows "
+        "how much its window's halves differ. The last output line is a JSON object.",
     )
     _add_case(conv)
     conv.add_argument(
@@ -213,14 +219,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="S",
         help="coarsest time step (s, whole ns; default: the case's solver.dt_s)",
     )
-    conv.add_argument(
-        "--settle",
-        type=_nonnegative_float,
-        default=None,
-        metavar="S",
-        help="start of the statistics window (s); default min(operation.statistics_start_s, "
-        "duration/2)",
-    )
+    _add_window_settle(conv)
     _add_setpoints(conv)
     conv.set_defaults(func=_cmd_convergence)
 

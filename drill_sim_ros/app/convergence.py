@@ -5,9 +5,13 @@ with :func:`~drill_sim_ros.app.headless.run_headless` (no bag), over the same du
 statistics window (reset at ``settle_s``, same rule as ``drill-sim simulate``), and compares
 between successive refinements:
 
-* RMS lateral acceleration y and z at each telemetry point (g),
+* RMS lateral acceleration y and z and the peak lateral acceleration at each telemetry
+  point (g), the lateral shock counts above each threshold (all points together),
 * mean surface torque (N·m), mean hook load (N),
-* bit speed range max − min (rad/s), mean ROP (m/s).
+* bit speed range max − min (rad/s), stick-slip severity, stuck fraction, mean ROP (m/s).
+
+Each run also reports how much the two halves of its own window differ (the stationarity
+check's metrics): the sampling noise a change between time steps is to be read against.
 
 The relative change of a refinement is ``|fine − coarse| / |fine|`` in %, the finer run being
 the better estimate. A refinement "passes" for a metric when the change is below
