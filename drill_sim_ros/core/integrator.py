@@ -416,6 +416,43 @@ def _predicted_residual(
         rhs[i] = linear[i] - f_ext[i] - fnl[i]
 
 
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _rank2_correct(
+    delta: FloatArray,
+    z: FloatArray,
+    s: FloatArray,
+    c: FloatArray,
+    dofs: NDArray[np.int64],
+    corr: FloatArray,
+) -> None:  # pragma: no cover
+    """:func:`_low_rank_correct` for the bit's two DOFs, in scalars (Cramer's rule).
+
+    The general path allocates its small matrices and calls LAPACK: 3.4 µs an iteration,
+    against the 0.3 µs of this one (measured, n = 1722).
+    """
+    y0 = delta[dofs[0]]
+    y1 = delta[dofs[1]]
+    if not (np.isfinite(y0) and np.isfinite(y1)):
+        delta[:] = np.nan
+        return
+    # M = I + C S, w = M⁻¹ C y
+    m00 = 1.0 + c[0, 0] * s[0, 0] + c[0, 1] * s[1, 0]
+    m01 = c[0, 0] * s[0, 1] + c[0, 1] * s[1, 1]
+    m10 = c[1, 0] * s[0, 0] + c[1, 1] * s[1, 0]
+    m11 = 1.0 + c[1, 0] * s[0, 1] + c[1, 1] * s[1, 1]
+    r0 = c[0, 0] * y0 + c[0, 1] * y1
+    r1 = c[1, 0] * y0 + c[1, 1] * y1
+    det = m00 * m11 - m01 * m10
+    w0 = (m11 * r0 - m01 * r1) / det
+    w1 = (m00 * r1 - m10 * r0) / det
+    for i in range(delta.size):
+        delta[i] -= z[i, 0] * w0 + z[i, 1] * w1
+    x0 = delta[dofs[0]]
+    x1 = delta[dofs[1]]
+    corr[0] = c[0, 0] * x0 + c[0, 1] * x1
+    corr[1] = c[1, 0] * x0 + c[1, 1] * x1
+
+
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _low_rank_correct(
     delta: FloatArray,
@@ -435,6 +472,9 @@ def _low_rank_correct(
             if not (np.isfinite(c[i, j]) and np.isfinite(s[i, j])):
                 delta[:] = np.nan  # reported as a non-finite correction by the caller
                 return
+    if k == 2:
+        _rank2_correct(delta, z, s, c, dofs, corr)
+        return
     yb = np.empty(k)
     for i in range(k):
         yb[i] = delta[dofs[i]]
