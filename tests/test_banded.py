@@ -14,12 +14,12 @@ from drill_sim_ros.core.banded import (
     CONTACT_DOFS,
     KD,
     band_cholesky_solve,
+    band_diagonals,
     band_symv,
     block_cholesky_solve,
     block_factor,
     block_refactor,
-    block_rows,
-    block_symv,
+    diagonal_symv,
     full_blocks,
 )
 from drill_sim_ros.core.case import case_from_mapping, load_case_mapping
@@ -59,14 +59,14 @@ def test_block_and_band_solves_match_dense_solve(solver) -> None:  # type: ignor
     assert np.array_equal(aliased, x_block)
 
 
-def test_block_and_band_products_match_dense_product(solver) -> None:  # type: ignore[no-untyped-def]
+def test_band_and_diagonal_products_match_dense_product(solver) -> None:  # type: ignore[no-untyped-def]
     k0 = _dense(solver.arrays.stiffness_t)
     x = np.random.default_rng(8).standard_normal(k0.shape[0])
     exact = k0 @ x
     y_band = np.empty_like(x)
     band_symv(solver.arrays.stiffness_t, x, y_band)
     y_block = np.empty_like(x)
-    block_symv(block_rows(solver.arrays.stiffness_t), x, y_block)
+    diagonal_symv(band_diagonals(solver.arrays.stiffness_t), x, y_block)
     scale = np.abs(exact).max()
     assert np.abs(y_band - exact).max() <= 1e-12 * scale
     assert np.abs(y_block - exact).max() <= 1e-12 * scale
@@ -78,9 +78,9 @@ def test_block_form_refuses_a_matrix_that_is_not_block_tridiagonal() -> None:
     abt[:, KD] = 4.0
     abt[12, 0] = 1.0  # A[1, 12]: node 0 coupled to node 2
     with pytest.raises(ValueError, match="block tridiagonal"):
-        block_rows(abt)
+        full_blocks(abt)
     with pytest.raises(ValueError, match="6k"):
-        block_rows(np.ones((10, KD + 1)))
+        full_blocks(np.ones((10, KD + 1)))
 
 
 def test_block_refactor_from_a_node_solves_the_updated_matrix(solver) -> None:  # type: ignore[no-untyped-def]

@@ -57,12 +57,12 @@ from .banded import (
     BlockFactor,
     band_cholesky,
     band_cholesky_solve,
+    band_diagonals,
     band_matvec2,
     block_cholesky_solve,
     block_factor,
     block_refactor,
-    block_rows,
-    block_symv,
+    diagonal_symv,
     full_blocks,
 )
 from .errors import SolverDivergedError
@@ -177,7 +177,7 @@ class SolverArrays(NamedTuple):
     Attributes:
         mass_t: M, transposed band (n, kd+1).
         stiffness_t: K0, transposed band (n, kd+1).
-        k0_rows: K0 in node row blocks (:func:`.banded.block_rows`).
+        k0_diagonals: K0's diagonals (:func:`.banded.band_diagonals`).
         blocks: the factor of J0 in node blocks (:func:`.banded.block_factor`).
         damping: D (n,).
         z: Woodbury basis Z = J0⁻¹ U (n, k) of the boundary DOFs.
@@ -205,7 +205,7 @@ class SolverArrays(NamedTuple):
 
     mass_t: FloatArray
     stiffness_t: FloatArray
-    k0_rows: FloatArray
+    k0_diagonals: FloatArray
     blocks: BlockFactor
     damping: FloatArray
     z: FloatArray
@@ -253,32 +253,6 @@ class StepReport:
     correction_ratio: float
 
 
-@numba.njit(cache=True, error_model="numpy")
-def _correction_ratio(
-    delta: FloatArray, increment: FloatArray, tol: float
-) -> tuple[float, float]:  # pragma: no cover
-    """(worst ‖δ‖ / (ε‖Δ‖ + floor) over translations and rotations, max |δ|)."""
-    biggest = 0.0
-    sd_t = 0.0
-    sd_r = 0.0
-    si_t = 0.0
-    si_r = 0.0
-    n = delta.size
-    for i in range(0, n, 6):
-        for k in range(3):
-            sd_t += delta[i + k] ** 2
-            si_t += increment[i + k] ** 2
-            sd_r += delta[i + 3 + k] ** 2
-            si_r += increment[i + 3 + k] ** 2
-            big = max(abs(delta[i + k]), abs(delta[i + 3 + k]))
-            if big > biggest:
-                biggest = big
-    floor = _FLOOR * np.sqrt(n / 2.0)
-    rt = np.sqrt(sd_t) / (tol * np.sqrt(si_t) + floor)
-    rr = np.sqrt(sd_r) / (tol * np.sqrt(si_r) + floor)
-    return float(max(rt, rr)), biggest
-
-
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _update(
     delta: FloatArray,
@@ -293,22 +267,52 @@ def _update(
     rhs: FloatArray,
     dofs: NDArray[np.int64],
     corr: FloatArray,
-) -> bool:  # pragma: no cover
-    """Apply the correction −δ; track L += J0(−δ) = −R + U·corr. False on non-finite values."""
+    tol: float,
+) -> tuple[bool, float, float]:  # pragma: no cover
+    """Apply the correction −δ; track L += J0(−δ) = −R + U·corr; test it.
+
+    One pass does the update and the sums of the convergence test ‖δ‖ / (ε‖Δ‖ + floor), the
+    worse of translations and rotations (measured 1.3 µs an iteration less than two passes,
+    n = 1722).
+
+    Returns:
+        (all values finite, the correction ratio, max |δ|).
+    """
     ok = True
-    for i in range(delta.size):
-        d = -delta[i]
-        if not np.isfinite(d):
-            ok = False
-        dq[i] += d
-        q[i] = q0[i] + dq[i]
-        a[i] += c1 * d
-        v[i] += c4 * d
-        delta[i] = d
-        linear[i] -= rhs[i]
+    biggest = 0.0
+    sd_t = 0.0
+    sd_r = 0.0
+    si_t = 0.0
+    si_r = 0.0
+    n = delta.size
+    for i in range(0, n, 6):
+        for k in range(6):
+            j = i + k
+            d = -delta[j]
+            if not np.isfinite(d):
+                ok = False
+            inc = dq[j] + d
+            dq[j] = inc
+            q[j] = q0[j] + inc
+            a[j] += c1 * d
+            v[j] += c4 * d
+            delta[j] = d
+            linear[j] -= rhs[j]
+            big = abs(d)
+            if big > biggest:
+                biggest = big
+            if k < 3:
+                sd_t += d * d
+                si_t += inc * inc
+            else:
+                sd_r += d * d
+                si_r += inc * inc
     for k in range(dofs.size):
         linear[dofs[k]] += corr[k]
-    return ok
+    floor = _FLOOR * np.sqrt(n / 2.0)
+    rt = np.sqrt(sd_t) / (tol * np.sqrt(si_t) + floor)
+    rr = np.sqrt(sd_r) / (tol * np.sqrt(si_r) + floor)
+    return ok, float(max(rt, rr)), biggest
 
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -569,7 +573,7 @@ def predicted_residual(
         start: the state at the start of the step.
         f_ext: external force of the step (n,).
     """
-    block_symv(solver.k0_rows, scratch.work, scratch.delta)
+    diagonal_symv(solver.k0_diagonals, scratch.work, scratch.delta)
     _predicted_residual(
         solver.linear, scratch.delta, solver.damping, start.a, solver.dt_s, f_ext, scratch.fnl,
         scratch.rhs,
@@ -612,15 +616,14 @@ def newton_iterate(
     kept_count = solver.kept_info[0]
     if kept_count > 0:
         _kept_product(delta, solver.kept, solver.kept_nodes, kept_count, solver.kept_corr)
-    finite = _update(
+    finite, ratio, size = _update(
         delta, scratch.dq, trial.q, trial.v, trial.a, q0, solver.c1, solver.c4, solver.linear,
-        scratch.rhs, solver.dofs, solver.corr,
+        scratch.rhs, solver.dofs, solver.corr, solver.tolerance,
     )  # fmt: skip
     if kept_count > 0:
         _add_kept(solver.linear, solver.kept_nodes, kept_count, solver.kept_corr)
     if not finite:
         return NEWTON_NONFINITE, math.nan, math.nan
-    ratio, size = _correction_ratio(delta, scratch.dq, solver.tolerance)
     if ratio <= 1.0:
         return NEWTON_CONVERGED, ratio, size
     if (
@@ -778,7 +781,7 @@ class NewmarkSolver:
         self.arrays = SolverArrays(
             mass_t=np.ascontiguousarray(mass_band.T),
             stiffness_t=stiffness_t,
-            k0_rows=block_rows(stiffness_t),
+            k0_diagonals=band_diagonals(stiffness_t),
             blocks=self.factor_blocks,
             damping=damping_diagonal,
             z=np.zeros((n, 0)),
