@@ -171,10 +171,10 @@ def band_matvec2(
 #
 # The model's matrices are block tridiagonal in 6×6 node blocks (an element couples its two
 # nodes only), so the Cholesky factor is block upper bidiagonal. Stored as dense 6×6 blocks —
-# the inverses of the diagonal blocks and the off-diagonal blocks — a triangular solve is two
-# dense 6×6 products per node, which vectorise and leave a dependency chain per node instead of
-# per DOF: measured 14–16 µs against 21–24 µs for the banded solve (n = 1722). The banded form
-# stays the storage the factorisation and the rest of the code use.
+# the inverses of the diagonal blocks, the off-diagonal blocks and the products the sweeps use
+# — a triangular solve is two dense 6×6 products per node with a dependency chain per node
+# instead of per DOF: measured 6.4 µs against 21–24 µs for the banded solve (n = 1722). The
+# banded form stays the storage the factorisation and the rest of the code use.
 
 NODE = 6
 """DOFs per node: the block size."""
