@@ -24,6 +24,7 @@ from drill_sim_ros.core.banded import (
 )
 from drill_sim_ros.core.case import case_from_mapping, load_case_mapping
 from drill_sim_ros.core.case_scaling import scale_case_mapping
+from drill_sim_ros.core.integrator import BASIS_NEGLIGIBLE, _low_rank_correct, basis_start
 from drill_sim_ros.core.simulation import Simulation
 
 
@@ -111,3 +112,24 @@ def test_block_refactor_from_a_node_solves_the_updated_matrix(solver) -> None:  
     # not positive definite: refused, not a NaN factor
     extra[first, 0, 0] = -10.0 * j0[6 * first, 6 * first]
     assert not block_refactor(diag, upper, extra, first, blocks)
+
+
+def test_woodbury_basis_is_skipped_only_where_it_is_below_round_off(solver) -> None:  # type: ignore[no-untyped-def]
+    """The bit's rank-2 correction skips the rows of Z = A⁻¹ U above ``kept_info[2]``: there Z
+    is below 1e-30 of its peak (it decays away from the bit), and the correction equals the
+    full one to round-off."""
+    arrays = solver.arrays
+    z = arrays.z
+    start = int(arrays.kept_info[2])
+    assert start == basis_start(z)
+    assert 0 < start < z.shape[0] - 6  # something is skipped, the bit's node is not
+    assert np.abs(z[:start]).max() <= BASIS_NEGLIGIBLE * np.abs(z).max()
+    rng = np.random.default_rng(11)
+    delta = rng.standard_normal(z.shape[0])
+    c = np.array([[2.0e9, 1.0e7], [3.0e6, 4.0e5]])  # a bit tangent's size: WOB/TOB per m, rad
+    full, cut = delta.copy(), delta.copy()
+    corr_full, corr_cut = np.zeros(2), np.zeros(2)
+    _low_rank_correct(full, z, arrays.s, c, arrays.dofs, corr_full, 0)
+    _low_rank_correct(cut, z, arrays.s, c, arrays.dofs, corr_cut, start)
+    assert np.abs(cut - full).max() <= 1e-15 * np.abs(full).max()
+    assert np.array_equal(corr_cut, corr_full)

@@ -68,6 +68,7 @@ from .banded import (
 from .errors import SolverDivergedError
 
 __all__ = [
+    "BASIS_NEGLIGIBLE",
     "CORRECTION_GROWTH_FACTOR",
     "CORRECTION_GROWTH_FLOOR",
     "HARD_STEP_EXTRA_ITERATIONS",
@@ -85,6 +86,7 @@ __all__ = [
     "NewtonScratch",
     "SolverArrays",
     "StepReport",
+    "basis_start",
     "newton_failure",
     "newton_iterate",
     "predict",
@@ -192,7 +194,8 @@ class SolverArrays(NamedTuple):
             node's (u, v, w, φ) — the wall contacts' (:func:`refactor_with_tangent`).
         kept_nodes: the nodes whose block of E is not zero, first ``kept_info[0]`` entries.
         kept_corr: E δ of the last correction on those nodes (n_nodes, 4).
-        kept_info: (number of kept nodes, refactorisations so far).
+        kept_info: (number of kept nodes, refactorisations so far, first row of ``z`` above
+            which the Woodbury basis is below round-off: :func:`basis_start`).
         kept_scale: the change of a block entry of E that makes it enter the matrix anew,
             ``KEPT_TANGENT_TOLERANCE`` √(J0_rr J0_kk) (n_nodes, 4, 4).
         dt_s: time step (s).
@@ -420,6 +423,35 @@ def _predicted_residual(
         rhs[i] = linear[i] - f_ext[i] - fnl[i]
 
 
+BASIS_NEGLIGIBLE = 1e-30
+"""Rows of the Woodbury basis Z = A⁻¹ U below this fraction of its largest entry are skipped.
+
+Z's columns decay away from the bit like the inverse of an inertia-dominated block
+tridiagonal matrix: on the default case they fall under 10⁻³⁰ of their peak ≈ 50 nodes above
+the bit (row 1419 of 1722, measured), 30 orders below anything the correction adds there."""
+
+
+@numba.njit(cache=True, error_model="numpy")
+def basis_start(z: FloatArray) -> int:  # pragma: no cover
+    """First row of ``z`` with an entry above :data:`BASIS_NEGLIGIBLE` × max|z| (NaN counts).
+
+    Args:
+        z: the Woodbury basis (n, k).
+    """
+    n: int = z.shape[0]
+    k: int = z.shape[1]
+    peak = 0.0
+    for i in range(n):
+        for j in range(k):
+            peak = max(peak, abs(z[i, j]))
+    limit = BASIS_NEGLIGIBLE * peak
+    for i in range(n):
+        for j in range(k):
+            if not abs(z[i, j]) <= limit:
+                return i
+    return n
+
+
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
 def _rank2_correct(
     delta: FloatArray,
@@ -428,6 +460,7 @@ def _rank2_correct(
     c: FloatArray,
     dofs: NDArray[np.int64],
     corr: FloatArray,
+    start: int,
 ) -> None:  # pragma: no cover
     """:func:`_low_rank_correct` for the bit's two DOFs, in scalars (Cramer's rule).
 
@@ -449,7 +482,7 @@ def _rank2_correct(
     det = m00 * m11 - m01 * m10
     w0 = (m11 * r0 - m01 * r1) / det
     w1 = (m00 * r1 - m10 * r0) / det
-    for i in range(delta.size):
+    for i in range(start, delta.size):
         delta[i] -= z[i, 0] * w0 + z[i, 1] * w1
     x0 = delta[dofs[0]]
     x1 = delta[dofs[1]]
@@ -465,6 +498,7 @@ def _low_rank_correct(
     c: FloatArray,
     dofs: NDArray[np.int64],
     corr: FloatArray,
+    start: int,
 ) -> None:  # pragma: no cover
     """Turn y = J0⁻¹ r into x = (J0 + U C Uᵀ)⁻¹ r (Woodbury); corr = C Uᵀ x.
 
@@ -477,7 +511,7 @@ def _low_rank_correct(
                 delta[:] = np.nan  # reported as a non-finite correction by the caller
                 return
     if k == 2:
-        _rank2_correct(delta, z, s, c, dofs, corr)
+        _rank2_correct(delta, z, s, c, dofs, corr, start)
         return
     yb = np.empty(k)
     for i in range(k):
@@ -612,7 +646,9 @@ def newton_iterate(
     delta = scratch.delta
     block_cholesky_solve(solver.blocks, scratch.rhs, delta)
     if solver.dofs.size > 0:
-        _low_rank_correct(delta, solver.z, solver.s, tangent, solver.dofs, solver.corr)
+        _low_rank_correct(
+            delta, solver.z, solver.s, tangent, solver.dofs, solver.corr, solver.kept_info[2]
+        )
     kept_count = solver.kept_info[0]
     if kept_count > 0:
         _kept_product(delta, solver.kept, solver.kept_nodes, kept_count, solver.kept_corr)
@@ -704,6 +740,7 @@ def refactor_with_tangent(solver: SolverArrays, tangent: FloatArray) -> bool:  #
     for a in range(dofs.size):
         for b in range(dofs.size):
             solver.s[a, b] = z[dofs[a], b]
+    solver.kept_info[2] = basis_start(z)
     return True
 
 
@@ -795,7 +832,7 @@ class NewmarkSolver:
             kept=np.zeros((nb, CONTACT_DOFS, CONTACT_DOFS)),
             kept_nodes=np.zeros(nb, dtype=np.int64),
             kept_corr=np.zeros((nb, CONTACT_DOFS)),
-            kept_info=np.zeros(2, dtype=np.int64),
+            kept_info=np.zeros(3, dtype=np.int64),
             kept_scale=np.ascontiguousarray(
                 KEPT_TANGENT_TOLERANCE
                 * np.sqrt(
@@ -835,6 +872,7 @@ class NewmarkSolver:
         index = np.asarray(dofs, dtype=np.int64)
         z, s = self._woodbury_basis(self.factor, self.inv_diag, index)
         self.arrays = self.arrays._replace(dofs=index, corr=np.zeros(len(dofs)), z=z, s=s)
+        self.arrays.kept_info[2] = basis_start(z)
 
     @staticmethod
     def _woodbury_basis(
@@ -921,6 +959,7 @@ class NewmarkSolver:
             factor = band_cholesky(self.j0_band + tangent_extra(trial.q, trial.v), time_s)
             inv_diag = 1.0 / factor[:, -1]
             z, s = self._woodbury_basis(factor, inv_diag, arrays.dofs)
+            arrays.kept_info[2] = basis_start(z)
             arrays = arrays._replace(blocks=block_factor(factor), z=z, s=s)
             self.factorizations += 1
             incremental = False
