@@ -303,63 +303,50 @@ def block_cholesky_solve(
     """
     p = blocks[2]
     nb = p.shape[0]
-    y0 = y1 = y2 = y3 = y4 = y5 = 0.0
+    y = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(nb):
-        o = NODE * i
-        t0 = t1 = t2 = t3 = t4 = t5 = 0.0
-        for m in range(NODE):
-            s = b[o + m]
-            t0 += p[i, 0, m, 0] * s
-            t1 += p[i, 0, m, 1] * s
-            t2 += p[i, 0, m, 2] * s
-            t3 += p[i, 0, m, 3] * s
-            t4 += p[i, 0, m, 4] * s
-            t5 += p[i, 0, m, 5] * s
-        if i > 0:
-            prev = (y0, y1, y2, y3, y4, y5)
-            for m in range(NODE):
-                s = prev[m]
-                t0 -= p[i, 1, m, 0] * s
-                t1 -= p[i, 1, m, 1] * s
-                t2 -= p[i, 1, m, 2] * s
-                t3 -= p[i, 1, m, 3] * s
-                t4 -= p[i, 1, m, 4] * s
-                t5 -= p[i, 1, m, 5] * s
-        y0, y1, y2, y3, y4, y5 = t0, t1, t2, t3, t4, t5
-        x[o] = t0
-        x[o + 1] = t1
-        x[o + 2] = t2
-        x[o + 3] = t3
-        x[o + 4] = t4
-        x[o + 5] = t5
+        y = _node_sweep(p, i, 0, b, i > 0, y, x)
     for i in range(nb - 1, -1, -1):
-        o = NODE * i
-        t0 = t1 = t2 = t3 = t4 = t5 = 0.0
+        y = _node_sweep(p, i, 2, x, i < nb - 1, y, x)
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _node_sweep(
+    p: FloatArray,
+    i: int,
+    own: int,
+    src: FloatArray,
+    linked: bool,
+    y: tuple[float, float, float, float, float, float],
+    x: FloatArray,
+) -> tuple[float, float, float, float, float, float]:  # pragma: no cover
+    """x_i = P_own src_i − P_own+1 y (the neighbour's result, when ``linked``); returns x_i."""
+    o = NODE * i
+    t0 = t1 = t2 = t3 = t4 = t5 = 0.0
+    for m in range(NODE):
+        s = src[o + m]
+        t0 += p[i, own, m, 0] * s
+        t1 += p[i, own, m, 1] * s
+        t2 += p[i, own, m, 2] * s
+        t3 += p[i, own, m, 3] * s
+        t4 += p[i, own, m, 4] * s
+        t5 += p[i, own, m, 5] * s
+    if linked:
         for m in range(NODE):
-            s = x[o + m]
-            t0 += p[i, 2, m, 0] * s
-            t1 += p[i, 2, m, 1] * s
-            t2 += p[i, 2, m, 2] * s
-            t3 += p[i, 2, m, 3] * s
-            t4 += p[i, 2, m, 4] * s
-            t5 += p[i, 2, m, 5] * s
-        if i < nb - 1:
-            nxt = (y0, y1, y2, y3, y4, y5)
-            for m in range(NODE):
-                s = nxt[m]
-                t0 -= p[i, 3, m, 0] * s
-                t1 -= p[i, 3, m, 1] * s
-                t2 -= p[i, 3, m, 2] * s
-                t3 -= p[i, 3, m, 3] * s
-                t4 -= p[i, 3, m, 4] * s
-                t5 -= p[i, 3, m, 5] * s
-        y0, y1, y2, y3, y4, y5 = t0, t1, t2, t3, t4, t5
-        x[o] = t0
-        x[o + 1] = t1
-        x[o + 2] = t2
-        x[o + 3] = t3
-        x[o + 4] = t4
-        x[o + 5] = t5
+            s = y[m]
+            t0 -= p[i, own + 1, m, 0] * s
+            t1 -= p[i, own + 1, m, 1] * s
+            t2 -= p[i, own + 1, m, 2] * s
+            t3 -= p[i, own + 1, m, 3] * s
+            t4 -= p[i, own + 1, m, 4] * s
+            t5 -= p[i, own + 1, m, 5] * s
+    x[o] = t0
+    x[o + 1] = t1
+    x[o + 2] = t2
+    x[o + 3] = t3
+    x[o + 4] = t4
+    x[o + 5] = t5
+    return (t0, t1, t2, t3, t4, t5)
 
 
 # --------------------------------------------------------------- refactorising node blocks
