@@ -180,9 +180,9 @@ NODE = 6
 """DOFs per node: the block size."""
 
 BlockFactor = tuple[FloatArray, FloatArray, FloatArray]
-"""(U_ii⁻¹, U_i,i+1, solve), the first two (n_nodes, 6, 6); ``solve`` (n_nodes, 4, 6, 8) holds,
-column by column (``solve[i, j, m, :6]`` is column m, padded to 8 lanes), the four products
-the triangular solves use: U_ii⁻ᵀ, F_i = U_ii⁻ᵀ U_{i−1,i}ᵀ, U_ii⁻¹ and B_i = U_ii⁻¹ U_i,i+1."""
+"""(U_ii⁻¹, U_i,i+1, solve), the first two (n_nodes, 6, 6); ``solve`` (n_nodes, 4, 6, 6) holds,
+column by column (``solve[i, j, m]`` is column m), the four products the triangular solves
+use: U_ii⁻ᵀ, F_i = U_ii⁻ᵀ U_{i−1,i}ᵀ, U_ii⁻¹ and B_i = U_ii⁻¹ U_i,i+1."""
 
 
 def _dense_blocks(abt: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -221,7 +221,7 @@ def block_factor(factor: FloatArray) -> BlockFactor:
     diag, upper = _dense_blocks(factor)
     inv = np.ascontiguousarray(np.linalg.inv(diag))
     upper = np.ascontiguousarray(upper)
-    solve = np.zeros((diag.shape[0], 4, NODE, 8))
+    solve = np.zeros((diag.shape[0], 4, NODE, NODE))
     _pack_solve(inv, upper, solve, 0)
     return inv, upper, solve
 

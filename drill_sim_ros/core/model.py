@@ -57,7 +57,9 @@ class FEModel:
         node_to_chord: (n_el, 2, 3, 3) chord ← node rotations of the two end nodes.
         geometric_axial_4: (n_el, 4, 4) chord-frame v–θz block of the unit geometric stiffness.
         geometric_torque_4: (n_el, 4, 4) chord-frame v–θz × w–θy block of the torque term.
-        gyroscopic_4: (n_el, 4, 4) chord-frame w–θy × v–θz block P of the gyroscopic matrix.
+        polar_inertia_kg_m: ρJ per element (kg·m): its chord-frame gyroscopic block (w–θy rows,
+            v–θz columns) is P = −ρJ S K_G, S = diag(1, −1, 1, −1), K_G ``geometric_axial_4``
+            (both integrate the Hermite slopes' outer product: :mod:`.beam_element`).
         axial_force_row: (n_el, 12) element tension N = row · q_e (N).
         torque_row: (n_el, 12) element torque T = row · q_e (N·m).
         gravity_load: buoyed-weight consistent load vector (n,) (N, N·m).
@@ -83,7 +85,7 @@ class FEModel:
     node_to_chord: FloatArray
     geometric_axial_4: FloatArray
     geometric_torque_4: FloatArray
-    gyroscopic_4: FloatArray
+    polar_inertia_kg_m: FloatArray
     axial_force_row: FloatArray
     torque_row: FloatArray
     gravity_load: FloatArray
@@ -178,7 +180,7 @@ def build_model(case: Case, mesh: Mesh | None = None) -> FEModel:
     n2c = np.zeros((n_el, 2, 3, 3))
     kg4 = np.zeros((n_el, 4, 4))
     kt4 = np.zeros((n_el, 4, 4))
-    gy4 = np.zeros((n_el, 4, 4))
+    rho_j = np.zeros(n_el)
     axial_row = np.zeros((n_el, 12))
     torque_row = np.zeros((n_el, 12))
     lengths = np.zeros(n_el)
@@ -224,7 +226,7 @@ def build_model(case: Case, mesh: Mesh | None = None) -> FEModel:
         gyro[e] = tm.T @ gy_local @ tm
         kg4[e] = kg_local[np.ix_(BENDING_V, BENDING_V)]
         kt4[e] = kt_local[np.ix_(BENDING_V, BENDING_W)]
-        gy4[e] = gy_local[np.ix_(BENDING_W, BENDING_V)]
+        rho_j[e] = sec.polar_inertia_per_length_kg_m
         axial_row[e] = sec.ea_n / length * (tm[6] - tm[0])
         torque_row[e] = sec.gj_n_m2 / length * (tm[9] - tm[3])
 
@@ -277,7 +279,7 @@ def build_model(case: Case, mesh: Mesh | None = None) -> FEModel:
         node_to_chord=n2c,
         geometric_axial_4=kg4,
         geometric_torque_4=kt4,
-        gyroscopic_4=gy4,
+        polar_inertia_kg_m=rho_j,
         axial_force_row=axial_row,
         torque_row=torque_row,
         gravity_load=gravity,

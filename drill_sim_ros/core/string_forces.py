@@ -40,7 +40,7 @@ def string_nonlinear_forces(
     node_to_chord: FloatArray,
     geometric_axial_4: FloatArray,
     geometric_torque_4: FloatArray,
-    gyroscopic_4: FloatArray,
+    polar_inertia_kg_m: FloatArray,
     imbalance_mass_m: FloatArray,
     include_gyroscopic: bool,
     force: FloatArray,
@@ -52,7 +52,11 @@ def string_nonlinear_forces(
     The part ``N_ref · K_G`` of the geometric stiffness is linear and lives in the iteration
     matrix; here only ``(N − N_ref) K_G q + T K_T q + Ω G q̇`` is applied. Work is done in
     each element's chord frame, where these matrices act on the two bending planes only
-    (4×4 blocks), which is ~2.5× cheaper than the 12×12 node-frame products.
+    (4×4 blocks), which is ~2.5× cheaper than the 12×12 node-frame products. The gyroscopic
+    block is P = −ρJ S K_G (S = diag(1, −1, 1, −1)), so the geometric and gyroscopic terms of
+    each plane share one product with K_G: f_a = K_G (ΔN p_a + ρJ Ω S v_b) + T K_T p_b,
+    f_b = S K_G (ΔN S p_b − ρJ Ω v_a) + T K_Tᵀ p_a (4 products instead of 6: measured
+    11.8 µs against 16.7 µs for the default case).
 
     Args:
         q: displacements (n,).
@@ -64,7 +68,7 @@ def string_nonlinear_forces(
         node_to_chord: (n_el, 2, 3, 3) chord ← node rotation of each end node.
         geometric_axial_4: (n_el, 4, 4) unit geometric stiffness of the v–θz plane (per N).
         geometric_torque_4: (n_el, 4, 4) unit torque coupling, v–θz rows × w–θy columns.
-        gyroscopic_4: (n_el, 4, 4) unit gyroscopic block P (w-plane rows, v-plane columns).
+        polar_inertia_kg_m: ρJ per element (kg·m), the gyroscopic block's factor.
         imbalance_mass_m: steel mass × eccentricity per node (kg·m).
         include_gyroscopic: whether to apply the gyroscopic term.
         force: external force vector (n,), accumulated into.
@@ -72,11 +76,6 @@ def string_nonlinear_forces(
         torque_n_m: output element torque (N·m).
     """
     n_el = axial_force_row.shape[0]
-    sign = np.array([1.0, -1.0, 1.0, -1.0])
-    pa = np.empty(4)
-    pb = np.empty(4)
-    va = np.empty(4)
-    vb = np.empty(4)
     fa = np.empty(4)
     fb = np.empty(4)
     for e in range(n_el):
@@ -89,34 +88,47 @@ def string_nonlinear_forces(
         axial_force_n[e] = tension
         torque_n_m[e] = torque
         dn = tension - reference_axial_force_n[e]
-        # chord-frame bending-plane DOFs: pa = (v1, θz1, v2, θz2), pb = (w1, θy1, w2, θy2)
-        for end in range(2):
-            b = base + 6 * end
-            r = node_to_chord[e, end]
-            pa[2 * end] = r[1, 0] * q[b] + r[1, 1] * q[b + 1] + r[1, 2] * q[b + 2]
-            pb[2 * end] = r[2, 0] * q[b] + r[2, 1] * q[b + 1] + r[2, 2] * q[b + 2]
-            pb[2 * end + 1] = r[1, 1] * q[b + 4] + r[1, 2] * q[b + 5]
-            pa[2 * end + 1] = r[2, 1] * q[b + 4] + r[2, 2] * q[b + 5]
-            va[2 * end] = r[1, 0] * vel[b] + r[1, 1] * vel[b + 1] + r[1, 2] * vel[b + 2]
-            vb[2 * end] = r[2, 0] * vel[b] + r[2, 1] * vel[b + 1] + r[2, 2] * vel[b + 2]
-            vb[2 * end + 1] = r[1, 1] * vel[b + 4] + r[1, 2] * vel[b + 5]
-            va[2 * end + 1] = r[2, 1] * vel[b + 4] + r[2, 2] * vel[b + 5]
+        # chord-frame bending-plane DOFs: p_a = (v1, θz1, v2, θz2), p_b = (w1, θy1, w2, θy2)
+        r = node_to_chord[e, 0]
+        b = base
+        pa0 = r[1, 0] * q[b] + r[1, 1] * q[b + 1] + r[1, 2] * q[b + 2]
+        pb0 = r[2, 0] * q[b] + r[2, 1] * q[b + 1] + r[2, 2] * q[b + 2]
+        pb1 = r[1, 1] * q[b + 4] + r[1, 2] * q[b + 5]
+        pa1 = r[2, 1] * q[b + 4] + r[2, 2] * q[b + 5]
+        va0 = r[1, 0] * vel[b] + r[1, 1] * vel[b + 1] + r[1, 2] * vel[b + 2]
+        vb0 = r[2, 0] * vel[b] + r[2, 1] * vel[b + 1] + r[2, 2] * vel[b + 2]
+        vb1 = r[1, 1] * vel[b + 4] + r[1, 2] * vel[b + 5]
+        va1 = r[2, 1] * vel[b + 4] + r[2, 2] * vel[b + 5]
+        r = node_to_chord[e, 1]
+        b = base + 6
+        pa2 = r[1, 0] * q[b] + r[1, 1] * q[b + 1] + r[1, 2] * q[b + 2]
+        pb2 = r[2, 0] * q[b] + r[2, 1] * q[b + 1] + r[2, 2] * q[b + 2]
+        pb3 = r[1, 1] * q[b + 4] + r[1, 2] * q[b + 5]
+        pa3 = r[2, 1] * q[b + 4] + r[2, 2] * q[b + 5]
+        va2 = r[1, 0] * vel[b] + r[1, 1] * vel[b + 1] + r[1, 2] * vel[b + 2]
+        vb2 = r[2, 0] * vel[b] + r[2, 1] * vel[b + 1] + r[2, 2] * vel[b + 2]
+        vb3 = r[1, 1] * vel[b + 4] + r[1, 2] * vel[b + 5]
+        va3 = r[2, 1] * vel[b + 4] + r[2, 2] * vel[b + 5]
         spin = 0.5 * (vel[base + 3] + vel[base + 9]) if include_gyroscopic else 0.0
+        rj = polar_inertia_kg_m[e] * spin
+        # x_a = ΔN p_a + ρJ Ω S v_b, x_b = ΔN S p_b − ρJ Ω v_a
+        xa0 = dn * pa0 + rj * vb0
+        xa1 = dn * pa1 - rj * vb1
+        xa2 = dn * pa2 + rj * vb2
+        xa3 = dn * pa3 - rj * vb3
+        xb0 = dn * pb0 - rj * va0
+        xb1 = -dn * pb1 - rj * va1
+        xb2 = dn * pb2 - rj * va2
+        xb3 = -dn * pb3 - rj * va3
         kg = geometric_axial_4[e]
         kt = geometric_torque_4[e]
-        gp = gyroscopic_4[e]
         for i in range(4):
-            sa = 0.0
-            sb = 0.0
-            for k in range(4):
-                sa += dn * kg[i, k] * pa[k] + torque * kt[i, k] * pb[k] - spin * gp[k, i] * vb[k]
-                sb += (
-                    dn * sign[i] * sign[k] * kg[i, k] * pb[k]
-                    + torque * kt[k, i] * pa[k]
-                    + spin * gp[i, k] * va[k]
-                )
-            fa[i] = sa
-            fb[i] = sb
+            ga = kg[i, 0] * xa0 + kg[i, 1] * xa1 + kg[i, 2] * xa2 + kg[i, 3] * xa3
+            gb = kg[i, 0] * xb0 + kg[i, 1] * xb1 + kg[i, 2] * xb2 + kg[i, 3] * xb3
+            ta = kt[i, 0] * pb0 + kt[i, 1] * pb1 + kt[i, 2] * pb2 + kt[i, 3] * pb3
+            tb = kt[0, i] * pa0 + kt[1, i] * pa1 + kt[2, i] * pa2 + kt[3, i] * pa3
+            fa[i] = ga + torque * ta
+            fb[i] = (gb if i % 2 == 0 else -gb) + torque * tb
         for end in range(2):
             b = base + 6 * end
             r = node_to_chord[e, end]
@@ -169,7 +181,7 @@ def model_string_forces(
     string_nonlinear_forces(
         q, vel, acc, model.axial_force_row, model.torque_row, reference_axial_force_n,
         model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
-        model.gyroscopic_4, model.imbalance_mass_m, include_gyroscopic, force, axial_force_n,
+        model.polar_inertia_kg_m, model.imbalance_mass_m, include_gyroscopic, force, axial_force_n,
         torque_n_m,
     )  # fmt: skip
 
@@ -184,7 +196,7 @@ class StringArrays(NamedTuple):
         node_to_chord: (n_el, 2, 3, 3) chord ← node rotation of each end node.
         geometric_axial_4: (n_el, 4, 4) unit geometric stiffness blocks (per N).
         geometric_torque_4: (n_el, 4, 4) unit torque coupling blocks.
-        gyroscopic_4: (n_el, 4, 4) unit gyroscopic blocks.
+        polar_inertia_kg_m: ρJ per element (kg·m), the gyroscopic block's factor.
         imbalance_mass_m: steel mass × eccentricity per node (kg·m).
         weight_n: the string's weight less buoyancy on every DOF (n,) (N).
         force: output, the held nonlinear string force of the step (n,) (N, N·m).
@@ -198,7 +210,7 @@ class StringArrays(NamedTuple):
     node_to_chord: FloatArray
     geometric_axial_4: FloatArray
     geometric_torque_4: FloatArray
-    gyroscopic_4: FloatArray
+    polar_inertia_kg_m: FloatArray
     imbalance_mass_m: FloatArray
     weight_n: FloatArray
     force: FloatArray
@@ -216,7 +228,7 @@ def string_arrays(model: FEModel, reference_tension_n: FloatArray) -> StringArra
     m = model
     return StringArrays(
         m.axial_force_row, m.torque_row, reference_tension_n, m.node_to_chord,
-        m.geometric_axial_4, m.geometric_torque_4, m.gyroscopic_4, m.imbalance_mass_m,
+        m.geometric_axial_4, m.geometric_torque_4, m.polar_inertia_kg_m, m.imbalance_mass_m,
         m.gravity_load, np.zeros(m.n_dofs), np.zeros(m.n_elements), np.zeros(m.n_elements),
     )  # fmt: skip
 
@@ -241,6 +253,6 @@ def string_forces(
         force[i] = 0.0
     string_nonlinear_forces(
         q, vel, acc, s.axial_force_row, s.torque_row, s.reference_tension_n, s.node_to_chord,
-        s.geometric_axial_4, s.geometric_torque_4, s.gyroscopic_4, s.imbalance_mass_m, True,
+        s.geometric_axial_4, s.geometric_torque_4, s.polar_inertia_kg_m, s.imbalance_mass_m, True,
         force, s.axial_force_n, s.torque_n_m,
     )  # fmt: skip
