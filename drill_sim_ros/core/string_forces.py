@@ -62,8 +62,8 @@ def string_nonlinear_forces(
         q: displacements (n,).
         vel: velocities (n,).
         acc: accelerations (n,).
-        axial_force_row: (n_el, 12) element tension = row · q_e.
-        torque_row: (n_el, 12) element torque = row · q_e.
+        axial_force_row: (n_el, 12) element tension = row · q_e (zero on the rotations).
+        torque_row: (n_el, 12) element torque = row · q_e (zero on the translations).
         reference_axial_force_n: element tension already in the linear stiffness (N).
         node_to_chord: (n_el, 2, 3, 3) chord ← node rotation of each end node.
         geometric_axial_4: (n_el, 4, 4) unit geometric stiffness of the v–θz plane (per N).
@@ -82,9 +82,13 @@ def string_nonlinear_forces(
         base = 6 * e
         tension = 0.0
         torque = 0.0
-        for k in range(12):
+        # The tension row acts on the ends' translations only, the torque row on their
+        # rotations only (the chord transform is block diagonal): their other entries are 0.
+        for k in range(3):
             tension += axial_force_row[e, k] * q[base + k]
-            torque += torque_row[e, k] * q[base + k]
+            tension += axial_force_row[e, 6 + k] * q[base + 6 + k]
+            torque += torque_row[e, 3 + k] * q[base + 3 + k]
+            torque += torque_row[e, 9 + k] * q[base + 9 + k]
         axial_force_n[e] = tension
         torque_n_m[e] = torque
         dn = tension - reference_axial_force_n[e]
