@@ -12,7 +12,11 @@ import scipy.linalg as sl
 from drill_sim_ros.core.integrator import MechanicalState, NewmarkSolver
 from drill_sim_ros.core.model import HALF_BANDWIDTH, build_model
 from drill_sim_ros.core.simulation import Simulation
-from drill_sim_ros.core.string_forces import string_nonlinear_forces
+from drill_sim_ros.core.string_forces import (
+    fresh_phase,
+    imbalance_forcing,
+    string_nonlinear_forces,
+)
 
 U, V, W, PHI = 0, 1, 2, 3
 
@@ -165,6 +169,7 @@ def test_chord_kernel_equals_dense_node_frame_formulation(physics_case) -> None:
             model.geometric_torque_4,
             model.polar_inertia_kg_m,
             np.zeros(model.n_nodes),
+            fresh_phase(model.n_nodes),
             gyroscopic,
             force,
             np.zeros(ne),
@@ -218,6 +223,7 @@ def test_imbalance_forcing_is_centrifugal_force_in_node_frame(physics_case) -> N
         model.geometric_torque_4,
         model.polar_inertia_kg_m,
         model.imbalance_mass_m,
+        fresh_phase(model.n_nodes),
         False,
         force,
         np.zeros(ne),
@@ -274,3 +280,43 @@ def test_rotating_string_with_imbalance_whirls(physics_case) -> None:
     turned = (orbit[-1] - orbit[half]) / (2.0 * math.pi)
     assert turned >= 1.0, turned
     assert (twist[-1] - twist[half]) > 0.0  # forward whirl: the orbit turns with the string
+
+
+def test_imbalance_phase_rotated_from_the_last_evaluation_matches_sin_cos() -> None:
+    """``imbalance_forcing`` rotates the stored (cos φ, sin φ) by Δφ (Taylor series) instead of
+    evaluating them: over 20 000 evaluations with steps up to its 0.05 rad limit, jumps past it
+    and a NaN reset, the forcing equals m e (φ̇² (cos φ, sin φ) + φ̈ (sin φ, −cos φ)) evaluated
+    with math.cos / math.sin to 1e-13 of its size (reference: the closed form itself; the
+    stored pair is re-evaluated every 256 rotations, so at most a few hundred roundings
+    accumulate)."""
+    rng = np.random.default_rng(5)
+    n_nodes = 3
+    me = np.array([0.5, 2.0, 7.0])
+    phase = fresh_phase(n_nodes)
+    q = np.zeros(6 * n_nodes)
+    v = np.zeros(6 * n_nodes)
+    a = np.zeros(6 * n_nodes)
+    phi = np.array([0.0, 3.0, -100.0])
+    worst = 0.0
+    rotated = 0
+    for k in range(20_000):
+        step = rng.uniform(0.0, 0.05, n_nodes) * rng.choice([-1.0, 1.0], n_nodes)
+        if k % 997 == 0:
+            step[k % n_nodes] += 1.0  # a jump past the rotation limit
+        if k == 10_000:
+            phase[:] = np.nan  # a reset
+        phi = phi + step
+        q[3::6] = phi
+        v[3::6] = rate = rng.uniform(-20.0, 20.0, n_nodes)
+        a[3::6] = alpha = rng.uniform(-500.0, 500.0, n_nodes)
+        force = np.zeros(6 * n_nodes)
+        before = phase[:, 3].copy()
+        imbalance_forcing(q, v, a, me, phase, force)
+        rotated += int(np.sum(phase[:, 3] > before))
+        fy = me * (rate**2 * np.cos(phi) + alpha * np.sin(phi))
+        fz = me * (rate**2 * np.sin(phi) - alpha * np.cos(phi))
+        size = me * (rate**2 + np.abs(alpha))
+        worst = max(worst, float(np.max(np.abs(force[1::6] - fy) / size)))
+        worst = max(worst, float(np.max(np.abs(force[2::6] - fz) / size)))
+    assert rotated > 0.9 * 20_000 * n_nodes  # the rotation path is the one exercised
+    assert worst <= 1e-13, worst

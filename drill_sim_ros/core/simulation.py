@@ -211,6 +211,7 @@ class Simulation:
         self.step_count = 0
         # The compiled loop holds these arrays: overwrite them, never rebind.
         contact_restart(k.contact, static.q)
+        k.string.imbalance_phase[:] = np.nan  # evaluated afresh, as in a new run
         k.contact.normal_force_n[:] = static.contact_force_n
         self._contact_count = int((static.contact_force_n > 0).sum())
         on_rock = not isinstance(self.bit, OffBottomBit)

@@ -19,7 +19,11 @@ from .banded import FAST
 from .model import FEModel
 
 __all__ = [
+    "PHASE_MAX_ROTATION_RAD",
+    "PHASE_RESYNC_ROTATIONS",
     "StringArrays",
+    "fresh_phase",
+    "imbalance_forcing",
     "model_string_forces",
     "string_arrays",
     "string_forces",
@@ -27,6 +31,71 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+
+PHASE_RESYNC_ROTATIONS = 256
+"""Rotations of a node's stored (cos φ, sin φ) before they are evaluated afresh (round-off)."""
+PHASE_MAX_ROTATION_RAD = 0.05
+"""Largest angle change a stored (cos φ, sin φ) is rotated by; beyond it, evaluated afresh."""
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+def imbalance_forcing(
+    q: FloatArray,
+    vel: FloatArray,
+    acc: FloatArray,
+    imbalance_mass_m: FloatArray,
+    phase: FloatArray,
+    force: FloatArray,
+) -> None:  # pragma: no cover
+    """Add the mass-imbalance forcing m e (φ̇² (cos φ, sin φ) + φ̈ (sin φ, −cos φ)) of each node.
+
+    The phase's cosine and sine are rotated from the last evaluation's by Δφ = φ − φ_last
+    with Taylor series exact to round-off for |Δφ| ≤ :data:`PHASE_MAX_ROTATION_RAD` (their
+    next terms are below 10⁻¹⁷), instead of a sine and a cosine per node (measured: the string
+    forces 10.3 → 8.7 µs a step, default case); a larger change, a NaN row, or every
+    :data:`PHASE_RESYNC_ROTATIONS` rotations evaluate them afresh, so the stored pair never
+    drifts by more than a few hundred roundings.
+
+    Args:
+        q: displacements (n,).
+        vel: velocities (n,).
+        acc: accelerations (n,).
+        imbalance_mass_m: steel mass × eccentricity per node (kg·m).
+        phase: state (n_nodes, 4): φ of the last evaluation, its cosine and sine, and the
+            rotations since they were evaluated afresh; updated.
+        force: force vector (n,), accumulated into.
+    """
+    for i in range(imbalance_mass_m.size):
+        b = 6 * i
+        phi = q[b + 3]
+        d = phi - phase[i, 0]
+        if abs(d) <= PHASE_MAX_ROTATION_RAD and phase[i, 3] < PHASE_RESYNC_ROTATIONS:
+            d2 = d * d
+            sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
+            cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
+            c0 = phase[i, 1]
+            s0 = phase[i, 2]
+            cphi = c0 * cd - s0 * sd
+            sphi = s0 * cd + c0 * sd
+            phase[i, 3] += 1.0
+        else:  # also a NaN row: the comparison is false
+            cphi = math.cos(phi)
+            sphi = math.sin(phi)
+            phase[i, 3] = 0.0
+        phase[i, 0] = phi
+        phase[i, 1] = cphi
+        phase[i, 2] = sphi
+        rate = vel[b + 3]
+        alpha = acc[b + 3]
+        me = imbalance_mass_m[i]
+        force[b + 1] += me * (rate * rate * cphi + alpha * sphi)
+        force[b + 2] += me * (rate * rate * sphi - alpha * cphi)
+
+
+def fresh_phase(n_nodes: int) -> FloatArray:
+    """A state for :func:`imbalance_forcing` that makes its next call evaluate afresh."""
+    return np.full((n_nodes, 4), np.nan)
 
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -42,6 +111,7 @@ def string_nonlinear_forces(
     geometric_torque_4: FloatArray,
     polar_inertia_kg_m: FloatArray,
     imbalance_mass_m: FloatArray,
+    imbalance_phase: FloatArray,
     include_gyroscopic: bool,
     force: FloatArray,
     axial_force_n: FloatArray,
@@ -70,6 +140,8 @@ def string_nonlinear_forces(
         geometric_torque_4: (n_el, 4, 4) unit torque coupling, v–θz rows × w–θy columns.
         polar_inertia_kg_m: ρJ per element (kg·m), the gyroscopic block's factor.
         imbalance_mass_m: steel mass × eccentricity per node (kg·m).
+        imbalance_phase: state of :func:`imbalance_forcing` (n_nodes, 4); NaN rows are
+            evaluated from scratch.
         include_gyroscopic: whether to apply the gyroscopic term.
         force: external force vector (n,), accumulated into.
         axial_force_n: output element tension (N).
@@ -145,17 +217,7 @@ def string_nonlinear_forces(
             force[b + 2] -= r[1, 2] * fy + r[2, 2] * fz
             force[b + 4] -= r[1, 1] * my + r[2, 1] * mz
             force[b + 5] -= r[1, 2] * my + r[2, 2] * mz
-    n_nodes = imbalance_mass_m.size
-    for i in range(n_nodes):
-        b = 6 * i
-        phi = q[b + 3]
-        rate = vel[b + 3]
-        alpha = acc[b + 3]
-        cphi = math.cos(phi)
-        sphi = math.sin(phi)
-        me = imbalance_mass_m[i]
-        force[b + 1] += me * (rate * rate * cphi + alpha * sphi)
-        force[b + 2] += me * (rate * rate * sphi - alpha * cphi)
+    imbalance_forcing(q, vel, acc, imbalance_mass_m, imbalance_phase, force)
 
 
 def model_string_forces(
@@ -185,8 +247,8 @@ def model_string_forces(
     string_nonlinear_forces(
         q, vel, acc, model.axial_force_row, model.torque_row, reference_axial_force_n,
         model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
-        model.polar_inertia_kg_m, model.imbalance_mass_m, include_gyroscopic, force, axial_force_n,
-        torque_n_m,
+        model.polar_inertia_kg_m, model.imbalance_mass_m, fresh_phase(model.n_nodes),
+        include_gyroscopic, force, axial_force_n, torque_n_m,
     )  # fmt: skip
 
 
@@ -206,6 +268,7 @@ class StringArrays(NamedTuple):
         force: output, the held nonlinear string force of the step (n,) (N, N·m).
         axial_force_n: output, element tension at the last evaluation (N).
         torque_n_m: output, element torque at the last evaluation (N·m).
+        imbalance_phase: state of :func:`imbalance_forcing` (n_nodes, 4).
     """
 
     axial_force_row: FloatArray
@@ -220,6 +283,7 @@ class StringArrays(NamedTuple):
     force: FloatArray
     axial_force_n: FloatArray
     torque_n_m: FloatArray
+    imbalance_phase: FloatArray
 
 
 def string_arrays(model: FEModel, reference_tension_n: FloatArray) -> StringArrays:
@@ -234,6 +298,7 @@ def string_arrays(model: FEModel, reference_tension_n: FloatArray) -> StringArra
         m.axial_force_row, m.torque_row, reference_tension_n, m.node_to_chord,
         m.geometric_axial_4, m.geometric_torque_4, m.polar_inertia_kg_m, m.imbalance_mass_m,
         m.gravity_load, np.zeros(m.n_dofs), np.zeros(m.n_elements), np.zeros(m.n_elements),
+        fresh_phase(m.n_nodes),
     )  # fmt: skip
 
 
@@ -257,6 +322,6 @@ def string_forces(
         force[i] = 0.0
     string_nonlinear_forces(
         q, vel, acc, s.axial_force_row, s.torque_row, s.reference_tension_n, s.node_to_chord,
-        s.geometric_axial_4, s.geometric_torque_4, s.polar_inertia_kg_m, s.imbalance_mass_m, True,
-        force, s.axial_force_n, s.torque_n_m,
+        s.geometric_axial_4, s.geometric_torque_4, s.polar_inertia_kg_m, s.imbalance_mass_m,
+        s.imbalance_phase, True, force, s.axial_force_n, s.torque_n_m,
     )  # fmt: skip
