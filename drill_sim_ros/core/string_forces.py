@@ -98,6 +98,33 @@ def fresh_phase(n_nodes: int) -> FloatArray:
     return np.full((n_nodes, 4), np.nan)
 
 
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _chord_plane_dofs(
+    r: FloatArray, q: FloatArray, vel: FloatArray, b: int
+) -> tuple[float, float, float, float, float, float, float, float]:  # pragma: no cover
+    """One end node's bending-plane DOFs in the chord frame: (v, θz, w, θy) and their rates.
+
+    Args:
+        r: the chord ← node rotation of the end (3, 3).
+        q: displacements (n,).
+        vel: velocities (n,).
+        b: the node's first DOF.
+
+    Returns:
+        (p_a translation, p_a rotation, p_b translation, p_b rotation, then the same four of
+        the velocities).
+    """
+    pa_t = r[1, 0] * q[b] + r[1, 1] * q[b + 1] + r[1, 2] * q[b + 2]
+    pb_t = r[2, 0] * q[b] + r[2, 1] * q[b + 1] + r[2, 2] * q[b + 2]
+    pb_r = r[1, 1] * q[b + 4] + r[1, 2] * q[b + 5]
+    pa_r = r[2, 1] * q[b + 4] + r[2, 2] * q[b + 5]
+    va_t = r[1, 0] * vel[b] + r[1, 1] * vel[b + 1] + r[1, 2] * vel[b + 2]
+    vb_t = r[2, 0] * vel[b] + r[2, 1] * vel[b + 1] + r[2, 2] * vel[b + 2]
+    vb_r = r[1, 1] * vel[b + 4] + r[1, 2] * vel[b + 5]
+    va_r = r[2, 1] * vel[b + 4] + r[2, 2] * vel[b + 5]
+    return pa_t, pa_r, pb_t, pb_r, va_t, va_r, vb_t, vb_r
+
+
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def string_nonlinear_forces(
     q: FloatArray,
@@ -165,26 +192,12 @@ def string_nonlinear_forces(
         torque_n_m[e] = torque
         dn = tension - reference_axial_force_n[e]
         # chord-frame bending-plane DOFs: p_a = (v1, θz1, v2, θz2), p_b = (w1, θy1, w2, θy2)
-        r = node_to_chord[e, 0]
-        b = base
-        pa0 = r[1, 0] * q[b] + r[1, 1] * q[b + 1] + r[1, 2] * q[b + 2]
-        pb0 = r[2, 0] * q[b] + r[2, 1] * q[b + 1] + r[2, 2] * q[b + 2]
-        pb1 = r[1, 1] * q[b + 4] + r[1, 2] * q[b + 5]
-        pa1 = r[2, 1] * q[b + 4] + r[2, 2] * q[b + 5]
-        va0 = r[1, 0] * vel[b] + r[1, 1] * vel[b + 1] + r[1, 2] * vel[b + 2]
-        vb0 = r[2, 0] * vel[b] + r[2, 1] * vel[b + 1] + r[2, 2] * vel[b + 2]
-        vb1 = r[1, 1] * vel[b + 4] + r[1, 2] * vel[b + 5]
-        va1 = r[2, 1] * vel[b + 4] + r[2, 2] * vel[b + 5]
-        r = node_to_chord[e, 1]
-        b = base + 6
-        pa2 = r[1, 0] * q[b] + r[1, 1] * q[b + 1] + r[1, 2] * q[b + 2]
-        pb2 = r[2, 0] * q[b] + r[2, 1] * q[b + 1] + r[2, 2] * q[b + 2]
-        pb3 = r[1, 1] * q[b + 4] + r[1, 2] * q[b + 5]
-        pa3 = r[2, 1] * q[b + 4] + r[2, 2] * q[b + 5]
-        va2 = r[1, 0] * vel[b] + r[1, 1] * vel[b + 1] + r[1, 2] * vel[b + 2]
-        vb2 = r[2, 0] * vel[b] + r[2, 1] * vel[b + 1] + r[2, 2] * vel[b + 2]
-        vb3 = r[1, 1] * vel[b + 4] + r[1, 2] * vel[b + 5]
-        va3 = r[2, 1] * vel[b + 4] + r[2, 2] * vel[b + 5]
+        pa0, pa1, pb0, pb1, va0, va1, vb0, vb1 = _chord_plane_dofs(
+            node_to_chord[e, 0], q, vel, base
+        )
+        pa2, pa3, pb2, pb3, va2, va3, vb2, vb3 = _chord_plane_dofs(
+            node_to_chord[e, 1], q, vel, base + 6
+        )
         spin = 0.5 * (vel[base + 3] + vel[base + 9]) if include_gyroscopic else 0.0
         rj = polar_inertia_kg_m[e] * spin
         # x_a = ΔN p_a + ρJ Ω S v_b, x_b = ΔN S p_b − ρJ Ω v_a
