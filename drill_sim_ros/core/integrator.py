@@ -465,7 +465,7 @@ def _rank2_correct(
     """:func:`_low_rank_correct` for the bit's two DOFs, in scalars (Cramer's rule).
 
     The general path allocates its small matrices and calls LAPACK: 3.4 µs an iteration,
-    against the 0.3 µs of this one (measured, n = 1722).
+    against 0.9 µs for this one over all rows and 0.3 µs from ``start`` (measured, n = 1722).
     """
     y0 = delta[dofs[0]]
     y1 = delta[dofs[1]]
@@ -502,7 +502,17 @@ def _low_rank_correct(
 ) -> None:  # pragma: no cover
     """Turn y = J0⁻¹ r into x = (J0 + U C Uᵀ)⁻¹ r (Woodbury); corr = C Uᵀ x.
 
-    With Z = J0⁻¹ U and S = Uᵀ Z: x = y − Z (I + C S)⁻¹ C Uᵀ y.
+    With Z = J0⁻¹ U and S = Uᵀ Z: x = y − Z (I + C S)⁻¹ C Uᵀ y, applied from row ``start``
+    on (:func:`basis_start`: Z is below round-off above it).
+
+    Args:
+        delta: y on entry, x on return (n,); NaN everywhere for a non-finite update.
+        z: the basis Z (n, k).
+        s: S = Uᵀ Z (k, k).
+        c: the boundary tangent C (k, k).
+        dofs: the boundary DOFs (k,).
+        corr: receives C Uᵀ x (k,).
+        start: first row of Z to apply.
     """
     k = dofs.size
     for i in range(k):
@@ -521,8 +531,7 @@ def _low_rank_correct(
             return
     m = np.eye(k) + c @ s
     w = np.linalg.solve(m, c @ yb)
-    n = delta.size
-    for i in range(n):
+    for i in range(start, delta.size):
         acc = 0.0
         for j in range(k):
             acc += z[i, j] * w[j]
