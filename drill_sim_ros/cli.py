@@ -6,8 +6,8 @@ Subcommands::
                        [--case FILE] [--rate HZ] [--settle S] [--compress] [--no-progress] [--json]
     drill-sim bench [--case FILE] [--duration S] [--rpm R] [--wob N | --wob-kn KN]
                     [--repeats K] [--scale-length F]
-    drill-sim convergence [--case FILE] [--duration S] [--dt S] [--settle S] [--rpm R]
-                          [--wob N | --wob-kn KN]
+    drill-sim convergence [--case FILE] [--duration S] [--dt S] [--levels 2|3] [--settle S]
+                          [--rpm R] [--wob N | --wob-kn KN]
     drill-sim case (--dump | --check FILE)
 
 Setpoint units are converted here and only here: ``--rpm`` is rev/min, ``--wob`` is N and
@@ -199,10 +199,12 @@ def build_parser() -> argparse.ArgumentParser:
     conv = sub.add_parser(
         "convergence",
         help="time-step convergence study (dt, dt/2, dt/4)",
-        description="Rerun the case at dt, dt/2 and dt/4 and compare RMS and peak lateral "
-        "accelerations, shock counts, surface torque, hook load, bit speed range, stick-slip "
-        "severity, stuck fraction and ROP (pass: < 5 % change per halving); each run also shows "
-        "how much its window's halves differ. The last output line is a JSON object.",
+        description="Rerun the case at dt, dt/2 (and dt/4) and compare RMS lateral "
+        "accelerations, mean 1 s peaks, shock counts, surface torque, hook load, bit speed "
+        "range, stick-slip severity, stuck fraction and ROP (pass: < 5 % change per halving; "
+        "'noise': a larger change below 2 batch-means standard errors of the difference); the "
+        "window's largest lateral acceleration is shown, not judged. Each run also shows how "
+        "much its window's halves differ. The last output line is a JSON object.",
     )
     _add_case(conv)
     conv.add_argument(
@@ -218,6 +220,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="S",
         help="coarsest time step (s, whole ns; default: the case's solver.dt_s)",
+    )
+    conv.add_argument(
+        "--levels",
+        type=int,
+        choices=(2, 3),
+        default=3,
+        help="time steps to run: 2 = dt and dt/2, 3 = dt, dt/2 and dt/4 (default 3)",
     )
     _add_window_settle(conv)
     _add_setpoints(conv)
@@ -361,7 +370,8 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
     from drill_sim_ros.app.convergence import format_convergence, run_convergence
 
     case = _load(args.case)
-    dts = None if args.dt is None else (args.dt, args.dt / 2.0, args.dt / 4.0)
+    dt = float(case.solver.dt_ns) * 1e-9 if args.dt is None else args.dt
+    dts = tuple(dt / 2.0**k for k in range(args.levels))
     report = run_convergence(
         case,
         args.duration,

@@ -168,6 +168,11 @@ class FakeSimulation:
         self._omega_min = math.inf
         self._omega_max = -math.inf
         self._omega_sum = 0.0
+        self._interval_peak = 0.0
+
+    def take_interval_peaks_m_s2(self) -> tuple[float, ...]:
+        peak, self._interval_peak = self._interval_peak, 0.0
+        return (peak,) * len(self.telemetry_points)
 
     def reset_statistics(self) -> None:
         self.stat_resets.append(self.step_count)
@@ -188,6 +193,7 @@ class FakeSimulation:
         acc = np.array([0.1, 3.0 * math.sin(300 * t), 3.0 * math.cos(300 * t)])
         self._steps += 1
         self._sum_sq += acc * acc
+        self._interval_peak = max(self._interval_peak, math.hypot(acc[1], acc[2]))
         omega = self._omega()
         self._omega_min = min(self._omega_min, omega)
         self._omega_max = max(self._omega_max, omega)
@@ -656,6 +662,49 @@ def test_convergence_report(fake_sim: type[FakeSimulation]) -> None:
     assert data["nonconverged_steps"] == [0, 0, 0]  # FakeSimulation: always converged
     assert data["max_correction_ratio"] == [0.0, 0.0, 0.0]
     assert "0 steps not converged" in text
+
+
+def test_convergence_judges_changes_against_tolerance_floor_and_noise() -> None:
+    from drill_sim_ros.app.convergence import NOISE_SIGMAS, judge_change
+
+    # 4 % < 5 %: passes whatever the noise
+    v = judge_change("md1840.rms_lat_y_g", 0.96, 1.0, math.nan, math.nan)
+    assert v.passed and not v.within_noise and v.change_pct == pytest.approx(4.0)
+    # 10 % with standard errors 0.06 and 0.08: σ of the difference 0.1 (3-4-5), band 2σ = 20 %
+    v = judge_change("md1840.rms_lat_y_g", 0.9, 1.0, 0.06, 0.08)
+    assert NOISE_SIGMAS == 2.0
+    assert not v.passed and v.within_noise and v.noise_pct == pytest.approx(20.0)
+    # the same change with errors 0.024 and 0.032: band 8 %, the change is above it
+    v = judge_change("md1840.rms_lat_y_g", 0.9, 1.0, 0.024, 0.032)
+    assert not v.passed and not v.within_noise
+    # without errors a change above the tolerance fails
+    assert not judge_change("mean_rop_m_s", 0.9, 1.0, math.nan, math.nan).within_noise
+    # the window's single peak is shown, never judged
+    v = judge_change("md1840.peak_lat_g", 10.0, 30.0, math.nan, math.nan)
+    assert v.passed and not v.within_noise
+
+
+def test_convergence_batch_means_errors_in_closed_form() -> None:
+    from drill_sim_ros.app.convergence import batch_metrics
+    from drill_sim_ros.run.stationarity import WindowBatch
+
+    g = 9.80665
+    # four equal parts: RMS y of 1, 1, 1, 3 g (mean squares 1, 1, 1, 9: mean 3, sample
+    # variance 48 / 3 = 16 → SE of the mean square √(16/4) = 2, of the RMS 2 / (2√3));
+    # 1 s peaks 2, 4, 6, 8 g (mean 5, SE √(20/3/4) = 1.291); shocks above 5 g 0, 2, 0, 2
+    # (total 4, SE of the total 4 · √(4/3/4) = 2.309)
+    batches = [
+        WindowBatch(10.0, ((y * g, 0.0),), (peak * g,), (shocks, 0, 0))
+        for y, peak, shocks in ((1.0, 2.0, 0), (1.0, 4.0, 2), (1.0, 6.0, 0), (3.0, 8.0, 2))
+    ]
+    values, errors = batch_metrics(batches, ["p"])
+    assert values["p.peak_1s_lat_g"] == pytest.approx(5.0)
+    assert errors["p.peak_1s_lat_g"] == pytest.approx(math.sqrt(20.0 / 3.0 / 4.0))
+    assert errors["p.rms_lat_y_g"] == pytest.approx(2.0 / (2.0 * math.sqrt(3.0)))
+    assert errors["p.rms_lat_z_g"] == 0.0
+    assert errors["shocks_5g"] == pytest.approx(4.0 * math.sqrt(4.0 / 3.0 / 4.0))
+    assert errors["shocks_10g"] == 0.0
+    assert batch_metrics(batches[:1], ["p"]) == ({}, {})  # one part: no estimate
 
 
 def test_convergence_refuses_fractional_ns(fake_sim: type[FakeSimulation]) -> None:

@@ -4,15 +4,18 @@ nonlinear-force kernel against the dense node-frame formulation, and imbalance w
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
+import pytest
 import scipy.linalg as sl
 
 from drill_sim_ros.core.integrator import MechanicalState, NewmarkSolver
 from drill_sim_ros.core.model import HALF_BANDWIDTH, build_model
 from drill_sim_ros.core.simulation import Simulation
 from drill_sim_ros.core.string_forces import (
+    bending_measures,
     fresh_phase,
     imbalance_forcing,
     string_nonlinear_forces,
@@ -174,6 +177,8 @@ def test_chord_kernel_equals_dense_node_frame_formulation(physics_case) -> None:
             force,
             np.zeros(ne),
             np.zeros(ne),
+            np.zeros((ne, 2)),
+            False,
         )
         return force
 
@@ -191,6 +196,90 @@ def test_chord_kernel_equals_dense_node_frame_formulation(physics_case) -> None:
     untwisted = q.copy()
     untwisted[PHI::6] = 0.0
     assert rel(kernel(untwisted, v, reference, False), dense(untwisted, v, reference)[0]) < 1e-9
+
+
+def test_axial_and_torque_couplings_are_the_gradient_of_their_energy(physics_case) -> None:
+    """With the reactions the string's geometric couplings are conservative: the force is
+    −∇U with U = Σ_e [ΔN_e (β_e − β₀,e) + T_e (τ_e − τ₀,e)], ΔN = row_N·q − N_ref,
+    T = row_T·q, β = ½ q_eᵀ K_G,e q_e, τ = ½ q_eᵀ K_T,e q_e (the Green strain's u'·½ v'²
+    term and its torque counterpart; docs/model.md §3). Without the reactions the axial side
+    never pays for the lateral work, and the closed work of a cycle is not zero.
+
+    Reference: central differences of U along random directions (h = 1e-6 of q's scale;
+    truncation O(h²)), expected equal to 1e-6 relative; the work of the non-reciprocal force
+    around a closed loop q0 → q0 + h a → q0 + h a + h b → q0 + h b → q0 is O(h²) ≠ 0, that of
+    the conservative one vanishes to O(h³). Same 3-D well as the dense-formulation test.
+    """
+    survey = {
+        "type": "build_and_turn",
+        "kop_md_m": 50.0,
+        "build_rate_deg_per_30m": 10.0,
+        "final_inclination_deg": 80.0,
+        "azimuth_start_deg": 10.0,
+        "azimuth_end_deg": 60.0,
+        "td_md_m": 400.0,
+        "station_spacing_m": 30.0,
+    }
+    model = build_model(physics_case(400.0, 5.0, survey=survey))
+    n, ne = model.n_dofs, model.n_elements
+    rng = np.random.default_rng(11)
+    q0 = 1e-2 * rng.standard_normal(n)
+    q0[U::6] *= 10.0
+    q = q0 + 1e-3 * rng.standard_normal(n)
+    n_ref = np.einsum(
+        "ek,ek->e", model.axial_force_row, q0[6 * np.arange(ne)[:, None] + np.arange(12)]
+    )
+    reference = np.zeros((ne, 2))
+    bending_measures(
+        model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4, q0, reference
+    )
+    idx = 6 * np.arange(ne)[:, None] + np.arange(12)[None, :]
+    zeros = np.zeros(n)
+
+    def energy(x: np.ndarray) -> float:
+        xe = x[idx]
+        tension = np.einsum("ek,ek->e", model.axial_force_row, xe)
+        torque = np.einsum("ek,ek->e", model.torque_row, xe)
+        beta = 0.5 * np.einsum("ei,eij,ej->e", xe, model.geometric_axial, xe)
+        tau = 0.5 * np.einsum("ei,eij,ej->e", xe, model.geometric_torque, xe)
+        return float(
+            np.sum((tension - n_ref) * (beta - reference[:, 0]) + torque * (tau - reference[:, 1]))
+        )
+
+    def force(x: np.ndarray, reactions: bool) -> np.ndarray:
+        out = np.zeros(n)
+        string_nonlinear_forces(
+            x, zeros, zeros, model.axial_force_row, model.torque_row, n_ref,
+            model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
+            model.polar_inertia_kg_m, np.zeros(model.n_nodes), fresh_phase(model.n_nodes),
+            False, out, np.zeros(ne), np.zeros(ne), reference, reactions,
+        )  # fmt: skip
+        return out
+
+    # the measures at the reference state are the reference: no force there but ΔN K_G q0
+    at_reference = force(q0, True) - force(q0, False)
+    assert np.abs(at_reference).max() < 1e-9 * np.abs(force(q0, False)).max()
+    f = force(q, True)
+    h = 1e-6
+    for _ in range(3):
+        d = rng.standard_normal(n)
+        d /= np.linalg.norm(d)
+        slope = (energy(q + h * d) - energy(q - h * d)) / (2.0 * h)
+        assert -f @ d == pytest.approx(slope, rel=1e-6, abs=1e-9 * np.abs(f).max())
+
+    def loop_work(reactions: bool, a: np.ndarray, b: np.ndarray, step: float) -> float:
+        corners = [q, q + step * a, q + step * (a + b), q + step * b, q]
+        work = 0.0
+        for x0, x1 in itertools.pairwise(corners):
+            mid = 0.5 * (x0 + x1)  # midpoint rule: exact for the quadratic part
+            work += force(mid, reactions) @ (x1 - x0)
+        return work
+
+    a, b = rng.standard_normal(n), rng.standard_normal(n)
+    a[U::6] *= 10.0  # move the axial DOFs: the one-way coupling lives there
+    scale = abs(loop_work(False, a, b, 1e-3))
+    assert scale > 0.0
+    assert abs(loop_work(True, a, b, 1e-3)) < 1e-3 * scale
 
 
 def test_imbalance_forcing_is_centrifugal_force_in_node_frame(physics_case) -> None:
@@ -228,6 +317,8 @@ def test_imbalance_forcing_is_centrifugal_force_in_node_frame(physics_case) -> N
         force,
         np.zeros(ne),
         np.zeros(ne),
+        np.zeros((ne, 2)),
+        False,
     )
     me = model.mesh.sections[0].steel_mass_per_length_kg_m * ecc * np.full(model.n_nodes, 5.0)
     me[[0, -1]] *= 0.5

@@ -155,3 +155,31 @@ def test_soft_string_side_force_in_a_build_with_gravity(physics_case, stations) 
     assert np.all(expected > 0.0)
     assert np.all(sol.q.reshape(-1, 6)[nodes, V] > 0.0)
     np.testing.assert_allclose(sol.contact_force_n[nodes], expected, rtol=0.01)
+
+
+def test_default_spans_do_not_buckle_between_nodes() -> None:
+    """Every element of the default case below the kick-off — the deviated part, which carries
+    the WOB in compression — has a pinned Euler load π²EI/L² above the autodriller's WOB limit
+    ``hoist.max_wob_n`` (docs/model.md §2): wall contact acts at the nodes only, so a span that
+    buckled between them would bow through the wall. Closed form: Euler's pinned column.
+    The vertical drill pipe above the kick-off (10 m, 60 kN) hangs in tension.
+    """
+    from drill_sim_ros.core.case import load_case
+    from drill_sim_ros.core.mesh import build_mesh
+
+    case = load_case(None)
+    mesh = build_mesh(case)
+    inclination, _ = case.well.survey.inclination_azimuth_rad(mesh.node_md_m[:-1])
+    limit_n = float(case.hoist.max_wob_n)
+    lengths = np.diff(mesh.node_md_m)
+    weakest = np.inf
+    for e, length in enumerate(lengths):
+        if inclination[e] < np.radians(1.0):  # vertical: the mesh's vertical_limit_deg
+            continue
+        sec = mesh.sections[int(mesh.element_section[e])]
+        euler_n = np.pi**2 * sec.youngs_modulus_pa * sec.inertia_m4 / length**2
+        weakest = min(weakest, euler_n / limit_n)
+    assert weakest > 1.0, weakest  # 10 m collars: 207 kN / 200 kN
+    # the paper's 10 m HWDP joint would not: 88 kN
+    hwdp = next(s for s, n in zip(mesh.sections, mesh.section_names, strict=True) if n == "hwdp")
+    assert np.pi**2 * hwdp.youngs_modulus_pa * hwdp.inertia_m4 / 10.0**2 < 0.5 * limit_n

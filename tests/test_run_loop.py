@@ -107,6 +107,7 @@ class StepSim:
             k = self.step_count
             self._n += 1
             self._sum_sq += self.lateral(k) ** 2
+            self._interval_peak = max(self._interval_peak, abs(self.lateral(k)))
             w = self.omega(k)
             self._w_sum += w
             self._w_min, self._w_max = min(self._w_min, w), max(self._w_max, w)
@@ -121,6 +122,11 @@ class StepSim:
         self._n, self._sum_sq, self._w_sum = 0, 0.0, 0.0
         self._w_min, self._w_max = math.inf, -math.inf
         self._nc, self._ratio = 0, 0.0
+        self._interval_peak = 0.0
+
+    def take_interval_peaks_m_s2(self) -> tuple[float, ...]:
+        peak, self._interval_peak = self._interval_peak, 0.0
+        return (peak,) * len(self.points)
 
     def reset(self) -> None:
         self.step_count = 0
@@ -349,6 +355,27 @@ def test_blocks_merge_beyond_the_limit_and_the_split_stays_near_the_middle() -> 
     rms = {m.name: m for m in result.metrics}["rms_lateral_g@p1"]
     assert rms.first == pytest.approx(1.0 / G, rel=0.01)
     assert rms.second == pytest.approx(3.0 / G, rel=0.01)
+
+
+def test_window_batches_hold_exact_rms_and_whole_interval_peaks() -> None:
+    # lateral acceleration k / 1000 m/s² after step k; window steps 200..3200 (3 s at 1 ms)
+    sim = StepSim(lambda k: k / 1000.0)
+    run = RunLoop(sim, settle_step=200, stop_after_steps=3200)
+    run.advance()
+    batches = run.window_batches(3)
+    assert [b.duration_s for b in batches] == pytest.approx([1.0, 1.0, 1.0])
+    for b, (first, last) in zip(batches, ((201, 1200), (1201, 2200), (2201, 3200)), strict=True):
+        # RMS of a ramp over steps first..last, summed exactly
+        mean_sq = sum((k / 1000.0) ** 2 for k in range(first, last + 1)) / (last - first + 1)
+        assert b.rms_lateral_m_s2[0][0] == pytest.approx(math.sqrt(mean_sq), rel=1e-12)
+        assert b.rms_lateral_m_s2[0][1] == 0.0  # the stand-in's z is zero
+        assert b.shocks == (0,)
+    # peaks are taken at steps 1000, 2000, 3000 (1 s); the first covers 200..1000 only and is
+    # left out; the one at 2000 (peak 2.0) falls in the second part, 3000 (3.0) in the third
+    assert math.isnan(batches[0].mean_interval_peak_m_s2[0])
+    assert batches[1].mean_interval_peak_m_s2[0] == pytest.approx(2.0)
+    assert batches[2].mean_interval_peak_m_s2[0] == pytest.approx(3.0)
+    assert run.window_batches(1) == ()  # one part is no batch-means estimate
 
 
 # ------------------------------------------------------------------------------ diagnostics

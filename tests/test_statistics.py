@@ -42,3 +42,27 @@ def test_unconverged_steps_and_largest_correction_ratio_of_the_window() -> None:
         0.0,
         0.4,
     )
+
+
+def test_interval_peaks_are_taken_and_cleared_while_the_window_peak_stays() -> None:
+    acc = StatisticsAccumulator(("p",), (10.0,), 1e-4)
+    n = 6 * 2
+    zeros = np.zeros(n)
+
+    def add(a_y: float, a_z: float) -> None:
+        a = np.zeros(n)
+        a[6 + 1], a[6 + 2] = a_y, a_z  # the point is node 1: its lateral y, z DOFs
+        acc.add_state(
+            zeros, zeros, a, np.zeros(2), np.array([1], dtype=np.int64),
+            td_torque_n_m=0.0, hook_load_n=0.0, surface_wob_n=0.0, wob_n=0.0, tob_n_m=0.0,
+            rop_m_s=0.0, bit_omega_rad_s=1.0, on_bottom=True, stuck=False,
+            near_bit_axial_velocity_m_s=0.0,
+        )  # fmt: skip
+
+    add(3.0, 4.0)  # resultant 5 (3-4-5 triangle)
+    add(0.0, 1.0)
+    assert acc.take_interval_peaks() == (5.0,)
+    add(0.6, 0.8)  # resultant 1
+    assert acc.take_interval_peaks() == (1.0,)  # the new interval forgot the 5
+    assert acc.take_interval_peaks() == (0.0,)  # nothing since
+    assert acc.result().points[0].peak_lateral_acceleration_m_s2 == 5.0  # the window's stays

@@ -5,19 +5,28 @@ with :func:`~drill_sim_ros.app.headless.run_headless` (no bag), over the same du
 statistics window (reset at ``settle_s``, same rule as ``drill-sim simulate``), and compares
 between successive refinements:
 
-* RMS lateral acceleration y and z and the peak lateral acceleration at each telemetry
-  point (g), the lateral shock counts above each threshold (all points together),
+* RMS lateral acceleration y and z at each telemetry point, the mean of its whole 1 s
+  intervals' peak resultant lateral acceleration (a vibration sub's per-second burst peak) and
+  the window's single largest value (g; shown, not judged: an extreme value), the lateral
+  shock counts above each threshold (all points together),
 * mean surface torque (N·m), mean hook load (N),
 * bit speed range max − min (rad/s), stick-slip severity, stuck fraction, mean ROP (m/s).
 
 Each run also reports how much the two halves of its own window differ (the stationarity
-check's metrics): the sampling noise a change between time steps is to be read against.
+check's metrics), and each lateral metric its **batch-means standard error**: the window cut
+into :data:`BATCHES` equal parts, the spread of the parts' values over √parts. That is the
+sampling noise of a chaotic run (wall impacts and stick-slip come in bursts) against which a
+change between time steps is read.
 
 The relative change of a refinement is ``|fine − coarse| / |fine|`` in %, the finer run being
 the better estimate. A refinement "passes" for a metric when the change is below
 :data:`TOLERANCE_PCT` (5 %) **or** the absolute change is below that metric's noise floor
 (:data:`ABSOLUTE_FLOORS`), so that near-zero indicators (e.g. a bit-speed range of a few mrad/s
-without stick-slip) do not fail on meaningless relative changes.
+without stick-slip) do not fail on meaningless relative changes. A change that fails that test
+but is smaller than :data:`NOISE_SIGMAS` standard errors of the difference (the two runs'
+errors combined) is marked ``noise``: no discretisation effect can be told from the sampling
+noise at this window length — a longer window decides it. The verdict says which: converged
+(every metric below the tolerance), converged within sampling noise, or not converged.
 
 Every dt must be a whole number of nanoseconds (the simulation clock is integer ns); others are
 refused with :class:`CaseError`.
@@ -35,21 +44,28 @@ from drill_sim_ros.app.headless import run_headless
 from drill_sim_ros.app.provenance import source_revision
 from drill_sim_ros.core.case import override_case
 from drill_sim_ros.core.errors import CaseError, SolverDivergedError
-from drill_sim_ros.core.statistics import RunStatistics
+from drill_sim_ros.core.statistics import SHOCK_THRESHOLDS_G, RunStatistics
 from drill_sim_ros.core.units import acceleration_g, dt_to_ns
 from drill_sim_ros.run.events import default_settle_s
 
 if TYPE_CHECKING:
     from drill_sim_ros.core.case import Case
+    from drill_sim_ros.run.stationarity import WindowBatch
 
 
 __all__ = [
     "ABSOLUTE_FLOORS",
+    "BATCHES",
+    "INFO_SUFFIXES",
+    "NOISE_SIGMAS",
     "TOLERANCE_PCT",
+    "ChangeVerdict",
     "ConvergenceReport",
+    "batch_metrics",
     "case_with_dt",
     "checked_dt_ns",
     "format_convergence",
+    "judge_change",
     "metrics_from_statistics",
     "relative_change_pct",
     "run_convergence",
@@ -70,6 +86,19 @@ ABSOLUTE_FLOORS: dict[str, float] = {
     "mean_rop_m_s": 1e-6,
 }
 """Absolute changes below these count as converged, by metric kind (units of the metric)."""
+
+BATCHES = 20
+"""Equal parts each run's statistics window is cut into for the batch-means standard errors
+(19 degrees of freedom; at a 400 s window, 20 s parts: several stick-slip periods and impact
+bursts each, so the parts are nearly independent)."""
+
+NOISE_SIGMAS = 2.0
+"""A change below this many standard errors of the difference is within sampling noise."""
+
+INFO_SUFFIXES = (".peak_lat_g",)
+"""Metrics shown but not judged: the window's single largest lateral acceleration is an
+extreme value of the impact process, not a statistic that settles with the window's length;
+its judged counterpart is the mean 1 s peak (``.peak_1s_lat_g``)."""
 
 
 def checked_dt_ns(dt_s: float) -> int:
@@ -147,11 +176,65 @@ def metrics_from_statistics(stats: RunStatistics) -> dict[str, float]:
     return out
 
 
+def batch_metrics(
+    batches: Sequence[WindowBatch], point_names: Sequence[str]
+) -> tuple[dict[str, float], dict[str, float]]:
+    """Values and batch-means standard errors of the lateral metrics of one window.
+
+    Args:
+        batches: the window's equal parts (``RunSummary.batches``).
+        point_names: telemetry point names, in case order.
+
+    Returns:
+        ``(values, errors)``: ``values`` holds ``<point>.peak_1s_lat_g``, the mean of the
+        window's whole 1 s intervals' peaks (g); ``errors`` the standard error (same unit) of
+        ``<point>.rms_lat_y_g``, ``<point>.rms_lat_z_g``, ``<point>.peak_1s_lat_g`` and
+        ``shocks_<T>g``. Empty with fewer than two parts.
+    """
+    values: dict[str, float] = {}
+    errors: dict[str, float] = {}
+    n = len(batches)
+    if n < 2:
+        return values, errors
+    weights = [b.duration_s for b in batches]
+
+    def mean_and_error(xs: Sequence[float], ws: Sequence[float]) -> tuple[float, float]:
+        w_sum = sum(ws)
+        mean = sum(w * x for w, x in zip(ws, xs, strict=True)) / w_sum
+        m = len(xs)
+        if m < 2:
+            return mean, math.nan
+        var = sum((x - mean) ** 2 for x in xs) / (m - 1)
+        return mean, math.sqrt(var / m)
+
+    for k, name in enumerate(point_names):
+        for axis, label in ((0, "y"), (1, "z")):
+            ms = [acceleration_g(b.rms_lateral_m_s2[k][axis]) ** 2 for b in batches]
+            mean_sq, se_sq = mean_and_error(ms, weights)
+            rms = math.sqrt(mean_sq)
+            errors[f"{name}.rms_lat_{label}_g"] = se_sq / (2.0 * rms) if rms > 0 else 0.0
+        peaks = [
+            (acceleration_g(b.mean_interval_peak_m_s2[k]), b.duration_s)
+            for b in batches
+            if math.isfinite(b.mean_interval_peak_m_s2[k])
+        ]
+        if peaks:
+            mean, se = mean_and_error([p for p, _ in peaks], [w for _, w in peaks])
+            values[f"{name}.peak_1s_lat_g"] = mean
+            errors[f"{name}.peak_1s_lat_g"] = se
+    for j, threshold in enumerate(SHOCK_THRESHOLDS_G):
+        counts = [float(b.shocks[j]) for b in batches if j < len(b.shocks)]
+        if len(counts) == n:
+            _, se = mean_and_error(counts, [1.0] * n)
+            errors[f"shocks_{threshold:g}g"] = se * n  # the window's count is n × the mean
+    return values, errors
+
+
 def _floor(metric: str) -> float:
     """Absolute noise floor of a metric name (see :data:`ABSOLUTE_FLOORS`)."""
     if metric.endswith(("rms_lat_y_g", "rms_lat_z_g")):
         return ABSOLUTE_FLOORS["rms_lat_g"]
-    if metric.endswith("peak_lat_g"):
+    if metric.endswith(("peak_lat_g", "peak_1s_lat_g")):
         return ABSOLUTE_FLOORS["peak_lat_g"]
     if metric.startswith("shocks_"):
         return ABSOLUTE_FLOORS["shocks"]
@@ -206,6 +289,13 @@ class ConvergenceReport:
             half of its own window (the stationarity check's metrics): the sampling noise of
             a chaotic run, against which a change between time steps is read; empty for a
             diverged run or a window too short to split.
+        errors: ``errors[i][j]`` = batch-means standard error of metric ``j`` at ``dts_s[i]``
+            (its unit; ``nan`` where the metric has none).
+        noise_pct: ``noise_pct[k][j]`` = :data:`NOISE_SIGMAS` standard errors of the change of
+            refinement ``k`` (both runs' errors combined), relative to the finer value (%).
+        within_noise: ``within_noise[k][j]``: the change failed the tolerance but is below
+            ``noise_pct`` (no discretisation effect can be told from the sampling noise).
+        info: ``info[j]``: metric ``j`` is shown, not judged (:data:`INFO_SUFFIXES`).
     """
 
     case_name: str
@@ -223,6 +313,10 @@ class ConvergenceReport:
     nonconverged_fraction: tuple[float, ...] = ()
     window_halves_pct: tuple[tuple[tuple[str, float], ...], ...] = ()
     max_correction_ratio: tuple[float, ...] = ()
+    errors: tuple[tuple[float, ...], ...] = ()
+    noise_pct: tuple[tuple[float, ...], ...] = ()
+    within_noise: tuple[tuple[bool, ...], ...] = ()
+    info: tuple[bool, ...] = ()
 
     @property
     def refinement_passed(self) -> tuple[bool, ...]:
@@ -233,6 +327,19 @@ class ConvergenceReport:
     def converged(self) -> bool:
         """Every refinement passed for every metric (and no run diverged)."""
         return bool(self.passed) and all(self.refinement_passed)
+
+    @property
+    def converged_within_noise(self) -> bool:
+        """Every metric of every refinement passed or changed by less than its noise."""
+        if not self.passed:
+            return False
+        if not self.within_noise:
+            return self.converged
+        return all(
+            p or w
+            for row_p, row_w in zip(self.passed, self.within_noise, strict=True)
+            for p, w in zip(row_p, row_w, strict=True)
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-safe dict (nan / inf → ``None``)."""
@@ -259,7 +366,18 @@ class ConvergenceReport:
             "nonconverged_fraction": [clean(f) for f in self.nonconverged_fraction],
             "max_correction_ratio": [clean(r) for r in self.max_correction_ratio],
             "window_halves_pct": [{m: clean(c) for m, c in run} for run in self.window_halves_pct],
+            "errors": {
+                m: [clean(row[j]) for row in self.errors] for j, m in enumerate(self.metrics)
+            },
+            "noise_pct": {
+                m: [clean(row[j]) for row in self.noise_pct] for j, m in enumerate(self.metrics)
+            },
+            "within_noise": {
+                m: [row[j] for row in self.within_noise] for j, m in enumerate(self.metrics)
+            },
+            "info": [m for m, i in zip(self.metrics, self.info, strict=True) if i],
             "converged": self.converged,
+            "converged_within_noise": self.converged_within_noise,
         }
 
 
@@ -316,6 +434,7 @@ def run_convergence(
     fractions: list[float] = []
     ratios: list[float] = []
     halves: list[tuple[tuple[str, float], ...]] = []
+    run_errors: list[dict[str, float]] = []
     for dt_ns in dts_ns:
         run_case = case_with_dt(case, dt_ns * 1e-9)
         try:
@@ -327,8 +446,10 @@ def run_convergence(
                 bag_path=None,
                 progress=progress,
                 settle_s=settle_s,
+                batches=BATCHES,
             )
         except SolverDivergedError as err:
+            run_errors.append({})
             all_metrics.append(None)
             walls.append(math.nan)
             diverged.append(str(err))
@@ -337,7 +458,11 @@ def run_convergence(
             ratios.append(math.nan)
             halves.append(())
             continue
-        all_metrics.append(metrics_from_statistics(summary.statistics))
+        metrics = metrics_from_statistics(summary.statistics)
+        point_names = [p.name for p in summary.statistics.points]
+        batch_values, batch_errors = batch_metrics(summary.batches, point_names)
+        all_metrics.append(_with_batch_values(metrics, batch_values, point_names))
+        run_errors.append(batch_errors)
         unconverged.append(summary.statistics.nonconverged_steps)
         fractions.append(summary.statistics.nonconverged_fraction)
         ratios.append(summary.statistics.max_correction_ratio)
@@ -356,21 +481,29 @@ def run_convergence(
     values = tuple(
         tuple(math.nan if m is None else m.get(n, math.nan) for n in names) for m in all_metrics
     )
+    errors = tuple(tuple(e.get(n, math.nan) for n in names) for e in run_errors)
+    info = tuple(n.endswith(INFO_SUFFIXES) for n in names)
     changes: list[tuple[float, ...]] = []
     passed: list[tuple[bool, ...]] = []
+    noise: list[tuple[float, ...]] = []
+    in_noise: list[tuple[bool, ...]] = []
     for k in range(len(values) - 1):
         row_c: list[float] = []
         row_p: list[bool] = []
+        row_n: list[float] = []
+        row_w: list[bool] = []
         for j, name in enumerate(names):
-            a, b = values[k][j], values[k + 1][j]
-            pct = relative_change_pct(a, b)
-            ok = math.isfinite(pct) and pct < TOLERANCE_PCT
-            if not ok and math.isfinite(a) and math.isfinite(b):
-                ok = abs(b - a) < _floor(name)
-            row_c.append(pct)
-            row_p.append(bool(ok))
+            verdict = judge_change(
+                name, values[k][j], values[k + 1][j], errors[k][j], errors[k + 1][j]
+            )
+            row_c.append(verdict.change_pct)
+            row_p.append(verdict.passed)
+            row_n.append(verdict.noise_pct)
+            row_w.append(verdict.within_noise)
         changes.append(tuple(row_c))
         passed.append(tuple(row_p))
+        noise.append(tuple(row_n))
+        in_noise.append(tuple(row_w))
     return ConvergenceReport(
         case_name=str(case.name),
         duration_s=float(duration_s),
@@ -386,7 +519,70 @@ def run_convergence(
         nonconverged_fraction=tuple(fractions),
         max_correction_ratio=tuple(ratios),
         window_halves_pct=tuple(halves),
+        errors=errors,
+        noise_pct=tuple(noise),
+        within_noise=tuple(in_noise),
+        info=info,
     )
+
+
+@dataclass(frozen=True, slots=True)
+class ChangeVerdict:
+    """One metric between two time steps.
+
+    Attributes:
+        change_pct: :func:`relative_change_pct` (%).
+        passed: below the tolerance or the metric's absolute floor (always, for a metric
+            that is shown, not judged).
+        noise_pct: :data:`NOISE_SIGMAS` standard errors of the difference relative to the
+            finer value (%); ``nan`` without errors.
+        within_noise: not passed, but the change is below ``noise_pct``.
+    """
+
+    change_pct: float
+    passed: bool
+    noise_pct: float
+    within_noise: bool
+
+
+def judge_change(
+    name: str, coarse: float, fine: float, coarse_error: float, fine_error: float
+) -> ChangeVerdict:
+    """Judge one metric's change between a time step and the next finer one.
+
+    Args:
+        name: the metric's name (its kind picks the absolute floor; :data:`INFO_SUFFIXES`
+            are not judged).
+        coarse: value at the larger dt (metric's unit).
+        fine: value at the smaller dt.
+        coarse_error: batch-means standard error of ``coarse`` (``nan`` when none).
+        fine_error: the same of ``fine``.
+
+    Returns:
+        The :class:`ChangeVerdict`.
+    """
+    pct = relative_change_pct(coarse, fine)
+    ok = math.isfinite(pct) and pct < TOLERANCE_PCT
+    if not ok and math.isfinite(coarse) and math.isfinite(fine):
+        ok = abs(fine - coarse) < _floor(name)
+    sigma = math.hypot(coarse_error, fine_error)
+    band = 100.0 * NOISE_SIGMAS * sigma / abs(fine) if fine != 0.0 else math.nan
+    info = name.endswith(INFO_SUFFIXES)
+    noisy = not ok and not info and math.isfinite(band) and pct < band
+    return ChangeVerdict(pct, bool(ok or info), band, bool(noisy))
+
+
+def _with_batch_values(
+    metrics: dict[str, float], batch_values: dict[str, float], point_names: Sequence[str]
+) -> dict[str, float]:
+    """The run's metrics with each point's mean 1 s peak after its window peak."""
+    out: dict[str, float] = {}
+    for name, value in metrics.items():
+        out[name] = value
+        point = name.removesuffix(".peak_lat_g")
+        if point != name and point in point_names:
+            out[f"{point}.peak_1s_lat_g"] = batch_values.get(f"{point}.peak_1s_lat_g", math.nan)
+    return out
 
 
 def _cell(v: float, spec: str = ".5g") -> str:
@@ -434,21 +630,43 @@ def format_convergence(report: ConvergenceReport) -> str:
     ]
     width = max([len("metric"), *(len(m) for m in report.metrics)])
     head = f"  {'metric':<{width}}" + "".join(f"{h:>14}" for h in dt_heads)
-    head += "".join(f"{h:>18}" for h in ch_heads)
+    head += "".join(f"{h:>26}" for h in ch_heads)
     lines.append(head)
     for j, name in enumerate(report.metrics):
         row = f"  {name:<{width}}" + "".join(f"{_cell(v[j]):>14}" for v in report.values)
         for k in range(len(report.changes_pct)):
             pct = report.changes_pct[k][j]
-            mark = "ok" if report.passed[k][j] else "FAIL"
-            row += f"{_cell(pct, '.3g') + ' ' + mark:>18}"
+            band = report.noise_pct[k][j] if report.noise_pct else math.nan
+            if report.info and report.info[j]:
+                mark = "info"
+            elif report.passed[k][j]:
+                mark = "ok"
+            elif report.within_noise and report.within_noise[k][j]:
+                mark = "noise"
+            else:
+                mark = "FAIL"
+            noise = f" (±{_cell(band, '.2g')})" if math.isfinite(band) else ""
+            row += f"{_cell(pct, '.3g') + noise + ' ' + mark:>26}"
         lines.append(row)
-    verdict = "CONVERGED" if report.converged else "NOT CONVERGED"
-    per = ", ".join(
-        f"{a * 1e6:g}->{b * 1e6:g} us {'ok' if ok else 'FAIL'}"
-        for a, b, ok in zip(
-            report.dts_s[:-1], report.dts_s[1:], report.refinement_passed, strict=True
+    if report.converged:
+        verdict = "CONVERGED"
+    elif report.converged_within_noise:
+        count = sum(sum(row) for row in report.within_noise)
+        verdict = (
+            f"CONVERGED WITHIN SAMPLING NOISE ({count} changes above {report.tolerance_pct:g} % "
+            f"but below {NOISE_SIGMAS:g} standard errors of the difference, shown as ±)"
         )
+    else:
+        verdict = "NOT CONVERGED"
+    marks = []
+    for k, ok in enumerate(report.refinement_passed):
+        noisy = bool(report.within_noise) and all(
+            p or w for p, w in zip(report.passed[k], report.within_noise[k], strict=True)
+        )
+        marks.append("ok" if ok else "noise" if noisy else "FAIL")
+    per = ", ".join(
+        f"{a * 1e6:g}->{b * 1e6:g} us {mark}"
+        for a, b, mark in zip(report.dts_s[:-1], report.dts_s[1:], marks, strict=True)
     )
     lines.append(f"{verdict} ({per})")
     lines.append(json.dumps(report.to_dict(), allow_nan=False))

@@ -167,6 +167,7 @@ def run_headless(
     progress: bool = True,
     settle_s: float | None = None,
     compression: bool = False,
+    batches: int = 0,
 ) -> RunSummary:
     """Run a case without ROS, as fast as the solver allows, optionally recording a bag.
 
@@ -183,6 +184,8 @@ def run_headless(
         settle_s: sim time after which statistics are collected (s); ``None`` uses
             :func:`~drill_sim_ros.run.events.default_settle_s`. 0 keeps the whole run.
         compression: compress the bag chunks (zstd).
+        batches: cut the statistics window into this many equal parts in the summary
+            (``RunSummary.batches``, for batch-means standard errors); 0 = none.
 
     Returns:
         The :class:`RunSummary` of the completed run.
@@ -245,6 +248,7 @@ def run_headless(
             stop_detail=detail,
             bag_path=None if bag_path is None else str(bag_path),
             setup_time_s=setup_time_s,
+            batches=batches,
         )
 
     try:

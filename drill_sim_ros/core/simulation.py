@@ -166,7 +166,7 @@ class Simulation:
         )
         self._loop = RigLoop(
             self.solver,
-            string_arrays(model, reference_tension),
+            string_arrays(model, reference_tension, self.static.q),
             # Wall stick springs scale with each node's inertia term of the iteration matrix.
             contact_arrays(
                 model.clearance_m,
@@ -502,6 +502,11 @@ class Simulation:
     def reset_statistics(self) -> None:
         """Start a new statistics window now."""
         self._stats.reset()
+
+    def take_interval_peaks_m_s2(self) -> tuple[float, ...]:
+        """Largest resultant lateral acceleration per telemetry point since the last call or
+        the last :meth:`reset_statistics` (m/s², case order), and start a new interval."""
+        return self._stats.take_interval_peaks()
 
     def sample(self) -> TelemetrySample:
         """Snapshot of the current state for publishing."""

@@ -79,6 +79,9 @@ class StatisticsArrays(NamedTuple):
         thresholds: lateral shock thresholds (m/s²).
         sum_sq: Σ a² per point and direction (axial, y, z) (n_p, 3).
         peak_lateral: largest resultant lateral acceleration per point (m/s²).
+        interval_peak_lateral: the same since the last
+            :meth:`StatisticsAccumulator.take_interval_peaks` (m/s²): a vibration sub's
+            per-interval peak, which the statistics window's blocks keep.
         above: whether each point was above each threshold at the last step (n_p, n_t).
         shocks: upward threshold crossings (n_p, n_t).
         max_contact_force: largest normal force per point (N).
@@ -92,6 +95,7 @@ class StatisticsArrays(NamedTuple):
     thresholds: FloatArray
     sum_sq: FloatArray
     peak_lateral: FloatArray
+    interval_peak_lateral: FloatArray
     above: BoolArray
     shocks: IntArray
     max_contact_force: FloatArray
@@ -159,6 +163,7 @@ def accumulate_step(
     thresholds = acc.thresholds
     sum_sq = acc.sum_sq
     peak = acc.peak_lateral
+    interval_peak = acc.interval_peak_lateral
     above = acc.above
     shocks = acc.shocks
     max_fc = acc.max_contact_force
@@ -186,6 +191,8 @@ def accumulate_step(
         lat = math.sqrt(a[b + 1] ** 2 + a[b + 2] ** 2)
         if lat > peak[k]:
             peak[k] = lat
+        if lat > interval_peak[k]:
+            interval_peak[k] = lat
         for j in range(thresholds.size):
             now = lat > thresholds[j]
             if now and not above[k, j]:
@@ -370,6 +377,7 @@ class StatisticsAccumulator:
             thresholds=np.asarray(SHOCK_THRESHOLDS_G) * G_M_S2,
             sum_sq=np.zeros((n, 3)),
             peak_lateral=np.zeros(n),
+            interval_peak_lateral=np.zeros(n),
             above=np.zeros(shape, dtype=np.bool_),
             shocks=np.zeros(shape, dtype=np.int64),
             max_contact_force=np.zeros(n),
@@ -387,8 +395,8 @@ class StatisticsAccumulator:
         """Start a new window (the arrays are cleared in place, never replaced)."""
         arrays = self.arrays
         for values in (
-            arrays.sum_sq, arrays.peak_lateral, arrays.above, arrays.shocks,
-            arrays.max_contact_force, arrays.contact_steps, arrays.sectors,
+            arrays.sum_sq, arrays.peak_lateral, arrays.interval_peak_lateral, arrays.above,
+            arrays.shocks, arrays.max_contact_force, arrays.contact_steps, arrays.sectors,
             arrays.backward_steps, arrays.sums,
         ):  # fmt: skip
             values[...] = 0
@@ -396,6 +404,14 @@ class StatisticsAccumulator:
         arrays.sums[S_OMEGA_MIN] = math.inf
         arrays.sums[S_OMEGA_MAX] = -math.inf
         self.refactorizations = 0
+
+    def take_interval_peaks(self) -> tuple[float, ...]:
+        """The largest resultant lateral acceleration per point since the last call or reset
+        (m/s²), and start a new interval."""
+        peaks = self.arrays.interval_peak_lateral
+        out = tuple(float(x) for x in peaks)
+        peaks[:] = 0.0
+        return out
 
     @property
     def nonconverged_steps(self) -> int:

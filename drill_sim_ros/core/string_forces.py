@@ -22,6 +22,7 @@ __all__ = [
     "PHASE_MAX_ROTATION_RAD",
     "PHASE_RESYNC_ROTATIONS",
     "StringArrays",
+    "bending_measures",
     "fresh_phase",
     "imbalance_forcing",
     "model_string_forces",
@@ -125,6 +126,78 @@ def _chord_plane_dofs(
     return pa_t, pa_r, pb_t, pb_r, va_t, va_r, vb_t, vb_r
 
 
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _bending_measures(
+    kg: FloatArray,
+    kt: FloatArray,
+    pa0: float,
+    pa1: float,
+    pa2: float,
+    pa3: float,
+    pb0: float,
+    pb1: float,
+    pb2: float,
+    pb3: float,
+) -> tuple[float, float]:  # pragma: no cover
+    """The element's two bending measures whose products with N and T are the coupling
+    energies: ½ (p_aᵀ K_G p_a + (S p_b)ᵀ K_G (S p_b)) (m) and p_aᵀ K_T p_b (-).
+
+    Args:
+        kg: unit geometric stiffness of the v–θz plane (4, 4), symmetric.
+        kt: unit torque coupling (4, 4), v–θz rows × w–θy columns.
+        pa0, pa1, pa2, pa3: chord-frame (v1, θz1, v2, θz2).
+        pb0, pb1, pb2, pb3: chord-frame (w1, θy1, w2, θy2).
+    """
+    sb1 = -pb1
+    sb3 = -pb3
+    quad = (
+        kg[0, 0] * (pa0 * pa0 + pb0 * pb0)
+        + kg[1, 1] * (pa1 * pa1 + sb1 * sb1)
+        + kg[2, 2] * (pa2 * pa2 + pb2 * pb2)
+        + kg[3, 3] * (pa3 * pa3 + sb3 * sb3)
+        + 2.0 * kg[0, 1] * (pa0 * pa1 + pb0 * sb1)
+        + 2.0 * kg[0, 2] * (pa0 * pa2 + pb0 * pb2)
+        + 2.0 * kg[0, 3] * (pa0 * pa3 + pb0 * sb3)
+        + 2.0 * kg[1, 2] * (pa1 * pa2 + sb1 * pb2)
+        + 2.0 * kg[1, 3] * (pa1 * pa3 + sb1 * sb3)
+        + 2.0 * kg[2, 3] * (pa2 * pa3 + pb2 * sb3)
+    )
+    cross = 0.0
+    pa = (pa0, pa1, pa2, pa3)
+    pb = (pb0, pb1, pb2, pb3)
+    for i in range(4):
+        cross += pa[i] * (kt[i, 0] * pb[0] + kt[i, 1] * pb[1] + kt[i, 2] * pb[2] + kt[i, 3] * pb[3])
+    return 0.5 * quad, cross
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+def bending_measures(
+    node_to_chord: FloatArray,
+    geometric_axial_4: FloatArray,
+    geometric_torque_4: FloatArray,
+    q: FloatArray,
+    out: FloatArray,
+) -> None:  # pragma: no cover
+    """Each element's bending measures at the displacements ``q`` (:func:`_bending_measures`).
+
+    Args:
+        node_to_chord: (n_el, 2, 3, 3) chord ← node rotation of each end node.
+        geometric_axial_4: (n_el, 4, 4) unit geometric stiffness blocks (per N).
+        geometric_torque_4: (n_el, 4, 4) unit torque coupling blocks.
+        q: displacements (n,).
+        out: (n_el, 2) output: ½ pᵀ K_G p (m) and p_aᵀ K_T p_b (-).
+    """
+    for e in range(node_to_chord.shape[0]):
+        base = 6 * e
+        pa0, pa1, pb0, pb1, _, _, _, _ = _chord_plane_dofs(node_to_chord[e, 0], q, q, base)
+        pa2, pa3, pb2, pb3, _, _, _, _ = _chord_plane_dofs(node_to_chord[e, 1], q, q, base + 6)
+        quad, cross = _bending_measures(
+            geometric_axial_4[e], geometric_torque_4[e], pa0, pa1, pa2, pa3, pb0, pb1, pb2, pb3
+        )
+        out[e, 0] = quad
+        out[e, 1] = cross
+
+
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def string_nonlinear_forces(
     q: FloatArray,
@@ -143,6 +216,8 @@ def string_nonlinear_forces(
     force: FloatArray,
     axial_force_n: FloatArray,
     torque_n_m: FloatArray,
+    reference_bending: FloatArray,
+    reactions: bool,
 ) -> None:  # pragma: no cover
     """Subtract the nonlinear internal forces from ``force`` and add the imbalance forcing.
 
@@ -154,6 +229,16 @@ def string_nonlinear_forces(
     each plane share one product with K_G: f_a = K_G (ΔN p_a + ρJ Ω S v_b) + T K_T p_b,
     f_b = S K_G (ΔN S p_b − ρJ Ω v_a) + T K_Tᵀ p_a (4 products instead of 6: measured
     11.8 µs against 16.7 µs for the default case).
+
+    With ``reactions`` the couplings are made conservative: they are the gradients of the
+    energies ΔN (β − β₀) and T (τ − τ₀) with the bending measures β = ½ pᵀ K_G p and
+    τ = p_aᵀ K_T p_b (:func:`bending_measures`; β₀, τ₀ at the static state), so besides the
+    lateral forces ΔN K_G p and T K_T p the element's axial DOFs take (β − β₀) · row_N and
+    its twist DOFs (τ − τ₀) · row_T — the shortening of a bent pipe that changes its tension
+    (the Green strain's u' · ½ v'² term) and its torque counterpart. Without them the lateral
+    side feels the axial vibration and the axial side never pays for it: a non-reciprocal
+    coupling that pumps energy into the lateral motion (it ran the 60 rpm / 60 kN case away
+    after ~65 s; docs/model.md §3).
 
     Args:
         q: displacements (n,).
@@ -173,6 +258,9 @@ def string_nonlinear_forces(
         force: external force vector (n,), accumulated into.
         axial_force_n: output element tension (N).
         torque_n_m: output element torque (N·m).
+        reference_bending: (n_el, 2) the bending measures β₀, τ₀ at the static state.
+        reactions: apply the axial and twist reactions (False: the static solve, whose
+            equilibrium is the reference).
     """
     n_el = axial_force_row.shape[0]
     fa = np.empty(4)
@@ -218,6 +306,15 @@ def string_nonlinear_forces(
             tb = kt[0, i] * pa0 + kt[1, i] * pa1 + kt[2, i] * pa2 + kt[3, i] * pa3
             fa[i] = ga + torque * ta
             fb[i] = (gb if i % 2 == 0 else -gb) + torque * tb
+        if reactions:
+            quad, cross = _bending_measures(kg, kt, pa0, pa1, pa2, pa3, pb0, pb1, pb2, pb3)
+            d_quad = quad - reference_bending[e, 0]
+            d_cross = cross - reference_bending[e, 1]
+            for k in range(3):
+                force[base + k] -= axial_force_row[e, k] * d_quad
+                force[base + 6 + k] -= axial_force_row[e, 6 + k] * d_quad
+                force[base + 3 + k] -= torque_row[e, 3 + k] * d_cross
+                force[base + 9 + k] -= torque_row[e, 9 + k] * d_cross
         for end in range(2):
             b = base + 6 * end
             r = node_to_chord[e, end]
@@ -244,7 +341,9 @@ def model_string_forces(
     axial_force_n: FloatArray,
     torque_n_m: FloatArray,
 ) -> None:
-    """:func:`string_nonlinear_forces` with the element data taken from an assembled model.
+    """:func:`string_nonlinear_forces` with the element data taken from an assembled model,
+    without the axial and twist reactions (the static solve's law: its equilibrium is the
+    reference the reactions are measured from).
 
     Args:
         model: the assembled model.
@@ -262,6 +361,7 @@ def model_string_forces(
         model.node_to_chord, model.geometric_axial_4, model.geometric_torque_4,
         model.polar_inertia_kg_m, model.imbalance_mass_m, fresh_phase(model.n_nodes),
         include_gyroscopic, force, axial_force_n, torque_n_m,
+        np.zeros((model.n_elements, 2)), False,
     )  # fmt: skip
 
 
@@ -282,6 +382,8 @@ class StringArrays(NamedTuple):
         axial_force_n: output, element tension at the last evaluation (N).
         torque_n_m: output, element torque at the last evaluation (N·m).
         imbalance_phase: state of :func:`imbalance_forcing` (n_nodes, 4).
+        reference_bending: (n_el, 2) bending measures at the static state
+            (:func:`bending_measures`), from which the axial and twist reactions are measured.
     """
 
     axial_force_row: FloatArray
@@ -297,21 +399,29 @@ class StringArrays(NamedTuple):
     axial_force_n: FloatArray
     torque_n_m: FloatArray
     imbalance_phase: FloatArray
+    reference_bending: FloatArray
 
 
-def string_arrays(model: FEModel, reference_tension_n: FloatArray) -> StringArrays:
+def string_arrays(
+    model: FEModel, reference_tension_n: FloatArray, reference_q: FloatArray
+) -> StringArrays:
     """:class:`StringArrays` of an assembled model (its own arrays; new outputs).
 
     Args:
         model: the assembled model.
         reference_tension_n: element tension already in the linear stiffness (N).
+        reference_q: the static displacements (n,) whose bending measures the reactions are
+            measured from.
     """
     m = model
+    reference = np.zeros((m.n_elements, 2))
+    bending_measures(m.node_to_chord, m.geometric_axial_4, m.geometric_torque_4,
+                     np.ascontiguousarray(reference_q, dtype=np.float64), reference)  # fmt: skip
     return StringArrays(
         m.axial_force_row, m.torque_row, reference_tension_n, m.node_to_chord,
         m.geometric_axial_4, m.geometric_torque_4, m.polar_inertia_kg_m, m.imbalance_mass_m,
         m.gravity_load, np.zeros(m.n_dofs), np.zeros(m.n_elements), np.zeros(m.n_elements),
-        fresh_phase(m.n_nodes),
+        fresh_phase(m.n_nodes), reference,
     )  # fmt: skip
 
 
@@ -336,5 +446,6 @@ def string_forces(
     string_nonlinear_forces(
         q, vel, acc, s.axial_force_row, s.torque_row, s.reference_tension_n, s.node_to_chord,
         s.geometric_axial_4, s.geometric_torque_4, s.polar_inertia_kg_m, s.imbalance_mass_m,
-        s.imbalance_phase, True, force, s.axial_force_n, s.torque_n_m,
+        s.imbalance_phase, True, force, s.axial_force_n, s.torque_n_m, s.reference_bending,
+        True,
     )  # fmt: skip

@@ -38,9 +38,11 @@ from drill_sim_ros.run.events import steps_to_multiple, steps_until_ns, telemetr
 from drill_sim_ros.run.schedule import ScheduleRow
 from drill_sim_ros.run.stationarity import (
     CHECKPOINT_INTERVAL_S,
+    PEAK_INTERVAL_S,
     PROBE_RATE_HZ,
     Stationarity,
     StationarityMonitor,
+    WindowBatch,
 )
 
 if TYPE_CHECKING:
@@ -152,6 +154,8 @@ class RunLoop:
         self._window_start_steps = 0
         dt_s = float(sim.dt_s)
         self._probe_every = telemetry_decimation(PROBE_RATE_HZ, dt_s)
+        self._peak_every = max(1, round(PEAK_INTERVAL_S * NS_PER_S / self.dt_ns))
+        self._peak_from_step = 0  # simulation step at which the open peak interval began
         self._monitor = StationarityMonitor(round(CHECKPOINT_INTERVAL_S * NS_PER_S / self.dt_ns))
         self._bit_speed = [math.inf, -math.inf, 0.0, 0]  # reads since last taken: min max sum n
 
@@ -280,6 +284,7 @@ class RunLoop:
             k = min(
                 k,
                 steps_to_multiple(step, self._probe_every),
+                steps_to_multiple(step, self._peak_every),
                 steps_to_multiple(step, self._monitor.checkpoint_every),
             )
             mid = self._midpoint_step
@@ -347,6 +352,7 @@ class RunLoop:
             self._settled = True
             self._window_start_steps = self.steps_done
             self._monitor.restart()
+            self._peak_from_step = step
         if self._schedule:
             self._play_schedule()
         sample = None
@@ -366,6 +372,11 @@ class RunLoop:
                 if sample is None:
                     sample = sim.sample()
                 monitor.probe(sample.bit.angular_velocity_rad_s)
+            if step % self._peak_every == 0:
+                peaks = sim.take_interval_peaks_m_s2()
+                if step - self._peak_from_step == self._peak_every:
+                    monitor.interval_peaks(peaks)  # a whole interval (not the window's first part)
+                self._peak_from_step = step
             if step % monitor.checkpoint_every == 0 or step == self._midpoint_step:
                 monitor.checkpoint(sim.statistics())
         diag = self.diagnostics_every
@@ -378,6 +389,7 @@ class RunLoop:
         self.sim.reset()
         self.diverged = None
         self._settled = self.settle_step == 0
+        self._peak_from_step = 0
 
     # ------------------------------------------------------------------------------ readings
 
@@ -389,6 +401,14 @@ class RunLoop:
         ssi = stick_slip_severity(w[0], w[1], mean) if w[3] else math.nan
         self._bit_speed = [math.inf, -math.inf, 0.0, 0]
         return ssi
+
+    def window_batches(self, count: int) -> tuple[WindowBatch, ...]:
+        """The statistics window cut into ``count`` nearly equal parts (batch means).
+
+        Args:
+            count: parts wanted (≥ 2).
+        """
+        return self._monitor.batches(self.sim.statistics(), float(self.sim.dt_s), count)
 
     def stationarity(self, stats: RunStatistics | None = None) -> Stationarity | None:
         """The two halves of the statistics window compared (None when too short).

@@ -32,11 +32,13 @@ __all__ = [
     "ABSOLUTE_FLOORS",
     "CHECKPOINT_INTERVAL_S",
     "MAX_BLOCKS",
+    "PEAK_INTERVAL_S",
     "PROBE_RATE_HZ",
     "TOLERANCE_PCT",
     "HalfComparison",
     "Stationarity",
     "StationarityMonitor",
+    "WindowBatch",
     "half_change_pct",
 ]
 
@@ -58,6 +60,11 @@ seconds long: tens of reads per period)."""
 
 CHECKPOINT_INTERVAL_S = 0.1
 """Sim time between snapshots of the cumulative statistics (s)."""
+
+PEAK_INTERVAL_S = 1.0
+"""Length of the intervals whose peak lateral acceleration the blocks keep (s): a vibration
+sub's per-second burst peak; their mean is a statistic of the window that converges, where the
+window's single largest value (an extreme of the impact process) does not."""
 
 MAX_BLOCKS = 2048
 """Most blocks kept; beyond, neighbours merge."""
@@ -132,29 +139,58 @@ class Stationarity:
 
 @dataclass(slots=True)
 class _Block:
-    """The window up to a checkpoint (cumulative sums) and the bit-speed reads since the last.
+    """The window up to a checkpoint (cumulative sums) and what was read since the last.
 
-    ``steps``, ``sum_sq_lateral`` and ``sum_omega`` are cumulative from the window's start;
-    the ``probe_*`` fields cover this block only.
+    ``steps``, ``sum_sq_y``, ``sum_sq_z``, ``shocks`` and ``sum_omega`` are cumulative from
+    the window's start; the ``probe_*`` and ``peak_*`` fields cover this block only.
     """
 
     steps: int
-    sum_sq_lateral: tuple[float, ...]
+    sum_sq_y: tuple[float, ...]
+    sum_sq_z: tuple[float, ...]
+    shocks: tuple[int, ...]
     sum_omega: float
     probe_min: float
     probe_max: float
     probe_sum: float
     probe_count: int
+    peak_sum: tuple[float, ...]
+    peak_count: int
+
+    def sum_sq_lateral(self, k: int) -> float:
+        """Σ (a_y² + a_z²) at point ``k`` from the window's start (m²/s⁴)."""
+        return self.sum_sq_y[k] + self.sum_sq_z[k]
 
 
-def _sums(stats: RunStatistics) -> tuple[int, tuple[float, ...], float]:
-    """Cumulative (steps, Σ a_y² + a_z² per point, Σ ω) of a statistics window."""
+@dataclass(frozen=True, slots=True)
+class WindowBatch:
+    """One of the equal parts of the statistics window (batch means).
+
+    Attributes:
+        duration_s: sim time covered (s).
+        rms_lateral_m_s2: RMS lateral acceleration (y, z) per point (m/s²).
+        mean_interval_peak_m_s2: mean of the whole :data:`PEAK_INTERVAL_S` intervals' peak
+            resultant lateral acceleration per point (m/s²; nan when the batch holds none).
+        shocks: lateral shocks above each threshold, all points together.
+    """
+
+    duration_s: float
+    rms_lateral_m_s2: tuple[tuple[float, float], ...]
+    mean_interval_peak_m_s2: tuple[float, ...]
+    shocks: tuple[int, ...]
+
+
+def _sums(
+    stats: RunStatistics,
+) -> tuple[int, tuple[float, ...], tuple[float, ...], tuple[int, ...], float]:
+    """Cumulative (steps, Σ a_y² and Σ a_z² per point, shocks per threshold, Σ ω) of a
+    statistics window."""
     n = stats.steps
-    lateral = tuple(
-        (p.rms_acceleration_m_s2[1] ** 2 + p.rms_acceleration_m_s2[2] ** 2) * n
-        for p in stats.points
-    )
-    return n, lateral, stats.bit_speed_mean_rad_s * n if n else 0.0
+    sum_y = tuple(p.rms_acceleration_m_s2[1] ** 2 * n for p in stats.points)
+    sum_z = tuple(p.rms_acceleration_m_s2[2] ** 2 * n for p in stats.points)
+    thresholds = len(stats.points[0].shock_counts) if stats.points else 0
+    shocks = tuple(sum(p.shock_counts[j][1] for p in stats.points) for j in range(thresholds))
+    return n, sum_y, sum_z, shocks, stats.bit_speed_mean_rad_s * n if n else 0.0
 
 
 class StationarityMonitor:
@@ -180,6 +216,8 @@ class StationarityMonitor:
         self._max = -math.inf
         self._sum = 0.0
         self._count = 0
+        self._peak_sum: list[float] = []
+        self._peak_count = 0
 
     def probe(self, bit_speed_rad_s: float) -> None:
         """Add one read of the bit speed (rad/s)."""
@@ -187,6 +225,18 @@ class StationarityMonitor:
         self._max = max(self._max, bit_speed_rad_s)
         self._sum += bit_speed_rad_s
         self._count += 1
+
+    def interval_peaks(self, peaks_m_s2: tuple[float, ...]) -> None:
+        """Add the peak lateral accelerations of one whole :data:`PEAK_INTERVAL_S` interval.
+
+        Args:
+            peaks_m_s2: the interval's peak resultant lateral acceleration per point (m/s²).
+        """
+        if not self._peak_sum:
+            self._peak_sum = [0.0] * len(peaks_m_s2)
+        for k, peak in enumerate(peaks_m_s2):
+            self._peak_sum[k] += peak
+        self._peak_count += 1
 
     def checkpoint(self, stats: RunStatistics) -> None:
         """Close a block at the statistics of the window so far.
@@ -203,11 +253,15 @@ class StationarityMonitor:
             self._merge()
 
     def _block(self, stats: RunStatistics) -> _Block | None:
-        steps, lateral, omega = _sums(stats)
+        steps, sum_y, sum_z, shocks, omega = _sums(stats)
         last = self._blocks[-1].steps if self._blocks else 0
         if steps <= last:
             return None  # nothing stepped since the last checkpoint
-        return _Block(steps, lateral, omega, self._min, self._max, self._sum, self._count)
+        peaks = tuple(self._peak_sum) if self._peak_sum else (0.0,) * len(sum_y)
+        return _Block(
+            steps, sum_y, sum_z, shocks, omega, self._min, self._max, self._sum, self._count,
+            peaks, self._peak_count,
+        )  # fmt: skip
 
     def _merge(self) -> None:
         blocks = self._blocks
@@ -216,7 +270,12 @@ class StationarityMonitor:
             a, b = blocks[i], blocks[i + 1]
             low, high = min(a.probe_min, b.probe_min), max(a.probe_max, b.probe_max)
             total, count = a.probe_sum + b.probe_sum, a.probe_count + b.probe_count
-            merged.append(_Block(b.steps, b.sum_sq_lateral, b.sum_omega, low, high, total, count))
+            peaks = tuple(x + y for x, y in zip(a.peak_sum, b.peak_sum, strict=True))
+            n_peaks = a.peak_count + b.peak_count
+            lateral = (b.sum_sq_y, b.sum_sq_z, b.shocks)
+            merged.append(
+                _Block(b.steps, *lateral, b.sum_omega, low, high, total, count, peaks, n_peaks)
+            )
         if len(blocks) % 2:
             merged.append(blocks[-1])
         self._blocks = merged
@@ -250,8 +309,8 @@ class StationarityMonitor:
             return None
         metrics: list[HalfComparison] = []
         for k, point in enumerate(stats.points):
-            rms1 = acceleration_g(math.sqrt(mid.sum_sq_lateral[k] / n1))
-            second_sq = max(end.sum_sq_lateral[k] - mid.sum_sq_lateral[k], 0.0)
+            rms1 = acceleration_g(math.sqrt(mid.sum_sq_lateral(k) / n1))
+            second_sq = max(end.sum_sq_lateral(k) - mid.sum_sq_lateral(k), 0.0)
             rms2 = acceleration_g(math.sqrt(second_sq / n2))
             metrics.append(_compare(f"rms_lateral_g@{point.name}", rms1, rms2, "rms_lateral_g"))
         mean1 = mid.sum_omega / n1
@@ -265,6 +324,59 @@ class StationarityMonitor:
         )
         metrics.append(_compare("stick_slip_severity", ssi1, ssi2, "stick_slip_severity"))
         return Stationarity(first_s=n1 * dt_s, second_s=n2 * dt_s, metrics=tuple(metrics))
+
+    def batches(self, stats: RunStatistics, dt_s: float, count: int) -> tuple[WindowBatch, ...]:
+        """The window up to now cut into ``count`` parts of nearly equal length (at block
+        boundaries), for batch-means standard errors.
+
+        Args:
+            stats: the cumulative statistics now (``Simulation.statistics()``).
+            dt_s: solver step (s).
+            count: parts wanted (≥ 2).
+
+        Returns:
+            The parts in time order; fewer (or none) when the window holds fewer blocks.
+        """
+        blocks = list(self._blocks)
+        tail = self._block(stats)
+        if tail is not None:
+            blocks.append(tail)
+        if len(blocks) < 2 or count < 2:
+            return ()
+        total = blocks[-1].steps
+        ends: set[int] = set()
+        for j in range(1, count + 1):
+            # the block boundary nearest j/count of the window
+            distance = [abs(count * b.steps - j * total) for b in blocks]
+            ends.add(distance.index(min(distance)))
+        out: list[WindowBatch] = []
+        start = 0
+        previous: _Block | None = None
+        for end in sorted(ends):
+            part, last = blocks[start : end + 1], blocks[end]
+            steps = last.steps - (previous.steps if previous is not None else 0)
+            if steps <= 0:
+                continue
+            rms = []
+            for k in range(len(last.sum_sq_y)):
+                y0 = previous.sum_sq_y[k] if previous is not None else 0.0
+                z0 = previous.sum_sq_z[k] if previous is not None else 0.0
+                rms.append(
+                    (
+                        math.sqrt(max(last.sum_sq_y[k] - y0, 0.0) / steps),
+                        math.sqrt(max(last.sum_sq_z[k] - z0, 0.0) / steps),
+                    )
+                )
+            peaks_n = sum(b.peak_count for b in part)
+            peaks = tuple(
+                sum(b.peak_sum[k] for b in part) / peaks_n if peaks_n else math.nan
+                for k in range(len(last.sum_sq_y))
+            )
+            shocks0 = previous.shocks if previous is not None else (0,) * len(last.shocks)
+            shocks = tuple(int(x - y) for x, y in zip(last.shocks, shocks0, strict=True))
+            out.append(WindowBatch(steps * dt_s, tuple(rms), peaks, shocks))
+            start, previous = end + 1, last
+        return tuple(out)
 
 
 def _compare(name: str, first: float, second: float, floor_key: str) -> HalfComparison:

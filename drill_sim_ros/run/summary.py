@@ -20,7 +20,7 @@ from drill_sim_ros.core.units import (
     n_to_kn,
     rad_s_to_rpm,
 )
-from drill_sim_ros.run.stationarity import Stationarity
+from drill_sim_ros.run.stationarity import Stationarity, WindowBatch
 
 if TYPE_CHECKING:
     from drill_sim_ros.core.statistics import RunStatistics
@@ -73,6 +73,8 @@ class RunSummary:
         stop: why the run ended.
         stop_detail: the divergence message, the signal, ... ('' when there is none).
         stationarity: the statistics window's halves compared, or None when it is too short.
+        batches: the window cut into equal parts for batch-means standard errors (only when
+            asked for: ``drill-sim convergence``), else empty.
     """
 
     case_name: str
@@ -91,6 +93,7 @@ class RunSummary:
     stop: StopReason = StopReason.COMPLETED
     stop_detail: str = ""
     stationarity: Stationarity | None = None
+    batches: tuple[WindowBatch, ...] = ()
 
     @property
     def diverged(self) -> str | None:
@@ -118,6 +121,7 @@ def summarize(
     setup_time_s: float = 0.0,
     wall_time_s: float | None = None,
     real_time_factor: float | None = None,
+    batches: int = 0,
 ) -> RunSummary:
     """The summary of a run so far.
 
@@ -130,6 +134,7 @@ def summarize(
         setup_time_s: wall time of the simulation's build (s).
         wall_time_s: wall time to report (s); None = the run loop's stepping time.
         real_time_factor: factor to report; None = sim time / wall time.
+        batches: cut the window into this many parts (``RunSummary.batches``); 0 = none.
     """
     sim = run.sim
     sim_s = run.stamp_ns * 1e-9
@@ -154,6 +159,7 @@ def summarize(
         stop=stop,
         stop_detail=stop_detail,
         stationarity=run.stationarity(stats),
+        batches=run.window_batches(batches) if batches >= 2 else (),
     )
 
 
