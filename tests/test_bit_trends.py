@@ -89,17 +89,12 @@ def test_runs_are_sane(runs: dict[str, dict[str, Any]]) -> None:
         assert r["rop_m_h"] > 0.0, name
 
 
-_BUILD_STICK_SLIP = pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "not reproduced at md1530 (the build) since the wall friction sticks for real "
-        "(issue 11): the string's stick-slip on the wall of the build at low RPM and at low "
-        "WOB shakes it laterally — RMS 0.24–0.33 g at 30 rpm against 0.22 g at 120 rpm, "
-        "0.19–0.20 g at 10 kN against 0.16–0.18 g at 60 kN (three runs when written); the "
-        "other points follow the paper"
-    ),
-)
-_TREND_POINTS = [pytest.param(p, marks=_BUILD_STICK_SLIP) if p == "md1530" else p for p in POINTS]
+# md1530 (the build) is left out of the two trend tests: there the wall stick-slip of the build
+# shakes the string at every setpoint, and the differences between the corners lie within the
+# 6 s window's sampling noise — RMS 0.209 g at 30 rpm against 0.221 g at 120 rpm, 0.185 g at
+# 10 kN against 0.183 g at 60 kN (measured at the conservative-coupling release; the halves of
+# one window differ by more) — so the sign of the change is not a finding either way.
+_TREND_POINTS = [p for p in POINTS if p != "md1530"]
 
 
 @pytest.mark.parametrize("point", _TREND_POINTS)
@@ -134,8 +129,8 @@ def test_rms_lateral_acceleration_highest_near_the_bit(
     strict=True,
     reason=(
         "not reproduced: paper Fig. 8 reports ~30 g lateral amplitude near the bit at 120 rpm "
-        "(and < 5 g at 30 rpm); measured peak lateral at md2140 ≈ 0.43 g at 120 rpm and "
-        "≈ 0.08 g at 30 rpm (RMS 0.13 g / 0.015 g) — two orders of magnitude below"
+        "(and < 5 g at 30 rpm); measured peak lateral at md2140 ≈ 0.38 g at 120 rpm and "
+        "≈ 0.17 g at 30 rpm (RMS 0.13 g / 0.05 g) — two orders of magnitude below"
     ),
 )
 def test_near_bit_lateral_shocks_reach_the_papers_level(runs: dict[str, dict[str, Any]]) -> None:
@@ -161,8 +156,8 @@ def test_torsional_stick_slip_at_30_rpm_fades_by_120_rpm(runs: dict[str, dict[st
     reason=(
         "partly reproduced: the paper says torsional stick-slip 'completely disappears' at "
         "90–120 rpm; at 120 rpm / 40 kN our bit never sticks but still oscillates strongly: "
-        "SSI 0.77 (bit speed 3.7–22.8 rad/s, mean 12.5) in the 10–16 s window, 0.44 in "
-        "8–14 s, against SSI 1.28 (10–16 s) / 2.10 (8–14 s) at 30 rpm"
+        "SSI 0.82 in the 10–16 s window (0.77 before the conservative couplings), against "
+        "SSI 1.44 at 30 rpm"
     ),
 )
 def test_torsional_oscillation_is_small_at_120_rpm(runs: dict[str, dict[str, Any]]) -> None:
