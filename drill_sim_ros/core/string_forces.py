@@ -21,6 +21,7 @@ from .model import FEModel
 __all__ = [
     "PHASE_MAX_ROTATION_RAD",
     "PHASE_RESYNC_ROTATIONS",
+    "REACTIONS_IN_RUNS",
     "StringArrays",
     "bending_measures",
     "fresh_phase",
@@ -33,6 +34,16 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
+
+REACTIONS_IN_RUNS = False
+"""Whether runs apply the axial and twist reactions of :func:`string_nonlinear_forces`.
+
+Not yet: they are measured from the static state, and the string's axial travel as it drills
+(metres) turns each element's chord by κ·u against its node frames; the von Kármán measure
+½ pᵀ K_G p is not invariant to that rotation, so its reaction grows as u² (≈ 115 kN per 4 m
+element after 6.5 m of travel in the 4°/30 m build) and the default case diverged after
+260–280 s at 120 rpm / 40 kN and 60 rpm / 60 kN. They need the moving reference (the mesh
+re-anchored as the string slides down the well) first; docs/model.md §3."""
 
 PHASE_RESYNC_ROTATIONS = 256
 """Rotations of a node's stored (cos φ, sin φ) before they are evaluated afresh (round-off)."""
@@ -237,8 +248,7 @@ def string_nonlinear_forces(
     its twist DOFs (τ − τ₀) · row_T — the shortening of a bent pipe that changes its tension
     (the Green strain's u' · ½ v'² term) and its torque counterpart. Without them the lateral
     side feels the axial vibration and the axial side never pays for it: a non-reciprocal
-    coupling that pumps energy into the lateral motion (it ran the 60 rpm / 60 kN case away
-    after ~65 s; docs/model.md §3).
+    coupling (docs/model.md §3). Runs do not apply them yet (:data:`REACTIONS_IN_RUNS`).
 
     Args:
         q: displacements (n,).
@@ -431,7 +441,8 @@ def string_forces(
 ) -> None:  # pragma: no cover
     """Overwrite ``string.force`` with the string's nonlinear forces at (q, q̇, q̈).
 
-    Gyroscopics included; also writes the element tensions and torques.
+    Gyroscopics included, the reactions as :data:`REACTIONS_IN_RUNS` says; also writes the
+    element tensions and torques.
 
     Args:
         string: the string's data and outputs.
@@ -447,5 +458,5 @@ def string_forces(
         q, vel, acc, s.axial_force_row, s.torque_row, s.reference_tension_n, s.node_to_chord,
         s.geometric_axial_4, s.geometric_torque_4, s.polar_inertia_kg_m, s.imbalance_mass_m,
         s.imbalance_phase, True, force, s.axial_force_n, s.torque_n_m, s.reference_bending,
-        True,
+        REACTIONS_IN_RUNS,
     )  # fmt: skip
