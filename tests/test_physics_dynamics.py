@@ -23,6 +23,18 @@ from drill_sim_ros.core.string_forces import (
 
 U, V, W, PHI = 0, 1, 2, 3
 
+BUILD_AND_TURN_400M = {
+    "type": "build_and_turn",
+    "kop_md_m": 50.0,
+    "build_rate_deg_per_30m": 10.0,
+    "final_inclination_deg": 80.0,
+    "azimuth_start_deg": 10.0,
+    "azimuth_end_deg": 60.0,
+    "td_md_m": 400.0,
+    "station_spacing_m": 30.0,
+}
+"""A 3-D build-and-turn well (kick-off 50 m, 10°/30 m to 80°, azimuth 10°→60°), 400 m."""
+
 
 def _no_forces(q, v, a, out) -> None:
     out[:] = 0.0
@@ -111,19 +123,13 @@ def test_chord_kernel_equals_dense_node_frame_formulation(physics_case) -> None:
     the definition (tmᵀ K_chord tm) in ``build_model``; expected equal to 1e-9 relative.
     Measured 2e-16 (sum of the three terms).
     """
-    survey = {
-        "type": "build_and_turn",
-        "kop_md_m": 50.0,
-        "build_rate_deg_per_30m": 10.0,
-        "final_inclination_deg": 80.0,
-        "azimuth_start_deg": 10.0,
-        "azimuth_end_deg": 60.0,
-        "td_md_m": 400.0,
-        "station_spacing_m": 30.0,
-    }
     model = build_model(
         physics_case(
-            400.0, 5.0, survey=survey, fluid_density_kg_m3=1200.0, added_mass_coefficient=1.0
+            400.0,
+            5.0,
+            survey=BUILD_AND_TURN_400M,
+            fluid_density_kg_m3=1200.0,
+            added_mass_coefficient=1.0,
         )
     )
     n, ne = model.n_dofs, model.n_elements
@@ -210,17 +216,7 @@ def test_axial_and_torque_couplings_are_the_gradient_of_their_energy(physics_cas
     around a closed loop q0 → q0 + h a → q0 + h a + h b → q0 + h b → q0 is O(h²) ≠ 0, that of
     the conservative one vanishes to O(h³). Same 3-D well as the dense-formulation test.
     """
-    survey = {
-        "type": "build_and_turn",
-        "kop_md_m": 50.0,
-        "build_rate_deg_per_30m": 10.0,
-        "final_inclination_deg": 80.0,
-        "azimuth_start_deg": 10.0,
-        "azimuth_end_deg": 60.0,
-        "td_md_m": 400.0,
-        "station_spacing_m": 30.0,
-    }
-    model = build_model(physics_case(400.0, 5.0, survey=survey))
+    model = build_model(physics_case(400.0, 5.0, survey=BUILD_AND_TURN_400M))
     n, ne = model.n_dofs, model.n_elements
     rng = np.random.default_rng(11)
     q0 = 1e-2 * rng.standard_normal(n)

@@ -18,6 +18,12 @@ telemetry sample when one falls on that step). Between checkpoints the window is
 blocks; past :data:`MAX_BLOCKS` neighbours merge (and the checkpoint interval doubles), so a
 run of any length holds a bounded amount. The split is the block boundary nearest the
 window's middle.
+
+The blocks also keep, per point, the sum of the peak lateral accelerations of the whole
+:data:`PEAK_INTERVAL_S` intervals that ended in them (the core's interval peak, taken by the run
+loop every second) and the cumulative shock counts, so that :meth:`StationarityMonitor.batches`
+can cut the window into equal parts for batch-means standard errors (``drill-sim
+convergence``).
 """
 
 from __future__ import annotations
