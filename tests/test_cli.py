@@ -664,6 +664,17 @@ def test_convergence_report(fake_sim: type[FakeSimulation]) -> None:
     assert "0 steps not converged" in text
 
 
+def test_convergence_with_diverged_runs_is_not_converged(fake_sim: type[FakeSimulation]) -> None:
+    from drill_sim_ros.app.convergence import format_convergence, run_convergence
+
+    fake_sim.diverge_at_step = 300  # every run stops at step 300 (0.06 s at the finest dt)
+    report = run_convergence(_fake_case(), 0.2, dts=(2e-4, 1e-4))
+    assert all(d is not None for d in report.diverged)
+    assert report.refinement_passed == (False,)
+    assert not report.converged and not report.converged_within_noise
+    assert "NOT CONVERGED (200->100 us FAIL)" in format_convergence(report)
+
+
 def test_convergence_judges_changes_against_tolerance_floor_and_noise() -> None:
     from drill_sim_ros.app.convergence import NOISE_SIGMAS, judge_change
 

@@ -320,8 +320,11 @@ class ConvergenceReport:
 
     @property
     def refinement_passed(self) -> tuple[bool, ...]:
-        """Per refinement: every metric passed."""
-        return tuple(all(row) for row in self.passed)
+        """Per refinement: both runs completed and every metric passed."""
+        return tuple(
+            all(row) and self.diverged[k] is None and self.diverged[k + 1] is None
+            for k, row in enumerate(self.passed)
+        )
 
     @property
     def converged(self) -> bool:
@@ -331,7 +334,7 @@ class ConvergenceReport:
     @property
     def converged_within_noise(self) -> bool:
         """Every metric of every refinement passed or changed by less than its noise."""
-        if not self.passed:
+        if not self.passed or any(d is not None for d in self.diverged):
             return False
         if not self.within_noise:
             return self.converged
@@ -660,8 +663,11 @@ def format_convergence(report: ConvergenceReport) -> str:
         verdict = "NOT CONVERGED"
     marks = []
     for k, ok in enumerate(report.refinement_passed):
-        noisy = bool(report.within_noise) and all(
-            p or w for p, w in zip(report.passed[k], report.within_noise[k], strict=True)
+        completed = report.diverged[k] is None and report.diverged[k + 1] is None
+        noisy = (
+            completed
+            and bool(report.within_noise)
+            and all(p or w for p, w in zip(report.passed[k], report.within_noise[k], strict=True))
         )
         marks.append("ok" if ok else "noise" if noisy else "FAIL")
     per = ", ".join(
