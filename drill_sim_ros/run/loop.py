@@ -11,7 +11,8 @@ belongs to while Python runs once per batch, not once per step. Events, all on w
   wall time, on its own timer);
 * setpoint schedule rows, at the first step at or after their time;
 * the start of the statistics window (``settle_step``): the statistics are reset there;
-* stationarity: bit-speed reads and statistics checkpoints inside the window
+* stationarity: bit-speed reads, statistics checkpoints and (every second) the core's
+  interval peak lateral accelerations inside the window
   (:mod:`~drill_sim_ros.run.stationarity`);
 * the stop, after ``stop_after_steps`` steps.
 
