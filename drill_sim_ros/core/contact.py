@@ -39,7 +39,6 @@ from .stick import MODE_FREE, MODE_HOLD, MODE_SLIP, return_map
 __all__ = [
     "MIN_ONSET_SPEED_M_S",
     "WALL_STICK_DAMPING_RATIO",
-    "WALL_STICK_REFERENCE_DT_S",
     "WALL_STICK_STIFFNESS_FRACTION",
     "ContactArrays",
     "contact_arrays",
@@ -60,12 +59,6 @@ A contact that starts at rest (the static start, a node rolling onto the wall) w
 get an unbounded χ. Impacts at 0.1 m/s and above (a whirling string's: 0.1–1 m/s) rebound
 with the case's e; slower ones keep χ = a / 0.1 s/m, Hunt and Crossley's own constant-χ
 reading, and rebound more elastically (e ≈ 1 − 2 a v0 / 0.3), as slow impacts do."""
-
-WALL_STICK_REFERENCE_DT_S = 2.5e-4
-"""The time step the wall stick springs are sized at: k_t = κ m / (β h_ref²) whatever the run's
-dt, so that the tangential contact stiffness is a property of the contact, not of the step
-(sized with the run's own c1 it grew 4× per halving of dt and the time-step studies compared
-different laws: the build's lateral statistics converged at first order, 5–8 % at dt)."""
 
 WALL_STICK_STIFFNESS_FRACTION = 0.05
 """κ: a node's wall-stick spring k_t as a fraction of its iteration-matrix inertia c1 · m.
@@ -250,8 +243,7 @@ def contact_arrays(
         node_mass_kg: each node's effective mass for its stick spring (kg): the smaller of
             the lateral mass and the twist inertia over r_o², so both directions of a
             contact's slip contract.
-        c1: the inertia factor 1 / (β h²) the stick springs are sized with (1/s²): the
-            simulation passes it at :data:`WALL_STICK_REFERENCE_DT_S`.
+        c1: 1 / (β dt²) of the integrator (1/s²).
 
     Raises:
         ValueError: for a restitution outside (0, 1] (the case validator refuses it first).

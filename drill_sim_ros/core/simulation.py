@@ -25,13 +25,7 @@ from .bit_kernel import bit_arrays
 from .bit_model import BitForces, BitKinematics, BitState
 from .bit_selection import make_bit
 from .case import Case
-from .contact import (
-    WALL_STICK_REFERENCE_DT_S,
-    contact_arrays,
-    contact_commit,
-    contact_forces,
-    contact_restart,
-)
+from .contact import contact_arrays, contact_commit, contact_forces, contact_restart
 from .errors import SolverDivergedError
 from .fused_step import R_CONTACTS, R_CONVERGED, R_ITERATIONS, R_MAX_CORRECTION, R_RATIO
 from .hoist import (
@@ -173,8 +167,7 @@ class Simulation:
         self._loop = RigLoop(
             self.solver,
             string_arrays(model, reference_tension, self.static.q),
-            # Wall stick springs scale with each node's inertia term of the iteration matrix
-            # at the reference step (a contact property: the same spring at every dt).
+            # Wall stick springs scale with each node's inertia term of the iteration matrix.
             contact_arrays(
                 model.clearance_m,
                 model.contact_radius_m,
@@ -183,7 +176,7 @@ class Simulation:
                     mass[kd, 1::DOF_PER_NODE],
                     mass[kd, 3::DOF_PER_NODE] / np.maximum(model.contact_radius_m, 1e-3) ** 2,
                 ),
-                1.0 / (float(solver_cfg.newmark_beta) * WALL_STICK_REFERENCE_DT_S**2),
+                self.solver.c1,
             ),
             bit_arrays(self.bit, self._bit_dof, float(model.node_md_m[-1])),
             rig,
