@@ -403,13 +403,17 @@ class RunLoop:
         self._bit_speed = [math.inf, -math.inf, 0.0, 0]
         return ssi
 
-    def window_batches(self, count: int) -> tuple[WindowBatch, ...]:
+    def window_batches(
+        self, count: int, stats: RunStatistics | None = None
+    ) -> tuple[WindowBatch, ...]:
         """The statistics window cut into ``count`` nearly equal parts (batch means).
 
         Args:
             count: parts wanted (≥ 2).
+            stats: the statistics now, if already read (else read here).
         """
-        return self._monitor.batches(self.sim.statistics(), float(self.sim.dt_s), count)
+        current = self.sim.statistics() if stats is None else stats
+        return self._monitor.batches(current, float(self.sim.dt_s), count)
 
     def stationarity(self, stats: RunStatistics | None = None) -> Stationarity | None:
         """The two halves of the statistics window compared (None when too short).

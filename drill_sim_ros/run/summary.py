@@ -159,7 +159,7 @@ def summarize(
         stop=stop,
         stop_detail=stop_detail,
         stationarity=run.stationarity(stats),
-        batches=run.window_batches(batches) if batches >= 2 else (),
+        batches=run.window_batches(batches, stats) if batches >= 2 else (),
     )
 
 
