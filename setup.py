@@ -5,11 +5,20 @@ The same file serves both install paths: ``pip install .`` from PyPI wheels (no 
 ``<prefix>/lib/drill_sim_ros`` for ``ros2 run``.
 """
 
+import sys
 from glob import glob
 
 from setuptools import find_packages, setup
 
 PACKAGE_NAME = "drill_sim_ros"
+
+# `ros2 run` needs <prefix>/lib/drill_sim_ros/<executable>. colcon's install puts the console
+# scripts there (setup.cfg's install_scripts); pip builds a wheel and ignores that, so the
+# wheel (and the editable wheel of `pip install -e`) carries a launcher there instead, which
+# hands over to <prefix>/bin/drill_sim_node. Only for wheels: in colcon's install the
+# launcher would overwrite the console script it points to.
+WHEEL_BUILD = any(command in sys.argv for command in ("bdist_wheel", "editable_wheel"))
+ROS2_RUN_LAUNCHERS = [(f"lib/{PACKAGE_NAME}", ["launchers/drill_sim_node"])] if WHEEL_BUILD else []
 
 setup(
     name=PACKAGE_NAME,
@@ -32,6 +41,7 @@ setup(
         (f"share/{PACKAGE_NAME}", ["package.xml"]),
         (f"share/{PACKAGE_NAME}/msg_configs", sorted(glob("msg_configs/*.yaml"))),
         (f"share/{PACKAGE_NAME}/launch", sorted(glob("launch/*.py"))),
+        *ROS2_RUN_LAUNCHERS,
     ],
     install_requires=[
         "numpy",
@@ -76,6 +86,8 @@ setup(
             "colcon-core",
             "colcon-ros",
             "colcon-python-setup-py",
+            # the pip-install test builds a wheel offline (--no-build-isolation)
+            "wheel",
         ],
     },
     zip_safe=True,

@@ -39,6 +39,7 @@ pytestmark = pytest.mark.ros
 
 _DOMAINS = itertools.count(100 + (os.getpid() % 5) * 20)
 NODE_EXE = Path(sys.executable).parent / "drill_sim_node"
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _next_domain() -> int:
@@ -319,6 +320,21 @@ def test_bad_parameter_or_config_exits_2_without_traceback(
     assert result.returncode == 2, result.stderr
     assert "channels.bit_twist.qos.reliability" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_params_file_sets_the_parameters(small: dict[str, str], tmp_path: Path) -> None:
+    """A ROS 2 params file (``--ros-args --params-file``, what a launch file would pass) sets
+    the node's parameters: here duration_s stops the run at 0.2 s of sim time."""
+    example = yaml.safe_load((ROOT / "docs" / "examples" / "params.yaml").read_text())
+    params = example["drill_sim"]["ros__parameters"]
+    params.update(
+        duration_s=0.2, real_time_factor=0.0, case=small["case"], msg_config=small["msg_config"]
+    )
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(example))
+    result = _run_node(["--ros-args", "--params-file", str(path)])
+    assert result.returncode == 0, result.stderr
+    assert "duration_s = 0.2 s of sim time reached" in result.stdout + result.stderr
 
 
 def test_clock_is_monotonic_and_headers_carry_sim_time(node_session: Callable[..., Any]) -> None:
