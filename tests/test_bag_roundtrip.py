@@ -313,7 +313,13 @@ def test_metadata_version_counts_and_qos(tmp_path: Path, compression: bool) -> N
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert info["version"] == 9
     assert info["storage_identifier"] == "mcap"
+    assert info["ros_distro"] == "jazzy"  # as rosbag2 on Jazzy writes it (not "rosbags")
     assert info["relative_file_paths"] == [mcap_file(bag).name]
+    # ... and the MCAP file's own copy of the metadata (its "rosbag2" metadata record).
+    with mcap_file(bag).open("rb") as stream:
+        (record,) = [m for m in make_reader(stream).iter_metadata() if m.name == "rosbag2"]
+    embedded = yaml.safe_load(record.metadata["serialized_metadata"])
+    assert embedded["ros_distro"] == "jazzy"
     # Chunk compression lives inside the MCAP file; rosbag2 records no file/message mode.
     assert info["compression_mode"] == ""
     assert info["compression_format"] == ""

@@ -149,6 +149,7 @@ def test_recover_after_sigkill_keeps_every_flushed_message(
     assert info["version"] == 9
     assert info["message_count"] == len(got)
     assert info["custom_data"]["recovered_by"] == "drill-sim recover"
+    assert info["ros_distro"] == "jazzy"
     topics = {t["topic_metadata"]["name"]: t for t in info["topics_with_message_count"]}
     well = topics["/drill/well_path"]["topic_metadata"]
     assert well["offered_qos_profiles"][0]["durability"] == "transient_local"

@@ -11,6 +11,7 @@ Jazzy's MCAP plugin accepts; per-message compression would not play back there.
 
 from __future__ import annotations
 
+import re
 import struct
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -46,12 +47,24 @@ __all__ = [
     "DEFAULT_CHUNK_MAX_SPAN_NS",
     "DEFAULT_CHUNK_SIZE_BYTES",
     "ROSBAG2_VERSION",
+    "ROS_DISTRO",
     "TelemetryBagWriter",
     "qos_profile",
 ]
 
 ROSBAG2_VERSION: Literal[9] = 9
 """rosbag2 metadata version written (Jazzy's)."""
+
+ROS_DISTRO = "jazzy"
+"""``ros_distro`` of the bag metadata, as rosbag2 writes it (rosbags writes ``rosbags``)."""
+
+_ROS_DISTRO_LINE = re.compile(r"^(\s*ros_distro:) rosbags$", re.MULTILINE)
+
+
+def _as_rosbag2_writes_it(metadata: str) -> str:
+    """The metadata YAML with rosbag2's ``ros_distro`` instead of rosbags' own."""
+    return _ROS_DISTRO_LINE.sub(rf"\1 {ROS_DISTRO}", metadata)
+
 
 DEFAULT_CHUNK_SIZE_BYTES = 512 << 10
 """Uncompressed MCAP chunk size (bytes) at which a chunk is closed and written out.
@@ -106,6 +119,10 @@ class _ChunkedMcapWriter(McapWriter):
     chunk_size_bytes: int = DEFAULT_CHUNK_SIZE_BYTES
     chunk_max_span_ns: int = DEFAULT_CHUNK_MAX_SPAN_NS
 
+    def close(self, version: int, metadata: str) -> None:
+        # The MCAP file's own copy of the metadata (its ``rosbag2`` metadata record).
+        super().close(version, _as_rosbag2_writes_it(metadata))
+
     def close_chunk(self) -> None:
         super().close_chunk()
         # Out of Python's buffer into the page cache: survives SIGKILL of this process.
@@ -141,6 +158,18 @@ class _Rosbag2Writer(Writer):
     STORAGE_PLUGINS = MappingProxyType(
         {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: _ChunkedMcapWriter}
     )
+
+    def close(self) -> None:
+        """Close the bag; ``metadata.yaml`` then says ``ros_distro: jazzy`` as rosbag2's does."""
+        super().close()
+        meta = self.metapath
+        if meta.is_file():
+            text = meta.read_text("utf8")
+            fixed = _as_rosbag2_writes_it(text)
+            if fixed != text:
+                tmp = meta.with_suffix(".yaml.tmp")
+                tmp.write_text(fixed, "utf8")
+                tmp.replace(meta)
 
 
 class TelemetryBagWriter:
