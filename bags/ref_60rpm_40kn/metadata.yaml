@@ -14,7 +14,7 @@ rosbag2_bagfile_information:
   message_count: 30417
   relative_file_paths:
   - ref_60rpm_40kn.mcap
-  ros_distro: rosbags
+  ros_distro: jazzy
   starting_time:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
