@@ -171,3 +171,119 @@ def test_a_contact_keeps_the_approach_speed_it_began_with() -> None:
     contact_forces(contact, q, v, 8000.0, out)
     contact_commit(contact, q, v)
     assert contact.onset_speed_m_s[1] == MIN_ONSET_SPEED_M_S
+
+
+# ------------------------------------------------------------------------- between the nodes
+
+
+def _default_model_and_span(
+    mode: str = "auto", planar: bool = False
+) -> tuple[object, object, object]:
+    from drill_sim_ros.core.contact import span_points
+    from drill_sim_ros.core.model import build_model
+
+    mapping = load_case_mapping(None)
+    mapping["contact"]["between_nodes"] = mode
+    if planar:  # a build in a vertical plane: the curve's inside is the high side
+        mapping["well"]["survey"]["azimuth_end_deg"] = mapping["well"]["survey"][
+            "azimuth_start_deg"
+        ]
+    case = case_from_mapping(mapping, f"between-{mode}")
+    model = build_model(case)
+    c1 = 1.0 / (case.solver.newmark_beta * case.solver.dt_s**2)
+    return case, model, span_points(model, case, c1)
+
+
+def test_span_point_in_a_curve_carries_the_closed_form_force() -> None:
+    """A drill-pipe element of the default build (4°/30 m, here without the turn: a vertical
+    plane) with both nodes on the high-side wall (inside of the curve): its chord's middle
+    cuts into the wall by the arc's sagitta R (1 − cos α), α = L / 2R, less the element's own
+    gravity sag w sin(I) L⁴ / (384 EI) (the fixed–fixed beam under its lateral weight) and
+    less c (1 − cos α) (the nodes' offset turned into the chord frame), so the span point
+    carries F = k_c × that penetration, and its nodal forces are that force's resultant
+    (closed forms: circle geometry, Roark's fixed–fixed uniform load)."""
+    from drill_sim_ros.core.contact import static_span_forces
+
+    case, model, span = _default_model_and_span(planar=True)
+    frames = model.node_frame
+    md = model.node_md_m
+    inclination, _ = case.well.survey.inclination_azimuth_rad(md)
+    names = model.mesh.section_names
+    chosen = None
+    for k, e in enumerate(span.element):
+        e = int(e)
+        if names[int(model.mesh.element_section[e])] != "drill_pipe":
+            continue
+        if np.radians(30.0) < inclination[e] and inclination[e + 1] < np.radians(60.0):
+            chosen = (k, e)
+            break
+    assert chosen is not None
+    k, e = chosen
+    arc = float(md[e + 1] - md[e])
+    turn = math.acos(float(np.clip(frames[e][:, 0] @ frames[e + 1][:, 0], -1.0, 1.0)))
+    radius = arc / turn
+    alpha = arc / (2.0 * radius)
+    sec = model.mesh.sections[int(model.mesh.element_section[e])]
+    clearance = 0.5 * case.well.hole_diameter_m - sec.contact_radius_m
+    chord = float(model.element_length_m[e])
+    inc_mid = 0.5 * (inclination[e] + inclination[e + 1])
+    sag = sec.buoyed_weight_per_length_n_m * math.sin(inc_mid) * chord**4 / (384 * sec.ei_n_m2)
+    penetration = radius * (1 - math.cos(alpha)) - sag - clearance * (1 - math.cos(alpha))
+    assert penetration > 1e-3  # the chord really cuts the wall: 4.6 mm
+    q = np.zeros(model.n_dofs)
+    q[6 * e + 1] = clearance  # both nodes on the high-side wall
+    q[6 * (e + 1) + 1] = clearance
+    force = np.zeros(model.n_dofs)
+    normal = np.zeros(span.element.size)
+    static_span_forces(span, q, K_C, force, normal)
+    assert normal[k] == pytest.approx(K_C * penetration, rel=2e-3)
+    # the nodal forces are the point force's resultant: F toward the low side, in NED
+    resultant = frames[e] @ force[6 * e : 6 * e + 3] + frames[e + 1] @ force[6 * e + 6 : 6 * e + 9]
+    low_side = -0.5 * (frames[e][:, 1] + frames[e + 1][:, 1])
+    low_side /= np.linalg.norm(low_side)
+    assert np.linalg.norm(resultant) == pytest.approx(normal[k], rel=1e-6)
+    assert resultant @ low_side == pytest.approx(normal[k], rel=1e-5)
+    # the dynamic law at rest gives the same normal force (Hunt–Crossley factor 1 at δ̇ = 0)
+    contact = contact_arrays(
+        model.clearance_m, model.contact_radius_m, case.contact, np.full(model.n_nodes, 50.0),
+        1.0e6, span,
+    )  # fmt: skip
+    contact_restart(contact, q)
+    contact_forces(contact, q, np.zeros_like(q), 8000.0, np.zeros_like(q))
+    assert contact.span.normal_force_n[k] == pytest.approx(normal[k], rel=1e-9)
+
+
+def test_static_start_touches_between_the_nodes() -> None:
+    """With contact between the nodes, no chord of the default string's static state cuts the
+    wall by more than a contact's elastic indentation; at the nodes only (``none``) the build's
+    4 m drill-pipe chords sit millimetres in the rock (their sagitta, 4.7 mm at 4°/30 m)."""
+    from drill_sim_ros.core.contact import SpanPoints
+    from drill_sim_ros.core.simulation import Simulation
+
+    def worst_penetration(sim: Simulation, span: SpanPoints) -> float:
+        q = sim.static.q
+        worst = 0.0
+        for k, e in enumerate(span.element):
+            b = 6 * int(e)
+            y, z = span.interpolation[k, 1:3] @ q[b : b + 12] - span.offset_m[k]
+            worst = max(worst, float(np.hypot(y, z)) - float(span.clearance_m[k]))
+        return worst
+
+    _, _, all_points = _default_model_and_span("auto")
+    auto = Simulation(case_from_mapping(load_case_mapping(None), "auto"))
+    assert (auto.static.span_contact_force_n > 0).sum() > 20
+    assert worst_penetration(auto, auto.span) < 1e-4  # 0.1 mm: F / k_c of a 20 kN contact
+    mapping = load_case_mapping(None)
+    mapping["contact"]["between_nodes"] = "none"
+    nodes_only = Simulation(case_from_mapping(mapping, "none"))
+    assert nodes_only.span.element.size == 0
+    assert worst_penetration(nodes_only, all_points) > 3e-3
+
+
+def test_between_nodes_refuses_an_unknown_mode_naming_the_key() -> None:
+    mapping = load_case_mapping(None)
+    mapping["contact"]["between_nodes"] = "sometimes"
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(mapping, "bad")
+    assert info.value.key == "contact.between_nodes"
+    assert "auto" in str(info.value)

@@ -39,6 +39,7 @@ from drill_sim_ros.core.survey import (
 from drill_sim_ros.core.units import dt_to_ns
 
 __all__ = [
+    "BETWEEN_NODES_MODES",
     "POINT_NAME",
     "BitConfig",
     "Case",
@@ -200,6 +201,11 @@ class ContactConfig:
         mu_static: static friction coefficient (-): the stick limit μ_s F_n.
         mu_kinetic: kinetic friction coefficient (-), ≤ mu_static.
         stribeck_velocity_m_s: slip speed of the static → kinetic decay (m/s).
+        between_nodes: contact points between the nodes, one at the middle of an element
+            (docs/model.md §4): ``auto`` on every element whose mid-point would sit more than
+            a tenth of its clearance off the hole's axis when its nodes are on it (a chord
+            in a curve, an element's own gravity sag), ``all`` on every element with a
+            clearance, ``none`` at the nodes only.
     """
 
     stiffness_n_m: float
@@ -207,6 +213,7 @@ class ContactConfig:
     mu_static: float
     mu_kinetic: float
     stribeck_velocity_m_s: float
+    between_nodes: str = "auto"
 
 
 @dataclass(frozen=True, slots=True)
@@ -738,8 +745,8 @@ class _Fields:
             raise self.error(name, f"must be a string, got {_describe(value)}")
         return value
 
-    def choice(self, name: str, choices: Sequence[str]) -> str:
-        value = self.string(name)
+    def choice(self, name: str, choices: Sequence[str], *, default: str | None = None) -> str:
+        value = self.string(name, default=default)
         if value not in choices:
             msg = f"unknown value {value!r} (expected one of: {', '.join(choices)})"
             raise self.error(name, msg)
@@ -921,6 +928,9 @@ def _fluid(value: object, source: str) -> FluidConfig:
     )
 
 
+BETWEEN_NODES_MODES = ("auto", "all", "none")
+"""Values of ``contact.between_nodes`` (:class:`ContactConfig`)."""
+
 _REMOVED_CONTACT_KEYS = {
     "damping_n_s_m": (
         "the linear wall damper was replaced by the Hunt–Crossley normal law: set "
@@ -950,6 +960,7 @@ def _contact(value: object, source: str) -> ContactConfig:
             "mu_kinetic",
             "stribeck_velocity_m_s",
         ),
+        ("between_nodes",),
     )
     mu_static = fields.number("mu_static", ge=0.0)
     return ContactConfig(
@@ -958,6 +969,7 @@ def _contact(value: object, source: str) -> ContactConfig:
         mu_static=mu_static,
         mu_kinetic=fields.number("mu_kinetic", ge=0.0, le=mu_static),
         stribeck_velocity_m_s=fields.number("stribeck_velocity_m_s", gt=0.0),
+        between_nodes=fields.choice("between_nodes", BETWEEN_NODES_MODES, default="auto"),
     )
 
 

@@ -17,6 +17,15 @@ elastic–plastic Coulomb law of :mod:`.stick`: below the static limit μ_s F_n 
 sticks (no creep: its point moves only by a presliding displacement of micrometres), above it
 slides with μ(|s|) F_n, the Stribeck curve falling from μ_s to μ_k.
 
+Contact between the nodes (``contact.between_nodes``): a node-only wall lets a chord cut the
+wall in a curve (a 4 m drill-pipe chord in the 4°/30 m build sits 4.7 mm inside the arc, 15 %
+of its clearance) and lets a span sag or bow through it. A *span point* at the middle of an
+element carries the same law: its (u, v, w, φ) are the element's Hermite interpolation at
+ξ = ½ in the chord frame (:class:`SpanPoints`), measured from the hole's axis there (the
+chord's sagitta and the element's own gravity sag, the part of the deflection a cubic element
+leaves out, are offsets), and its force goes back to the two nodes through the same
+interpolation (its transpose: the work-consistent nodal forces).
+
 Every evaluation also writes each node's tangent (the symmetric part: normal stiffness with
 the Hunt–Crossley damping, the normal's turning, the stick law's consistent tangent) on its
 (u, v, w, φ), which a hard step puts into the iteration matrix
@@ -33,24 +42,33 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .banded import CONTACT_DOFS, FAST
-from .case import ContactConfig
+from .case import Case, ContactConfig
+from .model import FEModel
 from .stick import MODE_FREE, MODE_HOLD, MODE_SLIP, return_map
 
 __all__ = [
     "MIN_ONSET_SPEED_M_S",
+    "SPAN_OFFSET_FRACTION",
     "WALL_STICK_DAMPING_RATIO",
     "WALL_STICK_STIFFNESS_FRACTION",
     "ContactArrays",
+    "SpanPoints",
     "contact_arrays",
     "contact_commit",
     "contact_forces",
+    "contact_matrix_tangent",
     "contact_restart",
     "friction_coefficient",
     "hunt_crossley_factor",
+    "no_span_points",
+    "span_points",
+    "span_tangent_band",
+    "static_span_forces",
     "static_wall_forces",
 ]
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 
 MIN_ONSET_SPEED_M_S = 0.1
 """Smallest approach speed v0 of the Hunt–Crossley damping χ = a / v0 (m/s).
@@ -180,6 +198,190 @@ def static_wall_forces(
         force[b + 2] += -fn * nz
 
 
+class SpanPoints(NamedTuple):
+    """Wall-contact points between the nodes: one at the middle of each chosen element.
+
+    Point k's (u, v, w, φ) — axial, lateral y, lateral z in its element's chord frame, twist —
+    are ``interpolation[k] @ q[6 e : 6 e + 12]`` (e = ``element[k]``), its lateral (v, w)
+    taken from the hole's axis: minus ``offset_m[k]``. The law's state and outputs have the
+    meaning of :class:`ContactArrays`' node arrays, one entry per point.
+
+    Attributes:
+        element: first node of each point's element (m,).
+        interpolation: (m, 4, 12) the Hermite mid-point rows (u, v, w, φ) in the chord frame
+            times the element's node → chord transform.
+        offset_m: (m, 2) where the hole's axis is, in the chord frame's lateral axes, relative
+            to the interpolated mid-point of the undeformed element: the chord's sagitta
+            (toward the outside of the curve) minus the element's static gravity sag
+            q L⁴ / (384 EI) (m).
+        clearance_m: radial clearance at each point (m).
+        contact_radius_m: the pipe's radius there (m).
+        stick_stiffness_n_m: k_t per point (N/m).
+        stick_damping_n_s_m: c_t per point (N·s/m).
+        onset_speed_m_s: state, v0 per point (m/s).
+        elastic_m: state, (m, 2) elastic displacements.
+        start_m: state, (m, 4) the point's (u, v, w, φ) at the step's start.
+        trial_m: output, (m, 2) elastic displacements at the last evaluation.
+        normal_force_n: output, normal force per point (N).
+        stuck: output, 1.0 where the point's friction held.
+        switched: state, 1.0 where its stick status changed within the step.
+        tangent: output, (m, 4, 4) the point's tangent on its (u, v, w, φ).
+        q_m: work, (6 m,) the points' coordinates, six slots per point as the law reads them.
+        v_m_s: work, (6 m,) their rates.
+        force_n: work, (6 m,) their forces.
+        matrix_tangent: work, (n_nodes, 4, 4) the node tangent with the points' share, for
+            the iteration matrix (:func:`contact_matrix_tangent`).
+        start_q: state, (n,) the nodes' displacements at the step's start: a point's anchor
+            and approach speed are taken from them when it first touches within the step.
+        start_v: state, (n,) the nodes' velocities at the step's start.
+        fresh: state, 1.0 where the point's anchor of this step is taken.
+        stale: state, 1.0 where the point's v0 is to be taken afresh (it was off the wall at
+            the step's start).
+    """
+
+    element: IntArray
+    interpolation: FloatArray
+    offset_m: FloatArray
+    clearance_m: FloatArray
+    contact_radius_m: FloatArray
+    stick_stiffness_n_m: FloatArray
+    stick_damping_n_s_m: FloatArray
+    onset_speed_m_s: FloatArray
+    elastic_m: FloatArray
+    start_m: FloatArray
+    trial_m: FloatArray
+    normal_force_n: FloatArray
+    stuck: FloatArray
+    switched: FloatArray
+    tangent: FloatArray
+    q_m: FloatArray
+    v_m_s: FloatArray
+    force_n: FloatArray
+    matrix_tangent: FloatArray
+    start_q: FloatArray
+    start_v: FloatArray
+    fresh: FloatArray
+    stale: FloatArray
+
+
+SPAN_OFFSET_FRACTION = 0.1
+"""``between_nodes: auto`` puts a point on an element whose undeformed mid-point sits more than
+this fraction of its clearance off the hole's axis (a tenth: a 3 mm miss of a 32 mm
+clearance)."""
+
+
+def _span_state(
+    element: IntArray,
+    interpolation: FloatArray,
+    offset_m: FloatArray,
+    clearance_m: FloatArray,
+    contact_radius_m: FloatArray,
+    k_t: FloatArray,
+    c_t: FloatArray,
+    n_nodes: int,
+) -> SpanPoints:
+    m = element.size
+    return SpanPoints(
+        element, interpolation, offset_m, clearance_m, contact_radius_m, k_t, c_t,
+        np.full(m, MIN_ONSET_SPEED_M_S), np.zeros((m, 2)), np.zeros((m, 4)), np.zeros((m, 2)),
+        np.zeros(m), np.zeros(m), np.zeros(m), np.zeros((m, CONTACT_DOFS, CONTACT_DOFS)),
+        np.zeros(6 * m), np.zeros(6 * m), np.zeros(6 * m),
+        np.zeros((n_nodes, CONTACT_DOFS, CONTACT_DOFS)), np.zeros(6 * n_nodes),
+        np.zeros(6 * n_nodes), np.zeros(m), np.ones(m),
+    )  # fmt: skip
+
+
+def no_span_points(n_nodes: int) -> SpanPoints:
+    """No contact between the nodes (``between_nodes: none``).
+
+    Args:
+        n_nodes: nodes of the model.
+    """
+    z = np.zeros(0)
+    return _span_state(
+        np.zeros(0, dtype=np.int64), np.zeros((0, 4, 12)), np.zeros((0, 2)), z, z, z, z,
+        n_nodes,
+    )  # fmt: skip
+
+
+def _midpoint_rows(length_m: float) -> FloatArray:
+    """(u, v, w, φ) at ξ = ½ of a chord-frame element vector (cubic Hermite, θy = −w')."""
+    rows = np.zeros((4, 12))
+    rows[0, 0] = rows[0, 6] = 0.5
+    rows[1, 1] = rows[1, 7] = 0.5
+    rows[1, 5] = length_m / 8.0
+    rows[1, 11] = -length_m / 8.0
+    rows[2, 2] = rows[2, 8] = 0.5
+    rows[2, 4] = -length_m / 8.0
+    rows[2, 10] = length_m / 8.0
+    rows[3, 3] = rows[3, 9] = 0.5
+    return rows
+
+
+def span_points(model: FEModel, case: Case, c1: float) -> SpanPoints:
+    """The span points of a model, chosen by ``case.contact.between_nodes``.
+
+    Args:
+        model: the assembled model.
+        case: the validated case (well survey, hole size, contact section).
+        c1: 1 / (β dt²) of the integrator (1/s²), for the points' stick springs.
+
+    Returns:
+        The points (none for ``between_nodes: none``).
+    """
+    mode = case.contact.between_nodes
+    n_nodes = model.n_nodes
+    if mode == "none":
+        return no_span_points(n_nodes)
+    md = model.node_md_m
+    pos = model.node_position_ned_m
+    frames = model.node_frame
+    hole_radius_m = 0.5 * case.well.hole_diameter_m
+    mids = case.well.survey.position_ned_m(0.5 * (md[:-1] + md[1:]))
+    down = np.array([0.0, 0.0, 1.0])
+    chosen: list[int] = []
+    rows: list[FloatArray] = []
+    offsets: list[FloatArray] = []
+    clearances: list[float] = []
+    radii: list[float] = []
+    masses: list[float] = []
+    for e in range(model.n_elements):
+        sec = model.mesh.sections[int(model.mesh.element_section[e])]
+        clearance = hole_radius_m - sec.contact_radius_m
+        if clearance <= 0.0:
+            continue  # a full-gauge section: centred by its nodes (docs/model.md §4)
+        length = float(model.element_length_m[e])
+        to_chord = model.node_to_chord[e, 0] @ frames[e].T  # chord ← NED
+        sagitta = to_chord @ (mids[e] - 0.5 * (pos[e] + pos[e + 1]))
+        weight = to_chord @ down * sec.buoyed_weight_per_length_n_m
+        sag = weight[1:] * length**4 / (384.0 * sec.ei_n_m2)
+        offset = sagitta[1:] - sag
+        if mode == "auto" and float(np.hypot(*offset)) <= SPAN_OFFSET_FRACTION * clearance:
+            continue
+        chosen.append(e)
+        rows.append(_midpoint_rows(length) @ model.element_transform[e])
+        offsets.append(offset)
+        clearances.append(clearance)
+        radii.append(sec.contact_radius_m)
+        half = 0.5 * length
+        masses.append(
+            min(
+                sec.lateral_mass_per_length_kg_m * half,
+                sec.polar_inertia_per_length_kg_m * half / max(sec.contact_radius_m, 1e-3) ** 2,
+            )
+        )
+    if not chosen:
+        return no_span_points(n_nodes)
+    mass = np.array(masses)
+    k_t = WALL_STICK_STIFFNESS_FRACTION * c1 * mass
+    c_t = 2.0 * WALL_STICK_DAMPING_RATIO * np.sqrt(k_t * mass)
+    return _span_state(
+        np.array(chosen, dtype=np.int64), np.ascontiguousarray(np.array(rows)),
+        np.ascontiguousarray(np.array(offsets)), np.array(clearances), np.array(radii), k_t,
+        c_t, n_nodes,
+    )  # fmt: skip
+
+
 class ContactArrays(NamedTuple):
     """The wall contact as the compiled step sees it (:func:`contact_forces`'s data).
 
@@ -206,6 +408,7 @@ class ContactArrays(NamedTuple):
             makes the law discontinuous at break-away, and an iteration could cycle).
         tangent: output, (n_nodes, 4, 4) tangent of the contact's −force on each node's
             (u, v, w, φ) at the last evaluation, velocity terms scaled by c4.
+        span: the contact points between the nodes (:class:`SpanPoints`).
     """
 
     clearance_m: FloatArray
@@ -225,6 +428,7 @@ class ContactArrays(NamedTuple):
     stuck: FloatArray
     switched: FloatArray
     tangent: FloatArray
+    span: SpanPoints
 
 
 def contact_arrays(
@@ -233,6 +437,7 @@ def contact_arrays(
     config: ContactConfig,
     node_mass_kg: FloatArray,
     c1: float,
+    span: SpanPoints | None = None,
 ) -> ContactArrays:
     """:class:`ContactArrays` of a model's nodes and the case's contact section.
 
@@ -244,6 +449,7 @@ def contact_arrays(
             the lateral mass and the twist inertia over r_o², so both directions of a
             contact's slip contract.
         c1: 1 / (β dt²) of the integrator (1/s²).
+        span: the contact points between the nodes (:func:`span_points`); none by default.
 
     Raises:
         ValueError: for a restitution outside (0, 1] (the case validator refuses it first).
@@ -258,7 +464,33 @@ def contact_arrays(
         float(c.stribeck_velocity_m_s), k_t, c_t, np.full(n, MIN_ONSET_SPEED_M_S),
         np.zeros((n, 2)), np.zeros((n, 4)), np.zeros((n, 2)), np.zeros(n), np.zeros(n),
         np.zeros(n), np.zeros((n, CONTACT_DOFS, CONTACT_DOFS)),
+        span if span is not None else no_span_points(n),
     )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _restart_law(
+    first: int,
+    start: FloatArray,
+    elastic: FloatArray,
+    trial: FloatArray,
+    onset: FloatArray,
+    stuck: FloatArray,
+    switched: FloatArray,
+    tangent: FloatArray,
+    q: FloatArray,
+) -> None:  # pragma: no cover
+    for i in range(first, start.shape[0]):
+        b = 6 * i
+        for k in range(4):
+            start[i, k] = q[b + k]
+        for k in range(2):
+            elastic[i, k] = 0.0
+            trial[i, k] = 0.0
+        onset[i] = MIN_ONSET_SPEED_M_S
+        stuck[i] = 0.0
+        switched[i] = 0.0
+    tangent[:] = 0.0
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -266,48 +498,43 @@ def contact_restart(contact: ContactArrays, q: FloatArray) -> None:  # pragma: n
     """Anchors at the state ``q`` with no elastic displacement (a run's start or reset).
 
     Args:
-        contact: the contact data; its state is overwritten.
+        contact: the contact data; its state (nodes and span points) is overwritten.
         q: displacements (n,).
     """
-    for i in range(contact.start_m.shape[0]):
-        b = 6 * i
-        for k in range(4):
-            contact.start_m[i, k] = q[b + k]
-        for k in range(2):
-            contact.elastic_m[i, k] = 0.0
-            contact.trial_m[i, k] = 0.0
-        contact.onset_speed_m_s[i] = MIN_ONSET_SPEED_M_S
-        contact.stuck[i] = 0.0
-        contact.switched[i] = 0.0
-    contact.tangent[:] = 0.0
+    _restart_law(
+        0, contact.start_m, contact.elastic_m, contact.trial_m, contact.onset_speed_m_s,
+        contact.stuck, contact.switched, contact.tangent, q,
+    )  # fmt: skip
+    span = contact.span
+    if span.element.size > 0:
+        _restart_law(
+            0, span.start_m, span.elastic_m, span.trial_m, span.onset_speed_m_s, span.stuck,
+            span.switched, span.tangent, span.q_m,
+        )  # fmt: skip
+        span.start_q[:] = q
+        span.start_v[:] = 0.0
+        span.fresh[:] = 0.0
+        span.stale[:] = 1.0
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def contact_commit(
-    contact: ContactArrays, q: FloatArray, vel: FloatArray
+@numba.njit(cache=True, error_model="numpy")
+def _commit_law(
+    start: FloatArray,
+    elastic: FloatArray,
+    trial: FloatArray,
+    switched: FloatArray,
+    normal: FloatArray,
+    onset: FloatArray,
+    q: FloatArray,
+    vel: FloatArray,
 ) -> None:  # pragma: no cover
-    """Advance the contact state with an accepted step (its last force evaluation's verdict).
-
-    The step's elastic displacements are kept and its end is the next step's start. A node
-    pressing on the wall keeps the approach speed its contact began with; every other node
-    takes its current approach speed (radial velocity, clamped below at
-    :data:`MIN_ONSET_SPEED_M_S`): the v0 of a contact that begins in the next step.
-
-    Args:
-        contact: the contact data; its state is updated.
-        q: displacements after the step (n,).
-        vel: velocities after the step (n,).
-    """
-    start = contact.start_m
-    onset = contact.onset_speed_m_s
-    normal = contact.normal_force_n
     for i in range(start.shape[0]):
         b = 6 * i
         for k in range(4):
             start[i, k] = q[b + k]
-        contact.elastic_m[i, 0] = contact.trial_m[i, 0]
-        contact.elastic_m[i, 1] = contact.trial_m[i, 1]
-        contact.switched[i] = 0.0
+        elastic[i, 0] = trial[i, 0]
+        elastic[i, 1] = trial[i, 1]
+        switched[i] = 0.0
         if normal[i] > 0.0:
             continue
         y = q[b + 1]
@@ -319,31 +546,74 @@ def contact_commit(
         onset[i] = max(approach, MIN_ONSET_SPEED_M_S)
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def contact_commit(
+    contact: ContactArrays, q: FloatArray, vel: FloatArray
+) -> None:  # pragma: no cover
+    """Advance the contact state with an accepted step (its last force evaluation's verdict).
+
+    The step's elastic displacements are kept and its end is the next step's start. A node
+    (or span point) pressing on the wall keeps the approach speed its contact began with;
+    every other one takes its current approach speed (radial velocity, clamped below at
+    :data:`MIN_ONSET_SPEED_M_S`): the v0 of a contact that begins in the next step.
+
+    Args:
+        contact: the contact data; its state is updated.
+        q: displacements after the step (n,).
+        vel: velocities after the step (n,).
+    """
+    _commit_law(
+        contact.start_m, contact.elastic_m, contact.trial_m, contact.switched,
+        contact.normal_force_n, contact.onset_speed_m_s, q, vel,
+    )  # fmt: skip
+    span = contact.span
+    if span.element.size > 0:
+        # The points' anchors and approach speeds are taken from these when needed
+        # (:func:`_span_forces`): most points are off the wall in most steps.
+        start_q = span.start_q
+        start_v = span.start_v
+        for i in range(q.size):
+            start_q[i] = q[i]
+            start_v[i] = vel[i]
+        for k in range(span.element.size):
+            span.elastic_m[k, 0] = span.trial_m[k, 0]
+            span.elastic_m[k, 1] = span.trial_m[k, 1]
+            span.switched[k] = 0.0
+            span.fresh[k] = 0.0
+            span.stale[k] = 0.0 if span.normal_force_n[k] > 0.0 else 1.0
+
+
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
-def _wall_forces(
-    contact: ContactArrays, q: FloatArray, vel: FloatArray, c4: float, force: FloatArray
+def _wall_law(
+    first: int,
+    clearance_m: FloatArray,
+    contact_radius_m: FloatArray,
+    k_t: FloatArray,
+    c_t: FloatArray,
+    onset: FloatArray,
+    elastic: FloatArray,
+    trial: FloatArray,
+    start: FloatArray,
+    normal_force_n: FloatArray,
+    stuck: FloatArray,
+    switched: FloatArray,
+    tangent: FloatArray,
+    k_c: float,
+    hc_a: float,
+    mu_s: float,
+    mu_k: float,
+    v_s: float,
+    q: FloatArray,
+    vel: FloatArray,
+    c4: float,
+    force: FloatArray,
 ) -> int:  # pragma: no cover
-    clearance_m = contact.clearance_m
-    contact_radius_m = contact.contact_radius_m
-    k_c = contact.stiffness_n_m
-    hc_a = contact.hunt_crossley_a
-    mu_s = contact.mu_static
-    mu_k = contact.mu_kinetic
-    v_s = contact.stribeck_m_s
-    k_t = contact.stick_stiffness_n_m
-    c_t = contact.stick_damping_n_s_m
-    onset = contact.onset_speed_m_s
-    elastic = contact.elastic_m
-    trial = contact.trial_m
-    start = contact.start_m
-    normal_force_n = contact.normal_force_n
-    stuck = contact.stuck
-    switched = contact.switched
-    tangent = contact.tangent
+    """The wall law at every contact point from ``first`` on; point i's (u, v, w, φ) at q[6i:]."""
     n_nodes = clearance_m.size
     count = 0
-    normal_force_n[0] = 0.0
-    for i in range(1, n_nodes):
+    for i in range(first):
+        normal_force_n[i] = 0.0
+    for i in range(first, n_nodes):
         b = 6 * i
         y = q[b + 1]
         z = q[b + 2]
@@ -446,11 +716,97 @@ def _wall_forces(
     return count
 
 
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _row(interp: FloatArray, k: int, r: int, x: FloatArray, b: int) -> float:  # pragma: no cover
+    acc = 0.0
+    for j in range(12):
+        acc += interp[k, r, j] * x[b + j]
+    return acc
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+def _span_forces(
+    contact: ContactArrays, q: FloatArray, vel: FloatArray, c4: float, force: FloatArray
+) -> int:  # pragma: no cover
+    span = contact.span
+    m = span.element.size
+    interp = span.interpolation
+    offset = span.offset_m
+    pq = span.q_m
+    pv = span.v_m_s
+    pf = span.force_n
+    clearance = span.clearance_m
+    normal = span.normal_force_n
+    start = span.start_m
+    start_q = span.start_q
+    start_v = span.start_v
+    for k in range(m):
+        b = 6 * span.element[k]
+        p = 6 * k
+        pf[p] = 0.0
+        pf[p + 1] = 0.0
+        pf[p + 2] = 0.0
+        pf[p + 3] = 0.0
+        # The lateral position first: most points are off the wall and need nothing else.
+        y = _row(interp, k, 1, q, b) - offset[k, 0]
+        z = _row(interp, k, 2, q, b) - offset[k, 1]
+        pq[p + 1] = y
+        pq[p + 2] = z
+        c = clearance[k]
+        if y * y + z * z <= c * c and normal[k] == 0.0:
+            continue
+        if span.fresh[k] == 0.0:
+            # First touch within the step: the anchor (and, for a new contact, v0) from the
+            # step's start, as the node contacts take them at the previous commit.
+            start[k, 0] = _row(interp, k, 0, start_q, b)
+            ys = _row(interp, k, 1, start_q, b) - offset[k, 0]
+            zs = _row(interp, k, 2, start_q, b) - offset[k, 1]
+            start[k, 1] = ys
+            start[k, 2] = zs
+            start[k, 3] = _row(interp, k, 3, start_q, b)
+            if span.stale[k] != 0.0:
+                rs = math.sqrt(ys * ys + zs * zs)
+                approach = 0.0
+                if rs > 1e-12:
+                    approach = (
+                        ys * _row(interp, k, 1, start_v, b) + zs * _row(interp, k, 2, start_v, b)
+                    ) / rs
+                span.onset_speed_m_s[k] = max(approach, MIN_ONSET_SPEED_M_S)
+                span.stale[k] = 0.0
+            span.fresh[k] = 1.0
+        pq[p] = _row(interp, k, 0, q, b)
+        pq[p + 3] = _row(interp, k, 3, q, b)
+        for r in range(4):
+            pv[p + r] = _row(interp, k, r, vel, b)
+    count = _wall_law(
+        0, clearance, span.contact_radius_m, span.stick_stiffness_n_m,
+        span.stick_damping_n_s_m, span.onset_speed_m_s, span.elastic_m, span.trial_m,
+        start, normal, span.stuck, span.switched, span.tangent,
+        contact.stiffness_n_m, contact.hunt_crossley_a, contact.mu_static, contact.mu_kinetic,
+        contact.stribeck_m_s, pq, pv, c4, pf,
+    )  # fmt: skip
+    for k in range(m):
+        if normal[k] == 0.0:
+            continue
+        b = 6 * span.element[k]
+        p = 6 * k
+        f0 = pf[p]
+        f1 = pf[p + 1]
+        f2 = pf[p + 2]
+        f3 = pf[p + 3]
+        for j in range(12):
+            force[b + j] += (
+                interp[k, 0, j] * f0 + interp[k, 1, j] * f1 + interp[k, 2, j] * f2
+                + interp[k, 3, j] * f3
+            )  # fmt: skip
+    return count
+
+
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def contact_forces(
     contact: ContactArrays, q: FloatArray, vel: FloatArray, c4: float, force: FloatArray
 ) -> int:  # pragma: no cover
-    """Add the wall-contact forces of every node (but the guided top node) to ``force``.
+    """Add the wall-contact forces of every node (but the guided top node) and span point.
 
     Args:
         contact: the contact data; its outputs (normal forces, trial elastic displacements,
@@ -461,6 +817,118 @@ def contact_forces(
         force: force vector (n,), accumulated into.
 
     Returns:
-        The number of nodes in contact.
+        The number of contacts: nodes and span points on the wall.
     """
-    return _wall_forces(contact, q, vel, c4, force)
+    count = _wall_law(
+        1, contact.clearance_m, contact.contact_radius_m, contact.stick_stiffness_n_m,
+        contact.stick_damping_n_s_m, contact.onset_speed_m_s, contact.elastic_m,
+        contact.trial_m, contact.start_m, contact.normal_force_n, contact.stuck,
+        contact.switched, contact.tangent, contact.stiffness_n_m, contact.hunt_crossley_a,
+        contact.mu_static, contact.mu_kinetic, contact.stribeck_m_s, q, vel, c4, force,
+    )  # fmt: skip
+    if contact.span.element.size > 0:
+        count += _span_forces(contact, q, vel, c4, force)
+    return count
+
+
+@numba.njit(cache=True, error_model="numpy")
+def contact_matrix_tangent(contact: ContactArrays) -> FloatArray:  # pragma: no cover
+    """The node-block tangent for the iteration matrix: the nodes' own plus the span points'.
+
+    A span point's tangent T (on its (u, v, w, φ)) reaches each end node a as Bₐᵀ T Bₐ, Bₐ the
+    interpolation's columns of the node's (u, v, w, φ): the node-diagonal part of the exact
+    Pᵀ T P (the coupling between the two nodes and to their bending rotations is left to the
+    iteration, which the kept matrix is anyway).
+
+    Args:
+        contact: the contact data at the last evaluation.
+
+    Returns:
+        ``contact.tangent`` when there are no span points, else the span's work array.
+    """
+    span = contact.span
+    if span.element.size == 0:
+        return contact.tangent
+    out = span.matrix_tangent
+    out[:] = contact.tangent
+    interp = span.interpolation
+    tangent = span.tangent
+    for k in range(span.element.size):
+        if span.normal_force_n[k] == 0.0:
+            continue
+        for a in range(2):
+            node = span.element[k] + a
+            c0 = 6 * a
+            for i in range(CONTACT_DOFS):
+                for j in range(CONTACT_DOFS):
+                    acc = 0.0
+                    for r in range(CONTACT_DOFS):
+                        br = interp[k, r, c0 + i]
+                        if br == 0.0:
+                            continue
+                        for s in range(CONTACT_DOFS):
+                            acc += br * tangent[k, r, s] * interp[k, s, c0 + j]
+                    out[node, i, j] += acc
+    return out
+
+
+def static_span_forces(
+    span: SpanPoints,
+    q: FloatArray,
+    stiffness_n_m: float,
+    force: FloatArray,
+    normal_force_n: FloatArray,
+) -> None:
+    """Add the span points' frictionless penalty wall forces of the static solution.
+
+    The counterpart of :func:`static_wall_forces` between the nodes (a string at rest has no
+    friction).
+
+    Args:
+        span: the span points.
+        q: displacements (n,).
+        stiffness_n_m: contact stiffness k_c (N/m).
+        force: force vector (n,), accumulated into.
+        normal_force_n: output, normal force per point (N).
+    """
+    m = span.element.size
+    if m == 0:
+        return
+    idx = 6 * span.element[:, None] + np.arange(12)[None, :]
+    lateral = np.einsum("krj,kj->kr", span.interpolation[:, 1:3, :], q[idx]) - span.offset_m
+    r = np.hypot(lateral[:, 0], lateral[:, 1])
+    depth = r - span.clearance_m
+    on = depth > 0.0
+    normal_force_n[:] = np.where(on, stiffness_n_m * np.maximum(depth, 0.0), 0.0)
+    safe = np.where(r > 1e-12, r, 1.0)
+    point = -(normal_force_n / safe)[:, None] * lateral
+    nodal = np.einsum("krj,kr->kj", span.interpolation[:, 1:3, :], point)
+    np.add.at(force, idx, nodal)
+
+
+def span_tangent_band(
+    ab: FloatArray, span: SpanPoints, q: FloatArray, normal_force_n: FloatArray,
+    stiffness_n_m: float,
+) -> None:  # fmt: skip
+    """ab += Pᵀ K P of every span point on the wall (normal part), upper band storage.
+
+    Args:
+        ab: banded matrix (kd + 1, n), upper storage, accumulated into.
+        span: the span points.
+        q: displacements (n,).
+        normal_force_n: the points' normal forces at ``q`` (N).
+        stiffness_n_m: contact stiffness k_c (N/m).
+    """
+    kd = ab.shape[0] - 1
+    for k in np.nonzero(normal_force_n > 0.0)[0]:
+        b = 6 * int(span.element[k])
+        rows = span.interpolation[k, 1:3, :]
+        y, z = rows @ q[b : b + 12] - span.offset_m[k]
+        r = float(np.hypot(y, z))
+        n = np.array([y, z]) / r
+        turn = normal_force_n[k] / r
+        local = stiffness_n_m * np.outer(n, n) + turn * (np.eye(2) - np.outer(n, n))
+        block = rows.T @ local @ rows
+        for j in range(12):
+            for i in range(j + 1):
+                ab[kd + i - j, b + j] += block[i, j]

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from .bit_kernel import BitArrays, bit_evaluate
 from .bit_model import BIT_OFF_BOTTOM
-from .contact import ContactArrays, contact_forces
+from .contact import ContactArrays, contact_forces, contact_matrix_tangent
 from .integrator import (
     HARD_STEP_EXTRA_ITERATIONS,
     KEPT_REFRESH_STEPS,
@@ -142,7 +142,7 @@ def fused_step(
     """
     prepare_linear(solver, start, scratch.work)
     if solver.refresh[1] % KEPT_REFRESH_STEPS == 0:
-        refactor_with_tangent(solver, contact.tangent)
+        refactor_with_tangent(solver, contact_matrix_tangent(contact))
     predict(solver, scratch, start, trial)
     string_forces(string, trial.q, trial.v, trial.a)
     c4 = solver.c4
@@ -172,7 +172,7 @@ def fused_step(
         if it == solver.max_iterations:
             # A hard step (an impact, a stick transition): the contacts' tangent enters the
             # iteration matrix and the step iterates on with it (docs/model.md §7).
-            refactor_with_tangent(solver, contact.tangent)
+            refactor_with_tangent(solver, contact_matrix_tangent(contact))
         for i in range(fnl.size):
             fnl[i] = fnl_new[i]
     report[R_ITERATIONS] = iterations

@@ -25,7 +25,14 @@ from .bit_kernel import bit_arrays
 from .bit_model import BitForces, BitKinematics, BitState
 from .bit_selection import make_bit
 from .case import Case
-from .contact import contact_arrays, contact_commit, contact_forces, contact_restart
+from .contact import (
+    contact_arrays,
+    contact_commit,
+    contact_forces,
+    contact_matrix_tangent,
+    contact_restart,
+    span_points,
+)
 from .errors import SolverDivergedError
 from .fused_step import R_CONTACTS, R_CONVERGED, R_ITERATIONS, R_MAX_CORRECTION, R_RATIO
 from .hoist import (
@@ -120,8 +127,11 @@ class Simulation:
         stiffness = model.stiffness_band.copy()
         stiffness[kd, _U0] += self.hoist.stiffness_n_m
 
+        # Contact points between the nodes (their stick springs need c1 = 1 / (β dt²)).
+        c1 = 1.0 / (case.solver.newmark_beta * self.dt_s**2)
+        self.span = span_points(model, case, c1)
         self.static: StaticSolution = solve_static(
-            model, stiffness, model.gravity_load, case.contact.stiffness_n_m, mass
+            model, stiffness, model.gravity_load, case.contact.stiffness_n_m, mass, span=self.span
         )
         reference_tension = self.static.element_tension_n.copy()
         k0 = stiffness.copy()
@@ -177,6 +187,7 @@ class Simulation:
                     mass[kd, 3::DOF_PER_NODE] / np.maximum(model.contact_radius_m, 1e-3) ** 2,
                 ),
                 self.solver.c1,
+                self.span,
             ),
             bit_arrays(self.bit, self._bit_dof, float(model.node_md_m[-1])),
             rig,
@@ -213,7 +224,10 @@ class Simulation:
         contact_restart(k.contact, static.q)
         k.string.imbalance_phase[:] = np.nan  # evaluated afresh, as in a new run
         k.contact.normal_force_n[:] = static.contact_force_n
-        self._contact_count = int((static.contact_force_n > 0).sum())
+        k.contact.span.normal_force_n[:] = static.span_contact_force_n
+        self._contact_count = int((static.contact_force_n > 0).sum()) + int(
+            (static.span_contact_force_n > 0).sum()
+        )
         on_rock = not isinstance(self.bit, OffBottomBit)
         k.rig.hoist.state[:] = self.hoist.initial_state(
             HoistPhase.ZEROING if on_rock else HoistPhase.HOLD, float(static.q[_U0])
@@ -341,6 +355,7 @@ class Simulation:
             self._string_force_fresh = False
         out[:] = k.string.force
         self._contact_count = int(contact_forces(k.contact, q, v, self.solver.c4, out))
+        contact_matrix_tangent(k.contact)  # what a refactorisation of this step would read
         if self._has_bit:
             bit = self.bit
             state = self.bit_state
@@ -369,9 +384,9 @@ class Simulation:
         add_element_band(extra, model.geometric_torque, string.torque_n_m * scale)
         # The wall contacts' own tangent at the predicted state (normal law with its damping,
         # the stick law's), as the kept matrix gets it on hard steps.
-        tangent = self._arrays.contact.tangent
+        tangent = contact_matrix_tangent(self._arrays.contact)
         kd = extra.shape[0] - 1
-        for node in np.nonzero(self._arrays.contact.normal_force_n > 0.0)[0]:
+        for node in np.nonzero(np.abs(tangent).reshape(tangent.shape[0], -1).max(axis=1))[0]:
             b = DOF_PER_NODE * int(node)
             for col in range(4):
                 for row in range(col + 1):
@@ -452,7 +467,7 @@ class Simulation:
         try:
             state, report = self.solver.step(
                 self.state, k.rig.external_force_n, self._nonlinear, time_s, tangent,
-                self._boundary_tangent, k.contact.tangent,
+                self._boundary_tangent, contact_matrix_tangent(k.contact),
             )  # fmt: skip
         except (ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
             # A blown-up state surfaces as a floating-point error somewhere in the kernels;

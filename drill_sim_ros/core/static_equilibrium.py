@@ -19,7 +19,13 @@ from numpy.typing import NDArray
 from scipy.linalg import solve_banded
 
 from .banded import band_matvec2
-from .contact import static_wall_forces
+from .contact import (
+    SpanPoints,
+    no_span_points,
+    span_tangent_band,
+    static_span_forces,
+    static_wall_forces,
+)
 from .errors import SolverDivergedError
 from .model import FEModel
 from .string_forces import model_string_forces
@@ -38,6 +44,7 @@ class StaticSolution:
         q: static displacements (n,).
         element_tension_n: axial force per element, tension positive (N).
         contact_force_n: wall normal force per node (N).
+        span_contact_force_n: wall normal force per span point (N).
         iterations: Newton iterations used.
         residual_n: final max-norm residual (N).
     """
@@ -45,6 +52,7 @@ class StaticSolution:
     q: FloatArray
     element_tension_n: FloatArray
     contact_force_n: FloatArray
+    span_contact_force_n: FloatArray
     iterations: int
     residual_n: float
 
@@ -118,6 +126,7 @@ def _relax(
     external_force: FloatArray,
     contact_stiffness_n_m: float,
     q_start: FloatArray,
+    span: SpanPoints,
     dt_s: float = 2.0e-3,
     damping_1_s: float = 20.0,
     max_time_s: float = 1.5,
@@ -146,11 +155,13 @@ def _relax(
     tension = np.zeros(n_el)
     torque = np.zeros(n_el)
     fn = np.zeros(model.n_nodes)
+    fn_span = np.zeros(span.element.size)
 
     def nonlinear(x: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         out[:] = 0.0
         model_string_forces(model, x, v, a, no_reference, False, out, tension, torque)
         static_wall_forces(x, v, model.clearance_m, contact_stiffness_n_m, 2.0e4, out, fn)
+        static_span_forces(span, x, contact_stiffness_n_m, out, fn_span)
         out += springs * x
 
     state = MechanicalState(q_start.copy(), np.zeros(n), np.zeros(n))
@@ -179,6 +190,7 @@ def solve_static(
     contact_stiffness_n_m: float,
     mass_band: FloatArray | None = None,
     max_iterations: int = 200,
+    span: SpanPoints | None = None,
 ) -> StaticSolution:
     """Solve K q + N(q)·K_G q − f_contact(q) = f for the hanging string.
 
@@ -190,6 +202,8 @@ def solve_static(
         mass_band: mass matrix; when given and Newton from the low-side guess fails, a
             damped dynamic relaxation first finds the contact set and Newton is retried.
         max_iterations: Newton iteration limit.
+        span: the wall-contact points between the nodes (:func:`.contact.span_points`);
+            none by default.
 
     Returns:
         The static solution.
@@ -209,6 +223,8 @@ def solve_static(
     tension = np.zeros(n_el)
     torque = np.zeros(n_el)
     fn = np.zeros(model.n_nodes)
+    span = span if span is not None else no_span_points(model.n_nodes)
+    fn_span = np.zeros(span.element.size)
 
     # Start on the low side: where gravity pushes each node, just touching the wall.
     q = np.zeros(n)
@@ -223,22 +239,26 @@ def solve_static(
         fnl = np.zeros(n)
         model_string_forces(model, x, zeros, zeros, no_reference, False, fnl, tension, torque)
         static_wall_forces(x, zeros, model.clearance_m, contact_stiffness_n_m, 0.0, fnl, fn)
+        static_span_forces(span, x, contact_stiffness_n_m, fnl, fn_span)
         r = np.empty(n)
         band_matvec2(k_static_t, x, zero_mass_t, zeros, r)
         return r - external_force - fnl
 
     scale = max(float(np.abs(external_force).max()), 1.0)
+    contacts = (fn, span, fn_span)
     try:
         return _newton(
-            model, k_static, q, residual, tension, fn, contact_stiffness_n_m, scale, max_iterations
-        )
+            model, k_static, q, residual, tension, contacts, contact_stiffness_n_m, scale,
+            max_iterations,
+        )  # fmt: skip
     except SolverDivergedError:
         if mass_band is None:
             raise
-    q = _relax(model, k_static, mass_band, external_force, contact_stiffness_n_m, q)
+    q = _relax(model, k_static, mass_band, external_force, contact_stiffness_n_m, q, span)
     return _newton(
-        model, k_static, q, residual, tension, fn, contact_stiffness_n_m, scale, max_iterations
-    )
+        model, k_static, q, residual, tension, contacts, contact_stiffness_n_m, scale,
+        max_iterations,
+    )  # fmt: skip
 
 
 def _newton(
@@ -247,11 +267,12 @@ def _newton(
     q: FloatArray,
     residual: Callable[[FloatArray], FloatArray],
     tension: FloatArray,
-    fn: FloatArray,
+    contacts: tuple[FloatArray, SpanPoints, FloatArray],
     contact_stiffness_n_m: float,
     scale: float,
     max_iterations: int,
 ) -> StaticSolution:
+    fn, span, fn_span = contacts
     n = model.n_dofs
     kd = k_static.shape[0] - 1
     r = residual(q)
@@ -268,6 +289,7 @@ def _newton(
         tangent = k_static.copy()
         add_element_band(tangent, model.geometric_axial, tension.copy())
         contact_tangent_band(tangent, q, model.clearance_m, fn, contact_stiffness_n_m, 1.0)
+        span_tangent_band(tangent, span, q, fn_span, contact_stiffness_n_m)
         full = _upper_to_general(tangent)
         _add_tension_derivative(full, q, model.geometric_axial, model.axial_force_row)
         delta = solve_banded((kd, kd), full, -r)
@@ -278,7 +300,7 @@ def _newton(
         r = residual(q)
         worst = float(np.abs(r).max())
         if worst < 1e-6 * scale:
-            return StaticSolution(q, tension.copy(), fn.copy(), iteration, worst)
+            return StaticSolution(q, tension.copy(), fn.copy(), fn_span.copy(), iteration, worst)
     raise SolverDivergedError(
         time_s=0.0,
         what=f"static equilibrium did not converge (residual {float(np.abs(r).max()):.3g} N)",

@@ -78,6 +78,7 @@ contact:                            # wall contact (paper Table 1, eq. 5)
   mu_static: 0.3
   mu_kinetic: 0.2
   stribeck_velocity_m_s: 0.05       # slip speed of the static -> kinetic decay
+  between_nodes: auto               # mid-element contact where a chord or a sag leaves the axis (docs/model.md 4)
 
 damping:                            # Rayleigh-type structural damping
   lateral_alpha_1_s: 0.1
