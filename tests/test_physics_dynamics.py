@@ -413,29 +413,31 @@ def test_imbalance_phase_rotated_from_the_last_evaluation_matches_sin_cos() -> N
 def test_low_wall_friction_does_not_buckle_the_hwdp_spans() -> None:
     """The default string at 60 rpm / 60 kN with almost no wall friction (μ 0.02 / 0.01: the
     WOB reaches the HWDP undiminished, ~90 kN of compression in stick-slip) runs 32 s with
-    bounded wall forces on the 5 m HWDP spans (pinned Euler load 351 kN), and the same run on
-    the paper's 10 m spans (88 kN) buckles a span through the wall and diverges before 32 s
-    (measured at 26.8 s; 21.3 s with the couplings' reactions: 16 m/s, 7 MN at the first HWDP
-    node) — the rule of docs/model.md §2.
+    bounded wall forces on the 10 m HWDP joints whose middles touch the wall (contact between
+    the nodes: 4 m between contacts), and the same run with contact at the nodes only buckles a
+    10 m span (pinned Euler load 88 kN) through the wall and diverges before 32 s (measured at
+    26.8 s) — the rule of docs/model.md §2.
     Reference: Euler's pinned column, π²EI/L².
     """
     from drill_sim_ros.core.case import apply_overrides, case_from_mapping, load_case_mapping
     from drill_sim_ros.core.errors import SolverDivergedError
 
-    def run(hwdp_element_m: float) -> float:
+    def run(between_nodes: str) -> float:
         mapping = apply_overrides(
             load_case_mapping(None),
-            {"contact.mu_static": 0.02, "contact.mu_kinetic": 0.01, "operation.wob_n": 60e3},
+            {
+                "contact.mu_static": 0.02,
+                "contact.mu_kinetic": 0.01,
+                "operation.wob_n": 60e3,
+                "contact.between_nodes": between_nodes,
+            },
         )
-        for section in mapping["string"]["sections"]:
-            if section["name"] == "hwdp":
-                section["element_length_m"] = hwdp_element_m
-        sim = Simulation(case_from_mapping(mapping, f"low-mu-{hwdp_element_m:g}m"))
+        sim = Simulation(case_from_mapping(mapping, f"low-mu-{between_nodes}"))
         sim.advance(round(16.0 / sim.dt_s))
         sim.reset_statistics()
         sim.advance(round(16.0 / sim.dt_s))
         return sim.statistics().max_contact_force_n
 
-    assert run(5.0) < 1e5  # bounded: tens of kN (measured 30-40 kN)
+    assert run("auto") < 2e5  # bounded: tens of kN (measured 89 kN)
     with pytest.raises(SolverDivergedError):
-        run(10.0)
+        run("none")

@@ -157,18 +157,22 @@ def test_soft_string_side_force_in_a_build_with_gravity(physics_case, stations) 
     np.testing.assert_allclose(sol.contact_force_n[nodes], expected, rtol=0.01)
 
 
-def test_default_spans_do_not_buckle_between_nodes() -> None:
+def test_default_spans_do_not_buckle_between_wall_contacts() -> None:
     """Every element of the default case below the kick-off — the deviated part, which carries
-    the WOB in compression — has a pinned Euler load π²EI/L² above the autodriller's WOB limit
-    ``hoist.max_wob_n`` (docs/model.md §2): wall contact acts at the nodes only, so a span that
-    buckled between them would bow through the wall. Closed form: Euler's pinned column.
-    The vertical drill pipe above the kick-off (10 m, 60 kN) hangs in tension.
+    the WOB in compression — has a pinned Euler load π²EI/ℓ² above the autodriller's WOB limit
+    ``hoist.max_wob_n`` (docs/model.md §2), ℓ the distance between its wall contacts: its
+    length, or half of it where a contact point sits at its middle (``between_nodes``). A span
+    that buckled between its contacts would bow through the wall. Closed form: Euler's pinned
+    column. The vertical drill pipe above the kick-off (10 m, 60 kN) hangs in tension.
     """
     from drill_sim_ros.core.case import load_case
-    from drill_sim_ros.core.mesh import build_mesh
+    from drill_sim_ros.core.contact import span_points
+    from drill_sim_ros.core.model import build_model
 
     case = load_case(None)
-    mesh = build_mesh(case)
+    model = build_model(case)
+    mesh = model.mesh
+    with_point = set(span_points(model, case, 1.0e6).element.tolist())
     inclination, _ = case.well.survey.inclination_azimuth_rad(mesh.node_md_m[:-1])
     limit_n = float(case.hoist.max_wob_n)
     lengths = np.diff(mesh.node_md_m)
@@ -177,9 +181,14 @@ def test_default_spans_do_not_buckle_between_nodes() -> None:
         if inclination[e] < np.radians(1.0):  # vertical: the mesh's vertical_limit_deg
             continue
         sec = mesh.sections[int(mesh.element_section[e])]
-        euler_n = np.pi**2 * sec.youngs_modulus_pa * sec.inertia_m4 / length**2
+        span = 0.5 * length if e in with_point else length
+        euler_n = np.pi**2 * sec.youngs_modulus_pa * sec.inertia_m4 / span**2
         weakest = min(weakest, euler_n / limit_n)
-    assert weakest > 1.0, weakest  # 10 m collars: 207 kN / 200 kN
-    # the paper's 10 m HWDP joint would not: 88 kN
+    assert weakest > 1.0, weakest  # 4 m drill pipe without a point: 374 kN / 200 kN
+    # a 10 m HWDP joint without its mid-point contact would not: 88 kN
     hwdp = next(s for s, n in zip(mesh.sections, mesh.section_names, strict=True) if n == "hwdp")
     assert np.pi**2 * hwdp.youngs_modulus_pa * hwdp.inertia_m4 / 10.0**2 < 0.5 * limit_n
+    hwdp_elements = [
+        e for e in range(lengths.size) if mesh.section_names[int(mesh.element_section[e])] == "hwdp"
+    ]
+    assert all(e in with_point for e in hwdp_elements if inclination[e] >= np.radians(1.0))

@@ -43,8 +43,8 @@ string:
       length_m: 320.0
       outer_diameter_m: 0.101
       inner_diameter_m: 0.065
-      element_length_m: 5.0           # a span must not buckle between its wall contacts: 5 m
-                                      # holds 352 kN > max_wob_n (docs/model.md 2); 10 m, 88 kN
+      element_length_m: 10.0          # one element per joint (paper 5); its mid-element wall
+                                      # contact halves the unsupported span (docs/model.md 2)
     - name: drill_collar
       length_m: 200.0
       outer_diameter_m: 0.121
