@@ -97,7 +97,27 @@ def test_runs_are_sane(runs: dict[str, dict[str, Any]]) -> None:
 _TREND_POINTS = [p for p in POINTS if p != "md1530"]
 
 
-@pytest.mark.parametrize("point", _TREND_POINTS)
+_RPM_TREND_POINTS = [
+    pytest.param(
+        p,
+        marks=pytest.mark.xfail(
+            strict=True,
+            reason=(
+                "not reproduced at md1840 (the HWDP in the late build) since the HWDP joints "
+                "touch the wall at their middles (contact between the nodes): 30 rpm's deep "
+                "stick-slip (SSI 1.96, bit stuck 24 % of the window) spins the string up to "
+                "134 rpm in each slip phase and shakes the HWDP, RMS 0.132 g (peaks 1.6 g), "
+                "against 0.113 g at 120 rpm, where the bit never sticks"
+            ),
+        ),
+    )
+    if p == "md1840"
+    else p
+    for p in _TREND_POINTS
+]
+
+
+@pytest.mark.parametrize("point", _RPM_TREND_POINTS)
 def test_rms_lateral_acceleration_rises_with_rpm(
     runs: dict[str, dict[str, Any]], point: str
 ) -> None:
