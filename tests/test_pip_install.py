@@ -47,6 +47,8 @@ def pip_prefix(tmp_path_factory: pytest.TempPathFactory) -> Path:
         [
             sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-index",
             "--no-build-isolation", "--disable-pip-version-check", "--prefix", str(prefix),
+            # without it pip first uninstalls the copy this environment runs (the tests' own)
+            "--ignore-installed",
             str(src),
         ],
         capture_output=True,
@@ -54,6 +56,12 @@ def pip_prefix(tmp_path_factory: pytest.TempPathFactory) -> Path:
         timeout=300,
     )  # fmt: skip
     assert result.returncode == 0, result.stdout + result.stderr
+    # The environment the tests run in still has its own install (pip --prefix would have
+    # uninstalled it, and every later test that starts a console script would fail).
+    still = subprocess.run(
+        [sys.executable, "-c", f"import {PACKAGE}"], cwd=prefix, capture_output=True, timeout=60
+    )
+    assert still.returncode == 0, still.stderr
     return prefix
 
 
