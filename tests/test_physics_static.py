@@ -159,8 +159,8 @@ def test_soft_string_side_force_in_a_build_with_gravity(physics_case, stations) 
 
 def test_default_spans_do_not_buckle_between_wall_contacts() -> None:
     """Every element of the default case below the kick-off — the deviated part, which carries
-    the WOB in compression — has a pinned Euler load π²EI/ℓ² above the autodriller's WOB limit
-    ``hoist.max_wob_n`` (docs/model.md §2), ℓ the distance between its wall contacts: its
+    the WOB in compression — has a pinned Euler load π²EI/s² above the autodriller's WOB limit
+    ``hoist.max_wob_n`` (docs/model.md §2), s the distance between its wall contacts: its
     length, or half of it where a contact point sits at its middle (``between_nodes``). A span
     that buckled between its contacts would bow through the wall. Closed form: Euler's pinned
     column. The vertical drill pipe above the kick-off (10 m, 60 kN) hangs in tension.

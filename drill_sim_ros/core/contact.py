@@ -267,7 +267,8 @@ class SpanPoints(NamedTuple):
 SPAN_OFFSET_FRACTION = 0.1
 """``between_nodes: auto`` puts a point on an element whose undeformed mid-point sits more than
 this fraction of its clearance off the hole's axis (a tenth: a 3 mm miss of a 32 mm
-clearance)."""
+clearance) and less than the whole clearance (beyond it the chord leaves the hole: the mesh
+is too coarse for the curve, docs/model.md §4)."""
 
 
 def _span_state(
@@ -356,7 +357,12 @@ def span_points(model: FEModel, case: Case, c1: float) -> SpanPoints:
         weight = to_chord @ down * sec.buoyed_weight_per_length_n_m
         sag = weight[1:] * length**4 / (384.0 * sec.ei_n_m2)
         offset = sagitta[1:] - sag
-        if mode == "auto" and float(np.hypot(*offset)) <= SPAN_OFFSET_FRACTION * clearance:
+        miss = float(np.hypot(*offset))
+        if mode == "auto" and not SPAN_OFFSET_FRACTION * clearance < miss < clearance:
+            # At or beyond the clearance the element's chord itself leaves the hole: the
+            # mesh is too coarse for the curve (a chord element cannot bow that far without
+            # a kink at its nodes, which it does not have), and a point would only load it
+            # with forces of the model's, not the well's, making: shorten the elements.
             continue
         chosen.append(e)
         rows.append(_midpoint_rows(length) @ model.element_transform[e])
