@@ -724,10 +724,25 @@ def _wall_law(
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
 def _row(interp: FloatArray, k: int, r: int, x: FloatArray, b: int) -> float:  # pragma: no cover
+    """Row r of point k's interpolation times the element's slice of x."""
     acc = 0.0
     for j in range(12):
         acc += interp[k, r, j] * x[b + j]
     return acc
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _lateral(
+    interp: FloatArray, k: int, x: FloatArray, b: int
+) -> tuple[float, float]:  # pragma: no cover
+    """Point k's lateral rows (v, w) times the element's slice of x, in one pass."""
+    y = 0.0
+    z = 0.0
+    for j in range(12):
+        xj = x[b + j]
+        y += interp[k, 1, j] * xj
+        z += interp[k, 2, j] * xj
+    return y, z
 
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -754,8 +769,9 @@ def _span_forces(
         pf[p + 2] = 0.0
         pf[p + 3] = 0.0
         # The lateral position first: most points are off the wall and need nothing else.
-        y = _row(interp, k, 1, q, b) - offset[k, 0]
-        z = _row(interp, k, 2, q, b) - offset[k, 1]
+        y, z = _lateral(interp, k, q, b)
+        y -= offset[k, 0]
+        z -= offset[k, 1]
         pq[p + 1] = y
         pq[p + 2] = z
         c = clearance[k]
@@ -765,8 +781,9 @@ def _span_forces(
             # First touch within the step: the anchor (and, for a new contact, v0) from the
             # step's start, as the node contacts take them at the previous commit.
             start[k, 0] = _row(interp, k, 0, start_q, b)
-            ys = _row(interp, k, 1, start_q, b) - offset[k, 0]
-            zs = _row(interp, k, 2, start_q, b) - offset[k, 1]
+            ys, zs = _lateral(interp, k, start_q, b)
+            ys -= offset[k, 0]
+            zs -= offset[k, 1]
             start[k, 1] = ys
             start[k, 2] = zs
             start[k, 3] = _row(interp, k, 3, start_q, b)
@@ -774,16 +791,34 @@ def _span_forces(
                 rs = math.sqrt(ys * ys + zs * zs)
                 approach = 0.0
                 if rs > 1e-12:
-                    approach = (
-                        ys * _row(interp, k, 1, start_v, b) + zs * _row(interp, k, 2, start_v, b)
-                    ) / rs
+                    vys, vzs = _lateral(interp, k, start_v, b)
+                    approach = (ys * vys + zs * vzs) / rs
                 span.onset_speed_m_s[k] = max(approach, MIN_ONSET_SPEED_M_S)
                 span.stale[k] = 0.0
             span.fresh[k] = 1.0
-        pq[p] = _row(interp, k, 0, q, b)
-        pq[p + 3] = _row(interp, k, 3, q, b)
-        for r in range(4):
-            pv[p + r] = _row(interp, k, r, vel, b)
+        qu = 0.0
+        qphi = 0.0
+        vu = 0.0
+        vy = 0.0
+        vz = 0.0
+        vphi = 0.0
+        for j in range(12):
+            qj = q[b + j]
+            vj = vel[b + j]
+            w0 = interp[k, 0, j]
+            w3 = interp[k, 3, j]
+            qu += w0 * qj
+            qphi += w3 * qj
+            vu += w0 * vj
+            vy += interp[k, 1, j] * vj
+            vz += interp[k, 2, j] * vj
+            vphi += w3 * vj
+        pq[p] = qu
+        pq[p + 3] = qphi
+        pv[p] = vu
+        pv[p + 1] = vy
+        pv[p + 2] = vz
+        pv[p + 3] = vphi
     count = _wall_law(
         0, clearance, span.contact_radius_m, span.stick_stiffness_n_m,
         span.stick_damping_n_s_m, span.onset_speed_m_s, span.elastic_m, span.trial_m,
