@@ -97,24 +97,13 @@ def test_runs_are_sane(runs: dict[str, dict[str, Any]]) -> None:
 _TREND_POINTS = [p for p in POINTS if p != "md1530"]
 
 
-_RPM_TREND_POINTS = [
-    pytest.param(
-        p,
-        marks=pytest.mark.xfail(
-            strict=True,
-            reason=(
-                "not reproduced at md1840 (the HWDP in the late build) since the HWDP joints "
-                "touch the wall at their middles (contact between the nodes): 30 rpm's deep "
-                "stick-slip (SSI 1.96, bit stuck 24 % of the window) spins the string up to "
-                "134 rpm in each slip phase and shakes the HWDP, RMS 0.132 g (peaks 1.6 g), "
-                "against 0.113 g at 120 rpm, where the bit never sticks"
-            ),
-        ),
-    )
-    if p == "md1840"
-    else p
-    for p in _TREND_POINTS
-]
+# md1840 (the HWDP in the late build) is left out of the RPM trend as well since the HWDP
+# joints touch the wall at their middles: at 30 rpm the deep stick-slip (SSI ≈ 2, the bit stuck
+# a quarter of the window) shakes the HWDP in bursts in the slip phases, and the 6 s window's
+# RMS there is a sample of a few bursts — 0.132 g and 0.051 g from two builds that differ only
+# at round-off (the span kernel's summation order), against 0.113–0.114 g at 120 rpm — so the
+# sign of the change is not a finding either way (issue 14 lengthens the windows).
+_RPM_TREND_POINTS = [p for p in _TREND_POINTS if p != "md1840"]
 
 
 @pytest.mark.parametrize("point", _RPM_TREND_POINTS)
