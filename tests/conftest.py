@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import shutil
+from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -15,6 +17,31 @@ from drill_sim_ros.core.kernel_cache import refresh_kernel_cache
 # Tests call kernels directly, not only through a Simulation (which refreshes the cache itself):
 # drop compiled kernels whose sources changed before any test runs them.
 refresh_kernel_cache()
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE_FILES = (
+    "setup.py", "setup.cfg", "package.xml", "resource", "drill_sim_ros", "msg_configs", "launch",
+)  # fmt: skip
+"""What a build of the package reads (the packaging tests build a copy, never the checkout)."""
+
+
+def _copy_package(dest: Path, extra: Sequence[str] = ()) -> Path:
+    """Copy the package's build inputs (and ``extra`` ones) into ``dest``, caches left out."""
+    dest.mkdir(parents=True, exist_ok=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
+    for name in (*PACKAGE_FILES, *extra):
+        path = ROOT / name
+        if path.is_dir():
+            shutil.copytree(path, dest / name, ignore=ignore)
+        else:
+            shutil.copy2(path, dest / name)
+    return dest
+
+
+@pytest.fixture(scope="session")
+def copy_package() -> Callable[..., Path]:
+    """Factory: ``copy_package(dest, extra=())`` copies the package's build inputs."""
+    return _copy_package
 
 
 def _stations(*rows: tuple[float, float, float]) -> dict[str, Any]:

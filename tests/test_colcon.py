@@ -7,30 +7,24 @@ import os
 import shutil
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = "drill_sim_ros"
-_COPY = ("setup.py", "setup.cfg", "package.xml", "resource", PACKAGE, "msg_configs", "launch")
 
 colcon = shutil.which("colcon", path=str(Path(sys.executable).parent)) or shutil.which("colcon")
 pytestmark = pytest.mark.skipif(colcon is None, reason="colcon is not installed")
 
 
 @pytest.fixture(scope="module")
-def install_prefix(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def install_prefix(
+    tmp_path_factory: pytest.TempPathFactory, copy_package: Callable[..., Path]
+) -> Path:
     ws = tmp_path_factory.mktemp("ws")
-    src = ws / "src" / PACKAGE
-    src.mkdir(parents=True)
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
-    for name in _COPY:
-        path = ROOT / name
-        if path.is_dir():
-            shutil.copytree(path, src / name, ignore=ignore)
-        else:
-            shutil.copy2(path, src / name)
+    copy_package(ws / "src" / PACKAGE)
     env = dict(os.environ)
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
     assert colcon is not None

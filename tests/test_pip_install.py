@@ -10,19 +10,15 @@ from __future__ import annotations
 
 import importlib.util
 import os
-import shutil
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = "drill_sim_ros"
-_COPY = (
-    "setup.py", "setup.cfg", "pyproject.toml", "package.xml", "resource", PACKAGE,
-    "msg_configs", "launch", "launchers",
-)  # fmt: skip
 
 pytestmark = pytest.mark.skipif(
     importlib.util.find_spec("wheel") is None,
@@ -31,17 +27,10 @@ pytestmark = pytest.mark.skipif(
 
 
 @pytest.fixture(scope="module")
-def pip_prefix(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def pip_prefix(tmp_path_factory: pytest.TempPathFactory, copy_package: Callable[..., Path]) -> Path:
     """pip install (no dependencies, offline, no build isolation) of a copy into a new prefix."""
-    src = tmp_path_factory.mktemp("src") / PACKAGE
-    src.mkdir()
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
-    for name in _COPY:
-        path = ROOT / name
-        if path.is_dir():
-            shutil.copytree(path, src / name, ignore=ignore)
-        else:
-            shutil.copy2(path, src / name)
+    # the wheel build also reads pyproject.toml, and ships the ros2 run launcher
+    src = copy_package(tmp_path_factory.mktemp("src") / PACKAGE, ("pyproject.toml", "launchers"))
     prefix = tmp_path_factory.mktemp("prefix")
     result = subprocess.run(
         [
