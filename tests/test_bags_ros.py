@@ -13,6 +13,7 @@ import os
 import signal
 import subprocess
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import pytest
@@ -65,8 +66,16 @@ def by_topic(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
     return out
 
 
+_WAIT = ("--wait-for-subscribers", "20", "--delay", "0.5")
+
+
 def record_while_playing(
-    tmp_path: Path, domain: int, rate: float, log_time: str, stop: signal.Signals
+    tmp_path: Path,
+    domain: int,
+    rate: float,
+    log_time: str,
+    stop: signal.Signals,
+    wait: Sequence[str] = _WAIT,
 ) -> tuple[Path, Path]:
     source = small_bag(tmp_path / "source")
     recorded = tmp_path / f"rec_{log_time}_{rate:g}"
@@ -80,18 +89,13 @@ def record_while_playing(
         text=True,
     )
     try:
+        if not wait:
+            # The recorder is up and running before the player starts (its first line comes
+            # once its node is spinning), as a subscriber already on the graph would be.
+            assert recorder.stderr is not None
+            assert "record: recording to" in recorder.stderr.readline()
         play = subprocess.run(
-            [
-                *DRILL_SIM,
-                "play",
-                str(source),
-                "--rate",
-                str(rate),
-                "--wait-for-subscribers",
-                "20",
-                "--delay",
-                "0.5",
-            ],
+            [*DRILL_SIM, "play", str(source), "--rate", str(rate), *wait],
             cwd=ROOT,
             env=env,
             capture_output=True,
@@ -140,6 +144,19 @@ def test_record_while_playing_keeps_payloads_and_timing(
     }
     assert topics["/drill/well_path"]["offered_qos_profiles"][0]["durability"] == "transient_local"
     assert topics[imu]["offered_qos_profiles"][0]["reliability"] == "reliable"
+
+
+def test_play_loses_nothing_to_a_subscriber_already_running(tmp_path: Path) -> None:
+    """``drill-sim play`` with its defaults (no --wait-for-subscribers, no --delay) against a
+    recorder already running: every message of every topic arrives, the first ones included
+    (the player waits for discovery to settle, ``--discovery``; before, the first 0.7–0.9 s
+    were lost)."""
+    source, recorded = record_while_playing(tmp_path, 75, 1.0, "header", signal.SIGINT, ())
+    want, got = by_topic(source), by_topic(recorded)
+    assert set(got) == set(want)
+    for topic, messages in want.items():
+        assert len(got[topic]) == len(messages), topic
+        assert sorted(got[topic]) == sorted((t, padded(b)) for t, b in messages), topic
 
 
 def test_recorded_log_times_are_the_header_stamps(tmp_path: Path) -> None:

@@ -103,6 +103,15 @@ def register(subparsers: Any) -> None:
         metavar="S",
         help="wait up to S s until every topic has a subscriber",
     )
+    play.add_argument(
+        "--discovery",
+        type=_nonnegative,
+        default=None,
+        metavar="S",
+        help="before the first message, wait until the count of matched subscribers has not "
+        "changed for S s, so subscribers already running get everything (default 1.5, at "
+        "most 10 s in all; 0: start at once)",
+    )
     play.set_defaults(func=_cmd_play)
 
     rep = subparsers.add_parser(
@@ -182,7 +191,7 @@ def _cmd_record(args: argparse.Namespace) -> int:
 
 
 def _cmd_play(args: argparse.Namespace) -> int:
-    from drill_sim_ros.ros.player import play
+    from drill_sim_ros.ros.player import DISCOVERY_SETTLE_S, play
 
     try:
         play(
@@ -194,6 +203,7 @@ def _cmd_play(args: argparse.Namespace) -> int:
             start_offset_s=args.start_offset,
             delay_s=args.delay,
             wait_for_subscribers_s=args.wait_for_subscribers,
+            discovery_s=DISCOVERY_SETTLE_S if args.discovery is None else args.discovery,
         )
     except DrillSimError:
         raise

@@ -30,12 +30,26 @@ from drill_sim_ros.core.errors import BagError
 from drill_sim_ros.core.units import NS_PER_S
 from drill_sim_ros.ros.recorder import message_class, ros_context, stop_signals
 
-__all__ = ["DEFAULT_CLOCK_HZ", "PlayResult", "play", "qos_to_rclpy"]
+__all__ = [
+    "DEFAULT_CLOCK_HZ",
+    "DISCOVERY_MAX_S",
+    "DISCOVERY_SETTLE_S",
+    "PlayResult",
+    "play",
+    "qos_to_rclpy",
+]
 
 DEFAULT_CLOCK_HZ = 100.0
 """``/clock`` rate with ``--clock`` (Hz of wall time)."""
 CLOCK_TOPIC = "/clock"
 _MAX_SLEEP_S = 0.05  # stay responsive to signals while waiting
+DISCOVERY_SETTLE_S = 1.5
+"""Before the first message, play waits until no publisher's count of matched subscribers has
+changed for this long (``--discovery``): subscribers that were already running (a recorder,
+a controller) match the new publishers within ≈ 0.1–1 s on a loopback graph, and a message
+published before they match is lost to them (the player lost the first 0.7–0.9 s so)."""
+DISCOVERY_MAX_S = 10.0
+"""The discovery wait's cap (s): subscribers that keep appearing do not hold playback back."""
 
 
 @dataclass
@@ -113,6 +127,7 @@ def play(
     start_offset_s: float = 0.0,
     delay_s: float = 0.0,
     wait_for_subscribers_s: float = 0.0,
+    discovery_s: float = DISCOVERY_SETTLE_S,
     node_name: str = "drill_sim_player",
     log: Callable[[str], None] | None = None,
 ) -> PlayResult:
@@ -127,6 +142,8 @@ def play(
         start_offset_s: skip this much bag time from the start (s).
         delay_s: wait this long after creating the publishers (s), for discovery.
         wait_for_subscribers_s: wait up to this long until every publisher has a subscriber.
+        discovery_s: then wait until the publishers' matched-subscriber counts have not
+            changed for this long (s; at most :data:`DISCOVERY_MAX_S`; 0: start at once).
         node_name: name of the player node.
         log: where progress lines go (default: stderr).
 
@@ -145,6 +162,7 @@ def play(
         ("start offset", start_offset_s),
         ("delay", delay_s),
         ("wait for subscribers", wait_for_subscribers_s),
+        ("discovery", discovery_s),
     )
     for name, value in checks:
         if not (math.isfinite(value) and value >= 0.0):
@@ -164,11 +182,30 @@ def play(
             start_offset_s=start_offset_s,
             delay_s=delay_s,
             wait_for_subscribers_s=wait_for_subscribers_s,
+            discovery_s=discovery_s,
             node_name=node_name,
             say=say,
         )
     finally:
         reader.close()
+
+
+def _settle_discovery(
+    publishers: dict[str, Any], settle_s: float, stopped: Callable[[], bool]
+) -> None:
+    """Return once no publisher's matched-subscriber count has changed for ``settle_s``."""
+    t0 = time.monotonic()
+    last = [p.get_subscription_count() for p in publishers.values()]
+    since = t0
+    while not stopped():
+        now = time.monotonic()
+        if now - since >= settle_s or now - t0 >= DISCOVERY_MAX_S:
+            return
+        time.sleep(0.02)
+        counts = [p.get_subscription_count() for p in publishers.values()]
+        if counts != last:
+            last = counts
+            since = time.monotonic()
 
 
 def _play(
@@ -182,6 +219,7 @@ def _play(
     start_offset_s: float,
     delay_s: float,
     wait_for_subscribers_s: float,
+    discovery_s: float,
     node_name: str,
     say: Callable[[str], None],
 ) -> PlayResult:
@@ -256,6 +294,8 @@ def _play(
                 time.sleep(0.02)
             if waiting:
                 say(f"play: no subscriber after {wait_for_subscribers_s:g} s on {waiting}")
+        if discovery_s > 0.0:
+            _settle_discovery(publishers, discovery_s, stopped)
         if delay_s > 0.0:
             sleep_until(time.monotonic() + delay_s)
 
