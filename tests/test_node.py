@@ -294,9 +294,26 @@ def test_batches_stop_at_events_and_bursts_stay_within_the_qos_depth(
     assert c.steps <= c.stepping_ticks * node.output.burst_limit_steps()
     (result,) = node.set_parameters([Parameter("real_time_factor", Parameter.Type.DOUBLE, 1.0)])
     assert result.successful
-    assert node.keeps_core_warm
-    (result,) = node.set_parameters([Parameter("busy_wait", Parameter.Type.BOOL, False)])
+    assert not node.keeps_core_warm  # paced, but it sleeps between ticks by default
+    (result,) = node.set_parameters([Parameter("busy_wait", Parameter.Type.BOOL, True)])
     assert not result.successful  # read-only
+
+
+def test_busy_wait_is_an_option_and_sleeping_uses_less_cpu(small: dict[str, str]) -> None:
+    """The node sleeps between ticks by default (``busy_wait`` false) and polls with
+    ``busy_wait: true``; node-bench measures the process's CPU over the wall time, and at RTF 1
+    on the short case the sleeping node uses far less of its core than the polling one."""
+    from drill_sim_ros.commands.node_bench import run_node_bench
+
+    files = {"case": small["case"], "msg_config": small["light_config"]}
+    sleeping = run_node_bench(duration_s=1.0, **files)
+    polling = run_node_bench(duration_s=1.0, busy_wait=True, **files)
+    for r in (sleeping, polling):
+        assert r["completed"]
+        assert r["process_cpu_s"] > 0.0 and r["process_wall_s"] >= 0.9
+    assert (sleeping["busy_wait"], polling["busy_wait"]) == (False, True)
+    assert polling["cpu_share_of_core"] > 0.8  # a core kept busy (measured ≈ 1.0)
+    assert sleeping["cpu_share_of_core"] < polling["cpu_share_of_core"] - 0.3
 
 
 def _run_node(args: list[str], timeout: float = 60.0) -> subprocess.CompletedProcess[str]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from typing import Any
 
 from drill_sim_ros.commands.common import EXIT_NOT_COMPLETED, EXIT_OK
@@ -27,6 +28,7 @@ def run_node_bench(
     case: str = "",
     msg_config: str = "",
     record_path: str | None = None,
+    busy_wait: bool = False,
 ) -> dict[str, Any]:
     """Run the node in-process for ``duration_s`` of sim time and return its counters.
 
@@ -36,9 +38,12 @@ def run_node_bench(
         case: case file ('' = embedded default).
         msg_config: msg_config file ('' = package default).
         record_path: record a bag there too, or None.
+        busy_wait: the node's ``busy_wait`` (poll between ticks instead of sleeping).
 
     Returns:
-        :meth:`DrillSimNode.bench_summary` plus ``case`` and ``wall_limit_s``.
+        :meth:`DrillSimNode.bench_summary` plus ``case``, ``wall_limit_s``, ``busy_wait``
+        and the process's CPU time over the run's wall time (``process_cpu_s``,
+        ``process_wall_s``, ``cpu_share_of_core``: 1.0 is one core busy all the time).
     """
     from drill_sim_ros.ros.session import NodeSession
 
@@ -47,6 +52,7 @@ def run_node_bench(
         "msg_config": msg_config,
         "real_time_factor": float(real_time_factor),
         "duration_s": float(duration_s),
+        "busy_wait": bool(busy_wait),
     }
     if record_path is not None:
         params.update({"record": True, "bag_path": record_path})
@@ -55,8 +61,17 @@ def run_node_bench(
         session.install_signal_handlers()
         # Generous wall limit: a very slow machine still ends.
         limit = max(60.0, 5.0 * duration_s / max(real_time_factor, 0.2))
+        # The process's CPU time (all its threads: the executor's, DDS's) over the run.
+        cpu0 = time.process_time()
+        wall0 = time.perf_counter()
         session.spin(timeout_s=limit)
+        cpu_s = time.process_time() - cpu0
+        wall_s = time.perf_counter() - wall0
         result = session.node.bench_summary()
+        result["busy_wait"] = bool(busy_wait)
+        result["process_cpu_s"] = cpu_s
+        result["process_wall_s"] = wall_s
+        result["cpu_share_of_core"] = cpu_s / wall_s if wall_s > 0.0 else float("nan")
         result["case"] = str(session.node.case.name)
         result["wall_limit_s"] = limit
         result["completed"] = bool(session.node.done and session.node.exit_code == 0)
@@ -74,6 +89,7 @@ def _cmd_node_bench(args: argparse.Namespace) -> int:
         case=args.case or "",
         msg_config=args.msg_config or "",
         record_path=args.record,
+        busy_wait=args.busy_wait,
     )
     r = result
     print(
@@ -96,6 +112,11 @@ def _cmd_node_bench(args: argparse.Namespace) -> int:
     print(
         f"{r['messages_published']} messages on {r['topics']} topics; per solver step: "
         f"solver {r['solver_us_per_step']:.1f} us, publishing {r['publish_us_per_step']:.1f} us"
+    )
+    print(
+        f"process CPU {r['process_cpu_s']:.2f} s over {r['process_wall_s']:.2f} s wall: "
+        f"{100 * r['cpu_share_of_core']:.0f} % of one core "
+        f"({'busy-waiting' if r['busy_wait'] else 'sleeping'} between ticks)"
     )
     print(json.dumps(r, allow_nan=True))
     return EXIT_OK if r["completed"] else EXIT_NOT_COMPLETED
@@ -129,4 +150,9 @@ def register(subparsers: Any) -> None:
         "--msg-config", metavar="FILE", default=None, help="msg_config (default: package's)"
     )
     p.add_argument("--record", metavar="DIR", default=None, help="also record a bag to DIR")
+    p.add_argument(
+        "--busy-wait",
+        action="store_true",
+        help="poll between ticks instead of sleeping (the node's busy_wait parameter)",
+    )
     p.set_defaults(func=_cmd_node_bench)

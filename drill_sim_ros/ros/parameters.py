@@ -162,9 +162,10 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
         "busy_wait",
         "bool",
-        True,
+        False,
         "Between paced ticks, poll instead of sleeping, so the solver's core stays warm (a "
-        "sleeping core costs ~25 % on the next ticks' steps); false yields the core.",
+        "sleeping core costs up to ~25 % on the next ticks' steps) at the price of the whole "
+        "core; false (default) sleeps and leaves the core to other processes.",
     ),
     ParameterSpec(
         "record",
