@@ -10,6 +10,9 @@
 # reference); another type is refused.
 # QoS: reliability reliable | best_effort; durability volatile | transient_local; depth >= 1
 # (history is always keep-last).
+# Topic names without a leading '/' are relative: they resolve under the node's namespace
+# (`--ros-args -r __ns:=/rig1` gives /rig1/drill/...), so several rigs share one domain; /clock
+# and /diagnostics stay global, as ROS expects.
 
 # The paper's monitored points (same names as the embedded case). These override the case's
 # telemetry points; delete the list to use the case's own.
@@ -26,65 +29,65 @@ telemetry_points:
 channels:
   # Per telemetry point: {point} is replaced by the point name.
   point_imu:
-    topic: /drill/points/{point}/imu
+    topic: drill/points/{point}/imu
     type: sensor_msgs/msg/Imu
     rate_hz: 200.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   point_lateral:
-    topic: /drill/points/{point}/lateral
+    topic: drill/points/{point}/lateral
     type: geometry_msgs/msg/PointStamped
     rate_hz: 200.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   point_contact:
-    topic: /drill/points/{point}/contact
+    topic: drill/points/{point}/contact
     type: geometry_msgs/msg/Vector3Stamped
     rate_hz: 50.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   # The bit.
   bit_twist:
-    topic: /drill/bit/twist
+    topic: drill/bit/twist
     type: geometry_msgs/msg/TwistStamped
     rate_hz: 200.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   bit_wrench:
-    topic: /drill/bit/wrench
+    topic: drill/bit/wrench
     type: geometry_msgs/msg/WrenchStamped
     rate_hz: 200.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   bit_depth_of_cut:
-    topic: /drill/bit/depth_of_cut
+    topic: drill/bit/depth_of_cut
     type: sensor_msgs/msg/JointState
     rate_hz: 200.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   bit_state:
-    topic: /drill/bit/state
+    topic: drill/bit/state
     type: sensor_msgs/msg/JointState
     rate_hz: 50.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   # The rig floor.
   surface_wrench:
-    topic: /drill/surface/wrench
+    topic: drill/surface/wrench
     type: geometry_msgs/msg/WrenchStamped
     rate_hz: 50.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   surface_twist:
-    topic: /drill/surface/twist
+    topic: drill/surface/twist
     type: geometry_msgs/msg/TwistStamped
     rate_hz: 50.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   setpoint_applied:
-    topic: /drill/setpoint/applied
+    topic: drill/setpoint/applied
     type: sensor_msgs/msg/JointState
     rate_hz: 10.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   # Once at start (and after a reset), transient local so late joiners get it; no rate_hz.
   well_path:
-    topic: /drill/well_path
+    topic: drill/well_path
     type: nav_msgs/msg/Path
     qos: {reliability: reliable, durability: transient_local, depth: 1}
   # RViz: the current string centre line, LINE_STRIP in frame `well` (NED).
   string_shape:
-    topic: /drill/string_shape
+    topic: drill/string_shape
     type: visualization_msgs/msg/MarkerArray
     rate_hz: 2.0
     qos: {reliability: reliable, durability: volatile, depth: 1}
@@ -103,5 +106,5 @@ channels:
 
 # Setpoint inputs, std_msgs/msg/Float64: rpm in rev/min, wob in N.
 inputs:
-  rpm: {topic: /drill/setpoint/rpm, qos: {reliability: reliable, durability: volatile, depth: 10}}
-  wob: {topic: /drill/setpoint/wob, qos: {reliability: reliable, durability: volatile, depth: 10}}
+  rpm: {topic: drill/setpoint/rpm, qos: {reliability: reliable, durability: volatile, depth: 10}}
+  wob: {topic: drill/setpoint/wob, qos: {reliability: reliable, durability: volatile, depth: 10}}

@@ -76,7 +76,12 @@ def test_every_plotted_path_resolves_on_a_reference_bag() -> None:
 
 def test_every_3d_topic_is_published_by_the_node() -> None:
     config = yaml.safe_load((ROOT / "msg_configs" / "default.yaml").read_text())
-    published = {c["topic"] for c in config["channels"].values() if "topic" in c}
+    # the root namespace's names (the config's relative names resolve under the node's)
+    published = {
+        c["topic"] if c["topic"].startswith("/") else "/" + c["topic"]
+        for c in config["channels"].values()
+        if "topic" in c
+    }
     for key, panel in _layout()["configById"].items():
         if key.startswith("3D!"):
             assert set(panel["topics"]) <= published, key

@@ -299,6 +299,46 @@ def test_batches_stop_at_events_and_bursts_stay_within_the_qos_depth(
     assert not result.successful  # read-only
 
 
+def test_two_rigs_in_two_namespaces_follow_their_own_setpoints(small: dict[str, str]) -> None:
+    """Relative topic names: with ``-r __ns:=/rig1`` and ``/rig2`` two nodes share one domain;
+    every telemetry and setpoint topic resolves under each node's namespace (/clock and
+    /diagnostics stay global) and each rig follows only its own setpoints."""
+    files = {"case": small["case"], "msg_config": small["light_config"]}
+    params = {**files, "real_time_factor": 2.0, "publish_clock": False}
+    rigs = {
+        ns: NodeSession(params, args=["--ros-args", "-r", f"__ns:=/{ns}"])
+        for ns in ("rig1", "rig2")
+    }
+    probe = Probe(rigs["rig1"])  # in rig1's context; it names topics in full
+    try:
+
+        def spin_until(predicate: Callable[[], bool], timeout_s: float) -> bool:
+            end = time.monotonic() + timeout_s
+            while time.monotonic() < end and not predicate():
+                for session in rigs.values():
+                    session.executor.spin_once(timeout_sec=0.01)
+            return predicate()
+
+        for ns, session in rigs.items():
+            topics = session.node.output.topics
+            assert topics and all(
+                t.startswith(f"/{ns}/drill/") or t == "/diagnostics" for t in topics
+            ), topics
+        start = {ns: rig.node.sim.rpm_setpoint for ns, rig in rigs.items()}
+        probe.publish("/rig1/drill/setpoint/rpm", 90.0)
+        assert spin_until(lambda: rigs["rig1"].node.sim.rpm_setpoint == 90.0, 10.0)
+        probe.publish("/rig2/drill/setpoint/rpm", 45.0)
+        assert spin_until(lambda: rigs["rig2"].node.sim.rpm_setpoint == 45.0, 10.0)
+        spin_until(lambda: False, 0.3)
+        assert rigs["rig1"].node.sim.rpm_setpoint == 90.0  # rig2's setpoint did not reach it
+        assert start["rig2"] != 90.0 and rigs["rig2"].node.sim.rpm_setpoint == 45.0
+    finally:
+        rigs["rig1"].executor.remove_node(probe.node)
+        probe.node.destroy_node()
+        for session in rigs.values():
+            session.close()
+
+
 def test_busy_wait_is_an_option_and_sleeping_uses_less_cpu(small: dict[str, str]) -> None:
     """The node sleeps between ticks by default (``busy_wait`` false) and polls with
     ``busy_wait: true``; node-bench measures the process's CPU over the wall time, and at RTF 1

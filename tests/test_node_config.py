@@ -55,9 +55,12 @@ def test_default_config_reproduces_the_paper_points_and_every_channel() -> None:
     well_path = config.channel("well_path")
     assert well_path is not None and well_path.qos.transient_local and well_path.rate_hz is None
     imu = config.channel("point_imu")
-    assert imu is not None and imu.topic_for("md1000") == "/drill/points/md1000/imu"
+    # relative names: they resolve under the node's namespace (/drill/... in the root one)
+    assert imu is not None and imu.topic_for("md1000") == "drill/points/md1000/imu"
     assert imu.decimation(2e-4) == 25
-    assert config.input("rpm").topic == "/drill/setpoint/rpm"
+    assert config.input("rpm").topic == "drill/setpoint/rpm"
+    assert config.channel("clock").topic == "/clock"  # global, as ROS expects
+    assert config.channel("diagnostics").topic == "/diagnostics"
     config.check_rates(2e-4)
 
 
@@ -77,12 +80,12 @@ def test_default_config_reproduces_the_paper_points_and_every_channel() -> None:
         ({"channels.bit_twist.qos.history": "keep_all"}, "channels.bit_twist.qos.history"),
         ({"channels.bit_twist.type": "std_msgs/msg/Float64"}, "channels.bit_twist.type"),
         ({"channels.bit_twist.topic": "/drill/bit twist"}, "channels.bit_twist.topic"),
-        ({"channels.bit_wrench.topic": "/drill/bit/twist"}, "channels.bit_wrench.topic"),
+        ({"channels.bit_wrench.topic": "drill/bit/twist"}, "channels.bit_wrench.topic"),
         ({"channels.well_path.rate_hz": 1.0}, "channels.well_path.rate_hz"),
         ({"telemetry_points": [{"name": "1x", "md_m": 3.0}]}, "telemetry_points[0].name"),
         ({"telemetry_points": [{"name": "a", "md_m": -3.0}]}, "telemetry_points[0].md_m"),
         ({"telemetry_points": [{"name": "a"}]}, "telemetry_points[0]"),
-        ({"inputs.rpm.topic": "/drill/bit/twist"}, "inputs.rpm.topic"),
+        ({"inputs.rpm.topic": "drill/bit/twist"}, "inputs.rpm.topic"),
         ({"inputs.torque": {}}, "inputs.torque"),
     ],
 )

@@ -115,6 +115,12 @@ def send_setpoints(
         rclpy.try_shutdown(context=context)
 
 
+def _in_namespace(namespace: str, relative: str) -> str:
+    """The fully qualified name of a node's relative topic in ``namespace``."""
+    ns = "/" + namespace.strip("/")
+    return f"{ns.rstrip('/')}/{relative}"
+
+
 def _cmd_setpoint(args: argparse.Namespace) -> int:
     wob = args.wob if args.wob_kn is None else kn_to_n(args.wob_kn)
     if args.schedule is not None:
@@ -130,7 +136,10 @@ def _cmd_setpoint(args: argparse.Namespace) -> int:
             return EXIT_USAGE
         rows = [(0.0, args.rpm, wob)]
     ok = send_setpoints(
-        rows, rpm_topic=args.rpm_topic, wob_topic=args.wob_topic, timeout_s=args.timeout
+        rows,
+        rpm_topic=args.rpm_topic or _in_namespace(args.namespace, "drill/setpoint/rpm"),
+        wob_topic=args.wob_topic or _in_namespace(args.namespace, "drill/setpoint/wob"),
+        timeout_s=args.timeout,
     )
     return EXIT_OK if ok else EXIT_NO_NODE
 
@@ -186,8 +195,15 @@ def register(subparsers: Any) -> None:
         metavar="S",
         help="wait this long for the node's subscription (s, default 10)",
     )
-    p.add_argument("--rpm-topic", default="/drill/setpoint/rpm", metavar="TOPIC")
-    p.add_argument("--wob-topic", default="/drill/setpoint/wob", metavar="TOPIC")
+    p.add_argument(
+        "--namespace",
+        default="/",
+        metavar="NS",
+        help="the node's namespace (its -r __ns:=...): the setpoint topics are NS/drill/"
+        "setpoint/rpm and .../wob (default /)",
+    )
+    p.add_argument("--rpm-topic", default=None, metavar="TOPIC", help="overrides --namespace")
+    p.add_argument("--wob-topic", default=None, metavar="TOPIC", help="overrides --namespace")
     p.set_defaults(func=_cmd_setpoint)
 
     d = subparsers.add_parser(

@@ -10,12 +10,12 @@ File layout::
     telemetry_points:            # optional; omitted = the case's points
       - {name: md1000, md_m: 1000.0}        # or above_bit_m: ...
     channels:                    # a channel left out is not published
-      point_imu: {topic: /drill/points/{point}/imu, type: sensor_msgs/msg/Imu, rate_hz: 200.0,
+      point_imu: {topic: drill/points/{point}/imu, type: sensor_msgs/msg/Imu, rate_hz: 200.0,
                   qos: {reliability: reliable, durability: volatile, depth: 10}}
       ...
     inputs:                      # optional; omitted = the default setpoint topics
-      rpm: {topic: /drill/setpoint/rpm}
-      wob: {topic: /drill/setpoint/wob}
+      rpm: {topic: drill/setpoint/rpm}
+      wob: {topic: drill/setpoint/wob}
 
 Rates are in **simulation** time (solver-step decimation: ``round(1 / (rate · dt))`` steps per
 message), except ``diagnostics``, which is paced by wall time so it keeps coming while the node
@@ -92,57 +92,55 @@ CHANNELS: Mapping[str, ChannelSpec] = {
     spec.name: spec
     for spec in (
         ChannelSpec(
-            "point_imu", "sensor_msgs/msg/Imu", True, default_topic="/drill/points/{point}/imu"
+            "point_imu", "sensor_msgs/msg/Imu", True, default_topic="drill/points/{point}/imu"
         ),
         ChannelSpec(
             "point_lateral",
             "geometry_msgs/msg/PointStamped",
             True,
-            default_topic="/drill/points/{point}/lateral",
+            default_topic="drill/points/{point}/lateral",
         ),
         ChannelSpec(
             "point_contact",
             "geometry_msgs/msg/Vector3Stamped",
             True,
-            default_topic="/drill/points/{point}/contact",
+            default_topic="drill/points/{point}/contact",
         ),
+        ChannelSpec("bit_twist", "geometry_msgs/msg/TwistStamped", default_topic="drill/bit/twist"),
         ChannelSpec(
-            "bit_twist", "geometry_msgs/msg/TwistStamped", default_topic="/drill/bit/twist"
-        ),
-        ChannelSpec(
-            "bit_wrench", "geometry_msgs/msg/WrenchStamped", default_topic="/drill/bit/wrench"
+            "bit_wrench", "geometry_msgs/msg/WrenchStamped", default_topic="drill/bit/wrench"
         ),
         ChannelSpec(
             "bit_depth_of_cut",
             "sensor_msgs/msg/JointState",
-            default_topic="/drill/bit/depth_of_cut",
+            default_topic="drill/bit/depth_of_cut",
         ),
-        ChannelSpec("bit_state", "sensor_msgs/msg/JointState", default_topic="/drill/bit/state"),
+        ChannelSpec("bit_state", "sensor_msgs/msg/JointState", default_topic="drill/bit/state"),
         ChannelSpec(
             "surface_wrench",
             "geometry_msgs/msg/WrenchStamped",
-            default_topic="/drill/surface/wrench",
+            default_topic="drill/surface/wrench",
         ),
         ChannelSpec(
-            "surface_twist", "geometry_msgs/msg/TwistStamped", default_topic="/drill/surface/twist"
+            "surface_twist", "geometry_msgs/msg/TwistStamped", default_topic="drill/surface/twist"
         ),
         ChannelSpec(
             "setpoint_applied",
             "sensor_msgs/msg/JointState",
-            default_topic="/drill/setpoint/applied",
+            default_topic="drill/setpoint/applied",
         ),
         ChannelSpec(
             "well_path",
             "nav_msgs/msg/Path",
             rated=False,
-            default_topic="/drill/well_path",
+            default_topic="drill/well_path",
             default_transient_local=True,
             default_depth=1,
         ),
         ChannelSpec(
             "string_shape",
             "visualization_msgs/msg/MarkerArray",
-            default_topic="/drill/string_shape",
+            default_topic="drill/string_shape",
         ),
         ChannelSpec("clock", "rosgraph_msgs/msg/Clock", default_topic="/clock"),
         ChannelSpec(
@@ -155,7 +153,7 @@ CHANNELS: Mapping[str, ChannelSpec] = {
 }
 """Every channel the node knows, by file key."""
 
-INPUTS: Mapping[str, str] = {"rpm": "/drill/setpoint/rpm", "wob": "/drill/setpoint/wob"}
+INPUTS: Mapping[str, str] = {"rpm": "drill/setpoint/rpm", "wob": "drill/setpoint/wob"}
 """Setpoint inputs (``std_msgs/msg/Float64``: rev/min, N) and their default topics."""
 
 

@@ -228,7 +228,9 @@ class TelemetryOutput:
         )
         return _Route(
             build_key=build_key,
-            topic=topic,
+            # the resolved name: a relative topic is under the node's namespace (and a bag
+            # recorded in the node names what a subscriber sees)
+            topic=str(publisher.topic_name),
             msgtype=channel.msgtype,
             transient_local=channel.qos.transient_local,
             publisher=publisher,
@@ -238,7 +240,7 @@ class TelemetryOutput:
 
     @property
     def topics(self) -> list[str]:
-        """Every output topic (resolved names as configured)."""
+        """Every output topic (fully qualified: relative names resolved under the namespace)."""
         routes = [*self._sample_routes]
         routes += [
             r

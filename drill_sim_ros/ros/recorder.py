@@ -66,7 +66,8 @@ __all__ = [
 
 DEFAULT_TOPICS_PREFIX = "/drill/"
 DEFAULT_TOPICS = ("/diagnostics", "/clock")
-"""Recorded by default besides every ``/drill/...`` topic."""
+"""Recorded by default besides every ``/drill/...`` topic, in any namespace
+(``/rig1/drill/...``: the node's topics resolve under its namespace)."""
 ALL_EXCLUDED = ("/rosout", "/parameter_events")
 """Left out by ``--all`` (every node has them); name them with ``--topics`` to record them."""
 
@@ -262,7 +263,11 @@ def _wanted(topic: str, topics: Sequence[str] | None, all_topics: bool) -> bool:
         return topic in topics
     if all_topics:
         return topic not in ALL_EXCLUDED
-    return topic.startswith(DEFAULT_TOPICS_PREFIX) or topic in DEFAULT_TOPICS
+    return (
+        topic.startswith(DEFAULT_TOPICS_PREFIX)
+        or DEFAULT_TOPICS_PREFIX in topic  # a namespaced rig's
+        or topic in DEFAULT_TOPICS
+    )
 
 
 def _subscription_qos(profiles: Sequence[Any]) -> Any:
