@@ -118,3 +118,49 @@ def test_report_of_a_reference_bag(tmp_path: Path) -> None:
     assert [p["name"] for p in ind["points"]] == ["md1000", "md1530", "md1840", "md2140"]
     assert all(p["clearance_source"] == "case" for p in ind["points"])
     assert ind["bit"]["mean_wob_n"] > 0
+
+
+def _namespaced_copy(source: Path, dest: Path, namespaces: tuple[str, ...]) -> Path:
+    """The bag's messages again, under each namespace (``/rig1/drill/...``), as a recorder on
+    a graph of namespaced rigs writes them."""
+    from rosbags.rosbag2 import Reader, Writer
+    from rosbags.rosbag2.enums import StoragePlugin
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with Reader(source) as reader, Writer(dest, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        out = {
+            (c.id, ns): w.add_connection(ns + c.topic, c.msgtype, typestore=store)
+            for c in reader.connections
+            for ns in namespaces
+        }
+        for connection, t_ns, raw in reader.messages():
+            for ns in namespaces:
+                w.write(out[(connection.id, ns)], t_ns, raw)
+    return dest
+
+
+def test_report_of_namespaced_rigs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A bag of one namespaced rig is read as it is; of several, the rig is chosen with
+    --namespace (a bag without one is refused naming the rigs), and gives the same series
+    as the root-namespace bag."""
+    from drill_sim_ros.analysis.bag_report import load_series
+    from drill_sim_ros.core.errors import BagError
+
+    bag, _ = synthetic_bag(tmp_path / "root")
+    root = load_series(bag)
+    one = load_series(_namespaced_copy(bag, tmp_path / "one", ("/rig1",)))
+    two = _namespaced_copy(bag, tmp_path / "two", ("/rig1", "/rig2"))
+    with pytest.raises(BagError, match=r"several rigs.*/rig1, /rig2.*--namespace"):
+        load_series(two)
+    with pytest.raises(BagError, match="no telemetry under namespace"):
+        load_series(two, "/rig3")
+    for series in (one, load_series(two, "rig2")):
+        assert set(series.points) == set(root.points)
+        assert series.counts.keys() != root.counts.keys()  # the namespaced names, as recorded
+        for name, kinds in root.points.items():
+            for kind, cols in kinds.items():
+                assert series.points[name][kind].t == cols.t
+    assert main(["report", str(two), "-o", str(tmp_path / "r2"), "--namespace", "/rig2"]) == 0
+    assert main(["report", str(two), "-o", str(tmp_path / "r3")]) == 2
+    assert "--namespace" in capsys.readouterr().err

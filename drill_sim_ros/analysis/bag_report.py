@@ -26,6 +26,7 @@ from __future__ import annotations
 import json
 import math
 from collections import defaultdict
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -136,11 +137,24 @@ def _telemetry_topic(topic: str) -> bool:
     return topic.startswith(_POINT_PREFIX) or topic in _SERIES_TOPICS
 
 
-def load_series(path: str | Path) -> BagSeries:
+def _rig_namespaces(topics: Iterable[str]) -> list[str]:
+    """The namespaces under which a bag holds ``/drill/...`` topics ('' for the root one)."""
+    marker = "/drill/"
+    return sorted({t[: t.index(marker)] for t in topics if marker in t})
+
+
+def load_series(path: str | Path, namespace: str | None = None) -> BagSeries:
     """Decode every telemetry message of a bag into arrays.
 
+    Args:
+        path: bag directory.
+        namespace: the rig's namespace in the bag (``/rig1``: its topics are
+            ``/rig1/drill/...``); ``None``: the bag's only one (the root one for headless
+            bags and a root-namespace node's).
+
     Raises:
-        BagError: not a readable bag, or no telemetry topic in it.
+        BagError: not a readable bag, no telemetry topic in it, several rigs' telemetry
+            without ``namespace``, or no telemetry under ``namespace``.
     """
     series = BagSeries()
     reader = open_raw(path)
@@ -151,7 +165,26 @@ def load_series(path: str | Path) -> BagSeries:
             )
     finally:
         reader.close()
-    for topic, _msgtype, _time_ns, msg in read_bag(path, topics=_telemetry_topic):
+    rigs = _rig_namespaces(series.counts)
+    if namespace is None:
+        if len(rigs) > 1:
+            msg = (
+                f"bag {path} holds the telemetry of several rigs ({', '.join(rigs)}): "
+                "choose one with --namespace"
+            )
+            raise BagError(msg)
+        prefix = rigs[0] if rigs else ""
+    else:
+        prefix = "/" + namespace.strip("/") if namespace.strip("/") else ""
+        if prefix not in rigs:
+            msg = f"bag {path} has no telemetry under namespace {namespace!r} (it has {rigs})"
+            raise BagError(msg)
+
+    def in_rig(topic: str) -> bool:
+        return topic.startswith(prefix) and _telemetry_topic(topic[len(prefix) :])
+
+    for full, _msgtype, _time_ns, msg in read_bag(path, topics=in_rig):
+        topic = full[len(prefix) :]
         if topic.startswith(_POINT_PREFIX):
             parts = topic[len(_POINT_PREFIX) :].split("/")
             if len(parts) != 2:
@@ -625,6 +658,7 @@ def write_report(
     *,
     case_path: str | None = None,
     settle_s: float | None = None,
+    namespace: str | None = None,
 ) -> ReportResult:
     """Write the figures and summaries of a bag into ``output``.
 
@@ -635,6 +669,7 @@ def write_report(
         case_path: case file for the clearance circles (``None``: the embedded case).
         settle_s: start of the indicator window, relative to the first telemetry stamp (s);
             ``None``: min(case ``statistics_start_s``, half the bag's span).
+        namespace: the rig's namespace in the bag (:func:`load_series`).
 
     Returns:
         The :class:`ReportResult`.
@@ -650,7 +685,7 @@ def write_report(
     if bag_path.exists() and out.resolve().is_relative_to(bag_path.resolve()):
         msg = f"report output {out} is inside the bag {bag_path}; choose another with -o"
         raise BagError(msg)
-    series = load_series(bag_path)
+    series = load_series(bag_path, namespace)
     geometry, statistics_start = _case_geometry(case_path)
     if case_path is None and not set(series.points) <= set(geometry):
         geometry = {}  # another case's points: the embedded case does not describe them

@@ -143,6 +143,13 @@ def register(subparsers: Any) -> None:
         help="start of the indicator window in bag time (s); default min(case "
         "statistics_start_s, half the bag)",
     )
+    rep.add_argument(
+        "--namespace",
+        metavar="NS",
+        default=None,
+        help="the rig to report on in a bag of several namespaced rigs (/rig1: its topics "
+        "are /rig1/drill/...); default the bag's only one",
+    )
     rep.set_defaults(func=_cmd_report)
 
     rcv = subparsers.add_parser(
@@ -217,7 +224,9 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
     out = Path(args.output) if args.output is not None else default_output(Path(args.dir))
     try:
-        result = write_report(args.dir, out, case_path=args.case, settle_s=args.settle)
+        result = write_report(
+            args.dir, out, case_path=args.case, settle_s=args.settle, namespace=args.namespace
+        )
     except DrillSimError:
         raise
     except Exception as exc:
