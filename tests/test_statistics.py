@@ -66,3 +66,16 @@ def test_interval_peaks_are_taken_and_cleared_while_the_window_peak_stays() -> N
     assert acc.take_interval_peaks() == (1.0,)  # the new interval forgot the 5
     assert acc.take_interval_peaks() == (0.0,)  # nothing since
     assert acc.result().points[0].peak_lateral_acceleration_m_s2 == 5.0  # the window's stays
+
+
+def test_largest_contact_force_takes_the_points_between_the_nodes() -> None:
+    """The window's largest wall force is the largest of the nodes' and the mid-element
+    points' normal forces (both are wall contacts)."""
+    acc = StatisticsAccumulator(("p",), (10.0,), 1e-4)
+    _add(acc, converged=True, ratio=0.5)  # nodes: no contact
+    assert acc.result().max_contact_force_n == 0.0
+    acc.note_wall_forces(np.array([0.0, 1234.5, 17.0]))
+    acc.note_wall_forces(np.array([]))
+    assert acc.result().max_contact_force_n == 1234.5
+    acc.note_wall_forces(np.array([99.0]))  # smaller: the maximum stays
+    assert acc.result().max_contact_force_n == 1234.5

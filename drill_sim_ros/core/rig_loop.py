@@ -48,7 +48,7 @@ from .hoist import (
     hoist_force_constant,
 )
 from .integrator import NewmarkSolver, NewmarkState, NewtonScratch, SolverArrays
-from .statistics import StatisticsArrays, StepOutcome, accumulate_step
+from .statistics import StatisticsArrays, StepOutcome, accumulate_step, note_wall_forces
 from .string_forces import StringArrays
 from .top_drive import (
     TD_AT_SPEED_S,
@@ -202,6 +202,7 @@ def advance_rig(
     statistics = k.statistics
     point_nodes = k.point_nodes
     normal_force = contact.normal_force_n
+    span_normal = contact.span.normal_force_n
     weight = string.weight_n
     bit = k.bit
     bit_out = bit.out
@@ -239,6 +240,8 @@ def advance_rig(
             report[R_RATIO],
         )  # fmt: skip
         accumulate_step(statistics, end.q, end.v, end.a, normal_force, point_nodes, outcome)
+        if span_normal.size > 0:
+            note_wall_forces(statistics, span_normal)
         start, end = end, start
         done += 1
     counts[OUT_STEPS] = done

@@ -505,6 +505,7 @@ class Simulation:
             converged=report.converged,
             correction_ratio=report.correction_ratio,
         )
+        self._stats.note_wall_forces(k.contact.span.normal_force_n)
 
     # ----------------------------------------------------------------------------- outputs
 
@@ -576,7 +577,9 @@ class Simulation:
             points=tuple(points),
             bit=bit,
             surface=surface,
-            max_contact_force_n=float(normal_force.max()),
+            max_contact_force_n=float(
+                max(normal_force.max(), self._arrays.contact.span.normal_force_n.max(initial=0.0))
+            ),
             contact_count=self._contact_count,
             newton_iterations=report.iterations,
             converged=report.converged,

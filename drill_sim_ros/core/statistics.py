@@ -26,6 +26,7 @@ __all__ = [
     "StatisticsArrays",
     "StepOutcome",
     "accumulate_step",
+    "note_wall_forces",
     "stick_slip_severity",
 ]
 
@@ -137,6 +138,25 @@ class StepOutcome(NamedTuple):
     near_bit_axial_velocity_m_s: float
     converged: bool
     correction_ratio: float
+
+
+@numba.njit(cache=True, error_model="numpy")
+def note_wall_forces(acc: StatisticsArrays, normal_force_n: FloatArray) -> None:  # pragma: no cover
+    """Fold more wall contacts' normal forces (N) into the window's largest contact force.
+
+    :func:`accumulate_step` takes the nodes'; the contact points between the nodes come
+    through here (their force is a wall force like a node's).
+
+    Args:
+        acc: the sums, updated.
+        normal_force_n: normal forces of the step's other contacts (N).
+    """
+    sums = acc.sums
+    best = sums[S_MAX_FC]
+    for i in range(normal_force_n.size):
+        if normal_force_n[i] > best:
+            best = normal_force_n[i]
+    sums[S_MAX_FC] = best
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -472,6 +492,12 @@ class StatisticsAccumulator:
             float(correction_ratio),
         )  # fmt: skip
         accumulate_step(self.arrays, q, v, a, normal_force_n, point_nodes, step)
+
+    def note_wall_forces(self, normal_force_n: FloatArray) -> None:
+        """Fold more contacts' normal forces (N) into the largest contact force
+        (:func:`note_wall_forces`: the contact points between the nodes)."""
+        if normal_force_n.size:
+            note_wall_forces(self.arrays, normal_force_n)
 
     def result(self) -> RunStatistics:
         """The statistics of the current window."""
