@@ -476,20 +476,15 @@ def contact_arrays(
 
 @numba.njit(cache=True, error_model="numpy")
 def _restart_law(
-    first: int,
-    start: FloatArray,
     elastic: FloatArray,
     trial: FloatArray,
     onset: FloatArray,
     stuck: FloatArray,
     switched: FloatArray,
     tangent: FloatArray,
-    q: FloatArray,
 ) -> None:  # pragma: no cover
-    for i in range(first, start.shape[0]):
-        b = 6 * i
-        for k in range(4):
-            start[i, k] = q[b + k]
+    """The law's state as at a run's start: no elastic displacement, v0 at its floor."""
+    for i in range(onset.size):
         for k in range(2):
             elastic[i, k] = 0.0
             trial[i, k] = 0.0
@@ -507,15 +502,21 @@ def contact_restart(contact: ContactArrays, q: FloatArray) -> None:  # pragma: n
         contact: the contact data; its state (nodes and span points) is overwritten.
         q: displacements (n,).
     """
+    start = contact.start_m
+    for i in range(start.shape[0]):
+        for k in range(4):
+            start[i, k] = q[6 * i + k]
     _restart_law(
-        0, contact.start_m, contact.elastic_m, contact.trial_m, contact.onset_speed_m_s,
-        contact.stuck, contact.switched, contact.tangent, q,
+        contact.elastic_m, contact.trial_m, contact.onset_speed_m_s, contact.stuck,
+        contact.switched, contact.tangent,
     )  # fmt: skip
     span = contact.span
     if span.element.size > 0:
+        # A point's anchor (and v0) is taken from the step's start when it first touches
+        # within a step (:func:`_span_forces`): here only that start.
         _restart_law(
-            0, span.start_m, span.elastic_m, span.trial_m, span.onset_speed_m_s, span.stuck,
-            span.switched, span.tangent, span.q_m,
+            span.elastic_m, span.trial_m, span.onset_speed_m_s, span.stuck, span.switched,
+            span.tangent,
         )  # fmt: skip
         span.start_q[:] = q
         span.start_v[:] = 0.0
