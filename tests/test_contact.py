@@ -177,13 +177,14 @@ def test_a_contact_keeps_the_approach_speed_it_began_with() -> None:
 
 
 def _default_model_and_span(
-    mode: str = "auto", planar: bool = False
+    mode: str = "auto", planar: bool = False, shape: str = "straight"
 ) -> tuple[object, object, object]:
     from drill_sim_ros.core.contact import span_points
     from drill_sim_ros.core.model import build_model
 
     mapping = load_case_mapping(None)
     mapping["contact"]["between_nodes"] = mode
+    mapping["string"]["stress_free_shape"] = shape
     if planar:  # a build in a vertical plane: the curve's inside is the high side
         mapping["well"]["survey"]["azimuth_end_deg"] = mapping["well"]["survey"][
             "azimuth_start_deg"
@@ -194,17 +195,23 @@ def _default_model_and_span(
     return case, model, span_points(model, case, c1)
 
 
-def test_span_point_in_a_curve_carries_the_closed_form_force() -> None:
+@pytest.mark.parametrize("shape", ["chord", "straight"])
+def test_span_point_in_a_curve_carries_the_closed_form_force(shape: str) -> None:
     """A drill-pipe element of the default build (4°/30 m, here without the turn: a vertical
-    plane) with both nodes on the high-side wall (inside of the curve): its chord's middle
-    cuts into the wall by the arc's sagitta R (1 − cos α), α = L / 2R, less the element's own
-    gravity sag w sin(I) L⁴ / (384 EI) (the fixed–fixed beam under its lateral weight) and
-    less c (1 − cos α) (the nodes' offset turned into the chord frame), so the span point
-    carries F = k_c × that penetration, and its nodal forces are that force's resultant
-    (closed forms: circle geometry, Roark's fixed–fixed uniform load)."""
+    plane) with both nodes on the high-side wall (inside of the curve). Stress-free along its
+    chord (``chord``), its middle cuts into the wall by the arc's sagitta R (1 − cos α),
+    α = L / 2R, less the element's own gravity sag w sin(I) L⁴ / (384 EI) (the fixed–fixed
+    beam under its lateral weight) and less c (1 − cos α) (the nodes' offset turned into the
+    chord frame), so the span point carries F = k_c × that penetration, and its nodal forces
+    are that force's resultant (closed forms: circle geometry, Roark's fixed–fixed uniform
+    load). A straight stress-free pipe with its tangents on the hole's (``straight``, zero
+    rotations) bows with the arc instead — its cubic middle is L²/8R off the chord, the
+    sagitta to 1e-7 m — so the same point sags off the wall and carries nothing."""
     from drill_sim_ros.core.contact import static_span_forces
 
-    case, model, span = _default_model_and_span(planar=True)
+    case, model, span = _default_model_and_span(
+        "auto" if shape == "chord" else "all", planar=True, shape=shape
+    )
     frames = model.node_frame
     md = model.node_md_m
     inclination, _ = case.well.survey.inclination_azimuth_rad(md)
@@ -236,6 +243,10 @@ def test_span_point_in_a_curve_carries_the_closed_form_force() -> None:
     force = np.zeros(model.n_dofs)
     normal = np.zeros(span.element.size)
     static_span_forces(span, q, K_C, force, normal)
+    if shape == "straight":
+        assert normal[k] == 0.0
+        assert np.all(force == 0.0)
+        return
     assert normal[k] == pytest.approx(K_C * penetration, rel=2e-3)
     # the nodal forces are the point force's resultant: F toward the low side, in NED
     resultant = frames[e] @ force[6 * e : 6 * e + 3] + frames[e + 1] @ force[6 * e + 6 : 6 * e + 9]
@@ -255,8 +266,10 @@ def test_span_point_in_a_curve_carries_the_closed_form_force() -> None:
 
 def test_static_start_touches_between_the_nodes() -> None:
     """With contact between the nodes, no chord of the default string's static state cuts the
-    wall by more than a contact's elastic indentation; at the nodes only (``none``) the build's
-    4 m drill-pipe chords sit millimetres in the rock (their sagitta, 4.7 mm at 4°/30 m)."""
+    wall by more than a contact's elastic indentation; at the nodes only (``none``) spans sit
+    millimetres in the rock between their nodes (a 10 m HWDP joint's or collar's own sag on
+    the low side, w L⁴ / 384 EI ≈ 10 mm; a soft string's 4 m build chords by their sagitta,
+    4.7 mm at 4°/30 m)."""
     from drill_sim_ros.core.contact import SpanPoints
     from drill_sim_ros.core.simulation import Simulation
 

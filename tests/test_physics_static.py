@@ -112,7 +112,7 @@ def _pulled_arc(physics_case, stations, gravity: float, fluid: float):
     stiffness = model.stiffness_band.copy()
     stiffness[HALF_BANDWIDTH, U] += case.hoist.hook_stiffness_n_m
     pull = 2.0e5
-    force = model.gravity_load.copy()
+    force = model.steady_load.copy()
     force[6 * (model.n_nodes - 1) + U] += pull
     sol = solve_static(model, stiffness, force, case.contact.stiffness_n_m, model.mass_band)
     radius = 300.0 / np.radians(60.0)

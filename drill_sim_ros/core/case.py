@@ -146,11 +146,15 @@ class StringConfig:
         material: steel properties.
         eccentricity_m: mass-imbalance eccentricity e (m).
         sections: sections top to bottom; the last one is the bit.
+        stress_free_shape: ``straight`` (the pipe is made straight and bent into the well: a
+            stiff string) or ``chord`` (each element stress-free along its chord: curvature
+            acts through tension only, the soft string).
     """
 
     material: MaterialConfig
     eccentricity_m: float
     sections: tuple[SectionConfig, ...]
+    stress_free_shape: str = "straight"
 
     @property
     def total_length_m(self) -> float:
@@ -847,8 +851,18 @@ def _section(value: object, source: str, key: str) -> SectionConfig:
     )
 
 
+STRESS_FREE_SHAPES = ("straight", "chord")
+"""Values of ``string.stress_free_shape`` (:class:`StringConfig`)."""
+
+
 def _string(value: object, source: str, hole_diameter_m: float) -> StringConfig:
-    fields = _Fields(value, source, "string", ("material", "eccentricity_m", "sections"))
+    fields = _Fields(
+        value,
+        source,
+        "string",
+        ("material", "eccentricity_m", "sections"),
+        ("stress_free_shape",),
+    )
     material_fields = _Fields(
         fields.raw("material"),
         source,
@@ -891,6 +905,9 @@ def _string(value: object, source: str, hole_diameter_m: float) -> StringConfig:
         material=material,
         eccentricity_m=fields.number("eccentricity_m", ge=0.0),
         sections=tuple(sections),
+        stress_free_shape=fields.choice(
+            "stress_free_shape", STRESS_FREE_SHAPES, default="straight"
+        ),
     )
 
 

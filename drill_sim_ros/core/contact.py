@@ -356,7 +356,11 @@ def span_points(model: FEModel, case: Case, c1: float) -> SpanPoints:
         sagitta = to_chord @ (mids[e] - 0.5 * (pos[e] + pos[e + 1]))
         weight = to_chord @ down * sec.buoyed_weight_per_length_n_m
         sag = weight[1:] * length**4 / (384.0 * sec.ei_n_m2)
-        offset = sagitta[1:] - sag
+        # A straight stress-free pipe already bows with its end rotations (the Hermite
+        # middle of the rest rotations, ≈ the sagitta in an arc): only what it misses of the
+        # axis, and the sag, remain as the point's offset.
+        bow = _midpoint_rows(length)[1:3] @ model.element_rest_rotation[e]
+        offset = sagitta[1:] - sag - bow
         miss = float(np.hypot(*offset))
         if mode == "auto" and not SPAN_OFFSET_FRACTION * clearance < miss < clearance:
             # At or beyond the clearance the element's chord itself leaves the hole: the

@@ -6,12 +6,21 @@ the chord frame and rotated into the two node frames — translations and the tw
 rotations only. The twist φ is passed through as the scalar about the local tangent: it grows
 without bound (60 rpm for a minute is 377 rad) and must never be rotated into bending.
 
+**The stress-free pipe is straight** (``string.stress_free_shape: straight``, the default): at
+zero displacement each node's bending rotations put the pipe's tangent on the hole's tangent,
+so an element whose chord is turned against its end nodes' tangents is bent — its chord-frame
+end rotations carry those angles (``element_rest_rotation``), and the elastic force of that
+bending, constant, is ``bending_preload``: a straight pipe forced into a curve of radius R
+carries M = EI/R. ``chord`` keeps each element stress-free along its chord (the soft string:
+curvature acts through tension only).
+
 All global matrices are symmetric and banded (half-bandwidth 11, LAPACK upper storage
 ``ab[kd + i - j, j] = A[i, j]``); nothing here is ever stored dense.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,13 +29,16 @@ from numpy.typing import NDArray
 from .beam_element import BENDING_V, BENDING_W, BeamElement
 from .case import Case
 from .mesh import Mesh, build_mesh
+from .section import SectionProperties
 
 __all__ = [
     "DOF_PER_NODE",
     "HALF_BANDWIDTH",
     "FEModel",
     "band_matvec",
+    "beam_element",
     "build_model",
+    "node_rotation_block",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -60,6 +72,11 @@ class FEModel:
         polar_inertia_kg_m: ρJ per element (kg·m): its chord-frame gyroscopic block (w–θy rows,
             v–θz columns) is P = −ρJ S K_G, S = diag(1, −1, 1, −1), K_G ``geometric_axial_4``
             (both integrate the Hermite slopes' outer product: :mod:`.beam_element`).
+        element_rest_rotation: (n_el, 12) chord-frame end rotations (θy, θz at 4, 5, 10, 11;
+            zero elsewhere) of the pipe at zero displacement: the angles between the chord
+            and its end nodes' tangents (rad); zero for a chord stress-free shape.
+        bending_preload: (n,) the elastic force of that bending, Σ Tᵀ K_e r_e: the internal
+            force at zero displacement (N, N·m); it acts with the stiffness, K q + preload.
         axial_force_row: (n_el, 12) element tension N = row · q_e (N).
         torque_row: (n_el, 12) element torque T = row · q_e (N·m).
         gravity_load: buoyed-weight consistent load vector (n,) (N, N·m).
@@ -86,6 +103,8 @@ class FEModel:
     geometric_axial_4: FloatArray
     geometric_torque_4: FloatArray
     polar_inertia_kg_m: FloatArray
+    element_rest_rotation: FloatArray
+    bending_preload: FloatArray
     axial_force_row: FloatArray
     torque_row: FloatArray
     gravity_load: FloatArray
@@ -111,8 +130,33 @@ class FEModel:
         """Number of elements."""
         return int(self.element_length_m.size)
 
+    @property
+    def steady_load(self) -> FloatArray:
+        """The constant load of every step: buoyed weight less the bending preload (n,)."""
+        load: FloatArray = self.gravity_load - self.bending_preload
+        return load
 
-def _node_rotation_block(q: FloatArray) -> FloatArray:
+
+def beam_element(section: SectionProperties, length_m: float) -> BeamElement:
+    """The chord-frame beam element of a section.
+
+    Args:
+        section: the element's cross-section.
+        length_m: the chord length (m).
+    """
+    return BeamElement(
+        length_m=length_m,
+        ea_n=section.ea_n,
+        gj_n_m2=section.gj_n_m2,
+        ei_n_m2=section.ei_n_m2,
+        axial_mass_kg_m=section.steel_mass_per_length_kg_m,
+        lateral_mass_kg_m=section.lateral_mass_per_length_kg_m,
+        polar_inertia_kg_m=section.polar_inertia_per_length_kg_m,
+        rotary_inertia_kg_m=section.rotary_inertia_per_length_kg_m,
+    )
+
+
+def node_rotation_block(q: FloatArray) -> FloatArray:
     """Rotation-DOF transform: twist passes through, bending rotates with the 2×2 block."""
     r = np.zeros((3, 3))
     r[0, 0] = 1.0
@@ -128,6 +172,24 @@ def _chord_frame(p0: FloatArray, p1: FloatArray, h0: FloatArray, h1: FloatArray)
     e2 /= np.linalg.norm(e2)
     e3 = np.cross(e1, e2)
     return np.column_stack((e1, e2, e3))
+
+
+def _rest_rotation(chord: FloatArray, tangents: tuple[FloatArray, FloatArray]) -> FloatArray:
+    """Chord-frame end rotations that put a straight pipe on its end nodes' tangents (rad).
+
+    Args:
+        chord: the element's chord frame (3, 3), columns (e1, e2, e3) in NED.
+        tangents: the two end nodes' hole tangents in NED.
+
+    Returns:
+        The (12,) element vector with θy = −w', θz = v' of each end (zero elsewhere).
+    """
+    rest = np.zeros(12)
+    for a, tangent in enumerate(tangents):
+        t = chord.T @ tangent
+        rest[6 * a + 4] = -math.atan2(t[2], t[0])
+        rest[6 * a + 5] = math.atan2(t[1], t[0])
+    return rest
 
 
 def _add_band(ab: FloatArray, first: int, block: FloatArray) -> None:
@@ -182,6 +244,9 @@ def build_model(case: Case, mesh: Mesh | None = None) -> FEModel:
     kt4 = np.zeros((n_el, 4, 4))
     rho_j = np.zeros(n_el)
     axial_row = np.zeros((n_el, 12))
+    rest = np.zeros((n_el, 12))
+    preload = np.zeros(n)
+    straight = case.string.stress_free_shape == "straight"
     torque_row = np.zeros((n_el, 12))
     lengths = np.zeros(n_el)
     gravity = np.zeros(n)
@@ -198,26 +263,21 @@ def build_model(case: Case, mesh: Mesh | None = None) -> FEModel:
         te = _chord_frame(pos[e], pos[e + 1], frames[e][:, 1], frames[e + 1][:, 1])
         length = float(np.linalg.norm(pos[e + 1] - pos[e]))
         lengths[e] = length
-        element = BeamElement(
-            length_m=length,
-            ea_n=sec.ea_n,
-            gj_n_m2=sec.gj_n_m2,
-            ei_n_m2=sec.ei_n_m2,
-            axial_mass_kg_m=sec.steel_mass_per_length_kg_m,
-            lateral_mass_kg_m=sec.lateral_mass_per_length_kg_m,
-            polar_inertia_kg_m=sec.polar_inertia_per_length_kg_m,
-            rotary_inertia_kg_m=sec.rotary_inertia_per_length_kg_m,
-        )
+        element = beam_element(sec, length)
         tm = np.zeros((12, 12))
         for a, node in enumerate((e, e + 1)):
             q = te.T @ frames[node]
             n2c[e, a] = q
             tm[6 * a : 6 * a + 3, 6 * a : 6 * a + 3] = q
-            tm[6 * a + 3 : 6 * a + 6, 6 * a + 3 : 6 * a + 6] = _node_rotation_block(q)
+            tm[6 * a + 3 : 6 * a + 6, 6 * a + 3 : 6 * a + 6] = node_rotation_block(q)
         tms[e] = tm
         first = DOF_PER_NODE * e
         _add_band(mass, first, tm.T @ element.mass() @ tm)
-        _add_band(stiff, first, tm.T @ element.stiffness() @ tm)
+        k_local = element.stiffness()
+        _add_band(stiff, first, tm.T @ k_local @ tm)
+        if straight:
+            rest[e] = _rest_rotation(te, (frames[e][:, 0], frames[e + 1][:, 0]))
+            preload[first : first + 12] += tm.T @ (k_local @ rest[e])
         kg_local = element.geometric_axial()
         kt_local = element.geometric_torque()
         gy_local = element.gyroscopic()
@@ -280,6 +340,8 @@ def build_model(case: Case, mesh: Mesh | None = None) -> FEModel:
         geometric_axial_4=kg4,
         geometric_torque_4=kt4,
         polar_inertia_kg_m=rho_j,
+        element_rest_rotation=rest,
+        bending_preload=preload,
         axial_force_row=axial_row,
         torque_row=torque_row,
         gravity_load=gravity,

@@ -136,7 +136,7 @@ class RigKernel(NamedTuple):
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def begin_step(
     rig: RigArrays,
-    weight_n: FloatArray,
+    steady_load_n: FloatArray,
     rpm_setpoint_rad_s: float,
     wob_setpoint_n: float,
     bit_on_bottom: bool,
@@ -146,7 +146,7 @@ def begin_step(
 
     Args:
         rig: the controllers; their states and ``external_force_n`` are written.
-        weight_n: the string's weight on every DOF (n,) (N).
+        steady_load_n: the constant load on every DOF (n,) (N, N·m).
         rpm_setpoint_rad_s: top-drive speed setpoint (rad/s).
         wob_setpoint_n: WOB setpoint (N).
         bit_on_bottom: whether the bit touched the rock in the last step.
@@ -157,7 +157,7 @@ def begin_step(
     hoist_command(rig.hoist, wob_setpoint_n, bit_on_bottom, dt_s, top_drive.state[TD_AT_SPEED_S])
     f_ext = rig.external_force_n
     for i in range(f_ext.size):
-        f_ext[i] = weight_n[i]
+        f_ext[i] = steady_load_n[i]
     f_ext[_PHI0] += pi_torque(top_drive, 0.0)
     f_ext[_U0] += hoist_force_constant(rig.hoist, dt_s)
 
@@ -203,7 +203,7 @@ def advance_rig(
     point_nodes = k.point_nodes
     normal_force = contact.normal_force_n
     span_normal = contact.span.normal_force_n
-    weight = string.weight_n
+    weight = string.steady_load_n
     bit = k.bit
     bit_out = bit.out
     bit_state = bit.state
@@ -292,7 +292,7 @@ class RigLoop:
         statistics: StatisticsArrays,
         point_nodes: IntArray,
     ) -> None:
-        n = string.weight_n.size
+        n = string.steady_load_n.size
         self.arrays = RigKernel(
             start=NewmarkState(np.zeros(n), np.zeros(n), np.zeros(n)),
             end=NewmarkState(np.zeros(n), np.zeros(n), np.zeros(n)),

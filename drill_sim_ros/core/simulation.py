@@ -131,7 +131,7 @@ class Simulation:
         c1 = 1.0 / (case.solver.newmark_beta * self.dt_s**2)
         self.span = span_points(model, case, c1)
         self.static: StaticSolution = solve_static(
-            model, stiffness, model.gravity_load, case.contact.stiffness_n_m, mass, span=self.span
+            model, stiffness, model.steady_load, case.contact.stiffness_n_m, mass, span=self.span
         )
         reference_tension = self.static.element_tension_n.copy()
         k0 = stiffness.copy()
@@ -458,7 +458,7 @@ class Simulation:
         dt = self.dt_s
         k = self._arrays
         begin_step(
-            k.rig, k.string.weight_n, self._rpm_setpoint_rad_s, self._wob_setpoint_n,
+            k.rig, k.string.steady_load_n, self._rpm_setpoint_rad_s, self._wob_setpoint_n,
             self.bit_forces.on_bottom, dt,
         )  # fmt: skip
         time_s = (self.step_count + 1) * dt

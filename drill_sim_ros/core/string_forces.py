@@ -387,7 +387,8 @@ class StringArrays(NamedTuple):
         geometric_torque_4: (n_el, 4, 4) unit torque coupling blocks.
         polar_inertia_kg_m: ρJ per element (kg·m), the gyroscopic block's factor.
         imbalance_mass_m: steel mass × eccentricity per node (kg·m).
-        weight_n: the string's weight less buoyancy on every DOF (n,) (N).
+        steady_load_n: the constant load on every DOF (n,): buoyed weight less the bending
+            preload of a straight pipe in the curve (N, N·m).
         force: output, the held nonlinear string force of the step (n,) (N, N·m).
         axial_force_n: output, element tension at the last evaluation (N).
         torque_n_m: output, element torque at the last evaluation (N·m).
@@ -404,7 +405,7 @@ class StringArrays(NamedTuple):
     geometric_torque_4: FloatArray
     polar_inertia_kg_m: FloatArray
     imbalance_mass_m: FloatArray
-    weight_n: FloatArray
+    steady_load_n: FloatArray
     force: FloatArray
     axial_force_n: FloatArray
     torque_n_m: FloatArray
@@ -430,7 +431,7 @@ def string_arrays(
     return StringArrays(
         m.axial_force_row, m.torque_row, reference_tension_n, m.node_to_chord,
         m.geometric_axial_4, m.geometric_torque_4, m.polar_inertia_kg_m, m.imbalance_mass_m,
-        m.gravity_load, np.zeros(m.n_dofs), np.zeros(m.n_elements), np.zeros(m.n_elements),
+        m.steady_load, np.zeros(m.n_dofs), np.zeros(m.n_elements), np.zeros(m.n_elements),
         fresh_phase(m.n_nodes), reference,
     )  # fmt: skip
 

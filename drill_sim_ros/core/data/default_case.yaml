@@ -33,6 +33,7 @@ string:
     youngs_modulus_pa: 2.1e+11
     poisson_ratio: 0.3
   eccentricity_m: 0.003             # mass imbalance, 3 mm (paper Table 1)
+  stress_free_shape: straight       # straight pipe bent into the well (stiff string); chord: soft string (docs/model.md 3)
   sections:                         # top to bottom (paper Table 1); total 2175 m
     - name: drill_pipe
       length_m: 1650.0
