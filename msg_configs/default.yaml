@@ -24,7 +24,7 @@ telemetry_points:
 
 # Rates: the vibration channels (IMU, whirl orbit, bit motion, loads and depth of cut) at
 # 200 Hz; slower-moving channels (wall force, bit state, rig floor) at 50 Hz, the applied
-# setpoints at 10 Hz and /clock at 100 Hz — together ≈ 2.7 k messages per sim second, which
+# setpoints at 10 Hz and /clock at 100 Hz — together ≈ 3.5 k messages per sim second, which
 # keeps publishing under ~5 % of a tick (docs/performance.md).
 channels:
   # Per telemetry point: {point} is replaced by the point name.
@@ -42,6 +42,11 @@ channels:
     topic: drill/points/{point}/contact
     type: geometry_msgs/msg/Vector3Stamped
     rate_hz: 50.0
+    qos: {reliability: reliable, durability: volatile, depth: 10}
+  point_loads:                     # section loads: tension, shear, torque, bending moments
+    topic: drill/points/{point}/loads
+    type: geometry_msgs/msg/WrenchStamped
+    rate_hz: 200.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
   # The bit.
   bit_twist:

@@ -59,7 +59,7 @@ DIAGNOSTICS = [
     ("drill_sim: solver", 0, "ok", {"newton_iterations": "3", "converged": "true"}),
     ("drill_sim: stick-slip", 1, "SSI 1.2 above 1.0", {"ssi": "1.2"}),
 ]
-TELEMETRY_TOPICS_PER_SAMPLE = 3 * len(POINT_NAMES) + 7
+TELEMETRY_TOPICS_PER_SAMPLE = 4 * len(POINT_NAMES) + 7
 
 
 def make_sample(step: int) -> TelemetrySample:
@@ -76,6 +76,7 @@ def make_sample(step: int) -> TelemetrySample:
             lateral_displacement_m=(1e-3 * s, -2e-3 * s + k * 1e-4),
             axial_displacement_m=-0.05 * s - k,
             contact_force_n=0.0 if step % 3 == 0 else 1234.5 * s + k,
+            loads=(2.5e5 - 10.0 * s, 3.0 * s, -4.0 * s + k, 6.2e3 + s, 100.0 * k - s, 1.41e3 + s),
         )
         for k, name in enumerate(POINT_NAMES)
     )
@@ -139,7 +140,7 @@ def floats(values: Any) -> list[float]:
 
 def check_sample_messages(messages: dict[str, Any], sample: TelemetrySample) -> None:
     """Every field of one sample's messages against the sample (any decoder's objects)."""
-    for point, (imu_topic, lateral_topic, contact_topic) in zip(
+    for point, (imu_topic, lateral_topic, contact_topic, loads_topic) in zip(
         sample.points, (point_topics(n) for n in POINT_NAMES), strict=True
     ):
         imu = messages[imu_topic]
@@ -168,6 +169,12 @@ def check_sample_messages(messages: dict[str, Any], sample: TelemetrySample) -> 
             0.0,
             0.0,
         )
+
+        loads = messages[loads_topic]
+        assert loads.header.frame_id == point.frame_id
+        assert stamp_ns(loads.header) == sample.time_ns
+        force, torque = loads.wrench.force, loads.wrench.torque
+        assert (force.x, force.y, force.z, torque.x, torque.y, torque.z) == point.loads
 
     bit, surface = sample.bit, sample.surface
     twist = messages[TOPIC_BIT_TWIST]

@@ -138,10 +138,13 @@ def test_recover_after_sigkill_keeps_every_flushed_message(
     written = expected_stream(steps)
     got = raw_messages(out)
     flushed_end = chunks[-1][1]
-    n_flushed = sum(1 for _t, t, _b in written if t <= flushed_end)
+    # A chunk may close between two messages of one sample (same log time): what it holds of
+    # its last stamp is kept, the rest of that sample is in the open chunk.
+    n_flushed = sum(1 for _t, t, _b in written if t < flushed_end)
     # Exactly the messages written before the open chunk, in order, bytes unchanged.
     assert got == written[: len(got)]
     assert len(got) >= n_flushed
+    assert got[-1][1] >= flushed_end
     last = got[-1][1]
     assert steps * RATE_NS - last < DEFAULT_CHUNK_MAX_SPAN_NS, "at most the open chunk is lost"
 

@@ -19,7 +19,7 @@ def _sample(names: list[str], blades: int, time_ns: int) -> TelemetrySample:
             name=n, frame_id=f"borehole_{n}", md_m=100.0 * k,
             acceleration_m_s2=(0.1 * k, -2.5, 3.25e-3), angular_velocity_rad_s=(6.28, 1e-3, -2e-3),
             lateral_displacement_m=(-0.021, 0.004), axial_displacement_m=0.43,
-            contact_force_n=812.5,
+            contact_force_n=812.5, loads=(2.1e5, -31.5, 12.25, 6.3e3, -250.5, 1.41e3 + k),
         )
         for k, n in enumerate(names)
     )  # fmt: skip

@@ -214,6 +214,7 @@ class FakeSimulation:
                 lateral_displacement_m=(0.01, 0.0),
                 axial_displacement_m=0.0,
                 contact_force_n=500.0,
+                loads=(2.0e5, 10.0, -20.0, 6.0e3, 300.0, 1.4e3),
             )
             for p in self.telemetry_points
         )
@@ -513,7 +514,7 @@ def test_headless_bag_200_samples_per_topic(fake_sim: type[FakeSimulation], tmp_
     assert len(topics[TOPIC_WELL_PATH]) == 1 and topics[TOPIC_WELL_PATH][0] == 0
     assert len(topics[TOPIC_DIAGNOSTICS]) == 1  # 1 Hz over 1 s, at t = 1 s
     telemetry = {k: v for k, v in topics.items() if k not in (TOPIC_WELL_PATH, TOPIC_DIAGNOSTICS)}
-    assert len(telemetry) == 2 * 3 + 7  # per point imu/lateral/contact, bit and surface topics
+    assert len(telemetry) == 2 * 4 + 7  # per point imu/lateral/contact/loads, bit and surface
     expected = [25 * k * 200_000 for k in range(1, 201)]
     for topic, stamps in telemetry.items():
         assert stamps == expected, topic

@@ -142,7 +142,7 @@ class StepSim:
     def sample(self) -> TelemetrySample:
         k = self.step_count
         point = PointSample("p1", "borehole_p1", 100.0, (0.0, self.lateral(k), 0.0),
-                            (0.0, 0.0, 0.0), (0.0, 0.0), 0.0, 0.0)  # fmt: skip
+                            (0.0, 0.0, 0.0), (0.0, 0.0), 0.0, 0.0, (0.0,) * 6)  # fmt: skip
         bit = BitSample(0.0, self.omega(k), 0.0, (0.0,), 40e3, 1e3, True, False, 0.0, 1.0, 1.0)
         surface = SurfaceSample(6.0, 1e4, 1e6, 4e4, 0.0, 0.0, 60.0, 40e3)
         converged = not self.nonconverged(k)

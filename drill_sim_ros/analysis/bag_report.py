@@ -10,6 +10,8 @@ Agg backend:
 * ``lateral_acceleration_rms.png`` (Figs 8, 9, right): RMS per point and axis in g;
 * ``bit_dynamics.png`` (Figs 10, 11): bit speed (rpm), axial velocity, depth of cut;
 * ``bit_loads.png``: WOB and TOB; ``surface.png``: top-drive torque and hook load;
+* ``string_loads.png``: tension and bending moment (the resultant of the two moments) at
+  every telemetry point (``…/loads``);
 
 plus ``summary.md`` and ``summary.json`` with the indicators of the window after ``settle_s``.
 The indicators come from the recorded (decimated) telemetry, so they differ slightly from the
@@ -58,6 +60,7 @@ FIGURES = (
     "bit_dynamics.png",
     "bit_loads.png",
     "surface.png",
+    "string_loads.png",
 )
 _POINT_PREFIX = "/drill/points/"
 _SERIES_TOPICS = (
@@ -199,6 +202,9 @@ def load_series(path: str | Path, namespace: str | None = None) -> BagSeries:
                 cols.add(t, x=msg.point.x, y=msg.point.y, z=msg.point.z)
             elif kind == "contact":
                 cols.add(t, f=msg.vector.x)
+            elif kind == "loads":
+                force, torque = msg.wrench.force, msg.wrench.torque
+                cols.add(t, tension=force.x, torque=torque.x, my=torque.y, mz=torque.z)
             continue
         cols = series.topics.setdefault(topic, _Columns())
         if topic in (TOPIC_BIT_TWIST, TOPIC_SURFACE_TWIST):
@@ -301,6 +307,14 @@ def _indicators(
             f = con.array("f")[w]
             entry["max_contact_force_n"] = _max(f)
             entry["contact_fraction"] = float(np.mean(f > 0.0)) if f.size else math.nan
+        if "loads" in kinds:
+            loads = kinds["loads"]
+            w = _window(loads.time(), start_s)
+            bending = np.hypot(loads.array("my")[w], loads.array("mz")[w])
+            entry["mean_tension_n"] = _mean(loads.array("tension")[w])
+            entry["mean_torque_n_m"] = _mean(loads.array("torque")[w])
+            entry["max_bending_moment_n_m"] = _max(bending)
+            entry["mean_bending_moment_n_m"] = _mean(bending)
         points.append(entry)
 
     bit: dict[str, Any] = {}
@@ -421,8 +435,9 @@ def _summary_md(ind: dict[str, Any]) -> str:
         "## Telemetry points",
         "",
         "| point | MD m | clearance mm | RMS x g | RMS y g | RMS z g | peak lateral g | "
-        "max offset mm | max contact kN | contact fraction |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "max offset mm | max contact kN | contact fraction | mean tension kN | "
+        "mean / max bending kN·m |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for p in ind["points"]:
         rms = p.get("rms_acceleration_g", {})
@@ -435,7 +450,10 @@ def _summary_md(ind: dict[str, Any]) -> str:
             f"{_fmt(p.get('peak_lateral_acceleration_g'))} | "
             f"{_fmt(p.get('max_radial_offset_m'), 1e3, '.1f')} | "
             f"{_fmt(p.get('max_contact_force_n'), 1e-3, '.2f')} | "
-            f"{_fmt(p.get('contact_fraction'), 1, '.3f')} |"
+            f"{_fmt(p.get('contact_fraction'), 1, '.3f')} | "
+            f"{_fmt(p.get('mean_tension_n'), 1e-3, '.1f')} | "
+            f"{_fmt(p.get('mean_bending_moment_n_m'), 1e-3, '.3f')} / "
+            f"{_fmt(p.get('max_bending_moment_n_m'), 1e-3, '.3f')} |"
         )
     bit, surface = ind["bit"], ind["surface"]
     speed = bit.get("speed_rpm", {})
@@ -649,6 +667,24 @@ def _figures(
         for ax in axes:
             ax.grid(True, lw=0.3)
         save(fig, "surface.png")
+
+    load_names = [n for n in names if "loads" in series.points[n]]
+    if load_names:
+        fig, axes = plt.subplots(2, 1, figsize=(10, 4.8), sharex=True)
+        for name in load_names:
+            loads = series.points[name]["loads"]
+            t = loads.time()
+            axes[0].plot(t, loads.array("tension") / N_PER_KN, lw=0.6, label=name)
+            bending = np.hypot(loads.array("my"), loads.array("mz"))
+            axes[1].plot(t, bending / N_PER_KN, lw=0.6, label=name)
+        for ax in axes:
+            _shade(ax, t0, start_s)
+            ax.grid(True, lw=0.3)
+        axes[0].set_ylabel("tension (kN)")
+        axes[0].legend(fontsize=7, loc="upper right")
+        axes[1].set_ylabel("bending moment (kN·m)")
+        axes[1].set_xlabel("sim time (s)")
+        save(fig, "string_loads.png")
     return written
 
 

@@ -15,6 +15,10 @@ Field mapping (``docs/topics.md`` holds the same table):
   displacement, ``point.y``, ``point.z`` = lateral displacement of the pipe centre (m).
 * ``/drill/points/<name>/contact`` ``geometry_msgs/msg/Vector3Stamped``: ``vector.x`` = wall
   normal force (N), ``y`` = ``z`` = 0.
+* ``/drill/points/<name>/loads`` ``geometry_msgs/msg/WrenchStamped``: the string's section
+  loads at the point — ``force.x`` = axial force, tension positive; ``force.y``, ``force.z`` =
+  shear; ``torque.x`` = torque, positive in the drilling sense; ``torque.y``, ``torque.z`` =
+  bending moments (N, N·m); frame = the point's borehole frame.
 * ``/drill/bit/twist`` ``geometry_msgs/msg/TwistStamped``: ``linear.x`` = axial velocity (m/s),
   ``angular.x`` = rotation rate (rad/s); frame ``borehole_bit``.
 * ``/drill/bit/wrench`` ``geometry_msgs/msg/WrenchStamped``: ``force.x`` = WOB (N),
@@ -134,14 +138,14 @@ class TopicSpec:
     transient_local: bool = False
 
 
-def point_topics(name: str) -> tuple[str, str, str]:
-    """Topics of one telemetry point: (imu, lateral, contact).
+def point_topics(name: str) -> tuple[str, str, str, str]:
+    """Topics of one telemetry point: (imu, lateral, contact, loads).
 
     Args:
         name: telemetry point name; a ROS topic token (letter first, then letters, digits, _).
 
     Returns:
-        ``/drill/points/<name>/imu``, ``…/lateral``, ``…/contact``.
+        ``/drill/points/<name>/imu``, ``…/lateral``, ``…/contact``, ``…/loads``.
 
     Raises:
         BagError: the name cannot be part of a ROS topic name.
@@ -153,7 +157,7 @@ def point_topics(name: str) -> tuple[str, str, str]:
         )
         raise BagError(msg)
     base = f"/drill/points/{name}"
-    return (f"{base}/imu", f"{base}/lateral", f"{base}/contact")
+    return (f"{base}/imu", f"{base}/lateral", f"{base}/contact", f"{base}/loads")
 
 
 class TelemetryMessages:
@@ -219,11 +223,12 @@ class TelemetryMessages:
     def topic_specs(self) -> tuple[TopicSpec, ...]:
         """Every topic this stream can produce, telemetry first, then well path, diagnostics."""
         specs: list[TopicSpec] = []
-        for imu, lateral, contact in self.point_topic_names:
+        for imu, lateral, contact, loads in self.point_topic_names:
             specs += [
                 TopicSpec(imu, IMU),
                 TopicSpec(lateral, POINT_STAMPED),
                 TopicSpec(contact, VECTOR3_STAMPED),
+                TopicSpec(loads, WRENCH_STAMPED),
             ]
         specs += [
             TopicSpec(TOPIC_BIT_TWIST, TWIST_STAMPED),
@@ -276,7 +281,7 @@ class TelemetryMessages:
         header = self._header
         vector3 = self._vector3
         out: dict[str, tuple[str, Any]] = {}
-        for point, name, (imu_topic, lateral_topic, contact_topic) in zip(
+        for point, name, (imu_topic, lateral_topic, contact_topic, loads_topic) in zip(
             points, self.point_names, self.point_topic_names, strict=True
         ):
             if point.name != name:
@@ -313,6 +318,17 @@ class TelemetryMessages:
                 self._vector3_stamped(
                     header=point_header,
                     vector=vector3(x=point.contact_force_n, y=0.0, z=0.0),
+                ),
+            )
+            loads = point.loads
+            out[loads_topic] = (
+                WRENCH_STAMPED,
+                self._wrench_stamped(
+                    header=point_header,
+                    wrench=self._wrench(
+                        force=vector3(x=loads[0], y=loads[1], z=loads[2]),
+                        torque=vector3(x=loads[3], y=loads[4], z=loads[5]),
+                    ),
                 ),
             )
 
@@ -465,7 +481,7 @@ class TelemetryMessages:
         :mod:`struct`: every message here is a header with a constant ``frame_id`` followed by
         float64 fields, so the prefix after the stamp is precomputed per frame and only the
         numbers are packed — ~10× cheaper than building and serialising message objects,
-        which matters at 200 Hz × 21 topics in the node and in headless runs.
+        which matters at 200 Hz × 25 topics in the node and in headless runs.
 
         Args:
             sample: the telemetry sample (as for :meth:`build`).
@@ -486,7 +502,7 @@ class TelemetryMessages:
         stamp = _STAMP.pack(sec, nanosec)
         prefix = self._cdr_prefix
         out: dict[str, tuple[str, bytes]] = {}
-        for point, name, (imu_topic, lateral_topic, contact_topic) in zip(
+        for point, name, (imu_topic, lateral_topic, contact_topic, loads_topic) in zip(
             points, self.point_names, self.point_topic_names, strict=True
         ):
             if point.name != name:
@@ -507,6 +523,7 @@ class TelemetryMessages:
                 VECTOR3_STAMPED,
                 head + _VEC3.pack(point.contact_force_n, 0.0, 0.0),
             )
+            out[loads_topic] = (WRENCH_STAMPED, head + _VEC6.pack(*point.loads))
         bit_head = _ENCAPSULATION + stamp + prefix(BIT_FRAME_ID)
         surface_head = _ENCAPSULATION + stamp + prefix(SURFACE_FRAME_ID)
         out[TOPIC_BIT_TWIST] = (

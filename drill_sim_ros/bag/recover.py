@@ -154,7 +154,8 @@ def _records(path: Path, result: RecoverResult) -> Iterator[Any]:
                 return
             if isinstance(record, Chunk):
                 try:
-                    inner = breakup_chunk(record)
+                    # The CRC catches damage that still decompresses (zstd takes some).
+                    inner = breakup_chunk(record, validate_crc=True)
                 except Exception as exc:
                     result.skipped.append(
                         f"{name}: chunk of log time {record.message_start_time * 1e-9:.3f}–"

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import re
 import struct
+from binascii import crc32
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from types import MappingProxyType, TracebackType
@@ -107,6 +108,12 @@ def qos_profile(*, transient_local: bool = False, depth: int = 10) -> Qos:
     )
 
 
+_CHUNK_CRC_OFFSET = 1 + 8 + 8 + 8 + 8
+"""Bytes from a Chunk record's start to its uncompressed_crc: opcode, record length, message
+start and end time, uncompressed size (MCAP spec)."""
+_UINT32 = struct.Struct("<I")
+
+
 class _ChunkedMcapWriter(McapWriter):
     """rosbags' MCAP storage with a configurable chunk size (rosbags fixes it at 1 MiB).
 
@@ -124,7 +131,16 @@ class _ChunkedMcapWriter(McapWriter):
         super().close(version, _as_rosbag2_writes_it(metadata))
 
     def close_chunk(self) -> None:
+        # rosbags writes 0 ("not computed") as the chunk's CRC of its uncompressed records;
+        # rosbag2 writes it, and ``drill-sim recover`` needs it to tell a damaged chunk that
+        # still decompresses from a good one: patched in after the record is written.
+        crc = crc32(self.chunk.bio.getvalue())
+        start = self.bio.tell()
         super().close_chunk()
+        end = self.bio.tell()
+        self.bio.seek(start + _CHUNK_CRC_OFFSET)
+        self.bio.write(_UINT32.pack(crc))
+        self.bio.seek(end)
         # Out of Python's buffer into the page cache: survives SIGKILL of this process.
         self.bio.flush()
 

@@ -54,6 +54,7 @@ from .setpoints import check_setpoint
 from .static_equilibrium import StaticSolution, add_element_band, solve_static
 from .statistics import RunStatistics, StatisticsAccumulator
 from .string_forces import string_arrays, string_forces
+from .string_loads import section_load_map, section_loads
 from .telemetry import BitSample, PointSample, SurfaceSample, TelemetrySample
 from .top_drive import (
     TD_TORQUE,
@@ -68,6 +69,12 @@ __all__ = ["Simulation", "TelemetryPointInfo"]
 FloatArray = NDArray[np.float64]
 _U0 = 0
 _PHI0 = 3
+
+
+def _six(values: FloatArray) -> tuple[float, float, float, float, float, float]:
+    """The six section loads as the sample's tuple of floats."""
+    a, b, c, d, e, f = values.tolist()
+    return (a, b, c, d, e, f)
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,6 +170,9 @@ class Simulation:
         self.telemetry_points = tuple(
             self._point_info(p.name, p.along_string_m(case.string.total_length_m))
             for p in case.telemetry_points
+        )
+        self._load_maps = tuple(
+            section_load_map(model, p.node_index) for p in self.telemetry_points
         )
         self._stats = StatisticsAccumulator(
             tuple(p.name for p in self.telemetry_points),
@@ -529,7 +539,7 @@ class Simulation:
         q, v, a = self.state.q, self.state.v, self.state.a
         normal_force = self._arrays.contact.normal_force_n
         points = []
-        for info in self.telemetry_points:
+        for info, load_map in zip(self.telemetry_points, self._load_maps, strict=True):
             b = DOF_PER_NODE * info.node_index
             points.append(
                 PointSample(
@@ -541,6 +551,7 @@ class Simulation:
                     lateral_displacement_m=(float(q[b + 1]), float(q[b + 2])),
                     axial_displacement_m=float(q[b]),
                     contact_force_n=float(normal_force[info.node_index]),
+                    loads=_six(section_loads(load_map, q)),
                 )
             )
         kin = self._bit_kinematics(q, v)

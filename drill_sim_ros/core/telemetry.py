@@ -33,6 +33,9 @@ class PointSample:
         lateral_displacement_m: (y, z) offset of the pipe centre from the hole axis (m).
         axial_displacement_m: displacement along the hole axis from the reference (m).
         contact_force_n: wall normal force at this node (N), 0 when not touching.
+        loads: the string's section loads at the point (:mod:`.string_loads`): tension (N,
+            positive in tension), shear y, z (N), torque (N·m, positive in the drilling
+            sense), bending moments about y, z (N·m).
     """
 
     name: str
@@ -43,6 +46,7 @@ class PointSample:
     lateral_displacement_m: tuple[float, float]
     axial_displacement_m: float
     contact_force_n: float
+    loads: tuple[float, float, float, float, float, float]
 
 
 @dataclass(frozen=True, slots=True)

@@ -106,6 +106,12 @@ CHANNELS: Mapping[str, ChannelSpec] = {
             True,
             default_topic="drill/points/{point}/contact",
         ),
+        ChannelSpec(
+            "point_loads",
+            "geometry_msgs/msg/WrenchStamped",
+            True,
+            default_topic="drill/points/{point}/loads",
+        ),
         ChannelSpec("bit_twist", "geometry_msgs/msg/TwistStamped", default_topic="drill/bit/twist"),
         ChannelSpec(
             "bit_wrench", "geometry_msgs/msg/WrenchStamped", default_topic="drill/bit/wrench"

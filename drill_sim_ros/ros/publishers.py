@@ -56,7 +56,7 @@ SAMPLE_CHANNELS: dict[str, str] = {
 }
 """Channel key → the key :meth:`TelemetryMessages.build` returns the message under."""
 
-_POINT_CHANNELS = ("point_imu", "point_lateral", "point_contact")
+_POINT_CHANNELS = ("point_imu", "point_lateral", "point_contact", "point_loads")
 
 
 def rclpy_msg_class(msgtype: str) -> Any:
