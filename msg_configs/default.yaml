@@ -48,6 +48,10 @@ channels:
     type: geometry_msgs/msg/WrenchStamped
     rate_hz: 200.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
+  point_vibration:                 # burst log: RMS, peak, shocks; once per telemetry.burst_interval_s (no rate_hz)
+    topic: drill/points/{point}/vibration
+    type: sensor_msgs/msg/JointState
+    qos: {reliability: reliable, durability: volatile, depth: 10}
   # The bit.
   bit_twist:
     topic: drill/bit/twist

@@ -140,7 +140,7 @@ def floats(values: Any) -> list[float]:
 
 def check_sample_messages(messages: dict[str, Any], sample: TelemetrySample) -> None:
     """Every field of one sample's messages against the sample (any decoder's objects)."""
-    for point, (imu_topic, lateral_topic, contact_topic, loads_topic) in zip(
+    for point, (imu_topic, lateral_topic, contact_topic, loads_topic, _) in zip(
         sample.points, (point_topics(n) for n in POINT_NAMES), strict=True
     ):
         imu = messages[imu_topic]
@@ -266,7 +266,8 @@ def check_stream(stream: Iterator[tuple[str, int, Any]]) -> dict[str, int]:
 
 
 def expected_counts() -> dict[str, int]:
-    counts = {topic: N_SAMPLES for name in POINT_NAMES for topic in point_topics(name)}
+    # (the samples carry no vibration burst: those topics are tested on their own)
+    counts = {topic: N_SAMPLES for name in POINT_NAMES for topic in point_topics(name)[:4]}
     for topic in (
         TOPIC_BIT_TWIST,
         TOPIC_BIT_WRENCH,

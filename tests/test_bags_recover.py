@@ -273,6 +273,8 @@ def test_kill_a_headless_simulate_and_recover(tmp_path: Path) -> None:
     assert imu == list(range(imu[0], imu[-1] + 1, RATE_NS))
     assert imu[-1] >= flushed_end - RATE_NS
     for topic, times in stamps.items():
-        if topic.startswith(("/drill/points", "/drill/bit", "/drill/surface")):
+        if topic.endswith("/vibration"):  # one burst a second, logged at its end
+            assert times == [k * 10**9 for k in range(1, len(times) + 1)], topic
+        elif topic.startswith(("/drill/points", "/drill/bit", "/drill/surface")):
             # The size rule may split the last sample's messages across the lost chunk.
             assert times == imu[: len(times)] and len(times) >= len(imu) - 1, topic

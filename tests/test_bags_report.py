@@ -23,11 +23,29 @@ STEP_NS = 10_000_000
 STEPS = 200
 
 
+BURST_SAMPLES = 40
+
+
+def _with_burst(sample, k: int):
+    """The sample with a vibration burst closed every :data:`BURST_SAMPLES` samples."""
+    index = k // BURST_SAMPLES
+    if index == 0:
+        return sample
+    points = tuple(
+        dataclasses.replace(p, burst=(1.0 + j, 3.0 + index % 3, 9.0 + j, 2.0, 1.0, 0.0))
+        for j, p in enumerate(sample.points)
+    )
+    return dataclasses.replace(
+        sample, points=points, burst_index=index, burst_end_ns=index * BURST_SAMPLES * STEP_NS
+    )
+
+
 def synthetic_bag(path: Path) -> tuple[Path, list]:
     from test_bag_roundtrip import BLADES, POINT_NAMES, WELL_PATH, make_sample
 
     samples = [
-        dataclasses.replace(make_sample(k), time_ns=k * STEP_NS) for k in range(1, STEPS + 1)
+        _with_burst(dataclasses.replace(make_sample(k), time_ns=k * STEP_NS), k)
+        for k in range(1, STEPS + 1)
     ]
     with TelemetryBagWriter(path, POINT_NAMES, BLADES, compression=True) as bag:
         bag.write_well_path(0, WELL_PATH)
@@ -58,6 +76,10 @@ def test_report_figures_and_indicators(tmp_path: Path) -> None:
         fc = np.array([s.points[k].contact_force_n for s in samples])[w]
         assert point["max_contact_force_n"] == pytest.approx(fc.max())
         assert point["contact_fraction"] == pytest.approx(np.mean(fc > 0))
+        # Bursts closed at 0.4, 0.8, … 2.0 s: those at 1.2, 1.6, 2.0 s are in the window.
+        assert point["bursts"] == 3
+        assert point["max_burst_rms_lateral_g"] == pytest.approx(5.0 / G_M_S2)
+        assert point["burst_shocks"] == {"shocks_5g": 6, "shocks_10g": 3, "shocks_25g": 0}
         # These point names are not the embedded case's: clearance estimated from contact.
         assert point["clearance_source"] == "estimated"
     omega = np.array([s.bit.angular_velocity_rad_s for s in samples])[w]

@@ -763,6 +763,8 @@ def test_real_headless_1s_200_samples(tmp_path: Path) -> None:
     for topic, stamps in topics.items():
         if topic in (TOPIC_WELL_PATH, TOPIC_DIAGNOSTICS):
             assert len(stamps) == 1, topic
+        elif topic.endswith("/vibration"):
+            assert stamps == [1_000_000_000], topic  # the one 1 s burst, logged once
         else:
             assert len(stamps) == 200, topic
 

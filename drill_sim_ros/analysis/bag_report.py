@@ -12,6 +12,8 @@ Agg backend:
 * ``bit_loads.png``: WOB and TOB; ``surface.png``: top-drive torque and hook load;
 * ``string_loads.png``: tension and bending moment (the resultant of the two moments) at
   every telemetry point (``…/loads``);
+* ``vibration_bursts.png``: the vibration sub's burst log per point (``…/vibration``): RMS
+  and peak lateral acceleration per burst (g) and the shocks above 5 / 10 / 25 g per burst;
 
 plus ``summary.md`` and ``summary.json`` with the indicators of the window after ``settle_s``.
 The indicators come from the recorded (decimated) telemetry, so they differ slightly from the
@@ -61,6 +63,7 @@ FIGURES = (
     "bit_loads.png",
     "surface.png",
     "string_loads.png",
+    "vibration_bursts.png",
 )
 _POINT_PREFIX = "/drill/points/"
 _SERIES_TOPICS = (
@@ -205,6 +208,8 @@ def load_series(path: str | Path, namespace: str | None = None) -> BagSeries:
             elif kind == "loads":
                 force, torque = msg.wrench.force, msg.wrench.torque
                 cols.add(t, tension=force.x, torque=torque.x, my=torque.y, mz=torque.z)
+            elif kind == "vibration":
+                cols.add(t, **dict(zip(msg.name, (float(v) for v in msg.position), strict=False)))
             continue
         cols = series.topics.setdefault(topic, _Columns())
         if topic in (TOPIC_BIT_TWIST, TOPIC_SURFACE_TWIST):
@@ -315,6 +320,16 @@ def _indicators(
             entry["mean_torque_n_m"] = _mean(loads.array("torque")[w])
             entry["max_bending_moment_n_m"] = _max(bending)
             entry["mean_bending_moment_n_m"] = _mean(bending)
+        if "vibration" in kinds:
+            bursts = kinds["vibration"]
+            w = _window(bursts.time(), start_s)
+            entry["bursts"] = int(np.sum(w))
+            entry["max_burst_rms_lateral_g"] = _max(bursts.array("rms_lateral_m_s2")[w] / G_M_S2)
+            entry["burst_shocks"] = {
+                key: int(np.sum(bursts.array(key)[w]))
+                for key in bursts.cols
+                if key.startswith("shocks_")
+            }
         points.append(entry)
 
     bit: dict[str, Any] = {}
@@ -424,6 +439,14 @@ def _fmt(value: Any, scale: float = 1.0, spec: str = ".3g") -> str:
     return format(float(value) * scale, spec)
 
 
+def _burst_cell(point: dict[str, Any]) -> str:
+    """The summary's burst column of one point: max burst RMS, shock totals."""
+    if "bursts" not in point:
+        return "n/a"
+    shocks = "/".join(str(v) for v in point.get("burst_shocks", {}).values()) or "n/a"
+    return f"{_fmt(point.get('max_burst_rms_lateral_g'))} ({point['bursts']} bursts), {shocks}"
+
+
 def _summary_md(ind: dict[str, Any]) -> str:
     lines = [
         f"# Report of `{ind['bag']}`",
@@ -436,8 +459,8 @@ def _summary_md(ind: dict[str, Any]) -> str:
         "",
         "| point | MD m | clearance mm | RMS x g | RMS y g | RMS z g | peak lateral g | "
         "max offset mm | max contact kN | contact fraction | mean tension kN | "
-        "mean / max bending kN·m |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "mean / max bending kN·m | bursts: max RMS lateral g, shocks > 5/10/25 g |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for p in ind["points"]:
         rms = p.get("rms_acceleration_g", {})
@@ -453,7 +476,7 @@ def _summary_md(ind: dict[str, Any]) -> str:
             f"{_fmt(p.get('contact_fraction'), 1, '.3f')} | "
             f"{_fmt(p.get('mean_tension_n'), 1e-3, '.1f')} | "
             f"{_fmt(p.get('mean_bending_moment_n_m'), 1e-3, '.3f')} / "
-            f"{_fmt(p.get('max_bending_moment_n_m'), 1e-3, '.3f')} |"
+            f"{_fmt(p.get('max_bending_moment_n_m'), 1e-3, '.3f')} | {_burst_cell(p)} |"
         )
     bit, surface = ind["bit"], ind["surface"]
     speed = bit.get("speed_rpm", {})
@@ -685,6 +708,27 @@ def _figures(
         axes[1].set_ylabel("bending moment (kN·m)")
         axes[1].set_xlabel("sim time (s)")
         save(fig, "string_loads.png")
+
+    burst_names = [n for n in names if "vibration" in series.points[n]]
+    if burst_names:
+        fig, axes = plt.subplots(3, 1, figsize=(10, 7.0), sharex=True)
+        for name in burst_names:
+            bursts = series.points[name]["vibration"]
+            t = bursts.time()
+            axes[0].step(t, bursts.array("rms_lateral_m_s2") / G_M_S2, where="post", lw=0.8,
+                         label=name)  # fmt: skip
+            axes[1].step(t, bursts.array("peak_lateral_m_s2") / G_M_S2, where="post", lw=0.8)
+            shocks = sum(bursts.array(key) for key in bursts.cols if key.startswith("shocks_"))
+            axes[2].step(t, shocks, where="post", lw=0.8)
+        for ax in axes:
+            _shade(ax, t0, start_s)
+            ax.grid(True, lw=0.3)
+        axes[0].set_ylabel("burst RMS lateral (g)")
+        axes[0].legend(fontsize=7, loc="upper right")
+        axes[1].set_ylabel("burst peak lateral (g)")
+        axes[2].set_ylabel("shocks > 5/10/25 g\n(sum per burst)")
+        axes[2].set_xlabel("sim time (s), burst end")
+        save(fig, "vibration_bursts.png")
     return written
 
 

@@ -19,6 +19,10 @@ Field mapping (``docs/topics.md`` holds the same table):
   loads at the point — ``force.x`` = axial force, tension positive; ``force.y``, ``force.z`` =
   shear; ``torque.x`` = torque, positive in the drilling sense; ``torque.y``, ``torque.z`` =
   bending moments (N, N·m); frame = the point's borehole frame.
+* ``/drill/points/<name>/vibration`` ``sensor_msgs/msg/JointState`` as a stamped float array,
+  once per closed vibration burst (``telemetry.burst_interval_s``), stamped at its end:
+  ``name`` = :data:`~drill_sim_ros.core.vibration_sub.BURST_FIELDS` (RMS axial and lateral
+  acceleration, peak lateral, m/s²; shock counts above 5 / 10 / 25 g), ``position`` = values.
 * ``/drill/bit/twist`` ``geometry_msgs/msg/TwistStamped``: ``linear.x`` = axial velocity (m/s),
   ``angular.x`` = rotation rate (rad/s); frame ``borehole_bit``.
 * ``/drill/bit/wrench`` ``geometry_msgs/msg/WrenchStamped``: ``force.x`` = WOB (N),
@@ -53,6 +57,7 @@ from drill_sim_ros.core.case import POINT_NAME
 from drill_sim_ros.core.errors import BagError
 from drill_sim_ros.core.telemetry import TelemetrySample
 from drill_sim_ros.core.units import NS_PER_S
+from drill_sim_ros.core.vibration_sub import BURST_FIELDS
 
 __all__ = [
     "BIT_FRAME_ID",
@@ -138,14 +143,15 @@ class TopicSpec:
     transient_local: bool = False
 
 
-def point_topics(name: str) -> tuple[str, str, str, str]:
-    """Topics of one telemetry point: (imu, lateral, contact, loads).
+def point_topics(name: str) -> tuple[str, str, str, str, str]:
+    """Topics of one telemetry point: (imu, lateral, contact, loads, vibration).
 
     Args:
         name: telemetry point name; a ROS topic token (letter first, then letters, digits, _).
 
     Returns:
-        ``/drill/points/<name>/imu``, ``…/lateral``, ``…/contact``, ``…/loads``.
+        ``/drill/points/<name>/imu``, ``…/lateral``, ``…/contact``, ``…/loads``,
+        ``…/vibration``.
 
     Raises:
         BagError: the name cannot be part of a ROS topic name.
@@ -157,7 +163,24 @@ def point_topics(name: str) -> tuple[str, str, str, str]:
         )
         raise BagError(msg)
     base = f"/drill/points/{name}"
-    return (f"{base}/imu", f"{base}/lateral", f"{base}/contact", f"{base}/loads")
+    return (
+        f"{base}/imu", f"{base}/lateral", f"{base}/contact", f"{base}/loads", f"{base}/vibration",
+    )  # fmt: skip
+
+
+def _burst_values(burst: tuple[float, ...], sample: TelemetrySample) -> tuple[float, ...]:
+    """A point's burst values, checked against :data:`BURST_FIELDS`.
+
+    Raises:
+        BagError: the sample has a burst index but the point's burst has the wrong length.
+    """
+    if len(burst) != len(BURST_FIELDS):
+        msg = (
+            f"sample at {sample.time_ns} ns (burst {sample.burst_index}) has a vibration burst "
+            f"of {len(burst)} values, expected {len(BURST_FIELDS)}: {list(BURST_FIELDS)}"
+        )
+        raise BagError(msg)
+    return burst
 
 
 class TelemetryMessages:
@@ -219,16 +242,18 @@ class TelemetryMessages:
             tuple[str, tuple[str, ...]], tuple[bytes, struct.Struct, bytes]
         ] = {}
         self._setpoint_names = list(SETPOINT_NAMES)
+        self._burst_names = list(BURST_FIELDS)
 
     def topic_specs(self) -> tuple[TopicSpec, ...]:
         """Every topic this stream can produce, telemetry first, then well path, diagnostics."""
         specs: list[TopicSpec] = []
-        for imu, lateral, contact, loads in self.point_topic_names:
+        for imu, lateral, contact, loads, vibration in self.point_topic_names:
             specs += [
                 TopicSpec(imu, IMU),
                 TopicSpec(lateral, POINT_STAMPED),
                 TopicSpec(contact, VECTOR3_STAMPED),
                 TopicSpec(loads, WRENCH_STAMPED),
+                TopicSpec(vibration, JOINT_STATE),
             ]
         specs += [
             TopicSpec(TOPIC_BIT_TWIST, TWIST_STAMPED),
@@ -248,16 +273,19 @@ class TelemetryMessages:
         sec, nanosec = divmod(int(time_ns), NS_PER_S)
         return self._time(sec=sec, nanosec=nanosec)
 
-    def build(self, sample: TelemetrySample) -> dict[str, tuple[str, Any]]:
+    def build(self, sample: TelemetrySample, bursts: bool = False) -> dict[str, tuple[str, Any]]:
         """All telemetry messages of one sample.
 
         Args:
             sample: the telemetry sample; its points must match ``point_names`` in order and
                 its bit ``blade_count`` per-blade depths of cut.
+            bursts: also each point's last vibration burst (``…/vibration``, stamped at the
+                burst's end), if the sample has one: once per burst, when it is new.
 
         Returns:
-            topic → (msgtype, message object), points first (imu, lateral, contact each), then
-            bit, surface and setpoint topics; ``header.stamp`` = ``sample.time_ns``.
+            topic → (msgtype, message object), points first (imu, lateral, contact, loads
+            each), then bit, surface and setpoint topics, then the bursts;
+            ``header.stamp`` = ``sample.time_ns``.
 
         Raises:
             BagError: the sample's points or blades do not match this stream.
@@ -281,7 +309,7 @@ class TelemetryMessages:
         header = self._header
         vector3 = self._vector3
         out: dict[str, tuple[str, Any]] = {}
-        for point, name, (imu_topic, lateral_topic, contact_topic, loads_topic) in zip(
+        for point, name, (imu_topic, lateral_topic, contact_topic, loads_topic, _) in zip(
             points, self.point_names, self.point_topic_names, strict=True
         ):
             if point.name != name:
@@ -408,6 +436,17 @@ class TelemetryMessages:
                 np.array((surface.rpm_setpoint, surface.wob_setpoint_n), dtype=np.float64),
             ),
         )
+        if bursts and sample.burst_index > 0:
+            burst_stamp = self.stamp(sample.burst_end_ns)
+            for point, topics in zip(points, self.point_topic_names, strict=True):
+                out[topics[4]] = (
+                    JOINT_STATE,
+                    self._joint_state_msg(
+                        header(stamp=burst_stamp, frame_id=point.frame_id),
+                        self._burst_names,
+                        np.array(_burst_values(point.burst, sample), dtype=np.float64),
+                    ),
+                )
         return out
 
     def well_path(self, time_ns: int, positions_ned_m: np.ndarray) -> Any:
@@ -474,7 +513,7 @@ class TelemetryMessages:
             )
         return self._diagnostic_array(header=header, status=entries)
 
-    def encode(self, sample: TelemetrySample) -> dict[str, tuple[str, bytes]]:
+    def encode(self, sample: TelemetrySample, bursts: bool = False) -> dict[str, tuple[str, bytes]]:
         """All telemetry messages of one sample, as little-endian CDR bytes (fast path).
 
         The same bytes as ``serialize(build(sample))`` (tested), written directly with
@@ -485,6 +524,7 @@ class TelemetryMessages:
 
         Args:
             sample: the telemetry sample (as for :meth:`build`).
+            bursts: also the points' last vibration bursts (as for :meth:`build`).
 
         Returns:
             topic → (msgtype, CDR bytes), in the order of :meth:`build`.
@@ -502,7 +542,7 @@ class TelemetryMessages:
         stamp = _STAMP.pack(sec, nanosec)
         prefix = self._cdr_prefix
         out: dict[str, tuple[str, bytes]] = {}
-        for point, name, (imu_topic, lateral_topic, contact_topic, loads_topic) in zip(
+        for point, name, (imu_topic, lateral_topic, contact_topic, loads_topic, _) in zip(
             points, self.point_names, self.point_topic_names, strict=True
         ):
             if point.name != name:
@@ -573,6 +613,17 @@ class TelemetryMessages:
                 (surface.rpm_setpoint, surface.wob_setpoint_n),
             ),
         )  # fmt: skip
+        if bursts and sample.burst_index > 0:
+            sec, nanosec = divmod(int(sample.burst_end_ns), NS_PER_S)
+            burst_stamp = _STAMP.pack(sec, nanosec)
+            for point, topics in zip(points, self.point_topic_names, strict=True):
+                out[topics[4]] = (
+                    JOINT_STATE,
+                    self._joint_state_cdr(
+                        burst_stamp, point.frame_id, BURST_FIELDS,
+                        _burst_values(point.burst, sample),
+                    ),
+                )  # fmt: skip
         return out
 
     def _cdr_prefix(self, frame_id: str) -> bytes:

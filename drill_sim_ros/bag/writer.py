@@ -236,6 +236,7 @@ class TelemetryBagWriter:
             msg = f"chunk_max_span_ns must be positive, got {chunk_max_span_ns}"
             raise BagError(msg)
         self.messages = TelemetryMessages(point_names, blade_count)
+        self._last_burst = 0
         self._specs: dict[str, TopicSpec] = {s.topic: s for s in self.messages.topic_specs()}
         self._connections: dict[str, Connection] = {}
         self._counts: dict[str, int] = {}
@@ -290,8 +291,12 @@ class TelemetryBagWriter:
             BagError: the bag is closed, or the sample does not match the points / blades.
         """
         time_ns = sample.time_ns
-        for topic, (msgtype, raw) in self.messages.encode(sample).items():
+        # A point's vibration burst is written once, by the first sample that carries it.
+        new_burst = sample.burst_index > 0 and sample.burst_index != self._last_burst
+        for topic, (msgtype, raw) in self.messages.encode(sample, bursts=new_burst).items():
             self.write_raw(topic, msgtype, time_ns, raw)
+        if new_burst:
+            self._last_burst = sample.burst_index
 
     def write_well_path(self, time_ns: int, positions_ned_m: np.ndarray) -> None:
         """Write the well path (``nav_msgs/msg/Path`` on ``/drill/well_path``, transient local).

@@ -500,6 +500,8 @@ class Case:
         solver: time integration.
         operation: initial setpoints.
         telemetry_points: reported points.
+        burst_interval_s: the vibration sub's burst interval (s): each telemetry point's
+            RMS, peak and shock counts are logged per interval (:mod:`.vibration_sub`).
         source: file (or label) the case was read from.
         mapping: the raw mapping it was validated from (what :func:`override_case` edits).
         base_dir: the directory relative survey files were read from, or None.
@@ -521,6 +523,7 @@ class Case:
     operation: OperationConfig
     telemetry_points: tuple[TelemetryPointConfig, ...]
     source: str
+    burst_interval_s: float = 1.0
     mapping: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
     base_dir: Path | None = field(default=None, repr=False, compare=False)
 
@@ -1289,13 +1292,20 @@ def parse_telemetry_points(
 
 
 def _telemetry(
-    value: object, source: str, string_length_m: float
-) -> tuple[TelemetryPointConfig, ...]:
-    fields = _Fields(value, source, "telemetry", ("points",))
+    value: object, source: str, string_length_m: float, dt_s: float
+) -> tuple[tuple[TelemetryPointConfig, ...], float]:
+    fields = _Fields(value, source, "telemetry", ("points",), ("burst_interval_s",))
+    burst = fields.number("burst_interval_s", gt=0.0, default=1.0)
+    if burst < dt_s:
+        raise fields.error(
+            "burst_interval_s",
+            f"must be at least one step (solver.dt_s = {dt_s:g} s), got {burst:g}",
+        )
     raw_points = fields.raw("points")
     if raw_points is None:
-        return ()
-    return parse_telemetry_points(raw_points, source, fields.path("points"), string_length_m)
+        return (), burst
+    points = parse_telemetry_points(raw_points, source, fields.path("points"), string_length_m)
+    return points, burst
 
 
 _TOP_LEVEL_REQUIRED = (
@@ -1351,22 +1361,35 @@ def case_from_mapping(
         raise CaseError(source, "string.sections", msg)
     top_drive = _top_drive(fields.raw("top_drive"), source)
     hoist = _hoist(fields.raw("hoist"), source)
+    description = fields.string("description", default="")
+    gravity_m_s2 = fields.number("gravity_m_s2", gt=0.0, default=9.81)
+    mesh = _mesh(fields.raw("mesh"), source)
+    fluid = _fluid(fields.raw("fluid"), source)
+    contact = _contact(fields.raw("contact"), source)
+    damping = _damping(fields.raw("damping"), source)
+    bit = _bit(fields.raw("bit"), source, well.hole_diameter_m)
+    solver = _solver(fields.raw("solver"), source)
+    operation = _operation(fields.raw("operation"), source, top_drive, hoist)
+    telemetry_points, burst_interval_s = _telemetry(
+        fields.raw("telemetry"), source, total_length, solver.dt_s
+    )
     return Case(
         name=name,
-        description=fields.string("description", default=""),
-        gravity_m_s2=fields.number("gravity_m_s2", gt=0.0, default=9.81),
+        description=description,
+        gravity_m_s2=gravity_m_s2,
         well=well,
         string=string,
-        mesh=_mesh(fields.raw("mesh"), source),
-        fluid=_fluid(fields.raw("fluid"), source),
-        contact=_contact(fields.raw("contact"), source),
-        damping=_damping(fields.raw("damping"), source),
+        mesh=mesh,
+        fluid=fluid,
+        contact=contact,
+        damping=damping,
         top_drive=top_drive,
         hoist=hoist,
-        bit=_bit(fields.raw("bit"), source, well.hole_diameter_m),
-        solver=_solver(fields.raw("solver"), source),
-        operation=_operation(fields.raw("operation"), source, top_drive, hoist),
-        telemetry_points=_telemetry(fields.raw("telemetry"), source, total_length),
+        bit=bit,
+        solver=solver,
+        operation=operation,
+        telemetry_points=telemetry_points,
+        burst_interval_s=burst_interval_s,
         source=source,
         mapping=copy.deepcopy(dict(mapping)),
         base_dir=base_dir,
@@ -1415,6 +1438,7 @@ _ADDABLE: dict[tuple[str, ...], tuple[str, ...]] = {
     ("well", "survey"): ("station_spacing_m",),
     ("string", "sections"): ("element_length_m", "contact_diameter_m"),
     ("telemetry", "points"): ("md_m", "above_bit_m"),
+    ("telemetry",): ("burst_interval_s",),
 }
 # Setting one of these removes the other: a telemetry point has exactly one position.
 _EXCLUSIVE = {"md_m": "above_bit_m", "above_bit_m": "md_m"}

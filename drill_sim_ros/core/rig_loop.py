@@ -8,7 +8,8 @@ compiled call. A step is, in this order (the Python reference path,
 2. the solver step (:func:`.fused_step.fused_step`; in Python :meth:`.NewmarkSolver.step`);
 3. :func:`end_step` — top-drive integral, block and hook load;
 4. the bit commit (:func:`.bit_kernel.bit_commit`; in Python the bit model's ``commit``);
-5. the run statistics (:func:`.statistics.accumulate_step`).
+5. the run statistics (:func:`.statistics.accumulate_step`) and the vibration sub's sums
+   (:func:`.vibration_sub.sense_step`).
 
 The two paths agree to round-off (a test checks it for every bit type); what the loop saves is
 the Python between the steps (≈ 45 µs a step measured, a quarter of a step's cost), which is
@@ -58,6 +59,7 @@ from .top_drive import (
     top_drive_commit,
     top_drive_ramp,
 )
+from .vibration_sub import VibrationSubArrays, sense_step
 
 __all__ = [
     "OUT_ITERATIONS",
@@ -115,6 +117,7 @@ class RigKernel(NamedTuple):
         rig: the top drive and hoist.
         statistics: the run statistics' sums.
         point_nodes: node of each telemetry point.
+        sub: the vibration sub's sums at the telemetry points (:mod:`.vibration_sub`).
         report: ``R_*`` slots of the last step (:mod:`.fused_step`).
         counts: ``OUT_*`` slots of the last call.
     """
@@ -129,6 +132,7 @@ class RigKernel(NamedTuple):
     rig: RigArrays
     statistics: StatisticsArrays
     point_nodes: IntArray
+    sub: VibrationSubArrays
     report: FloatArray
     counts: IntArray
 
@@ -201,6 +205,7 @@ def advance_rig(
     contact = k.contact
     statistics = k.statistics
     point_nodes = k.point_nodes
+    sub = k.sub
     normal_force = contact.normal_force_n
     span_normal = contact.span.normal_force_n
     weight = string.steady_load_n
@@ -242,6 +247,7 @@ def advance_rig(
         accumulate_step(statistics, end.q, end.v, end.a, normal_force, point_nodes, outcome)
         if span_normal.size > 0:
             note_wall_forces(statistics, span_normal)
+        sense_step(sub, end.q, end.v, end.a, point_nodes)
         start, end = end, start
         done += 1
     counts[OUT_STEPS] = done
@@ -280,6 +286,7 @@ class RigLoop:
         rig: the controllers.
         statistics: the statistics' sums (cleared in place by their accumulator).
         point_nodes: node of each telemetry point.
+        sub: the vibration sub's sums.
     """
 
     def __init__(
@@ -291,6 +298,7 @@ class RigLoop:
         rig: RigArrays,
         statistics: StatisticsArrays,
         point_nodes: IntArray,
+        sub: VibrationSubArrays,
     ) -> None:
         n = string.steady_load_n.size
         self.arrays = RigKernel(
@@ -304,6 +312,7 @@ class RigLoop:
             rig=rig,
             statistics=statistics,
             point_nodes=point_nodes,
+            sub=sub,
             report=np.zeros(REPORT_SLOTS),
             counts=np.zeros(3, dtype=np.int64),
         )

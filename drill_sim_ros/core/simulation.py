@@ -63,6 +63,15 @@ from .top_drive import (
     pi_saturation,
 )
 from .units import rad_s_to_rpm, rpm_to_rad_s
+from .vibration_sub import (
+    MEAN_FIELDS,
+    burst_steps,
+    bursts_closed,
+    restart,
+    sense_step,
+    take_means,
+    vibration_sub_arrays,
+)
 
 __all__ = ["Simulation", "TelemetryPointInfo"]
 
@@ -203,6 +212,9 @@ class Simulation:
             rig,
             self._stats.arrays,
             np.array([p.node_index for p in self.telemetry_points], dtype=np.int64),
+            vibration_sub_arrays(
+                len(self.telemetry_points), max(1, round(case.burst_interval_s / self.dt_s))
+            ),
         )
         self._arrays = self._loop.arrays
         """The working arrays of both paths (:class:`.rig_loop.RigKernel`)."""
@@ -232,6 +244,7 @@ class Simulation:
         self.step_count = 0
         # The compiled loop holds these arrays: overwrite them, never rebind.
         contact_restart(k.contact, static.q)
+        restart(k.sub)
         k.string.imbalance_phase[:] = np.nan  # evaluated afresh, as in a new run
         k.contact.normal_force_n[:] = static.contact_force_n
         k.contact.span.normal_force_n[:] = static.span_contact_force_n
@@ -341,6 +354,11 @@ class Simulation:
     def time_ns(self) -> int:
         """Simulation time (integer ns)."""
         return self.step_count * self.dt_ns
+
+    @property
+    def burst_steps(self) -> int:
+        """Solver steps per vibration burst (``telemetry.burst_interval_s``)."""
+        return burst_steps(self._arrays.sub)
 
     @property
     def time_s(self) -> float:
@@ -516,6 +534,7 @@ class Simulation:
             correction_ratio=report.correction_ratio,
         )
         self._stats.note_wall_forces(k.contact.span.normal_force_n)
+        sense_step(k.sub, state.q, state.v, state.a, k.point_nodes)
 
     # ----------------------------------------------------------------------------- outputs
 
@@ -535,23 +554,41 @@ class Simulation:
         return self._stats.take_interval_peaks()
 
     def sample(self) -> TelemetrySample:
-        """Snapshot of the current state for publishing."""
+        """Snapshot of the current state for publishing.
+
+        The points' acceleration, angular velocity and lateral offset are the vibration
+        sub's block averages since the previous sample (anti-aliased, :mod:`.vibration_sub`);
+        taking a sample starts the next block.
+        """
         q, v, a = self.state.q, self.state.v, self.state.a
         normal_force = self._arrays.contact.normal_force_n
+        sub = self._arrays.sub
+        instant = np.zeros((len(self.telemetry_points), MEAN_FIELDS))
+        for k, info in enumerate(self.telemetry_points):
+            b = DOF_PER_NODE * info.node_index
+            instant[k, 0:3] = a[b : b + 3]
+            instant[k, 3:6] = v[b + 3 : b + 6]
+            instant[k, 6:8] = q[b + 1 : b + 3]
+        means = take_means(sub, instant).tolist()
+        closed = bursts_closed(sub)
+        bursts = sub.last.tolist() if closed else [[] for _ in self.telemetry_points]
         points = []
-        for info, load_map in zip(self.telemetry_points, self._load_maps, strict=True):
+        for info, load_map, mean, burst in zip(
+            self.telemetry_points, self._load_maps, means, bursts, strict=True
+        ):
             b = DOF_PER_NODE * info.node_index
             points.append(
                 PointSample(
                     name=info.name,
                     frame_id=info.frame_id,
                     md_m=info.md_m,
-                    acceleration_m_s2=(float(a[b]), float(a[b + 1]), float(a[b + 2])),
-                    angular_velocity_rad_s=(float(v[b + 3]), float(v[b + 4]), float(v[b + 5])),
-                    lateral_displacement_m=(float(q[b + 1]), float(q[b + 2])),
+                    acceleration_m_s2=(mean[0], mean[1], mean[2]),
+                    angular_velocity_rad_s=(mean[3], mean[4], mean[5]),
+                    lateral_displacement_m=(mean[6], mean[7]),
                     axial_displacement_m=float(q[b]),
                     contact_force_n=float(normal_force[info.node_index]),
                     loads=_six(section_loads(load_map, q)),
+                    burst=tuple(burst),
                 )
             )
         kin = self._bit_kinematics(q, v)
@@ -594,6 +631,8 @@ class Simulation:
             contact_count=self._contact_count,
             newton_iterations=report.iterations,
             converged=report.converged,
+            burst_index=closed,
+            burst_end_ns=closed * burst_steps(sub) * self.dt_ns,
         )
 
     def well_path_ned_m(self) -> FloatArray:

@@ -29,13 +29,19 @@ class PointSample:
         md_m: reference measured depth of the point (m).
         acceleration_m_s2: kinematic acceleration (axial x, lateral y, lateral z) (m/s²);
             gravity is not included (see docs: it is the vibration, not the specific force).
-        angular_velocity_rad_s: (twist rate about x, bending rate about y, about z) (rad/s).
-        lateral_displacement_m: (y, z) offset of the pipe centre from the hole axis (m).
+            Anti-aliased: the mean over the solver steps since the previous sample.
+        angular_velocity_rad_s: (twist rate about x, bending rate about y, about z) (rad/s),
+            the mean since the previous sample.
+        lateral_displacement_m: (y, z) offset of the pipe centre from the hole axis (m), the
+            mean since the previous sample.
         axial_displacement_m: displacement along the hole axis from the reference (m).
         contact_force_n: wall normal force at this node (N), 0 when not touching.
         loads: the string's section loads at the point (:mod:`.string_loads`): tension (N,
             positive in tension), shear y, z (N), torque (N·m, positive in the drilling
             sense), bending moments about y, z (N·m).
+        burst: the last closed vibration burst (:data:`.vibration_sub.BURST_FIELDS`: RMS
+            axial and lateral acceleration, peak lateral (m/s²), shock counts); empty
+            before the first.
     """
 
     name: str
@@ -47,6 +53,7 @@ class PointSample:
     axial_displacement_m: float
     contact_force_n: float
     loads: tuple[float, float, float, float, float, float]
+    burst: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -119,6 +126,9 @@ class TelemetrySample:
         contact_count: number of nodes touching the wall.
         newton_iterations: iterations used by the last step.
         converged: whether the last step met the convergence test within its iterations.
+        burst_index: vibration-sub bursts closed since the run's start (0: none yet); each
+            point's ``burst`` is the last one's (:mod:`.vibration_sub`).
+        burst_end_ns: simulation time at which that burst closed (ns).
     """
 
     step: int
@@ -130,3 +140,5 @@ class TelemetrySample:
     contact_count: int
     newton_iterations: int
     converged: bool
+    burst_index: int = 0
+    burst_end_ns: int = 0

@@ -71,7 +71,8 @@ class ChannelSpec:
         name: channel key in the file.
         msgtype: the one message type the channel is built as.
         per_point: one topic per telemetry point (the topic must contain ``{point}``).
-        rated: whether the channel takes ``rate_hz`` (False: published once).
+        rated: whether the channel takes ``rate_hz`` (False: published once, or once per
+            vibration burst for ``point_vibration``: the case's ``telemetry.burst_interval_s``).
         wall_rate: whether ``rate_hz`` is in wall time (diagnostics) rather than sim time.
         default_topic: the topic of the default config.
         default_transient_local: default durability.
@@ -111,6 +112,13 @@ CHANNELS: Mapping[str, ChannelSpec] = {
             "geometry_msgs/msg/WrenchStamped",
             True,
             default_topic="drill/points/{point}/loads",
+        ),
+        ChannelSpec(
+            "point_vibration",
+            "sensor_msgs/msg/JointState",
+            True,
+            rated=False,
+            default_topic="drill/points/{point}/vibration",
         ),
         ChannelSpec("bit_twist", "geometry_msgs/msg/TwistStamped", default_topic="drill/bit/twist"),
         ChannelSpec(

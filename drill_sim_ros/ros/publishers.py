@@ -170,9 +170,16 @@ class TelemetryOutput:
         self.published = 0
 
         self._sample_routes: list[_Route] = []
+        self._burst_routes: list[_Route] = []
+        self._last_burst = -1
         point_topic_names = self.messages.point_topic_names
         for channel in config.channels:
-            if channel.name in _POINT_CHANNELS:
+            if channel.name == "point_vibration":
+                for name, topics in zip(names, point_topic_names, strict=True):
+                    self._burst_routes.append(
+                        self._route(channel, topics[4], channel.topic_for(name), dt_s)
+                    )
+            elif channel.name in _POINT_CHANNELS:
                 index = _POINT_CHANNELS.index(channel.name)
                 for name, topics in zip(names, point_topic_names, strict=True):
                     self._sample_routes.append(
@@ -182,7 +189,11 @@ class TelemetryOutput:
                 self._sample_routes.append(
                     self._route(channel, SAMPLE_CHANNELS[channel.name], channel.topic, dt_s)
                 )
-        self._sample_decimations = sorted({r.decimation for r in self._sample_routes})
+        sample_decimations = {r.decimation for r in self._sample_routes}
+        if self._burst_routes:
+            # a sample right when each burst closes, so it goes out at once
+            sample_decimations.add(sim.burst_steps)
+        self._sample_decimations = sorted(sample_decimations)
 
         def single(name: str, enabled: bool = True) -> _Route | None:
             channel = config.channel(name)
@@ -241,7 +252,7 @@ class TelemetryOutput:
     @property
     def topics(self) -> list[str]:
         """Every output topic (fully qualified: relative names resolved under the namespace)."""
-        routes = [*self._sample_routes]
+        routes = [*self._sample_routes, *self._burst_routes]
         routes += [
             r
             for r in (self.clock_route, self.shape_route, self.well_path_route,
@@ -281,11 +292,24 @@ class TelemetryOutput:
         if due:
             sample = sim.sample()
             if time_offset_ns:
-                sample = dataclasses.replace(sample, time_ns=sample.time_ns + time_offset_ns)
-            encoded = self.messages.encode(sample)
+                sample = dataclasses.replace(
+                    sample,
+                    time_ns=sample.time_ns + time_offset_ns,
+                    burst_end_ns=sample.burst_end_ns + time_offset_ns,
+                )
+            # by its end stamp: the index starts again after a reset, the timeline does not
+            burst = sample.burst_end_ns
+            new_burst = (
+                bool(self._burst_routes) and sample.burst_index > 0 and burst != self._last_burst
+            )
+            encoded = self.messages.encode(sample, bursts=new_burst)
             stamp = sample.time_ns
             for route in self._sample_routes:
                 if step % route.decimation == 0:
+                    self._emit_raw(route, encoded[route.build_key][1], stamp)
+            if new_burst:
+                self._last_burst = burst
+                for route in self._burst_routes:
                     self._emit_raw(route, encoded[route.build_key][1], stamp)
         stamp_ns = sim.time_ns + time_offset_ns
         clock = self.clock_route

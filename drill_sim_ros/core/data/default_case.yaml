@@ -152,6 +152,7 @@ operation:                          # initial setpoints
   statistics_start_s: 8.0           # statistics ignore the start-up before this time
 
 telemetry:
+  burst_interval_s: 1.0             # vibration sub's burst log: RMS, peak, shocks per interval (docs/topics.md)
   # The paper's monitored nodes 100, 200, 250, 280 (docs/model.md §2).
   points:
     - {name: md1000, md_m: 1000.0}  # vertical section
