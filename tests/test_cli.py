@@ -203,7 +203,7 @@ class FakeSimulation:
         for _ in range(n_steps):
             self.step()
 
-    def sample(self) -> TelemetrySample:
+    def sample(self, *, peek: bool = False) -> TelemetrySample:
         points = tuple(
             PointSample(
                 name=p.name,

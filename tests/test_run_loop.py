@@ -139,7 +139,7 @@ class StepSim:
             self.wob_setpoint_n = check_setpoint("wob_n", wob_n, self.case.hoist.max_wob_n)
             self.applied.append((self.step_count, "wob_n", wob_n))
 
-    def sample(self) -> TelemetrySample:
+    def sample(self, *, peek: bool = False) -> TelemetrySample:
         k = self.step_count
         point = PointSample("p1", "borehole_p1", 100.0, (0.0, self.lateral(k), 0.0),
                             (0.0, 0.0, 0.0), (0.0, 0.0), 0.0, 0.0, (0.0,) * 6)  # fmt: skip
@@ -421,7 +421,10 @@ def test_one_diagnostics_layout_for_headless_and_node() -> None:
     for h, n in zip(headless[1:], node[1:], strict=True):
         assert list(h[3]) == list(n[3])
     assert list(headless[1][3]) == _SOLVER_KEYS
-    assert list(headless[2][3]) == _DRILLING_KEYS
+    # then per telemetry point its whirl (direction, orbit frequency: core/whirl.py)
+    whirl = [f"{key}_{name}" for name in sim.points for key in ("whirl", "whirl_frequency_hz")]
+    assert list(headless[2][3]) == _DRILLING_KEYS + whirl
+    assert headless[2][3]["whirl_p1"] in ("forward", "backward", "none")
     assert list(headless[3][3]) == _SETPOINT_KEYS
     assert headless[0][1:3] == (0, "as fast as possible")
     assert node[0][3]["target_real_time_factor"] == "1"

@@ -52,6 +52,7 @@ from drill_sim_ros.bag.reader import open_raw, read_bag
 from drill_sim_ros.core.errors import BagError, CaseError
 from drill_sim_ros.core.statistics import stick_slip_severity
 from drill_sim_ros.core.units import G_M_S2, M_S_TO_M_H, N_PER_KN, RPM_PER_RAD_S
+from drill_sim_ros.core.whirl import ORBIT_MIN_OFFSET_M, classify_whirl
 
 __all__ = ["FIGURES", "BagSeries", "ReportResult", "default_output", "load_series", "write_report"]
 
@@ -306,6 +307,8 @@ def _indicators(
             r = np.hypot(lat.array("y")[w], lat.array("z")[w])
             entry["max_radial_offset_m"] = _max(r)
             entry["mean_radial_offset_m"] = _mean(r)
+            spin = kinds["imu"].array("wx") if "imu" in kinds else np.ones(1)
+            entry["whirl"] = _whirl(lat.time()[w], lat.array("y")[w], lat.array("z")[w], spin)
         if "contact" in kinds:
             con = kinds["contact"]
             w = _window(con.time(), start_s)
@@ -439,6 +442,38 @@ def _fmt(value: Any, scale: float = 1.0, spec: str = ".3g") -> str:
     return format(float(value) * scale, spec)
 
 
+def _whirl(t: FloatArray, y: FloatArray, z: FloatArray, spin: FloatArray) -> dict[str, Any]:
+    """The whirl indicator of a recorded orbit (:mod:`drill_sim_ros.core.whirl`, the same
+    rule as the run statistics, on the recorded samples instead of every solver step)."""
+    if t.size < 2:
+        return {"direction": "none", "frequency_hz": 0.0, "coherence": 0.0}
+    off = np.hypot(y, z) > ORBIT_MIN_OFFSET_M
+    phase = np.arctan2(z, y)
+    both = off[1:] & off[:-1]
+    d = (np.diff(phase) + np.pi) % (2.0 * np.pi) - np.pi
+    d = d[both]
+    dt = float(np.median(np.diff(t)))
+    spin_sum = float(np.mean(spin)) * d.size if spin.size else 0.0
+    ind = classify_whirl(
+        float(d.sum()), float(np.abs(d).sum()), spin_sum, int(d.size), int(t.size - 1), dt
+    )
+    return {
+        "direction": ind.direction,
+        "frequency_hz": ind.frequency_hz,
+        "coherence": ind.coherence,
+    }
+
+
+def _whirl_cell(point: dict[str, Any]) -> str:
+    """The summary's whirl column: direction and orbit frequency."""
+    whirl = point.get("whirl")
+    if not whirl:
+        return "n/a"
+    if whirl["direction"] == "none":
+        return "none"
+    return f"{whirl['direction']} {_fmt(whirl['frequency_hz'])} Hz"
+
+
 def _burst_cell(point: dict[str, Any]) -> str:
     """The summary's burst column of one point: max burst RMS, shock totals."""
     if "bursts" not in point:
@@ -459,8 +494,8 @@ def _summary_md(ind: dict[str, Any]) -> str:
         "",
         "| point | MD m | clearance mm | RMS x g | RMS y g | RMS z g | peak lateral g | "
         "max offset mm | max contact kN | contact fraction | mean tension kN | "
-        "mean / max bending kN·m | bursts: max RMS lateral g, shocks > 5/10/25 g |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "mean / max bending kN·m | bursts: max RMS lateral g, shocks > 5/10/25 g | whirl |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for p in ind["points"]:
         rms = p.get("rms_acceleration_g", {})
@@ -476,7 +511,8 @@ def _summary_md(ind: dict[str, Any]) -> str:
             f"{_fmt(p.get('contact_fraction'), 1, '.3f')} | "
             f"{_fmt(p.get('mean_tension_n'), 1e-3, '.1f')} | "
             f"{_fmt(p.get('mean_bending_moment_n_m'), 1e-3, '.3f')} / "
-            f"{_fmt(p.get('max_bending_moment_n_m'), 1e-3, '.3f')} | {_burst_cell(p)} |"
+            f"{_fmt(p.get('max_bending_moment_n_m'), 1e-3, '.3f')} | {_burst_cell(p)} | "
+            f"{_whirl_cell(p)} |"
         )
     bit, surface = ind["bit"], ind["surface"]
     speed = bit.get("speed_rpm", {})

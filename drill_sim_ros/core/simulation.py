@@ -553,12 +553,16 @@ class Simulation:
         the last :meth:`reset_statistics` (m/s², case order), and start a new interval."""
         return self._stats.take_interval_peaks()
 
-    def sample(self) -> TelemetrySample:
+    def sample(self, *, peek: bool = False) -> TelemetrySample:
         """Snapshot of the current state for publishing.
 
         The points' acceleration, angular velocity and lateral offset are the vibration
         sub's block averages since the previous sample (anti-aliased, :mod:`.vibration_sub`);
         taking a sample starts the next block.
+
+        Args:
+            peek: a look that is not a telemetry sample (diagnostics, probes): the points
+                carry their instantaneous values and the block goes on.
         """
         q, v, a = self.state.q, self.state.v, self.state.a
         normal_force = self._arrays.contact.normal_force_n
@@ -569,7 +573,7 @@ class Simulation:
             instant[k, 0:3] = a[b : b + 3]
             instant[k, 3:6] = v[b + 3 : b + 6]
             instant[k, 6:8] = q[b + 1 : b + 3]
-        means = take_means(sub, instant).tolist()
+        means = (instant if peek else take_means(sub, instant)).tolist()
         closed = bursts_closed(sub)
         bursts = sub.last.tolist() if closed else [[] for _ in self.telemetry_points]
         points = []

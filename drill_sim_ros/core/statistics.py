@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .units import G_M_S2
+from .whirl import NO_WHIRL, ORBIT_MIN_OFFSET_M, WhirlIndicator, classify_whirl
 
 __all__ = [
     "G_M_S2",
@@ -90,6 +91,8 @@ class StatisticsArrays(NamedTuple):
         sectors: wall sectors visited in contact (n_p, sectors).
         last_angle: orbit angle at the last step in contact, NaN when not (rad).
         backward_steps: in-contact steps whose orbit turns against the rotation per point.
+        orbit: (n_p, 5) the orbit's Σ dθ, Σ |dθ|, Σ φ̇ over the counted steps, the last phase
+            (NaN when on the axis) and the counted steps (:mod:`.whirl`).
         sums: the scalar sums (``S_*`` slots; counts are exact in float64).
     """
 
@@ -104,6 +107,7 @@ class StatisticsArrays(NamedTuple):
     sectors: BoolArray
     last_angle: FloatArray
     backward_steps: IntArray
+    orbit: FloatArray
     sums: FloatArray
 
 
@@ -191,6 +195,7 @@ def accumulate_step(
     sectors = acc.sectors
     last_angle = acc.last_angle
     backward = acc.backward_steps
+    orbit = acc.orbit
     sums = acc.sums
     td_torque_n_m = step.td_torque_n_m
     hook_load_n = step.hook_load_n
@@ -218,6 +223,19 @@ def accumulate_step(
             if now and not above[k, j]:
                 shocks[k, j] += 1
             above[k, j] = now
+        y = q[b + 1]
+        z = q[b + 2]
+        if y * y + z * z > ORBIT_MIN_OFFSET_M * ORBIT_MIN_OFFSET_M:
+            phase = math.atan2(z, y)
+            if not math.isnan(orbit[k, 3]):
+                d = (phase - orbit[k, 3] + math.pi) % (2.0 * math.pi) - math.pi
+                orbit[k, 0] += d
+                orbit[k, 1] += abs(d)
+                orbit[k, 2] += v[b + 3]
+                orbit[k, 4] += 1.0
+            orbit[k, 3] = phase
+        else:
+            orbit[k, 3] = math.nan
         fc = normal_force_n[nodes[k]]
         if fc > max_fc[k]:
             max_fc[k] = fc
@@ -301,6 +319,7 @@ class PointStatistics:
         whirl_coverage: fraction of 10° sectors of the wall visited while in contact (0..1).
         backward_whirl_fraction: fraction of in-contact steps whose orbit turns against the
             string rotation.
+        whirl: direction and frequency of the orbit of y + i z (:mod:`.whirl`).
     """
 
     name: str
@@ -312,6 +331,7 @@ class PointStatistics:
     contact_fraction: float
     whirl_coverage: float
     backward_whirl_fraction: float
+    whirl: WhirlIndicator = NO_WHIRL
 
     @property
     def rms_lateral_g(self) -> tuple[float, float]:
@@ -405,6 +425,7 @@ class StatisticsAccumulator:
             sectors=np.zeros((n, _WHIRL_SECTORS), dtype=np.bool_),
             last_angle=np.full(n, np.nan),
             backward_steps=np.zeros(n, dtype=np.int64),
+            orbit=np.zeros((n, 5)),
             sums=np.zeros(S_SIZE),
         )
         """The sums, shared with the compiled stepping loop (cleared in place by :meth:`reset`)."""
@@ -417,10 +438,11 @@ class StatisticsAccumulator:
         for values in (
             arrays.sum_sq, arrays.peak_lateral, arrays.interval_peak_lateral, arrays.above,
             arrays.shocks, arrays.max_contact_force, arrays.contact_steps, arrays.sectors,
-            arrays.backward_steps, arrays.sums,
+            arrays.backward_steps, arrays.orbit, arrays.sums,
         ):  # fmt: skip
             values[...] = 0
         arrays.last_angle[:] = np.nan
+        arrays.orbit[:, 3] = np.nan
         arrays.sums[S_OMEGA_MIN] = math.inf
         arrays.sums[S_OMEGA_MAX] = -math.inf
         self.refactorizations = 0
@@ -499,6 +521,11 @@ class StatisticsAccumulator:
         if normal_force_n.size:
             note_wall_forces(self.arrays, normal_force_n)
 
+    def _whirl(self, k: int, steps: int) -> WhirlIndicator:
+        orbit = self.arrays.orbit[k]
+        turn, turn_abs, spin, counted = (float(orbit[i]) for i in (0, 1, 2, 4))
+        return classify_whirl(turn, turn_abs, spin, int(counted), steps, self._dt_s)
+
     def result(self) -> RunStatistics:
         """The statistics of the current window."""
         arrays = self.arrays
@@ -522,6 +549,7 @@ class StatisticsAccumulator:
                     contact_fraction=contact / n,
                     whirl_coverage=float(arrays.sectors[k].mean()),
                     backward_whirl_fraction=float(arrays.backward_steps[k]) / max(contact, 1),
+                    whirl=self._whirl(k, steps),
                 )
             )
         mean_omega = sums[S_OMEGA] / n

@@ -118,7 +118,7 @@ def _real_time(run: RunLoop, rt: RealTimeStatus) -> DiagnosticStatus:
 def _solver_and_drilling(run: RunLoop) -> tuple[DiagnosticStatus, DiagnosticStatus]:
     sim = run.sim
     stats = sim.statistics()
-    sample = sim.sample()
+    sample = sim.sample(peek=True)  # not a telemetry sample: the points' blocks go on
     solver_values = {
         "newton_iterations": str(sample.newton_iterations),
         "converged": str(bool(sample.converged)).lower(),
@@ -157,6 +157,9 @@ def _solver_and_drilling(run: RunLoop) -> tuple[DiagnosticStatus, DiagnosticStat
         "wob_n": f"{sample.bit.wob_n:.6g}",
         "statistics_window_s": f"{stats.sim_time_s:.3f}",
     }
+    for p in stats.points:  # the orbit of y + i z over the window (core/whirl.py)
+        drilling_values[f"whirl_{p.name}"] = p.whirl.direction
+        drilling_values[f"whirl_frequency_hz_{p.name}"] = f"{p.whirl.frequency_hz:.4g}"
     ssi = stats.stick_slip_severity
     if math.isfinite(ssi) and ssi >= SSI_WARN:
         drilling = (STATUS_DRILLING, 1, f"stick-slip (SSI {ssi:.2f})", drilling_values)

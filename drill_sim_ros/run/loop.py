@@ -371,7 +371,7 @@ class RunLoop:
             monitor = self._monitor
             if step % self._probe_every == 0:
                 if sample is None:
-                    sample = sim.sample()
+                    sample = sim.sample(peek=True)
                 monitor.probe(sample.bit.angular_velocity_rad_s)
             if step % self._peak_every == 0:
                 peaks = sim.take_interval_peaks_m_s2()

@@ -231,6 +231,7 @@ def format_summary(summary: RunSummary) -> str:
     lines.append("")
     header = (
         f"  {'point':<12}{'MD m':>9}{'RMS y g':>10}{'RMS z g':>10}{'peak g':>9}{'max Fc kN':>11}"
+        "  whirl"
     )
     lines.append(header)
     for p in st.points:
@@ -238,7 +239,7 @@ def format_summary(summary: RunSummary) -> str:
         lines.append(
             f"  {p.name:<12}{p.md_m:>9.1f}{_fmt(ry):>10}{_fmt(rz):>10}"
             f"{_fmt(acceleration_g(p.peak_lateral_acceleration_m_s2), '.2f'):>9}"
-            f"{_fmt(n_to_kn(p.max_contact_force_n), '.2f'):>11}"
+            f"{_fmt(n_to_kn(p.max_contact_force_n), '.2f'):>11}  {p.whirl.describe()}"
         )
     lines.append("")
     rows = [
