@@ -124,7 +124,20 @@ def test_rms_lateral_acceleration_rises_with_wob(
     assert hi > lo, f"{point}: 10 kN {lo:.4g} g, 60 kN {hi:.4g} g"
 
 
-@pytest.mark.parametrize("name", list(RUNS))
+_NEAR_BIT_NOT_REPRODUCED = pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "not reproduced at 10 kN (docs/paper_comparison.md, 'Why not'): with the straight "
+        "stress-free pipe the BHA lies still at 60 rpm / 10 kN (SSI 0.12) and every point but "
+        "the build is at the imbalance level — RMS md1000 0.0088 g, md1840 0.0080 g, md2140 "
+        "0.0080 g (measured at the stiff-string commit)"
+    ),
+)
+
+
+@pytest.mark.parametrize(
+    "name", [pytest.param(n, marks=_NEAR_BIT_NOT_REPRODUCED) if n == "wob10" else n for n in RUNS]
+)
 def test_rms_lateral_acceleration_highest_near_the_bit(
     runs: dict[str, dict[str, Any]], name: str
 ) -> None:

@@ -356,6 +356,29 @@ def test_busy_wait_is_an_option_and_sleeping_uses_less_cpu(small: dict[str, str]
     assert sleeping["cpu_share_of_core"] < polling["cpu_share_of_core"] - 0.3
 
 
+def test_node_bench_samples_memory_and_rtf_for_the_soak(small: dict[str, str]) -> None:
+    """``--sample-every``: the soak's record — each sample's wall and sim time, resident
+    memory and the interval's RTF (≈ 1 at RTF 1), and the growth after the first sample."""
+    from drill_sim_ros.commands.node_bench import memory_growth, run_node_bench
+
+    seen: list[dict[str, float]] = []
+    r = run_node_bench(
+        duration_s=2.0, case=small["case"], msg_config=small["light_config"],
+        sample_every_s=0.5, on_sample=seen.append,
+    )  # fmt: skip
+    assert r["completed"]
+    assert r["samples"] == seen and len(seen) >= 3
+    walls = [s["wall_s"] for s in seen]
+    assert walls == sorted(walls)
+    assert all(s["rss_mb"] > 10.0 for s in seen)
+    assert all(0.5 < s["interval_rtf"] < 1.5 for s in seen[1:])  # the first holds the start
+    assert r["memory_growth_after_first_sample"] == memory_growth(seen)
+    # closed form: the largest later sample against the first
+    assert memory_growth([{"rss_mb": 100.0}, {"rss_mb": 104.0}, {"rss_mb": 103.0}]) == (
+        pytest.approx(0.04)
+    )
+
+
 def _run_node(args: list[str], timeout: float = 60.0) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [str(NODE_EXE), *args], capture_output=True, text=True, timeout=timeout, env=os.environ

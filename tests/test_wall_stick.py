@@ -34,13 +34,21 @@ fluid's torsional damping is), and the averages see through that ring to the cre
 
 
 def _lying_string(physics_case: Callable[..., Case], stations: Callable[..., Any]) -> Case:
-    """400 m of 127 mm pipe: 20 m vertical, a 100 m build to 90°, 280 m horizontal, fluid."""
+    """400 m of 127 mm pipe: 20 m vertical, a 100 m build to 90°, 280 m horizontal, fluid.
+
+    The soft string (``stress_free_shape: chord``): what is tested is the friction law. A
+    straight stress-free 127 mm pipe in this 27°/30 m build (R = 64 m, 209 MPa of bending
+    stress) is pressed onto the wall above the kick-off by the bend, and the top there swings
+    in twist with a period of ≈ 16 s, decaying over ≈ 40 s (measured: ±2×10⁻⁴ rad at MD 15 m
+    at 0.9 T_bo), which the 4 s averages below cannot see through — a slow transient of the
+    loading, not creep (the angle returns)."""
     return physics_case(
         400.0,
         5.0,
         survey=stations((0, 0, 0), (20, 0, 0), (120, 90, 0), (400, 90, 0)),
         fluid_density_kg_m3=1200.0,
         added_mass_coefficient=1.0,
+        overrides={"string.stress_free_shape": "chord"},
     )
 
 

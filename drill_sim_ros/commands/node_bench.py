@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from typing import Any
@@ -22,6 +23,29 @@ from drill_sim_ros.ros.environment import isolate_ros_environment
 __all__ = ["register", "run_node_bench"]
 
 
+SAMPLE_EVERY_S = 60.0
+"""Wall time between the soak's samples of memory and real-time factor (s)."""
+
+
+def _rss_mb() -> float:
+    """The process's resident set now (MiB; NaN where /proc is not there)."""
+    try:
+        with open("/proc/self/statm", encoding="ascii") as statm:
+            pages = int(statm.read().split()[1])
+    except (OSError, ValueError, IndexError):
+        return float("nan")
+    return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def memory_growth(samples: list[dict[str, float]]) -> float:
+    """Resident-set growth from the first sample to the largest later one (fraction; NaN with
+    fewer than two samples): the soak's "memory flat" measure, after the first minute."""
+    if len(samples) < 2:
+        return float("nan")
+    first = samples[0]["rss_mb"]
+    return max(s["rss_mb"] for s in samples[1:]) / first - 1.0
+
+
 def run_node_bench(
     duration_s: float = 30.0,
     real_time_factor: float = 1.0,
@@ -29,6 +53,8 @@ def run_node_bench(
     msg_config: str = "",
     record_path: str | None = None,
     busy_wait: bool = False,
+    sample_every_s: float = SAMPLE_EVERY_S,
+    on_sample: Any = None,
 ) -> dict[str, Any]:
     """Run the node in-process for ``duration_s`` of sim time and return its counters.
 
@@ -39,11 +65,16 @@ def run_node_bench(
         msg_config: msg_config file ('' = package default).
         record_path: record a bag there too, or None.
         busy_wait: the node's ``busy_wait`` (poll between ticks instead of sleeping).
+        sample_every_s: wall time between samples of the resident memory and the real-time
+            factor of the interval (the soak's record).
+        on_sample: called with each sample (a dict) as it is taken, or None.
 
     Returns:
-        :meth:`DrillSimNode.bench_summary` plus ``case``, ``wall_limit_s``, ``busy_wait``
-        and the process's CPU time over the run's wall time (``process_cpu_s``,
-        ``process_wall_s``, ``cpu_share_of_core``: 1.0 is one core busy all the time).
+        :meth:`DrillSimNode.bench_summary` plus ``case``, ``wall_limit_s``, ``busy_wait``,
+        the process's CPU time over the run's wall time (``process_cpu_s``,
+        ``process_wall_s``, ``cpu_share_of_core``: 1.0 is one core busy all the time), the
+        samples (``samples``: wall s, sim s, RSS MiB, interval RTF) and
+        ``memory_growth_after_first_sample`` (fraction).
     """
     from drill_sim_ros.ros.session import NodeSession
 
@@ -64,7 +95,26 @@ def run_node_bench(
         # The process's CPU time (all its threads: the executor's, DDS's) over the run.
         cpu0 = time.process_time()
         wall0 = time.perf_counter()
-        session.spin(timeout_s=limit)
+        samples: list[dict[str, float]] = []
+        last_wall, last_sim = wall0, 0.0
+        node = session.node
+        while not node.done and time.perf_counter() - wall0 < limit:
+            left = limit - (time.perf_counter() - wall0)
+            session.spin(timeout_s=min(sample_every_s, left))
+            now = time.perf_counter()
+            sim_s = float(node.sim.time_s)
+            if node.done and now - last_wall < 0.5 * sample_every_s:
+                break  # the end of the run, not a whole interval
+            sample = {
+                "wall_s": now - wall0,
+                "sim_s": sim_s,
+                "rss_mb": _rss_mb(),
+                "interval_rtf": (sim_s - last_sim) / (now - last_wall),
+            }
+            samples.append(sample)
+            if on_sample is not None:
+                on_sample(sample)
+            last_wall, last_sim = now, sim_s
         cpu_s = time.process_time() - cpu0
         wall_s = time.perf_counter() - wall0
         result = session.node.bench_summary()
@@ -75,6 +125,8 @@ def run_node_bench(
         result["case"] = str(session.node.case.name)
         result["wall_limit_s"] = limit
         result["completed"] = bool(session.node.done and session.node.exit_code == 0)
+        result["samples"] = samples
+        result["memory_growth_after_first_sample"] = memory_growth(samples)
     finally:
         session.close()
     return result
@@ -83,6 +135,14 @@ def run_node_bench(
 def _cmd_node_bench(args: argparse.Namespace) -> int:
     discovery, domain = isolate_ros_environment()
     print(f"ROS_DOMAIN_ID={domain} ROS_AUTOMATIC_DISCOVERY_RANGE={discovery}", file=sys.stderr)
+
+    def show(sample: dict[str, float]) -> None:
+        print(
+            f"  wall {sample['wall_s']:8.1f} s  sim {sample['sim_s']:8.1f} s  RSS "
+            f"{sample['rss_mb']:7.1f} MiB  RTF (interval) {sample['interval_rtf']:.3f}",
+            flush=True,
+        )
+
     result = run_node_bench(
         duration_s=args.duration,
         real_time_factor=args.real_time_factor,
@@ -90,6 +150,8 @@ def _cmd_node_bench(args: argparse.Namespace) -> int:
         msg_config=args.msg_config or "",
         record_path=args.record,
         busy_wait=args.busy_wait,
+        sample_every_s=args.sample_every,
+        on_sample=show,
     )
     r = result
     print(
@@ -118,6 +180,13 @@ def _cmd_node_bench(args: argparse.Namespace) -> int:
         f"{100 * r['cpu_share_of_core']:.0f} % of one core "
         f"({'busy-waiting' if r['busy_wait'] else 'sleeping'} between ticks)"
     )
+    growth = r["memory_growth_after_first_sample"]
+    if growth == growth:  # not NaN: two samples or more
+        print(
+            f"memory: {r['samples'][0]['rss_mb']:.1f} MiB at the first sample, growth after it "
+            f"{100 * growth:+.1f} %; interval RTF min "
+            f"{min(s['interval_rtf'] for s in r['samples']):.3f}"
+        )
     print(json.dumps(r, allow_nan=True))
     return EXIT_OK if r["completed"] else EXIT_NOT_COMPLETED
 
@@ -150,6 +219,13 @@ def register(subparsers: Any) -> None:
         "--msg-config", metavar="FILE", default=None, help="msg_config (default: package's)"
     )
     p.add_argument("--record", metavar="DIR", default=None, help="also record a bag to DIR")
+    p.add_argument(
+        "--sample-every",
+        type=_positive,
+        default=SAMPLE_EVERY_S,
+        metavar="S",
+        help=f"wall time between samples of memory and RTF (s, default {SAMPLE_EVERY_S:g})",
+    )
     p.add_argument(
         "--busy-wait",
         action="store_true",
