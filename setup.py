@@ -69,6 +69,9 @@ setup(
         "progress": ["tqdm"],
         # drill-sim sweep --scheduler (Dask distributed) and results.parquet (pyarrow).
         "sweep": ["dask>=2024.1", "distributed>=2024.1", "pyarrow"],
+        # Live view without ROS: the Foxglove WebSocket server (drill-sim simulate --live, the
+        # node's live parameter).
+        "live": ["foxglove-sdk>=0.30"],
         # The test command: every extra above, plus a second MCAP decoder (mcap-ros2-support)
         # the bag tests check our messages against.
         "test": [
@@ -88,6 +91,9 @@ setup(
             "colcon-python-setup-py",
             # the pip-install test builds a wheel offline (--no-build-isolation)
             "wheel",
+            # the live view and the WebSocket client its test talks to it with
+            "foxglove-sdk>=0.30",
+            "websockets",
         ],
     },
     zip_safe=True,

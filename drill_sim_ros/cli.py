@@ -148,6 +148,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_window_settle(sim)
     sim.add_argument("--compress", action="store_true", help="zstd-compress the bag chunks")
+    sim.add_argument(
+        "--live",
+        action="store_true",
+        help="also serve the telemetry on a Foxglove WebSocket (foxglove-sdk: pip install "
+        "'drill_sim_ros[live]'); setpoints from Foxglove's publish panel",
+    )
+    sim.add_argument(
+        "--live-address",
+        metavar="HOST:PORT",
+        default="127.0.0.1:8765",
+        help="where the live view listens (default 127.0.0.1:8765: loopback only)",
+    )
     sim.add_argument("--no-progress", action="store_true", help="no progress bar")
     sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     sim.set_defaults(func=_cmd_simulate)
@@ -282,6 +294,18 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         else:
             print(format_summary(summary))
 
+    live = None
+    if args.live:
+        from drill_sim_ros.live_view import LiveView, parse_address
+
+        try:
+            host, port = parse_address(args.live_address)
+            live = LiveView(host=host, port=port)
+        except (ValueError, OSError) as err:
+            _err(f"--live-address {args.live_address}: {err}")
+            return EXIT_USAGE
+        print(f"{PROG}: live view on ws://{host}:{live.port} (Foxglove: open a connection)",
+              file=sys.stderr)  # fmt: skip
     try:
         summary = run_headless(
             case,
@@ -293,6 +317,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             progress=not args.no_progress,
             settle_s=args.settle,
             compression=args.compress,
+            live=live,
         )
     except SolverDivergedError as err:
         partial = getattr(err, "summary", None)
@@ -312,6 +337,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         else:
             print(f"{PROG}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    finally:
+        if live is not None:
+            live.close()
     show(summary)
     return EXIT_OK
 

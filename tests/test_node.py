@@ -632,3 +632,21 @@ def test_schedule_and_duration_through_the_run(node_session: Callable[..., Any])
     assert summary.stop is StopReason.DURATION_REACHED
     assert summary.steps == node.run.steps_done and summary.sim_time_s == pytest.approx(0.5)
     assert summary.telemetry_samples == node.run.samples > 0
+
+
+def test_live_parameter_serves_what_the_node_publishes(
+    node_session: Callable[..., tuple[NodeSession, Probe]], small: dict[str, str]
+) -> None:
+    """``live: true``: every message the node publishes also goes to its Foxglove live view
+    (same topics, same bytes; tests/test_live_view.py talks to the server itself); a bad
+    ``live_address`` is refused at start, naming the parameter."""
+    pytest.importorskip("foxglove")
+    session, probe = node_session(live=True, live_address="127.0.0.1:0")
+    live = session.node.live
+    assert live is not None and live.host == "127.0.0.1" and live.port > 0
+    assert probe.spin_until(lambda: live.published > 200, 20.0)
+    assert "/drill/bit/twist" in live.topics
+    assert any(t.startswith("/drill/points/") and t.endswith("/loads") for t in live.topics)
+    files = {"case": small["case"], "msg_config": small["msg_config"]}
+    with pytest.raises(NodeParameterError, match="live_address"):
+        NodeSession({**files, "live": True, "live_address": "nowhere"})

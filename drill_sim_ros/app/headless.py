@@ -34,8 +34,15 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from drill_sim_ros.bag.messages import (
+    DIAGNOSTIC_ARRAY,
+    PATH,
+    TOPIC_DIAGNOSTICS,
+    TOPIC_WELL_PATH,
+    TelemetryMessages,
+)
 from drill_sim_ros.bag.writer import TelemetryBagWriter
-from drill_sim_ros.core.errors import BagError, SolverDivergedError
+from drill_sim_ros.core.errors import BagError, SetpointError, SolverDivergedError
 from drill_sim_ros.core.simulation import Simulation
 from drill_sim_ros.run.diagnostics import RealTimeStatus, build_diagnostics
 from drill_sim_ros.run.events import default_settle_s, steps_for_duration, telemetry_decimation
@@ -45,6 +52,7 @@ from drill_sim_ros.run.summary import RunSummary, StopReason, summarize
 if TYPE_CHECKING:
     from drill_sim_ros.core.case import Case
     from drill_sim_ros.core.telemetry import TelemetrySample
+    from drill_sim_ros.live_view import LiveView
 
 __all__ = ["DIAGNOSTICS_RATE_HZ", "PROGRESS_INTERVAL_S", "run_headless"]
 
@@ -78,8 +86,35 @@ def _progress_bar(enabled: bool, total_s: float, desc: str) -> Any:
     )
 
 
+class _LiveSink:
+    """The bag writer's interface, serving on the live view instead (no bag is written)."""
+
+    def __init__(self, live: LiveView, messages: TelemetryMessages) -> None:
+        self.live = live
+        self.messages = messages
+        self._last_burst = 0
+
+    def write_sample(self, sample: TelemetrySample) -> None:
+        new_burst = sample.burst_index > 0 and sample.burst_index != self._last_burst
+        for topic, (msgtype, raw) in self.messages.encode(sample, bursts=new_burst).items():
+            self.live.publish(topic, msgtype, raw, sample.time_ns)
+        if new_burst:
+            self._last_burst = sample.burst_index
+
+    def write_well_path(self, time_ns: int, positions_ned_m: Any) -> None:
+        path = self.messages.well_path(time_ns, positions_ned_m)
+        raw = self.messages.serialize(PATH, path)
+        self.live.publish(TOPIC_WELL_PATH, PATH, raw, time_ns)
+
+    def write_diagnostics(self, time_ns: int, status: Any) -> None:
+        message = self.messages.diagnostics(time_ns, status)
+        raw = self.messages.serialize(DIAGNOSTIC_ARRAY, message)
+        self.live.publish(TOPIC_DIAGNOSTICS, DIAGNOSTIC_ARRAY, raw, time_ns)
+
+
 class _HeadlessOutput:
-    """The run's outputs: telemetry samples and diagnostics into the bag, the progress bar.
+    """The run's outputs: telemetry samples and diagnostics into the bag and / or the live
+    view, the progress bar; setpoints from the live view.
 
     Args:
         writer: the open bag writer, or None.
@@ -87,6 +122,7 @@ class _HeadlessOutput:
         sample_every: steps between telemetry samples.
         progress_every: steps between progress updates.
         n_steps: steps of the whole run.
+        live: the Foxglove live view, or None.
     """
 
     def __init__(
@@ -96,8 +132,17 @@ class _HeadlessOutput:
         sample_every: int,
         progress_every: int,
         n_steps: int,
+        live: LiveView | None = None,
+        messages: TelemetryMessages | None = None,
     ) -> None:
         self.writer = writer
+        self.live = live
+        self.sinks: list[Any] = [] if writer is None else [writer]
+        if live is not None:
+            if writer is not None:
+                writer.tap = live.publish  # the bag's exact bytes, served as written
+            elif messages is not None:
+                self.sinks.append(_LiveSink(live, messages))
         self.bar = bar
         self.sample_every = sample_every
         self.progress_every = progress_every
@@ -110,7 +155,7 @@ class _HeadlessOutput:
     def periods(self) -> tuple[int, ...]:
         """The step periods at which the run loop must call :meth:`after_steps`."""
         periods = []
-        if self.writer is not None:
+        if self.sinks:
             periods.append(self.sample_every)
         if self.bar is not None:
             periods.append(self.progress_every)
@@ -121,10 +166,13 @@ class _HeadlessOutput:
         callback)."""
         _ = stamp_offset_ns  # a headless run never resets
         done = int(sim.step_count)
+        if self.live is not None and self.run is not None:
+            _apply_live_setpoints(self.run, self.live)
         sample = None
-        if self.writer is not None and done % self.sample_every == 0:
+        if self.sinks and done % self.sample_every == 0:
             sample = sim.sample()
-            self.writer.write_sample(sample)
+            for sink in self.sinks:
+                sink.write_sample(sample)
         bar = self.bar
         if bar is not None and (done % self.progress_every == 0 or done == self.n_steps):
             bar.update((done - self._last_bar) * sim.dt_s)
@@ -138,8 +186,8 @@ class _HeadlessOutput:
         return sample
 
     def write_diagnostics(self, run: RunLoop) -> None:
-        """Write the diagnostics of the run now into the bag."""
-        if self.writer is None:
+        """Write the diagnostics of the run now into the bag (and the live view)."""
+        if not self.sinks:
             return
         now = time.perf_counter_ns()
         sim_ns = run.stamp_ns
@@ -154,7 +202,19 @@ class _HeadlessOutput:
             solver_share_of_wall=run.solver_ns / wall,
             publish_share_of_wall=run.output_ns / wall,
         )
-        self.writer.write_diagnostics(int(run.sim.time_ns), build_diagnostics(run, status, now))
+        diagnostics = build_diagnostics(run, status, now)
+        for sink in self.sinks:
+            sink.write_diagnostics(int(run.sim.time_ns), diagnostics)
+
+
+def _apply_live_setpoints(run: RunLoop, live: LiveView) -> None:
+    """Setpoints sent from Foxglove, through the same validation as the ROS topics (a refusal
+    keeps the previous setpoint, is printed and shows in the diagnostics)."""
+    for name, value, source in live.take_setpoints():
+        try:
+            run.set_setpoint(name, run.check_setpoint(name, value, source), source)
+        except SetpointError as err:
+            print(f"drill-sim: warning: setpoint refused ({source}): {err}", file=sys.stderr)
 
 
 def run_headless(
@@ -168,6 +228,7 @@ def run_headless(
     settle_s: float | None = None,
     compression: bool = False,
     batches: int = 0,
+    live: LiveView | None = None,
 ) -> RunSummary:
     """Run a case without ROS, as fast as the solver allows, optionally recording a bag.
 
@@ -186,6 +247,8 @@ def run_headless(
         compression: compress the bag chunks (zstd).
         batches: cut the statistics window into this many equal parts in the summary
             (``RunSummary.batches``, for batch-means standard errors); 0 = none.
+        live: serve the telemetry on this Foxglove live view too (every sample at the
+            telemetry rate, the diagnostics) and take setpoints from it; None = none.
 
     Returns:
         The :class:`RunSummary` of the completed run.
@@ -226,7 +289,10 @@ def run_headless(
         names = [p.name for p in sim.telemetry_points]
         writer = TelemetryBagWriter(bag_path, names, int(sim.blade_count), compression=compression)
     bar = _progress_bar(progress, n_steps * dt_s, str(case.name))
-    out = _HeadlessOutput(writer, bar, sample_every, progress_every, n_steps)
+    messages = None
+    if live is not None and writer is None:
+        messages = TelemetryMessages([p.name for p in sim.telemetry_points], int(sim.blade_count))
+    out = _HeadlessOutput(writer, bar, sample_every, progress_every, n_steps, live, messages)
 
     run = RunLoop(
         sim,
@@ -234,7 +300,7 @@ def run_headless(
         stop_after_steps=n_steps,
         output=out.after_steps if out.periods else None,
         output_every=out.periods,
-        diagnostics_every=diag_every if writer is not None else 0,
+        diagnostics_every=diag_every if out.sinks else 0,
         on_diagnostics=out.write_diagnostics,
         window_midpoint_step=settle_step + (n_steps - settle_step) // 2,
     )
@@ -253,8 +319,8 @@ def run_headless(
 
     try:
         with writer if writer is not None else contextlib.nullcontext():
-            if writer is not None:
-                writer.write_well_path(int(sim.time_ns), sim.well_path_ned_m())
+            for sink in out.sinks:
+                sink.write_well_path(int(sim.time_ns), sim.well_path_ned_m())
             try:
                 run.advance()
             except SolverDivergedError:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import re
 import struct
 from binascii import crc32
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from types import MappingProxyType, TracebackType
 from typing import Literal, Self
@@ -237,6 +237,9 @@ class TelemetryBagWriter:
             raise BagError(msg)
         self.messages = TelemetryMessages(point_names, blade_count)
         self._last_burst = 0
+        self.tap: Callable[[str, str, bytes, int], None] | None = None
+        """Called with (topic, msgtype, bytes, time ns) of every message written (the live
+        view of a headless run), or None."""
         self._specs: dict[str, TopicSpec] = {s.topic: s for s in self.messages.topic_specs()}
         self._connections: dict[str, Connection] = {}
         self._counts: dict[str, int] = {}
@@ -364,6 +367,8 @@ class TelemetryBagWriter:
             raise BagError(msg)
         writer.write(connection, int(time_ns), rawdata)
         self._counts[topic] += 1
+        if self.tap is not None:
+            self.tap(topic, msgtype, bytes(rawdata), int(time_ns))
 
     def register_topic(
         self,

@@ -168,6 +168,19 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
         "core; false (default) sleeps and leaves the core to other processes.",
     ),
     ParameterSpec(
+        "live",
+        "bool",
+        False,
+        "Also serve every published message on a Foxglove WebSocket (foxglove-sdk: pip "
+        "install 'drill_sim_ros[live]'), with setpoints from Foxglove's publish panel.",
+    ),
+    ParameterSpec(
+        "live_address",
+        "string",
+        "127.0.0.1:8765",
+        "HOST:PORT of the live view (loopback by default: nothing is offered to the network).",
+    ),
+    ParameterSpec(
         "record",
         "bool",
         False,

@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     from drill_sim_ros.bag.writer import TelemetryBagWriter
     from drill_sim_ros.core.simulation import Simulation
     from drill_sim_ros.core.telemetry import TelemetrySample
+    from drill_sim_ros.live_view import LiveView
 
 __all__ = [
     "SAMPLE_CHANNELS",
@@ -132,6 +133,7 @@ class TelemetryOutput:
         sim: the simulation (points, blade count, dt).
         publish_clock: create the ``/clock`` publisher (when the channel is enabled).
         recorder: bag writer that gets every published message's bytes, or None.
+        live: the Foxglove live view that gets them too, or None.
     """
 
     def __init__(
@@ -141,6 +143,7 @@ class TelemetryOutput:
         sim: Simulation,
         publish_clock: bool,
         recorder: TelemetryBagWriter | None = None,
+        live: LiveView | None = None,
     ) -> None:
         names = [p.name for p in sim.telemetry_points]
         self.messages = TelemetryMessages(names, int(sim.blade_count))
@@ -165,6 +168,7 @@ class TelemetryOutput:
             )
         }
         self.recorder = recorder
+        self.live = live
         self.node = node
         dt_s = float(sim.dt_s)
         self.published = 0
@@ -269,6 +273,8 @@ class TelemetryOutput:
     def _emit_raw(self, route: _Route, raw: bytes, stamp_ns: int) -> None:
         route.publisher.publish(raw)
         self.published += 1
+        if self.live is not None:
+            self.live.publish(route.topic, route.msgtype, raw, stamp_ns)
         recorder = self.recorder
         if recorder is not None:
             recorder.write_raw(

@@ -26,6 +26,7 @@ from drill_sim_ros.bag.writer import TelemetryBagWriter
 from drill_sim_ros.core.errors import NodeParameterError, SetpointError, SolverDivergedError
 from drill_sim_ros.core.simulation import Simulation
 from drill_sim_ros.core.units import NS_PER_S
+from drill_sim_ros.live_view import LiveView, parse_address
 from drill_sim_ros.ros.msg_config import load_msg_config
 from drill_sim_ros.ros.node_case import build_case
 from drill_sim_ros.ros.pacing import TickClock
@@ -45,6 +46,23 @@ MAX_BATCH_STEPS = 100
 """Most solver steps per compiled call (≈ 10 ms of work): bounds a tick when nothing is due."""
 
 _INPUTS = (("rpm", "rpm"), ("wob", "wob_n"))  # msg_config input → setpoint
+
+
+def _open_live_view(address: str) -> LiveView:
+    """The node's Foxglove live view at ``address`` (``live_address``).
+
+    Raises:
+        NodeParameterError: not HOST:PORT, or the address cannot be bound.
+        MissingDependencyError: foxglove-sdk is not installed.
+    """
+    try:
+        host, port = parse_address(address)
+    except ValueError as err:
+        raise NodeParameterError(f"live_address: {err}") from None
+    try:
+        return LiveView(host=host, port=port, name=NODE_NAME)
+    except OSError as err:
+        raise NodeParameterError(f"live_address {address!r}: {err}") from None
 
 
 class DrillSimNode(Node):
@@ -79,6 +97,7 @@ class DrillSimNode(Node):
         for name, param in list(self._given.items()):  # `-p rpm:=90` is an integer: accept it
             self._given[name] = as_double(param)
         self.recorder: TelemetryBagWriter | None = None
+        self.live: LiveView | None = None
         self.done = False
         self.paused = False
         self.exit_code = 0
@@ -113,9 +132,12 @@ class DrillSimNode(Node):
         if p["record"]:
             path = Path(p["bag_path"]) if p["bag_path"] else default_bag_path()
             self.recorder = open_recorder(path, sim, self.msg_config.source)
+        if p["live"]:
+            self.live = _open_live_view(str(p["live_address"]))
         self.output = TelemetryOutput(
-            self, self.msg_config, sim, self.publish_clock, recorder=self.recorder
-        )
+            self, self.msg_config, sim, self.publish_clock, recorder=self.recorder,
+            live=self.live,
+        )  # fmt: skip
         self.run = RunLoop(
             sim,
             settle_step=max(0, round(case.operation.statistics_start_s / sim.dt_s)),
@@ -307,8 +329,22 @@ class DrillSimNode(Node):
 
     # ------------------------------------------------------------------------------ stepping
 
+    def _take_live_setpoints(self) -> None:
+        """Setpoints sent from Foxglove (client publish), through the topics' validation."""
+        live = self.live
+        if live is None:
+            return
+        for name, value, source in live.take_setpoints():
+            try:
+                checked = self.run.check_setpoint(name, value, source)
+            except SetpointError as err:
+                self._warn_refused(err, source)
+                continue
+            self.apply_setpoint(name, checked, source)
+
     def _on_tick(self) -> None:
         t0 = time.perf_counter_ns()
+        self._take_live_setpoints()
         clock, run = self.clock, self.run
         clock.begin(t0, run.steps_done, self.paused)
         if not (self.paused or self.done or run.diverged is not None):
@@ -351,6 +387,8 @@ class DrillSimNode(Node):
 
     def close_outputs(self) -> None:
         """Final diagnostics into the bag, then close it (readable, every message kept)."""
+        if self.live is not None:
+            self.live.close()
         recorder = self.recorder
         if recorder is None or recorder.closed:
             return
