@@ -1,15 +1,17 @@
 """The paper's qualitative findings (§5.1.2, §5.2, §6) on shortened runs of the default case.
 
 The default case (paper Table 1 string in the docs/model.md §1 horizontal well, PDC bit) is run
-for 16 s of simulated time — start-up (spin-up, zeroing, tag, WOB ramp) and a statistics window
-from 10 s to 16 s — at the four corners of the paper's studies: 30 and 120 rpm at 40 kN,
-10 and 60 kN at 60 rpm. The four runs share one module fixture and run in parallel.
+for 40 s of simulated time — start-up (spin-up, zeroing, tag, WOB ramp) and a statistics window
+from 10 s to 40 s — at every point of the paper's two studies: 30, 60, 90 and 120 rpm at
+40 kN, 10, 20, 40 and 60 kN at 60 rpm (seven runs: 60 rpm / 40 kN is in both). The runs share
+one module fixture and run in parallel.
 
 Findings tested (paper):
 
-* §5.1.2 / Fig. 8–9: RMS lateral acceleration rises with RPM and with WOB, and is highest
-  near the bit (node 280 ≈ md2140; node 250 ≈ md1840) against the vertical section
-  (node 100 ≈ md1000); amplitudes of 30 g at 120 rpm or 60 kN near the bit;
+* §5.1.2 / Fig. 8–9: RMS lateral acceleration rises with RPM and with WOB — every step of each
+  study, at the points nearest the paper's nodes 200 / 250 / 280 (md1530, md1840, md2140) —
+  and is highest near the bit against the vertical section (node 100 ≈ md1000); amplitudes
+  of 30 g at 120 rpm or 60 kN near the bit;
 * §5.2.1 / Fig. 10: torsional stick-slip at 30 rpm that disappears by 90–120 rpm;
 * §5.2.1–5.2.2 / Fig. 10–11, §6 (2): ROP rises with RPM and with WOB.
 
@@ -19,8 +21,10 @@ whose reason carries the numbers measured when it was written.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
+import statistics
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
@@ -33,40 +37,63 @@ from drill_sim_ros.core.statistics import G_M_S2
 pytestmark = pytest.mark.slow
 
 SETTLE_S = 10.0
-END_S = 16.0
-RUNS = {"rpm30": (30.0, 40000.0), "rpm120": (120.0, 40000.0),
-        "wob10": (60.0, 10000.0), "wob60": (60.0, 60000.0)}  # fmt: skip
+PART_S = 5.0
+PARTS = 6
+"""The statistics window, 10–40 s, in six parts of 5 s: a value's batch-means error is the
+spread of its parts' values / √6, and a claimed rise is refuted only by a fall larger than
+twice the error of the difference (a change within the window's sampling noise is no
+finding either way)."""
+RPMS = (30.0, 60.0, 90.0, 120.0)
+"""The paper's RPM study, at 40 kN."""
+WOBS = (10000.0, 20000.0, 40000.0, 60000.0)
+"""The paper's WOB study, at 60 rpm."""
+RUNS = {f"rpm{r:g}": (r, 40000.0) for r in RPMS}
+RUNS.update({f"wob{w / 1000:g}": (60.0, w) for w in WOBS if w != 40000.0})
+RPM_RUNS = [f"rpm{r:g}" for r in RPMS]
+WOB_RUNS = ["wob10", "wob20", "rpm60", "wob60"]  # 40 kN at 60 rpm is the RPM study's rpm60
 POINTS = ("md1000", "md1530", "md1840", "md2140")
+TREND_POINTS = ("md1530", "md1840", "md2140")
+"""The telemetry points nearest the paper's nodes 200, 250 and 280 (docs/model.md §2)."""
 
 
 def _run(rpm: float, wob_n: float) -> dict[str, Any]:
-    """One shortened default-case run; plain data back (crosses a process boundary)."""
+    """One default-case run, the window in parts; plain data back (crosses a process
+    boundary)."""
     mapping = apply_overrides(
         load_case_mapping(None), {"operation.rpm": rpm, "operation.wob_n": wob_n}
     )
     sim = Simulation(case_from_mapping(mapping, f"trend-{rpm:g}rpm-{wob_n:g}N"))
     sim.advance(round(SETTLE_S / sim.dt_s))
-    sim.reset_statistics()
-    sim.advance(round((END_S - SETTLE_S) / sim.dt_s))
-    st = sim.statistics()
+    parts = []
+    for _ in range(PARTS):
+        sim.reset_statistics()
+        sim.advance(round(PART_S / sim.dt_s))
+        parts.append(sim.statistics())
+    rms_parts = {p: [math.hypot(*st.points[k].rms_lateral_g) for st in parts]
+                 for k, p in enumerate(POINTS)}  # fmt: skip
+    omega_min = min(st.bit_speed_min_rad_s for st in parts)
+    omega_max = max(st.bit_speed_max_rad_s for st in parts)
+    omega_mean = sum(st.bit_speed_mean_rad_s for st in parts) / PARTS
     return {
-        "rms_lat_g": {p.name: math.hypot(*p.rms_lateral_g) for p in st.points},
-        "peak_lat_g": {p.name: p.peak_lateral_acceleration_m_s2 / G_M_S2 for p in st.points},
-        "ssi": st.stick_slip_severity,
-        "stuck": st.stuck_fraction,
-        "rop_m_h": st.mean_rop_m_s * 3600.0,
-        "wob_n": st.mean_wob_n,
-        "omega": (st.bit_speed_min_rad_s, st.bit_speed_mean_rad_s, st.bit_speed_max_rad_s),
-        "off_bottom": st.off_bottom_fraction,
-        "bounces": st.bounce_count,
-        "nonconverged": st.nonconverged_steps,
-        "steps": st.steps,
+        "rms_lat_g": {p: math.sqrt(sum(v * v for v in r) / PARTS) for p, r in rms_parts.items()},
+        "rms_lat_err_g": {p: statistics.stdev(r) / math.sqrt(PARTS) for p, r in rms_parts.items()},
+        "peak_lat_g": {
+            p: max(st.points[k].peak_lateral_acceleration_m_s2 for st in parts) / G_M_S2
+            for k, p in enumerate(POINTS)
+        },
+        "ssi": (omega_max - omega_min) / (2.0 * omega_mean),
+        "stuck": sum(st.stuck_fraction for st in parts) / PARTS,
+        "rop_m_h": sum(st.mean_rop_m_s for st in parts) / PARTS * 3600.0,
+        "wob_n": sum(st.mean_wob_n for st in parts) / PARTS,
+        "omega": (omega_min, omega_mean, omega_max),
+        "nonconverged": sum(st.nonconverged_steps for st in parts),
+        "steps": sum(st.steps for st in parts),
     }
 
 
 @pytest.fixture(scope="module")
 def runs() -> dict[str, dict[str, Any]]:
-    """The four runs, in parallel on the local cores."""
+    """The seven runs, in parallel on the local cores."""
     workers = max(1, min(len(RUNS), os.cpu_count() or 1))
     with ProcessPoolExecutor(max_workers=workers) as pool:
         futures = {name: pool.submit(_run, *args) for name, args in RUNS.items()}
@@ -80,6 +107,18 @@ def _numbers(runs: dict[str, dict[str, Any]], key: str, *names: str) -> str:
     return ", ".join(f"{n}: {runs[n][key]}" for n in names)
 
 
+def _falls(runs: dict[str, dict[str, Any]], names: list[str], point: str) -> list[str]:
+    """The steps of a claimed rise of RMS lateral acceleration at ``point`` that fall by more
+    than twice the batch-means error of the difference."""
+    out = []
+    for lo, hi in itertools.pairwise(names):
+        a, b = runs[lo]["rms_lat_g"][point], runs[hi]["rms_lat_g"][point]
+        noise = 2.0 * math.hypot(runs[lo]["rms_lat_err_g"][point], runs[hi]["rms_lat_err_g"][point])
+        if b - a < -noise:
+            out.append(f"{lo} {a:.4g} g > {hi} {b:.4g} g (noise ±{noise:.2g})")
+    return out
+
+
 def test_runs_are_sane(runs: dict[str, dict[str, Any]]) -> None:
     """Every run drilled with the WOB it was asked for (±25 %), finite statistics."""
     for name, (_rpm, wob) in RUNS.items():
@@ -89,55 +128,73 @@ def test_runs_are_sane(runs: dict[str, dict[str, Any]]) -> None:
         assert r["rop_m_h"] > 0.0, name
 
 
-# md1530 (the build) is left out of the two trend tests: there the wall stick-slip of the build
-# shakes the string at every setpoint, and the differences between the corners lie within the
-# 6 s window's sampling noise — RMS 0.209 g at 30 rpm against 0.221 g at 120 rpm, 0.185 g at
-# 10 kN against 0.183 g at 60 kN (measured at the conservative-coupling release; the halves of
-# one window differ by more) — so the sign of the change is not a finding either way.
-_TREND_POINTS = [p for p in POINTS if p != "md1530"]
+def _not_reproduced(reason: str) -> Any:
+    return pytest.mark.xfail(strict=True, reason=f"not reproduced ({reason})")
 
 
-# md1840 (the HWDP in the late build) is left out of the RPM trend as well since the HWDP
-# joints touch the wall at their middles: at 30 rpm the deep stick-slip (SSI ≈ 2, the bit stuck
-# a quarter of the window) shakes the HWDP in bursts in the slip phases, and the 6 s window's
-# RMS there is a sample of a few bursts — 0.132 g and 0.051 g from two builds that differ only
-# at round-off (the span kernel's summation order), against 0.113–0.114 g at 120 rpm — so the
-# sign of the change is not a finding either way (issue 14 lengthens the windows).
-_RPM_TREND_POINTS = [p for p in _TREND_POINTS if p != "md1840"]
-
-
-@pytest.mark.parametrize("point", _RPM_TREND_POINTS)
-def test_rms_lateral_acceleration_rises_with_rpm(
-    runs: dict[str, dict[str, Any]], point: str
-) -> None:
-    """§5.1.2, Fig. 8: RMS lateral acceleration at every node higher at 120 than at 30 rpm."""
-    lo, hi = runs["rpm30"]["rms_lat_g"][point], runs["rpm120"]["rms_lat_g"][point]
-    assert hi > lo, f"{point}: 30 rpm {lo:.4g} g, 120 rpm {hi:.4g} g"
-
-
-@pytest.mark.parametrize("point", _TREND_POINTS)
-def test_rms_lateral_acceleration_rises_with_wob(
-    runs: dict[str, dict[str, Any]], point: str
-) -> None:
-    """§5.1.2, Fig. 9: RMS lateral acceleration at every node higher at 60 than at 10 kN."""
-    lo, hi = runs["wob10"]["rms_lat_g"][point], runs["wob60"]["rms_lat_g"][point]
-    assert hi > lo, f"{point}: 10 kN {lo:.4g} g, 60 kN {hi:.4g} g"
-
-
-_NEAR_BIT_NOT_REPRODUCED = pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "not reproduced at 10 kN (docs/paper_comparison.md, 'Why not'): with the straight "
-        "stress-free pipe the BHA lies still at 60 rpm / 10 kN (SSI 0.12) and every point but "
-        "the build is at the imbalance level — RMS md1000 0.0088 g, md1840 0.0080 g, md2140 "
-        "0.0080 g (measured at the stiff-string commit)"
-    ),
-)
+# Where the model does not show the paper's rise (docs/paper_comparison.md, "Why not"), with
+# the numbers of the 10–40 s windows measured when this was written.
+_RPM_FALLS = {
+    "md1530": "the build's wall stick-slip shakes the drill pipe most at low speed and less as "
+    "it slides: 0.295 / 0.308 / 0.235 / 0.191 g at 30 / 60 / 90 / 120 rpm (±0.023 / 0.006 / "
+    "0.017 / 0.007)",
+}
+_WOB_FALLS = {
+    "md1530": "the build's drill pipe shakes most at 40 kN and least at 60 kN: 0.203 / 0.245 / "
+    "0.308 / 0.146 g at 10 / 20 / 40 / 60 kN (at 60 kN the string's stick-slip moves from the "
+    "build to the bit, SSI 1.1)",
+}
+# Near the bit the RPM study is tested from 60 rpm up: at 30 rpm the torsional stick-slip
+# (SSI 1.9, the bit stuck a quarter of the time) shakes the BHA in its slip phases, which the
+# paper's rise does not know about — tested on its own below, where the sign is clear
+# (md2140: 0.034 g at 30 rpm against 0.024 g at 60 rpm, 2.3 standard errors apart); at md1840
+# the 30 → 60 rpm step is within the window's noise (0.041 against 0.035 g, ±0.015).
+_RPM_STUDY = {"md1530": RPM_RUNS, "md1840": RPM_RUNS[1:], "md2140": RPM_RUNS[1:]}
 
 
 @pytest.mark.parametrize(
-    "name", [pytest.param(n, marks=_NEAR_BIT_NOT_REPRODUCED) if n == "wob10" else n for n in RUNS]
+    "point",
+    [pytest.param(p, marks=_not_reproduced(_RPM_FALLS[p])) if p in _RPM_FALLS else p
+     for p in TREND_POINTS],
+)  # fmt: skip
+def test_rms_lateral_acceleration_rises_with_rpm(
+    runs: dict[str, dict[str, Any]], point: str
+) -> None:
+    """§5.1.2, Fig. 8: RMS lateral acceleration rises with RPM (40 kN) at the points nearest
+    the paper's nodes 200, 250, 280 — no step falling by more than the window's sampling
+    noise: 30 → 60 → 90 → 120 rpm in the build, 60 → 90 → 120 rpm near the bit."""
+    falls = _falls(runs, _RPM_STUDY[point], point)
+    assert not falls, f"{point}: " + "; ".join(falls)
+
+
+@_not_reproduced(
+    "the torsional stick-slip at 30 rpm shakes the BHA laterally in its slip phases: md2140 "
+    "RMS 0.034 g (±0.002) at 30 rpm against 0.024 g (±0.004) at 60 rpm"
 )
+def test_near_bit_rms_lateral_acceleration_rises_from_30_to_60_rpm(
+    runs: dict[str, dict[str, Any]],
+) -> None:
+    """§5.1.2, Fig. 8: near the bit (md2140) the RMS lateral acceleration is higher at 60 rpm
+    than at 30 rpm (40 kN)."""
+    lo, hi = runs["rpm30"]["rms_lat_g"]["md2140"], runs["rpm60"]["rms_lat_g"]["md2140"]
+    assert hi > lo, f"md2140: 30 rpm {lo:.4g} g, 60 rpm {hi:.4g} g"
+
+
+@pytest.mark.parametrize(
+    "point",
+    [pytest.param(p, marks=_not_reproduced(_WOB_FALLS[p])) if p in _WOB_FALLS else p
+     for p in TREND_POINTS],
+)  # fmt: skip
+def test_rms_lateral_acceleration_rises_with_wob(
+    runs: dict[str, dict[str, Any]], point: str
+) -> None:
+    """§5.1.2, Fig. 9: RMS lateral acceleration rises with WOB (10 → 20 → 40 → 60 kN at 60
+    rpm) at the points nearest the paper's nodes 200, 250, 280."""
+    falls = _falls(runs, WOB_RUNS, point)
+    assert not falls, f"{point}: " + "; ".join(falls)
+
+
+@pytest.mark.parametrize("name", list(RUNS))
 def test_rms_lateral_acceleration_highest_near_the_bit(
     runs: dict[str, dict[str, Any]], name: str
 ) -> None:
@@ -151,8 +208,8 @@ def test_rms_lateral_acceleration_highest_near_the_bit(
     strict=True,
     reason=(
         "not reproduced: paper Fig. 8 reports ~30 g lateral amplitude near the bit at 120 rpm "
-        "(and < 5 g at 30 rpm); measured peak lateral at md2140 ≈ 0.38 g at 120 rpm and "
-        "≈ 0.17 g at 30 rpm (RMS 0.13 g / 0.05 g) — two orders of magnitude below"
+        "(and < 5 g at 30 rpm); measured peak lateral at md2140 well below 1 g at every speed "
+        "— two orders of magnitude below (docs/paper_comparison.md)"
     ),
 )
 def test_near_bit_lateral_shocks_reach_the_papers_level(runs: dict[str, dict[str, Any]]) -> None:
@@ -161,25 +218,23 @@ def test_near_bit_lateral_shocks_reach_the_papers_level(runs: dict[str, dict[str
 
 
 def test_torsional_stick_slip_at_30_rpm_fades_by_120_rpm(runs: dict[str, dict[str, Any]]) -> None:
-    """§5.2.1, Fig. 10: stick-slip at 30 rpm (SSI > 1, the bit stops); at 120 rpm the bit
-    never sticks and SSI is below 1 and below the 30 rpm value."""
-    slow, fast = runs["rpm30"], runs["rpm120"]
-    info = (
-        _numbers(runs, "ssi", "rpm30", "rpm120") + "; " + _numbers(runs, "stuck", "rpm30", "rpm120")
-    )
+    """§5.2.1, Fig. 10: stick-slip at 30 rpm (SSI > 1, the bit stops); at 90 and 120 rpm the
+    bit never sticks and SSI is below 1 and below the 30 rpm value."""
+    slow = runs["rpm30"]
+    info = _numbers(runs, "ssi", *RPM_RUNS) + "; " + _numbers(runs, "stuck", *RPM_RUNS)
     assert slow["ssi"] > 1.0, info
     assert slow["stuck"] > 0.0, info
-    assert fast["stuck"] == 0.0, info
-    assert fast["ssi"] < min(1.0, slow["ssi"]), info
+    for fast in (runs["rpm90"], runs["rpm120"]):
+        assert fast["stuck"] == 0.0, info
+        assert fast["ssi"] < min(1.0, slow["ssi"]), info
 
 
 @pytest.mark.xfail(
     strict=True,
     reason=(
         "partly reproduced: the paper says torsional stick-slip 'completely disappears' at "
-        "90–120 rpm; at 120 rpm / 40 kN our bit never sticks but still oscillates strongly: "
-        "SSI 0.82 in the 10–16 s window (0.77 before the conservative couplings), against "
-        "SSI 1.44 at 30 rpm"
+        "90–120 rpm; at 120 rpm / 40 kN our bit never sticks but still oscillates strongly "
+        "(SSI 0.84 in the 10–40 s window, with bit bounce), against SSI 1.85 at 30 rpm"
     ),
 )
 def test_torsional_oscillation_is_small_at_120_rpm(runs: dict[str, dict[str, Any]]) -> None:
@@ -188,14 +243,12 @@ def test_torsional_oscillation_is_small_at_120_rpm(runs: dict[str, dict[str, Any
 
 
 def test_rop_rises_with_rpm(runs: dict[str, dict[str, Any]]) -> None:
-    """§5.2.1, §6 (2): ROP higher at 120 than at 30 rpm (40 kN)."""
-    assert runs["rpm120"]["rop_m_h"] > runs["rpm30"]["rop_m_h"], _numbers(
-        runs, "rop_m_h", "rpm30", "rpm120"
-    )
+    """§5.2.1, §6 (2): ROP rises with RPM, 30 → 60 → 90 → 120 rpm (40 kN)."""
+    rop = [runs[n]["rop_m_h"] for n in RPM_RUNS]
+    assert rop == sorted(rop) and len(set(rop)) == len(rop), _numbers(runs, "rop_m_h", *RPM_RUNS)
 
 
 def test_rop_rises_with_wob(runs: dict[str, dict[str, Any]]) -> None:
-    """§5.2.2, §6 (2): ROP higher at 60 than at 10 kN (60 rpm)."""
-    assert runs["wob60"]["rop_m_h"] > runs["wob10"]["rop_m_h"], _numbers(
-        runs, "rop_m_h", "wob10", "wob60"
-    )
+    """§5.2.2, §6 (2): ROP rises with WOB, 10 → 20 → 40 → 60 kN (60 rpm)."""
+    rop = [runs[n]["rop_m_h"] for n in WOB_RUNS]
+    assert rop == sorted(rop) and len(set(rop)) == len(rop), _numbers(runs, "rop_m_h", *WOB_RUNS)
