@@ -92,6 +92,23 @@ def _physics_case(
     return case_from_mapping(apply_overrides(load_case_mapping(None), values), "physics-test")
 
 
+def imbalanced_string_case(**overrides: Any) -> Case:
+    """300 m vertical string in mud, off bottom, e = 10 mm, at rest, spun up at 240 rpm/s:
+    the unbalance-response case of the whirl tests (``overrides`` added)."""
+    return _physics_case(
+        300.0,
+        5.0,
+        fluid_density_kg_m3=1200.0,
+        added_mass_coefficient=1.0,
+        overrides={
+            "string.eccentricity_m": 0.01,
+            "top_drive.ramp_rpm_per_s": 240.0,
+            "operation.rpm": 0.0,
+            **overrides,
+        },
+    )
+
+
 def _band_to_dense(ab: NDArray[np.float64]) -> NDArray[np.float64]:
     """Dense symmetric matrix from LAPACK upper band storage ``ab[kd + i - j, j] = A[i, j]``."""
     kd = ab.shape[0] - 1

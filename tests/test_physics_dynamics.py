@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg as sl
+from conftest import imbalanced_string_case
 
 from drill_sim_ros.core.integrator import MechanicalState, NewmarkSolver
 from drill_sim_ros.core.model import HALF_BANDWIDTH, build_model
@@ -325,7 +326,7 @@ def test_imbalance_forcing_is_centrifugal_force_in_node_frame(physics_case) -> N
     np.testing.assert_allclose(force[W::6], fz, rtol=1e-9, atol=1e-9 * np.abs(fz).max())
 
 
-def test_rotating_string_with_imbalance_whirls(physics_case) -> None:
+def test_rotating_string_with_imbalance_whirls() -> None:
     """300 m vertical string, off bottom, e = 10 mm, spun up to 120 rpm (ramp 240 rpm/s).
 
     Expected (rotor dynamics: synchronous unbalance response, e.g. Genta, "Dynamics of
@@ -334,17 +335,7 @@ def test_rotating_string_with_imbalance_whirls(physics_case) -> None:
     once per revolution: over the last second at 2 rev/s its orbit angle turns ≥ 1 revolution.
     Measured: r grows 0 → 3–9 mm, orbit turns ~2.0 rev in the last second (2.0 rev of twist).
     """
-    case = physics_case(
-        300.0,
-        5.0,
-        fluid_density_kg_m3=1200.0,
-        added_mass_coefficient=1.0,
-        overrides={
-            "string.eccentricity_m": 0.01,
-            "top_drive.ramp_rpm_per_s": 240.0,
-            "operation.rpm": 0.0,
-        },
-    )
+    case = imbalanced_string_case()
     sim = Simulation(case)
     b = 6 * (sim.n_nodes - 2)
     r_static = float(np.hypot(*sim.state.q[b + V : b + W + 1]))

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import imbalanced_string_case
 
 from drill_sim_ros.core.model import DOF_PER_NODE
 from drill_sim_ros.core.simulation import Simulation
@@ -69,21 +70,12 @@ def test_classify_refuses_nothing_counted() -> None:
     assert classify_whirl(0.0, 0.0, 0.0, 0, 100, DT_S).direction == "none"
 
 
-def test_imbalanced_string_spun_at_2_rev_s_whirls_forward_synchronously(physics_case) -> None:
+def test_imbalanced_string_spun_at_2_rev_s_whirls_forward_synchronously() -> None:
     """300 m vertical string, off bottom, e = 10 mm, spun up to 120 rpm: over the last
     second the point 5 m above the bottom reports forward whirl at the rotation frequency,
     2 Hz within 10 % (measured 2.0 Hz)."""
-    case = physics_case(
-        300.0,
-        5.0,
-        fluid_density_kg_m3=1200.0,
-        added_mass_coefficient=1.0,
-        overrides={
-            "string.eccentricity_m": 0.01,
-            "top_drive.ramp_rpm_per_s": 240.0,
-            "operation.rpm": 0.0,
-            "telemetry.points": [{"name": "near_bottom", "above_bit_m": 5.0}],
-        },
+    case = imbalanced_string_case(
+        **{"telemetry.points": [{"name": "near_bottom", "above_bit_m": 5.0}]}
     )
     sim = Simulation(case)
     sim.set_setpoints(rpm=120.0)
