@@ -390,6 +390,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         f"median RTF {result['rtf']:.4g}, {result['us_per_step']:.2f} us/step, "
         f"peak RSS {result['peak_rss_mb']:.0f} MiB"
     )
+    worst = result["stationarity_worst"]
+    if result["stationary"] is not None and worst is not None:
+        verdict = "yes" if result["stationary"] else "NO"
+        print(
+            f"windows stationary (first against last, tolerance 5 %): {verdict}; largest "
+            f"change {worst['metric']} {worst['change_pct'] or 0.0:.3g} %"
+        )
     print(json.dumps(result, allow_nan=False))
     return EXIT_OK
 

@@ -641,6 +641,24 @@ def test_cli_bench_last_line_json(
     assert result["max_correction_ratio_runs"] == [0.0, 0.0, 0.0]
     assert result["nonconverged_fraction"] == result["nonconverged_fraction_max"] == 0.0
     assert result["nonconverged_steps_max"] == 0 and result["max_correction_ratio"] == 0.0
+    assert result["stationary"] is None  # windows after resets: no verdict
+
+
+def test_cli_bench_says_whether_its_windows_are_stationary(
+    fake_sim: type[FakeSimulation],
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """Consecutive windows after a settle are compared first against last, as a run's
+    halves (the fake's lateral acceleration steps from one window to the next: stationary
+    within 5 % or not, the worst metric named)."""
+    monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
+    assert cli.main(["bench", "--duration", "0.1", "--repeats", "2", "--settle", "0.1"]) == 0
+    out = capsys.readouterr().out
+    result = json.loads(out.strip().splitlines()[-1])
+    assert isinstance(result["stationary"], bool)
+    assert result["stationarity_worst"]["metric"]
+    assert "windows stationary (first against last" in out
 
 
 def test_convergence_report(fake_sim: type[FakeSimulation]) -> None:

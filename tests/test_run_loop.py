@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from drill_sim_ros.core.errors import SetpointError
@@ -579,3 +580,36 @@ def test_no_progress_bar_without_tqdm(monkeypatch: pytest.MonkeyPatch) -> None:
         bar.close()
     monkeypatch.setitem(sys.modules, "tqdm", None)  # as if it were not installed
     assert headless._progress_bar(True, 1.0, "x") is None
+
+
+def _window(lateral_m_s2: float, omega_rad_s: float):
+    """A window's statistics of one point shaking at a constant lateral acceleration."""
+    from drill_sim_ros.core.statistics import StatisticsAccumulator
+
+    acc = StatisticsAccumulator(("p",), (100.0,), 2.5e-4)
+    q, v, a = np.zeros(12), np.zeros(12), np.zeros(12)
+    a[6 + 1] = lateral_m_s2
+    for _ in range(100):
+        acc.add_state(
+            q, v, a, np.zeros(2), np.array([1], dtype=np.int64), td_torque_n_m=0.0,
+            hook_load_n=0.0, surface_wob_n=0.0, wob_n=0.0, tob_n_m=0.0, rop_m_s=0.0,
+            bit_omega_rad_s=omega_rad_s, on_bottom=True, stuck=False,
+            near_bit_axial_velocity_m_s=0.0,
+        )  # fmt: skip
+    return acc.result()
+
+
+def test_compare_windows_applies_the_halves_rule() -> None:
+    """Two windows compared as a window's halves: RMS 1.0 against 1.1 g changes by
+    0.1 / 1.1 = 9.09 % (> 5 %: not stationary, the RMS named as worst); against 1.02 g by
+    1.96 % (stationary); the bit speed's absolute floor (0.05 rad/s) keeps a tiny change
+    stationary."""
+    from drill_sim_ros.run.stationarity import compare_windows
+
+    g = 9.80665
+    moved = compare_windows(_window(1.0 * g, 6.0), _window(1.1 * g, 6.0))
+    assert not moved.stationary
+    assert moved.worst is not None and moved.worst.name == "rms_lateral_g@p"
+    assert moved.worst.change_pct == pytest.approx(100.0 * 0.1 / 1.1)
+    still = compare_windows(_window(1.0 * g, 6.0), _window(1.02 * g, 6.01))
+    assert still.stationary

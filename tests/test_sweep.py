@@ -246,6 +246,7 @@ def test_resume_skips_done_points_and_reruns_missing_ones(tmp_path: Path) -> Non
     header = csv_text.splitlines()[0].split(",")
     assert header[:5] == ["point_id", "name", "status", "reason", "operation.rpm"]
     for col in (
+        "stationary",
         "ssi",
         "rop_m_h",
         "wob_surface_kn",

@@ -23,9 +23,11 @@ import time
 from typing import TYPE_CHECKING, Any
 
 from drill_sim_ros.core.simulation import Simulation
+from drill_sim_ros.run.stationarity import compare_windows
 
 if TYPE_CHECKING:
     from drill_sim_ros.core.case import Case
+    from drill_sim_ros.core.statistics import RunStatistics
 
 __all__ = [
     "CHUNK_STEPS",
@@ -112,6 +114,7 @@ def run_bench(
     nonconverged: list[int] = []
     fractions: list[float] = []
     ratios: list[float] = []
+    windows: list[RunStatistics] = []
     settle_steps = round(settle_s * 1e9) // dt_ns
     if settle_steps > 0:
         sim.set_setpoints(rpm=rpm_v, wob_n=wob_v)
@@ -127,6 +130,7 @@ def run_bench(
         walls.append(_time_steps(sim, n_steps))
         iterations.append((getattr(sim, "total_iterations", 0) - before) / n_steps)
         window = sim.statistics()
+        windows.append(window)
         nonconverged.append(int(window.nonconverged_steps))
         fractions.append(float(window.nonconverged_fraction))
         ratios.append(float(window.max_correction_ratio))
@@ -161,4 +165,23 @@ def run_bench(
         "nonconverged_fraction_max": max(fractions),
         "nonconverged_steps_max": max(nonconverged),
         "max_correction_ratio": max(ratios),
+        **_stationarity(windows if settle_steps > 0 else []),
     }
+
+
+def _stationarity(windows: list[RunStatistics]) -> dict[str, Any]:
+    """``stationary`` (first against last timed window, as the halves of a run's window are
+    compared; None with one window or windows after resets) and its worst metric."""
+    if len(windows) < 2:
+        return {"stationary": None, "stationarity_worst": None}
+    verdict = compare_windows(windows[0], windows[-1])
+    worst = verdict.worst
+    described = None
+    if worst is not None:
+        described = {  # JSON: an undefined value (an SSI of a bit not turning) is null
+            "metric": worst.name,
+            "first": worst.first if math.isfinite(worst.first) else None,
+            "second": worst.second if math.isfinite(worst.second) else None,
+            "change_pct": worst.change_pct if math.isfinite(worst.change_pct) else None,
+        }
+    return {"stationary": verdict.stationary, "stationarity_worst": described}

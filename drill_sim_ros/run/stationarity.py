@@ -45,6 +45,7 @@ __all__ = [
     "Stationarity",
     "StationarityMonitor",
     "WindowBatch",
+    "compare_windows",
     "half_change_pct",
 ]
 
@@ -383,6 +384,44 @@ class StationarityMonitor:
             out.append(WindowBatch(steps * dt_s, tuple(rms), peaks, shocks))
             start, previous = end + 1, last
         return tuple(out)
+
+
+def compare_windows(first: RunStatistics, second: RunStatistics) -> Stationarity:
+    """The stationarity verdict on two consecutive windows' full-rate statistics (the bench's
+    first and last timed windows): the same metrics and rule as the halves of one window.
+
+    Args:
+        first: the earlier window's statistics.
+        second: the later window's.
+    """
+    metrics = [
+        _compare(
+            f"rms_lateral_g@{a.name}",
+            math.hypot(*a.rms_lateral_g),
+            math.hypot(*b.rms_lateral_g),
+            "rms_lateral_g",
+        )
+        for a, b in zip(first.points, second.points, strict=True)
+    ]
+    metrics.append(
+        _compare(
+            "bit_speed_mean_rad_s",
+            first.bit_speed_mean_rad_s,
+            second.bit_speed_mean_rad_s,
+            "bit_speed_mean_rad_s",
+        )
+    )
+    metrics.append(
+        _compare(
+            "stick_slip_severity",
+            first.stick_slip_severity,
+            second.stick_slip_severity,
+            "stick_slip_severity",
+        )
+    )
+    return Stationarity(
+        first_s=first.sim_time_s, second_s=second.sim_time_s, metrics=tuple(metrics)
+    )
 
 
 def _compare(name: str, first: float, second: float, floor_key: str) -> HalfComparison:

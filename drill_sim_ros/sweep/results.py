@@ -92,13 +92,16 @@ def indicators_from_summary(summary: RunSummary) -> dict[str, Any]:
     ``hook_load_kn``, ``bit_rpm_min`` / ``_mean`` / ``_max``, ``max_contact_force_kn``,
     ``nonconverged_steps``, ``nonconverged_fraction`` (of the window's steps),
     ``max_correction_ratio`` (largest final Newton correction ratio, ≤ 1 converged),
-    ``sim_time_s``, ``stats_window_s``, ``real_time_factor``, ``wall_time_s`` (stepping),
-    ``setup_time_s``.
+    ``sim_time_s``, ``stats_window_s``, ``stationary`` (the window's halves within 5 %: true /
+    false, None when too short to split), ``real_time_factor``, ``wall_time_s`` (stepping),
+    ``setup_time_s``. Per point also ``whirl`` (forward / backward / none) and
+    ``whirl_frequency_hz``.
     """
     st = summary.statistics
     out: dict[str, Any] = {
         "sim_time_s": _f(summary.sim_time_s),
         "stats_window_s": _f(st.sim_time_s),
+        "stationary": summary.stationary,
         "ssi": _f(st.stick_slip_severity),
         "bounce_count": int(st.bounce_count),
         "stuck_fraction": _f(st.stuck_fraction),
@@ -137,6 +140,8 @@ def indicators_from_summary(summary: RunSummary) -> dict[str, Any]:
         per["max_contact_force_kn"] = _f(n_to_kn(p.max_contact_force_n))
         per["contact_fraction"] = _f(p.contact_fraction)
         per["backward_whirl_fraction"] = _f(p.backward_whirl_fraction)
+        per["whirl"] = p.whirl.direction
+        per["whirl_frequency_hz"] = _f(p.whirl.frequency_hz)
         for k, v in per.items():
             out[f"{k}@{p.name}"] = v
         if deepest is None or p.md_m > deepest[0]:
