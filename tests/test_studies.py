@@ -154,6 +154,7 @@ def test_figures_and_tables_of_a_two_point_rpm_study(
     md = (out / "results.md").read_text(encoding="utf-8")
     assert "| rpm30 |" in md and "![fig06_whirl_rpm](fig06_whirl_rpm.png)" in md
     assert "md2140 RMS y g" in md
+    assert "Made at commit " in md and "| stationary |" in md  # generated docs name their commit
 
 
 def test_cli_without_matplotlib_is_refused_before_the_sweep(
