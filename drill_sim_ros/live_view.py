@@ -139,7 +139,11 @@ class LiveView:
         channel = self._channels.get(topic)
         if channel is None:
             fg = self._foxglove
-            definition = self._store.generate_msgdef(msgtype, ros_version=2)[0]
+            try:
+                definition = self._store.generate_msgdef(msgtype, ros_version=2)[0]
+            except Exception:  # a type the Jazzy store does not know: not served, never fatal
+                self._channels[topic] = None
+                return None
             channel = fg.Channel(
                 topic,
                 schema=fg.Schema(name=msgtype, encoding="ros2msg", data=definition.encode()),
@@ -152,7 +156,7 @@ class LiveView:
     @property
     def topics(self) -> list[str]:
         """The channels offered so far."""
-        return list(self._channels)
+        return [topic for topic, channel in self._channels.items() if channel is not None]
 
     def publish(self, topic: str, msgtype: str, raw: bytes, log_time_ns: int) -> None:
         """Send one message (CDR bytes with their encapsulation header) to subscribed clients.
@@ -163,7 +167,10 @@ class LiveView:
             raw: the CDR bytes.
             log_time_ns: the message's time (sim time, ns).
         """
-        self._channel(topic, msgtype).log(bytes(raw), log_time=int(log_time_ns))
+        channel = self._channel(topic, msgtype)
+        if channel is None:
+            return
+        channel.log(bytes(raw), log_time=int(log_time_ns))
         self.published += 1
 
     def _advertised(self, client_id: int, channel: Any) -> None:

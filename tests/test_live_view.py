@@ -191,3 +191,13 @@ def test_simulate_live_serves_and_refuses_a_bad_address(tmp_path: Path) -> None:
     )
     assert bad.returncode == 2
     assert "--live-address nowhere" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_a_type_the_store_does_not_know_is_skipped_not_fatal() -> None:
+    view = LiveView(port=0)
+    try:
+        view.publish("/odd", "no_pkg/msg/Nothing", b"\x00\x01\x00\x00", 0)
+        view.publish("/odd", "no_pkg/msg/Nothing", b"\x00\x01\x00\x00", 1)
+    finally:
+        view.close()
+    assert view.published == 0 and "/odd" not in view.topics
