@@ -74,7 +74,7 @@ def register(subparsers: Any) -> None:
         "--duration",
         type=_positive,
         metavar="S",
-        help="simulated time per point (s; default the sweep's 20 s); statistics "
+        help="simulated time per point (s; default the sweep's 70 s); statistics "
         "from half of it when the sweep's 10 s would not fit",
     )
     p.add_argument(
