@@ -13,16 +13,19 @@ __all__ = ["source_revision"]
 
 
 def source_revision() -> str:
-    """The short commit hash of the package's checkout (``+dirty`` with uncommitted changes),
-    or ``"unknown (not a git checkout)"`` for an installed copy."""
+    """The short commit hash of the package's checkout (``+dirty`` with uncommitted changes to
+    the package's own sources — the code that made the document; generated docs being
+    rewritten do not count), or ``"unknown (not a git checkout)"`` for an installed copy."""
     here = Path(__file__).resolve().parent
+    package = here.parent
     try:
         commit = subprocess.run(
             ["git", "-C", str(here), "rev-parse", "--short=12", "HEAD"],
             capture_output=True, text=True, timeout=5, check=True,
         ).stdout.strip()  # fmt: skip
         dirty = subprocess.run(
-            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no", "--",
+             str(package)],
             capture_output=True, text=True, timeout=5, check=True,
         ).stdout.strip()  # fmt: skip
     except (OSError, subprocess.SubprocessError):
