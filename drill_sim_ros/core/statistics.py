@@ -225,6 +225,7 @@ def accumulate_step(
             above[k, j] = now
         y = q[b + 1]
         z = q[b + 2]
+        phase = math.nan  # the orbit phase, taken once a step (the contact sectors reuse it)
         if y * y + z * z > ORBIT_MIN_OFFSET_M * ORBIT_MIN_OFFSET_M:
             phase = math.atan2(z, y)
             if not math.isnan(orbit[k, 3]):
@@ -241,7 +242,7 @@ def accumulate_step(
             max_fc[k] = fc
         if fc > 0.0:
             contact_steps[k] += 1
-            angle = math.atan2(q[b + 2], q[b + 1])
+            angle = phase if not math.isnan(phase) else math.atan2(z, y)
             sector = int((angle + math.pi) / (2.0 * math.pi) * sectors.shape[1])
             sector = min(max(sector, 0), sectors.shape[1] - 1)
             sectors[k, sector] = True
