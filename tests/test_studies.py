@@ -21,6 +21,8 @@ from drill_sim_ros.app.studies import (
     StudyPoint,
     _decimate,
     assign_studies,
+    dt_check_lines,
+    dt_checks,
     point_factors,
     write_studies,
 )
@@ -64,7 +66,55 @@ def test_point_factors_read_overrides_and_the_base_case() -> None:
     f = point_factors(
         {"overrides": {"operation.rpm": 90, "bit.intrinsic_specific_energy_pa": 120e6}}, base
     )
+    dt = f.pop("dt")
     assert f == {"rpm": 90.0, "wob": 40.0, "rock": 2.0, "build": 4.0}
+    assert math.isnan(dt)  # the base mapping has no solver.dt_s
+    f = point_factors({"overrides": {"solver.dt_s": 1.25e-4}}, {**base, "solver": {"dt_s": 2.5e-4}})
+    assert f["dt"] == 1.25e-4 and f["rpm"] == 60.0
+
+
+def _result(name: str, indicators: dict[str, float], halves: dict[str, float]) -> dict[str, Any]:
+    metrics = [{"name": k, "change_pct": v} for k, v in halves.items()]
+    return {
+        "name": name,
+        "status": "ok",
+        "indicators": {**indicators, "stationary": True},
+        "summary": {"stationarity": {"metrics": metrics}},
+    }
+
+
+def test_a_point_at_another_dt_is_a_time_step_check_not_a_study_member() -> None:
+    ref = {**REF, "dt": 2.5e-4}
+    coarse = StudyPoint(
+        result=_result(
+            "ref", {"rms_lat_g@md2140": 0.100, "ssi": 0.50, "rop_m_h": 60.0},
+            {"rms_lateral_g@md2140": 3.0, "stick_slip_severity": 20.0},
+        ),
+        factors={**ref},
+    )  # fmt: skip
+    fine = StudyPoint(
+        result=_result(
+            "ref_dt_half", {"rms_lat_g@md2140": 0.110, "ssi": 0.55, "rop_m_h": 60.6},
+            {"rms_lateral_g@md2140": 2.0, "stick_slip_severity": 4.0},
+        ),
+        factors={**ref, "dt": 1.25e-4},
+    )  # fmt: skip
+    other = StudyPoint(result=_result("rpm30", {}, {}), factors={**ref, "rpm": 30.0})
+    studies = assign_studies([coarse, fine, other], ref)
+    assert [p.name for p in studies["rpm"]] == ["rpm30", "ref"]
+    assert fine.studies == [] and coarse.studies == ["rpm", "wob", "rock", "build"]
+    checks = dt_checks([coarse, fine, other], ref)
+    assert [(a.name, b.name) for a, b in checks] == [("ref", "ref_dt_half")]
+    md = "\n".join(dt_check_lines(checks, ["md2140"]))
+    rows = {r.split(" | ")[0].strip("| "): r for r in md.splitlines() if r.startswith("| ")}
+    # 0.100 -> 0.110: 9.1 % of the finer value, above the 5 % tolerance and above the
+    # larger window-halves difference (3 %): not converged
+    assert "| 9.1 | 3.0 | ≥ 5 % |" in rows["RMS lateral g md2140"]
+    # 0.50 -> 0.55: 9.1 %, but the coarse run's halves differ by 20 %: noise
+    assert "| 9.1 | 20.0 | noise |" in rows["SSI"]
+    # 60.0 -> 60.6 m/h: 0.99 %
+    assert "| 1.0 | – | < 5 % |" in rows["ROP m/h"]
+    assert "1 metrics < 5 %, 1 within the window's noise, 1 ≥ 5 %" in md
 
 
 def test_decimation_keeps_the_extremes() -> None:
@@ -181,3 +231,31 @@ def test_cli_skip_run_without_results_and_same_dirs_are_refused(
     code = main(["studies", "--skip-run", "--sweep-dir", str(empty), "--out", str(empty)])
     assert code == 2
     assert "must differ" in capsys.readouterr().err
+
+
+def test_cli_scheduler_runs_the_sweep_on_that_dask_cluster(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # The Dask path itself is tested against a LocalCluster in test_sweep.py; here: the
+    # command hands its address to the sweep and reports a cluster it cannot reach cleanly.
+    import drill_sim_ros.sweep.runner as runner
+    from drill_sim_ros.core.errors import DrillSimError
+
+    seen: dict[str, Any] = {}
+
+    def fake_run_sweep(spec: Any, out_dir: Any, **kwargs: Any) -> Any:
+        seen.update(kwargs, points=len(spec.points))
+        raise DrillSimError(f"cannot connect to the Dask scheduler {kwargs['scheduler']}: test")
+
+    monkeypatch.setattr(runner, "run_sweep", fake_run_sweep)
+    address = "tcp://127.0.0.1:8786"
+    code = main(
+        ["studies", "--scheduler", address, "--sweep-dir", str(tmp_path / "s"),
+         "--out", str(tmp_path / "o")]
+    )  # fmt: skip
+    assert code == 2
+    assert seen["scheduler"] == address and seen["points"] == 13
+    captured = capsys.readouterr()
+    assert f"on the Dask cluster at {address}" in captured.err
+    assert "cannot connect to the Dask scheduler" in captured.err
+    assert "Traceback" not in captured.err

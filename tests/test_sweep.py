@@ -199,6 +199,10 @@ def test_paper_studies_sweep_is_shipped_and_valid() -> None:
         assert (60, 40e3, 60e6 * f, 60e6 * f, 4.0) in pts
     for b in (3.0, 4.0, 6.0):
         assert (60, 40e3, 60e6, 60e6, b) in pts
+    # two time-step checks at half the default dt (issue 14 item 4)
+    halves = [p for p in spec.points if "solver.dt_s" in p.overrides]
+    assert sorted(get(p, rpm, 60) for p in halves) == [60.0, 120.0]
+    assert all(get(p, "solver.dt_s", 0.0) == pytest.approx(1.25e-4) for p in halves)
     # ε and σ change together: one factor of the report
     results = [{"overrides": p.overrides, "status": "ok"} for p in spec.points]
     facs = factors(results, spec.swept_keys, spec.base_mapping)

@@ -66,6 +66,8 @@ __all__ = [
     "StudyPoint",
     "assign_studies",
     "bag_indicators",
+    "dt_check_lines",
+    "dt_checks",
     "load_points",
     "table_rows",
     "write_studies",
@@ -79,8 +81,10 @@ FACTOR_KEYS = {
     "wob": "operation.wob_n",
     "rock": "bit.intrinsic_specific_energy_pa",
     "build": "well.survey.build_rate_deg_per_30m",
+    "dt": "solver.dt_s",
 }
-"""Study factor → the case key it is read from (rock: ε relative to the base case's ε)."""
+"""Factor → the case key it is read from (rock: ε relative to the base case's ε; dt: the
+solver step, not a study: a point at another dt is a time-step check of its twin)."""
 
 STUDIES = ("rpm", "wob", "rock", "build")
 """The studies, in table order."""
@@ -187,6 +191,7 @@ def point_factors(result: Mapping[str, Any], base_mapping: Mapping[str, Any]) ->
         "wob": n_to_kn(get(FACTOR_KEYS["wob"])),
         "rock": eps / base_eps if base_eps > 0 else math.nan,
         "build": get(FACTOR_KEYS["build"]),
+        "dt": get(FACTOR_KEYS["dt"]),
     }
 
 
@@ -194,11 +199,18 @@ def _same(a: float, b: float) -> bool:
     return math.isclose(a, b, rel_tol=1e-6, abs_tol=1e-9)
 
 
+def _at_reference_dt(p: StudyPoint, reference: Mapping[str, float]) -> bool:
+    """The point runs at the reference time step (or either side does not say)."""
+    dt, ref = p.factors.get("dt", math.nan), reference.get("dt", math.nan)
+    return not (math.isfinite(dt) and math.isfinite(ref)) or math.isclose(dt, ref, rel_tol=1e-9)
+
+
 def assign_studies(
     points: Sequence[StudyPoint], reference: Mapping[str, float]
 ) -> dict[str, list[StudyPoint]]:
     """Group points into studies: a point is in study *f* when every other factor is at the
-    reference value. Sets ``StudyPoint.studies``; each study is sorted by its factor.
+    reference value and it runs at the reference dt (a point at another dt is a time-step
+    check, :func:`dt_checks`). Sets ``StudyPoint.studies``; each study is sorted by its factor.
 
     Returns:
         Study name → its points (only the studies with at least one point).
@@ -206,6 +218,8 @@ def assign_studies(
     out: dict[str, list[StudyPoint]] = {}
     for p in points:
         p.studies = []
+        if not _at_reference_dt(p, reference):
+            continue
         for study in STUDIES:
             others = [f for f in STUDIES if f != study]
             if all(_same(p.factors[f], reference[f]) for f in others):
@@ -226,7 +240,25 @@ def reference_of(
     for k in STUDIES:
         v = ref.get(k)
         out[k] = base[k] if v is None else float(v)
+    out["dt"] = base["dt"]
     return out
+
+
+def dt_checks(
+    points: Sequence[StudyPoint], reference: Mapping[str, float]
+) -> list[tuple[StudyPoint, StudyPoint]]:
+    """The time-step checks: ``(point at the reference dt, its twin at another dt)`` for every
+    point off the reference dt whose study factors match a point at the reference dt."""
+    base = [p for p in points if _at_reference_dt(p, reference)]
+    pairs: list[tuple[StudyPoint, StudyPoint]] = []
+    for q in points:
+        if _at_reference_dt(q, reference):
+            continue
+        for p in base:
+            if all(_same(p.factors[f], q.factors[f]) for f in STUDIES):
+                pairs.append((p, q))
+                break
+    return pairs
 
 
 def _window(t: FloatArray, start: float) -> NDArray[np.bool_]:
@@ -416,7 +448,10 @@ def _whirl_coverage(p: StudyPoint, name: str) -> float:
 def table_rows(points: Sequence[StudyPoint]) -> tuple[list[str], list[dict[str, Any]]]:
     """The results table: ``(columns, rows)``, one row per point in sweep order."""
     names = _point_names(points)
-    columns = ["name", "point_id", "studies", "rpm", "wob_kn", "rock_factor", "build_rate_deg_30m"]
+    columns = [
+        "name", "point_id", "studies", "rpm", "wob_kn", "rock_factor", "build_rate_deg_30m",
+        "dt_s",
+    ]  # fmt: skip
     for n in names:
         columns += [f"{c}@{n}" for c in _POINT_COLUMNS]
         columns.append(f"max_offset_mm@{n}")
@@ -431,14 +466,104 @@ def table_rows(points: Sequence[StudyPoint]) -> tuple[list[str], list[dict[str, 
             "wob_kn": p.factors["wob"],
             "rock_factor": p.factors["rock"],
             "build_rate_deg_30m": p.factors["build"],
+            "dt_s": p.factors.get("dt", math.nan),
         }
-        for c in columns[7:]:
+        for c in columns[8:]:
             if c.startswith("whirl_coverage@"):
                 row[c] = _whirl_coverage(p, c.split("@", 1)[1])
             else:
                 row[c] = p.value(c)
         rows.append(row)
     return columns, rows
+
+
+_CHECK_RUN_METRICS = (
+    ("ssi", "SSI", "stick_slip_severity"),
+    ("stuck_fraction", "stuck fraction", None),
+    ("axial_stick_fraction", "axial-stick fraction", None),
+    ("bit_rpm_mean", "bit rpm mean", "bit_speed_mean_rad_s"),
+    ("bit_rpm_max", "bit rpm max", None),
+    ("rop_m_h", "ROP m/h", None),
+    ("tob_kn_m", "TOB kN·m", None),
+    ("axial_vel_std_m_s", "bit axial vel. std m/s", None),
+    ("doc_max_mm", "DOC max mm", None),
+)
+"""The run metrics of a time-step check: (indicator, label, stationarity metric or None)."""
+
+CHECK_TOLERANCE_PCT = 5.0
+"""A time-step check's metric passes when dt → dt/2 changes it by less than this (%)."""
+
+
+def _halves_pct(p: StudyPoint) -> dict[str, float]:
+    """The point's stationarity metrics: name → change between the window's halves (%)."""
+    summary = p.result.get("summary") or {}
+    rows = (summary.get("stationarity") or {}).get("metrics") or []
+    return {str(r.get("name")): _num(r.get("change_pct")) for r in rows}
+
+
+def dt_check_lines(
+    checks: Sequence[tuple[StudyPoint, StudyPoint]], names: Sequence[str]
+) -> list[str]:
+    """The Markdown section of the time-step checks: per pair, each metric at both steps,
+    the change, and the window halves' own change (the run's sampling noise) beside it."""
+    lines = [
+        "## Time-step check: reference points at dt/2",
+        "",
+        "The same point run at a second solver step. **change** = |fine − coarse| / |fine|; "
+        "**halves** = how much the metric differs between the two halves of each run's own "
+        "window (the larger of the two runs; – where the stationarity check does not "
+        "measure it): a change below it cannot be told from the run's sampling noise. "
+        f"Verdict: **< {CHECK_TOLERANCE_PCT:g} %** converged; **noise** the change is "
+        f"≥ {CHECK_TOLERANCE_PCT:g} % but below the halves' difference; **≥ "
+        f"{CHECK_TOLERANCE_PCT:g} %** not converged.",
+        "",
+    ]
+    for coarse, fine in checks:
+        dts = [p.factors.get("dt", math.nan) * 1e6 for p in (coarse, fine)]
+        halves = [_halves_pct(coarse), _halves_pct(fine)]
+        rows: list[list[str]] = []
+        metrics: list[tuple[str, str, str | None]] = []
+        for n in names:
+            metrics.append((f"rms_lat_g@{n}", f"RMS lateral g {n}", f"rms_lateral_g@{n}"))
+            metrics.append((f"peak_lat_g@{n}", f"peak lateral g {n}", None))
+        metrics += list(_CHECK_RUN_METRICS)
+        verdicts = {"ok": 0, "noise": 0, "fail": 0}
+        for key, label, halves_key in metrics:
+            a, b = coarse.value(key), fine.value(key)
+            if not (math.isfinite(a) and math.isfinite(b)):
+                continue
+            change = 0.0 if a == b else (math.inf if b == 0 else 100.0 * abs(b - a) / abs(b))
+            noise = math.nan
+            if halves_key is not None:
+                got = [h.get(halves_key, math.nan) for h in halves]
+                got = [g for g in got if math.isfinite(g)]
+                noise = max(got) if got else math.nan
+            if change < CHECK_TOLERANCE_PCT:
+                verdict = f"< {CHECK_TOLERANCE_PCT:g} %"
+                verdicts["ok"] += 1
+            elif math.isfinite(noise) and change < noise:
+                verdict = "noise"
+                verdicts["noise"] += 1
+            else:
+                verdict = f"≥ {CHECK_TOLERANCE_PCT:g} %"
+                verdicts["fail"] += 1
+            rows.append(
+                [label, _cell(a, ".4g"), _cell(b, ".4g"), _cell(change, ".1f"),
+                 _cell(noise, ".1f"), verdict]
+            )  # fmt: skip
+        lines += [
+            f"### {coarse.name} (dt {dts[0]:g} µs) against {fine.name} (dt {dts[1]:g} µs)",
+            "",
+            f"{verdicts['ok']} metrics < {CHECK_TOLERANCE_PCT:g} %, {verdicts['noise']} within "
+            f"the window's noise, {verdicts['fail']} ≥ {CHECK_TOLERANCE_PCT:g} %; "
+            f"stationary: {_stationary_cell(coarse)} / {_stationary_cell(fine)}.",
+            "",
+            f"| metric | dt {dts[0]:g} µs | dt {dts[1]:g} µs | change % | halves % | verdict |",
+            "|---|---|---|---|---|---|",
+            *["| " + " | ".join(r) + " |" for r in rows],
+            "",
+        ]
+    return lines
 
 
 def _cell(value: Any, spec: str = ".3g") -> str:
@@ -460,8 +585,18 @@ def write_tables(
     spec: SweepSpec,
     studies: Mapping[str, Sequence[StudyPoint]],
     figures: Sequence[Path],
+    checks: Sequence[tuple[StudyPoint, StudyPoint]] = (),
 ) -> list[Path]:
-    """Write ``results.csv`` and ``results.md``; returns their paths."""
+    """Write ``results.csv`` and ``results.md``; returns their paths.
+
+    Args:
+        out: output directory.
+        points: the sweep's points.
+        spec: the sweep.
+        studies: study → its points (:func:`assign_studies`).
+        figures: the figures written (linked from ``results.md``).
+        checks: time-step checks (:func:`dt_checks`), tabulated in ``results.md``.
+    """
     columns, rows = table_rows(points)
     csv_path = out / "results.csv"
     tmp = csv_path.with_name(f".results.csv.{os.getpid()}.tmp")
@@ -482,7 +617,7 @@ def write_tables(
     tmp.replace(csv_path)
 
     names = _point_names(points)
-    head_factors = ["point", "studies", "rpm", "WOB kN", "rock ×", "build °/30 m"]
+    head_factors = ["point", "studies", "rpm", "WOB kN", "rock ×", "build °/30 m", "dt µs"]
 
     def factor_cells(p: StudyPoint) -> list[str]:
         f = p.factors
@@ -493,6 +628,7 @@ def write_tables(
             _cell(f["wob"], "g"),
             _cell(f["rock"], "g"),
             _cell(f["build"], "g"),
+            _cell(f.get("dt", math.nan) * 1e6, "g"),
         ]
 
     def table(head: list[str], body: list[list[str]]) -> list[str]:
@@ -560,6 +696,8 @@ def write_tables(
         [*head_factors, *[h for _, h, _ in _BAG_COLUMNS]],
         [[*factor_cells(p), *[_cell(p.value(c), s) for c, _, s in _BAG_COLUMNS]] for p in points],
     )
+    if checks:
+        lines += dt_check_lines(checks, names)
     lines += ["## Studies", ""]
     for study in STUDIES:
         members = studies.get(study, [])
@@ -1005,11 +1143,12 @@ def write_studies(
     points = load_points(spec, sweep_dir, results)
     ref = reference_of(spec.base_mapping, reference)
     studies = assign_studies(points, ref)
+    checks = dt_checks(points, ref)
     names = _point_names(points)
     geometry = telemetry_geometry(spec.base_mapping)
     start = _settle(spec, spec.base_mapping)
     figures = write_figures(out, studies, start, geometry, names, dpi=dpi)
-    tables = write_tables(out, points, spec, studies, figures)
+    tables = write_tables(out, points, spec, studies, figures, checks)
     return StudiesResult(
         out_dir=out,
         figures=tuple(figures),

@@ -3,12 +3,13 @@
 ::
 
     drill-sim studies [--out docs/studies] [--sweep-dir sweeps/paper_studies] [--workers N]
-                      [--duration S] [--skip-run] [--no-progress]
+                      [--scheduler tcp://HOST:PORT] [--duration S] [--skip-run] [--no-progress]
 
 Runs the shipped paper-studies sweep (``drill_sim_ros/sweeps/paper_studies.yaml``: RPM
-30/60/90/120 at 40 kN, WOB 10/20/40/60 kN at 60 rpm, rock ×0.5/×1/×2, build 3/4/6°/30 m) on
-the local cores into ``--sweep-dir`` (bags and per-point results; resumable: points with a
-current result are skipped), then writes the paper-style figures (Figs 6–11, rock strength,
+30/60/90/120 at 40 kN, WOB 10/20/40/60 kN at 60 rpm, rock ×0.5/×1/×2, build 3/4/6°/30 m, two
+points again at dt/2) on the local cores (or on a Dask cluster with ``--scheduler``) into
+``--sweep-dir`` (bags and per-point results; resumable: points with a current result are
+skipped), then writes the paper-style figures (Figs 6–11, rock strength,
 build rate) and ``results.csv`` / ``results.md`` into ``--out``
 (:func:`drill_sim_ros.app.studies.write_studies`). ``--skip-run`` only redraws from the results
 already in ``--sweep-dir``.
@@ -69,6 +70,13 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--workers", "-j", type=_positive_int, help="local worker processes (default: CPU cores)"
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the points on this Dask scheduler (tcp://host:port) instead of local "
+        "processes; the workers must see --sweep-dir (same machine or a shared filesystem) "
+        "and have drill_sim_ros installed ('drill_sim_ros[sweep]')",
     )
     p.add_argument(
         "--duration",
@@ -136,10 +144,14 @@ def _cmd_studies(args: argparse.Namespace) -> int:
             )
     else:
         if not args.no_progress:
+            where = (
+                f"the Dask cluster at {args.scheduler}"
+                if args.scheduler
+                else f"{args.workers or 'all'} local workers"
+            )
             print(
                 f"studies: sweep {spec.name!r}, {len(spec.points)} points x "
-                f"{spec.run.duration_s:g} s on {args.workers or 'all'} local workers -> "
-                f"{sweep_dir}",
+                f"{spec.run.duration_s:g} s on {where} -> {sweep_dir}",
                 file=sys.stderr,
             )
         try:
@@ -147,6 +159,7 @@ def _cmd_studies(args: argparse.Namespace) -> int:
                 spec,
                 sweep_dir,
                 workers=args.workers,
+                scheduler=args.scheduler,
                 progress=not args.no_progress,
                 report=write_report,
             )
@@ -165,6 +178,7 @@ def _cmd_studies(args: argparse.Namespace) -> int:
         print(
             f"studies: {len(outcome.ran)} points run, {len(outcome.skipped)} kept, "
             f"{len(outcome.failed)} failed, in {outcome.wall_s:.1f} s"
+            + (f" on {args.scheduler}" if args.scheduler else "")
         )
         for r in results:
             if r["status"] != "ok":

@@ -12,7 +12,8 @@ description: >-
   Paper studies: RPM 30/60/90/120 at WOB 40 kN; WOB 10/20/40/60 kN at 60 rpm; rock strength
   (eps and sigma) x0.5, x1, x2 at 60 rpm / 40 kN; build rate 3, 4, 6 deg/30 m at 60 rpm / 40 kN.
   70 s simulated per point, statistics over the last 60 s (each point's summary says whether
-  that window is stationary).
+  that window is stationary). Two time-step checks: the reference point and 120 rpm / 40 kN
+  again at dt/2.
 base_case: default
 run:
   duration_s: 70.0
@@ -56,3 +57,9 @@ points:
     overrides: {operation.rpm: 60.0, operation.wob_n: 40000.0, well.survey.build_rate_deg_per_30m: 3.0}
   - name: build6
     overrides: {operation.rpm: 60.0, operation.wob_n: 40000.0, well.survey.build_rate_deg_per_30m: 6.0}
+  # time-step checks (issue 14 item 4): two points again at half the default dt of 250 us;
+  # results.md tabulates them against their twins (not part of any study)
+  - name: ref_rpm60_wob40_dt_half
+    overrides: {operation.rpm: 60.0, operation.wob_n: 40000.0, solver.dt_s: 1.25e-4}
+  - name: rpm120_wob40_dt_half
+    overrides: {operation.rpm: 120.0, operation.wob_n: 40000.0, solver.dt_s: 1.25e-4}
