@@ -114,7 +114,7 @@ def test_a_point_at_another_dt_is_a_time_step_check_not_a_study_member() -> None
     assert "| 9.1 | 20.0 | noise |" in rows["SSI"]
     # 60.0 -> 60.6 m/h: 0.99 %
     assert "| 1.0 | – | < 5 % |" in rows["ROP m/h"]
-    assert "1 metrics < 5 %, 1 within the window's noise, 1 ≥ 5 %" in md
+    assert "1 metrics < 5 %, 1 within the window's noise, 1 ≥ 5 % (and 0 peaks" in md
 
 
 def test_decimation_keeps_the_extremes() -> None:
@@ -151,7 +151,8 @@ def test_figures_and_tables_of_a_two_point_rpm_study(
 ) -> None:
     spec, sweep_dir, results = tiny_sweep
     out = tmp_path / "studies"
-    res = write_studies(spec, sweep_dir, results, out)
+    page = tmp_path / "paper_comparison.md"
+    res = write_studies(spec, sweep_dir, results, out, comparison=page, made_by="This run: X.")
     names = sorted(p.name for p in res.figures)
     # An RPM study of two points: Figs 6, 8 (series + RMS) and 10; the other studies hold
     # only the reference point and get no figure.
@@ -205,6 +206,16 @@ def test_figures_and_tables_of_a_two_point_rpm_study(
     assert "| rpm30 |" in md and "![fig06_whirl_rpm](fig06_whirl_rpm.png)" in md
     assert "md2140 RMS y g" in md
     assert "Made at commit " in md and "| stationary |" in md  # generated docs name their commit
+
+    # the claim-by-claim comparison: generated, names its commit, links the tables beside it;
+    # a two-point RPM study judges the RPM claims it can and names the ones it cannot
+    text = page.read_text(encoding="utf-8")
+    assert page in res.tables
+    assert text.startswith("# The paper's studies, reproduced")
+    assert "**Generated** by `drill-sim studies` at commit `" in text and "This run: X." in text
+    assert "[studies/results.md](studies/results.md)" in text
+    assert "| 7 | 30 rpm: lateral acceleration amplitudes below 5 g" in text
+    assert "Not judged (their studies or levels are not in this sweep)" in text
 
 
 def test_cli_without_matplotlib_is_refused_before_the_sweep(

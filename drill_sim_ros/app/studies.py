@@ -277,10 +277,12 @@ def bag_indicators(series: BagSeries, start_s: float) -> dict[str, float]:
 
     Keys: ``bit_rpm_std``, ``bit_rpm_cv`` (std / mean: torsional vibration intensity),
     ``axial_vel_mean_m_s``, ``axial_vel_std_m_s`` (axial vibration intensity),
-    ``axial_vel_min_m_s``, ``axial_vel_max_m_s``, ``doc_mean_mm``, ``doc_rms_mm``,
-    ``doc_max_mm`` (depth of cut per revolution), ``doc_zero_fraction`` (samples with no cut),
-    ``wob_bit_std_kn``, ``wob_bit_cv`` (std / mean WOB at the bit), ``tob_cv``, and per telemetry
-    point ``max_offset_mm@P`` (largest radial offset of the pipe centre from the hole axis).
+    ``axial_vel_min_m_s``, ``axial_vel_max_m_s``, ``axial_vel_amp_m_s`` (half the range),
+    ``doc_mean_mm``, ``doc_rms_mm``, ``doc_max_mm``, ``doc_amp_mm`` (half the range; depth of
+    cut per revolution), ``doc_zero_fraction`` (samples with no cut), ``wob_bit_std_kn``,
+    ``wob_bit_cv`` (std / mean WOB at the bit), ``tob_cv``, and per telemetry point
+    ``max_offset_mm@P`` (largest radial offset of the pipe centre from the hole axis) and
+    ``max_high_side_mm@P`` (largest offset towards the high side, y).
     """
     from drill_sim_ros.bag.messages import (
         TOPIC_BIT_DEPTH_OF_CUT,
@@ -297,15 +299,20 @@ def bag_indicators(series: BagSeries, start_s: float) -> dict[str, float]:
         out["bit_rpm_cv"] = s / m if m > 0 else math.nan
         m, s, lo, hi = _stats(tw.array("v")[w])
         out.update(
-            axial_vel_mean_m_s=m, axial_vel_std_m_s=s, axial_vel_min_m_s=lo, axial_vel_max_m_s=hi
+            axial_vel_mean_m_s=m,
+            axial_vel_std_m_s=s,
+            axial_vel_min_m_s=lo,
+            axial_vel_max_m_s=hi,
+            axial_vel_amp_m_s=0.5 * (hi - lo),
         )
     if series.has(TOPIC_BIT_DEPTH_OF_CUT):
         dc = series.topics[TOPIC_BIT_DEPTH_OF_CUT]
         d = dc.array("total")[_window(dc.time(), start_s)] * 1e3
-        m, _, _, hi = _stats(d)
+        m, _, lo, hi = _stats(d)
         out.update(
             doc_mean_mm=m,
             doc_max_mm=hi,
+            doc_amp_mm=0.5 * (hi - lo),
             doc_rms_mm=float(np.sqrt(np.mean(d * d))) if d.size else math.nan,
             doc_zero_fraction=float(np.mean(d <= 0.0)) if d.size else math.nan,
         )
@@ -322,8 +329,10 @@ def bag_indicators(series: BagSeries, start_s: float) -> dict[str, float]:
         if lat is None or not lat.t:
             continue
         w = _window(lat.time(), start_s)
-        r = np.hypot(lat.array("y")[w], lat.array("z")[w])
+        y = lat.array("y")[w]
+        r = np.hypot(y, lat.array("z")[w])
         out[f"max_offset_mm@{name}"] = float(np.max(r)) * 1e3 if r.size else math.nan
+        out[f"max_high_side_mm@{name}"] = float(np.max(y)) * 1e3 if y.size else math.nan
     return out
 
 
@@ -515,7 +524,9 @@ def dt_check_lines(
         "measure it): a change below it cannot be told from the run's sampling noise. "
         f"Verdict: **< {CHECK_TOLERANCE_PCT:g} %** converged; **noise** the change is "
         f"≥ {CHECK_TOLERANCE_PCT:g} % but below the halves' difference; **≥ "
-        f"{CHECK_TOLERANCE_PCT:g} %** not converged.",
+        f"{CHECK_TOLERANCE_PCT:g} %** not converged; **info** a peak (a single sample's "
+        "extreme in a chaotic run, which need not converge; shown, not judged — as in "
+        "`drill-sim convergence`).",
         "",
     ]
     for coarse, fine in checks:
@@ -527,7 +538,7 @@ def dt_check_lines(
             metrics.append((f"rms_lat_g@{n}", f"RMS lateral g {n}", f"rms_lateral_g@{n}"))
             metrics.append((f"peak_lat_g@{n}", f"peak lateral g {n}", None))
         metrics += list(_CHECK_RUN_METRICS)
-        verdicts = {"ok": 0, "noise": 0, "fail": 0}
+        verdicts = {"ok": 0, "noise": 0, "fail": 0, "info": 0}
         for key, label, halves_key in metrics:
             a, b = coarse.value(key), fine.value(key)
             if not (math.isfinite(a) and math.isfinite(b)):
@@ -538,7 +549,10 @@ def dt_check_lines(
                 got = [h.get(halves_key, math.nan) for h in halves]
                 got = [g for g in got if math.isfinite(g)]
                 noise = max(got) if got else math.nan
-            if change < CHECK_TOLERANCE_PCT:
+            if key.startswith("peak_"):
+                verdict = "info"  # one sample's extreme in a chaotic run: shown, not judged
+                verdicts["info"] += 1
+            elif change < CHECK_TOLERANCE_PCT:
                 verdict = f"< {CHECK_TOLERANCE_PCT:g} %"
                 verdicts["ok"] += 1
             elif math.isfinite(noise) and change < noise:
@@ -555,7 +569,8 @@ def dt_check_lines(
             f"### {coarse.name} (dt {dts[0]:g} µs) against {fine.name} (dt {dts[1]:g} µs)",
             "",
             f"{verdicts['ok']} metrics < {CHECK_TOLERANCE_PCT:g} %, {verdicts['noise']} within "
-            f"the window's noise, {verdicts['fail']} ≥ {CHECK_TOLERANCE_PCT:g} %; "
+            f"the window's noise, {verdicts['fail']} ≥ {CHECK_TOLERANCE_PCT:g} % (and "
+            f"{verdicts['info']} peaks shown, not judged); "
             f"stationary: {_stationary_cell(coarse)} / {_stationary_cell(fine)}.",
             "",
             f"| metric | dt {dts[0]:g} µs | dt {dts[1]:g} µs | change % | halves % | verdict |",
@@ -1108,6 +1123,75 @@ def write_figures(
     return pl.written
 
 
+# ------------------------------------------------------------------------------ comparison
+
+
+def comparison_page(
+    spec: SweepSpec,
+    points: Sequence[StudyPoint],
+    studies: Mapping[str, Sequence[StudyPoint]],
+    checks: Sequence[tuple[StudyPoint, StudyPoint]],
+    geometry: Mapping[str, tuple[float, float]],
+    out: Path,
+    target: Path,
+    made_by: str,
+) -> str:
+    """``paper_comparison.md``: the header (command, sweep, stationarity, time-step checks)
+    and the claims of :mod:`.paper_claims` judged on these studies."""
+    from drill_sim_ros.app.paper_claims import StudyData, comparison_markdown
+
+    revision = source_revision()
+    rel = Path(os.path.relpath(out.resolve(), target.resolve().parent)).as_posix()
+    in_studies = [p for p in points if p.studies]
+    stationary = sum(_stationary_cell(p) == "yes" for p in in_studies)
+    check_text = "; ".join(
+        f"{a.name} against {b.name} (dt {a.factors.get('dt', math.nan) * 1e6:g} → "
+        f"{b.factors.get('dt', math.nan) * 1e6:g} µs)"
+        for a, b in checks
+    )
+    run = spec.run
+    header = f"""# The paper's studies, reproduced: comparison with §5 and §6
+
+**Generated** by `drill-sim studies` at commit `{revision}` — do not edit by hand; rerun the
+command (its rules and reasons live in `drill_sim_ros/app/paper_claims.py`). {made_by}
+
+What the simulator gives for the parameter studies of the paper (*Dynamic Analysis of a
+Horizontal Well Drillstring System*, §5.1–5.2 and the conclusions in §6), finding by finding,
+from the shipped sweep `drill_sim_ros/sweeps/paper_studies.yaml` ({len(spec.points)} points,
+default case, {run.duration_s:g} s simulated per point, statistics from
+{_settle(spec, spec.base_mapping):g} s). Tables and figures: [studies/results.md]({rel}/results.md)
+and [results.csv]({rel}/results.csv); whirl orbits [Fig 6]({rel}/fig06_whirl_rpm.png) /
+[Fig 7]({rel}/fig07_whirl_wob.png), lateral acceleration [Fig 8]({rel}/fig08_lateral_acc_rpm.png)
+([RMS]({rel}/fig08_lateral_rms_rpm.png)) / [Fig 9]({rel}/fig09_lateral_acc_wob.png)
+([RMS]({rel}/fig09_lateral_rms_wob.png)), bit dynamics [Fig 10]({rel}/fig10_bit_rpm.png) /
+[Fig 11]({rel}/fig11_bit_wob.png), rock strength ([summary]({rel}/rock_strength.png),
+[bit]({rel}/rock_bit.png)) and build rate ([summary]({rel}/build_rate.png),
+[orbits]({rel}/build_whirl.png)).
+
+**Stationarity:** {stationary} of the {len(in_studies)} study points with a stationary window
+(its halves agree within 5 % in RMS lateral acceleration at every point, mean bit speed and
+SSI; results.md has the column): the others' values are those of a window that still drifts
+— chaotic stick–slip and wall contact whose 30 s halves differ — and are read as such.
+**Time step:** {check_text or "no time-step check in this sweep"}; the table is in
+[results.md]({rel}/results.md#time-step-check-reference-points-at-dt2).
+
+Mapping of the paper's monitored nodes: node 100 → `md1000` (vertical, drill pipe), node 200 →
+`md1530` (build, drill pipe, radial clearance 32 mm), node 250 → `md1840` (late build, HWDP,
+32 mm), node 280 → `md2140` (horizontal, drill collars 35 m above the bit, 22 mm). "Contact
+arc" = the whirl coverage of the summary (10° sectors of the wall touched in the window) ×
+360°; "highest reach" = the largest offset of the pipe centre towards the high side over the
+clearance (−1 on the low wall, +1 on the upper wall). Accelerations are kinematic, in g,
+from the solver-rate statistics. SSI = (max − min) / (2 · mean) bit speed; "stuck" = on bottom
+below 1 rpm; "axial stick" = on bottom, |axial velocity| < 1 mm/s at the near-bit point; DOC
+= depth of cut per revolution; amplitudes are half the range of the window's 200 Hz samples.
+Verdicts: **yes** the finding holds, **partly** the trend holds but not the regime or the
+magnitude (or only part of it holds), **no** it does not; each row's rule is listed below the
+tables. Monotonic claims are judged on the window values; the noise-aware strict trend tests
+are `tests/test_bit_trends.py`."""
+    data = StudyData(studies, geometry)
+    return comparison_markdown(data, revision=revision, header=header)
+
+
 # ------------------------------------------------------------------------------ entry
 
 
@@ -1119,6 +1203,8 @@ def write_studies(
     *,
     reference: Mapping[str, float | None] | None = None,
     dpi: int = _DPI,
+    comparison: str | Path | None = None,
+    made_by: str = "",
 ) -> StudiesResult:
     """Write the paper-style figures and the results tables of a finished sweep.
 
@@ -1130,6 +1216,9 @@ def write_studies(
         out_dir: where the PNGs, ``results.csv`` and ``results.md`` go (created).
         reference: the studies' reference factors (default :data:`REFERENCE`).
         dpi: figure resolution.
+        comparison: where to write the claim-by-claim comparison with the paper
+            (:mod:`.paper_claims`); ``None`` writes none.
+        made_by: how the sweep was run (command, workers, wall time), for that page.
 
     Returns:
         The :class:`StudiesResult`.
@@ -1149,6 +1238,13 @@ def write_studies(
     start = _settle(spec, spec.base_mapping)
     figures = write_figures(out, studies, start, geometry, names, dpi=dpi)
     tables = write_tables(out, points, spec, studies, figures, checks)
+    if comparison is not None:
+        target = Path(comparison)
+        _write_atomic(
+            target,
+            comparison_page(spec, points, studies, checks, geometry, out, target, made_by),
+        )
+        tables.append(target)
     return StudiesResult(
         out_dir=out,
         figures=tuple(figures),

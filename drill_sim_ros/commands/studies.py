@@ -21,6 +21,7 @@ figures are drawn from the others); 1 a worker died; 130 Ctrl-C (finished points
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -70,6 +71,12 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument(
         "--workers", "-j", type=_positive_int, help="local worker processes (default: CPU cores)"
+    )
+    p.add_argument(
+        "--comparison",
+        metavar="PATH",
+        help="where to write the claim-by-claim comparison with the paper (default "
+        "paper_comparison.md beside the --out directory: docs/paper_comparison.md)",
     )
     p.add_argument(
         "--scheduler",
@@ -129,6 +136,8 @@ def _cmd_studies(args: argparse.Namespace) -> int:
         return EXIT_USAGE
 
     code = EXIT_OK
+    comparison = Path(args.comparison) if args.comparison else out.parent / "paper_comparison.md"
+    made_by = f"Redrawn (`--skip-run`) from the sweep results in `{sweep_dir.as_posix()}`."
     if args.skip_run:
         fp = spec.fingerprint()
         results = []
@@ -175,6 +184,16 @@ def _cmd_studies(args: argparse.Namespace) -> int:
             _err(str(exc))
             return EXIT_USAGE
         results = outcome.results
+        where = (
+            f"the Dask cluster at {args.scheduler}"
+            if args.scheduler
+            else f"{min(args.workers or os.cpu_count() or 1, max(1, len(outcome.ran)))} local "
+            f"worker processes on a {os.cpu_count()}-core machine"
+        )
+        made_by = (
+            f"This run: {len(outcome.ran)} points run ({len(outcome.skipped)} kept from an "
+            f"earlier run) in {outcome.wall_s:.0f} s on {where}, then drawn."
+        )
         print(
             f"studies: {len(outcome.ran)} points run, {len(outcome.skipped)} kept, "
             f"{len(outcome.failed)} failed, in {outcome.wall_s:.1f} s"
@@ -188,7 +207,7 @@ def _cmd_studies(args: argparse.Namespace) -> int:
     if not any(r.get("status") == "ok" for r in results):
         _err(f"no finished point in {sweep_dir} to draw from")
         return EXIT_USAGE
-    res = write_studies(spec, sweep_dir, results, out)
+    res = write_studies(spec, sweep_dir, results, out, comparison=comparison, made_by=made_by)
     print(
         f"studies: {len(res.figures)} figures and {', '.join(p.name for p in res.tables)} in {out}"
     )
