@@ -1150,6 +1150,7 @@ def comparison_page(
         for a, b in checks
     )
     run = spec.run
+    have = "has" if stationary == 1 else "have"
     header = f"""# The paper's studies, reproduced: comparison with §5 and §6
 
 **Generated** by `drill-sim studies` at commit `{revision}` — do not edit by hand; rerun the
@@ -1168,7 +1169,7 @@ and [results.csv]({rel}/results.csv); whirl orbits [Fig 6]({rel}/fig06_whirl_rpm
 [bit]({rel}/rock_bit.png)) and build rate ([summary]({rel}/build_rate.png),
 [orbits]({rel}/build_whirl.png)).
 
-**Stationarity:** {stationary} of the {len(in_studies)} study points with a stationary window
+**Stationarity:** {stationary} of the {len(in_studies)} study points {have} a stationary window
 (its halves agree within 5 % in RMS lateral acceleration at every point, mean bit speed and
 SSI; results.md has the column): the others' values are those of a window that still drifts
 — chaotic stick–slip and wall contact whose 30 s halves differ — and are read as such.

@@ -21,6 +21,7 @@ figures are drawn from the others); 1 a worker died; 130 Ctrl-C (finished points
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 from pathlib import Path
@@ -45,6 +46,10 @@ DEFAULT_OUT = "docs/studies"
 
 DEFAULT_SWEEP_DIR = "sweeps/paper_studies"
 """The sweep's working directory with the bags (git-ignored)."""
+
+RUN_RECORD = "studies_run.json"
+"""In the sweep directory: how the last ``drill-sim studies`` run ran (points, wall time,
+workers), quoted by a later ``--skip-run`` redraw."""
 
 
 def register(subparsers: Any) -> None:
@@ -137,8 +142,14 @@ def _cmd_studies(args: argparse.Namespace) -> int:
 
     code = EXIT_OK
     comparison = Path(args.comparison) if args.comparison else out.parent / "paper_comparison.md"
-    made_by = f"Redrawn (`--skip-run`) from the sweep results in `{sweep_dir.as_posix()}`."
+    made_by = f"Redrawn (`--skip-run`) from the sweep results in `{sweep_dir.as_posix()}`"
+    record = sweep_dir / RUN_RECORD
     if args.skip_run:
+        try:  # the last run's own statement of how it ran (written below)
+            ran = json.loads(record.read_text(encoding="utf-8"))["ran"]
+            made_by += f"; that sweep's run: {ran}."
+        except (OSError, ValueError, KeyError, TypeError):
+            made_by += "."
         fp = spec.fingerprint()
         results = []
         for task in make_tasks(spec, sweep_dir.resolve()):
@@ -190,10 +201,15 @@ def _cmd_studies(args: argparse.Namespace) -> int:
             else f"{min(args.workers or os.cpu_count() or 1, max(1, len(outcome.ran)))} local "
             f"worker processes on a {os.cpu_count()}-core machine"
         )
-        made_by = (
-            f"This run: {len(outcome.ran)} points run ({len(outcome.skipped)} kept from an "
-            f"earlier run) in {outcome.wall_s:.0f} s on {where}, then drawn."
+        ran_text = (
+            f"{len(outcome.ran)} points run ({len(outcome.skipped)} kept from an earlier run) "
+            f"in {outcome.wall_s:.0f} s on {where}"
         )
+        made_by = f"This run: {ran_text}, then drawn."
+        try:
+            record.write_text(json.dumps({"ran": ran_text}) + "\n", encoding="utf-8")
+        except OSError as exc:
+            print(f"drill-sim: note: cannot write {record}: {exc}", file=sys.stderr)
         print(
             f"studies: {len(outcome.ran)} points run, {len(outcome.skipped)} kept, "
             f"{len(outcome.failed)} failed, in {outcome.wall_s:.1f} s"
