@@ -132,18 +132,13 @@ def _not_reproduced(reason: str) -> Any:
     return pytest.mark.xfail(strict=True, reason=f"not reproduced ({reason})")
 
 
-# Where the model does not show the paper's rise (docs/paper_comparison.md, "Why not"), with
-# the numbers of the 10–40 s windows measured when this was written.
-_RPM_FALLS = {
-    "md1530": "the build's wall stick-slip shakes the drill pipe most at low speed and less as "
-    "it slides: 0.295 / 0.308 / 0.235 / 0.191 g at 30 / 60 / 90 / 120 rpm (±0.023 / 0.006 / "
-    "0.017 / 0.007)",
-}
-_WOB_FALLS = {
-    "md1530": "the build's drill pipe shakes most at 40 kN and least at 60 kN: 0.203 / 0.245 / "
-    "0.308 / 0.146 g at 10 / 20 / 40 / 60 kN (at 60 kN the string's stick-slip moves from the "
-    "build to the bit, SSI 1.1)",
-}
+# Where the model does not show the paper's rise (docs/paper_comparison.md), with the numbers
+# of the 10–40 s windows measured when it was written. Before the tool joints (docs/model.md
+# §2) the build's drill pipe (md1530) fell with RPM (0.295 / 0.308 / 0.235 / 0.191 g) and at
+# 60 kN, its body sticking and slipping on the wall; on its joints it rises in both studies,
+# and both entries went (their strict xfails passed).
+_RPM_FALLS: dict[str, str] = {}
+_WOB_FALLS: dict[str, str] = {}
 # Near the bit the RPM study is tested from 60 rpm up: at 30 rpm the torsional stick-slip
 # (SSI 1.9, the bit stuck a quarter of the time) shakes the BHA in its slip phases, which the
 # paper's rise does not know about — tested on its own below, where the sign is clear

@@ -267,9 +267,9 @@ def test_span_point_in_a_curve_carries_the_closed_form_force(shape: str) -> None
 def test_static_start_touches_between_the_nodes() -> None:
     """With contact between the nodes, no chord of the default string's static state cuts the
     wall by more than a contact's elastic indentation; at the nodes only (``none``) spans sit
-    millimetres in the rock between their nodes (a 10 m HWDP joint's or collar's own sag on
-    the low side, w L⁴ / 384 EI ≈ 10 mm; a soft string's 4 m build chords by their sagitta,
-    4.7 mm at 4°/30 m)."""
+    millimetres in the rock between their nodes (a 10 m collar's own sag on the low side,
+    w L⁴ / 384 EI ≈ 7 mm in 22 mm clearance; a soft string's 4 m build chords by their
+    sagitta, 4.7 mm at 4°/30 m)."""
     from drill_sim_ros.core.contact import SpanPoints
     from drill_sim_ros.core.simulation import Simulation
 
@@ -284,7 +284,14 @@ def test_static_start_touches_between_the_nodes() -> None:
 
     _, _, all_points = _default_model_and_span("auto")
     auto = Simulation(case_from_mapping(load_case_mapping(None), "auto"))
-    assert (auto.static.span_contact_force_n > 0).sum() > 20
+    # every collar's middle (their own sag, 22 mm clearance) touches; the HWDP's middles are
+    # held off by their tool joints (docs/model.md §2: a 16 mm step against a 10 mm sag)
+    touching = auto.static.span_contact_force_n > 0
+    collar = np.array(
+        [auto.model.mesh.section_names[auto.model.mesh.element_section[e]] == "drill_collar"
+         for e in auto.span.element]
+    )  # fmt: skip
+    assert touching.sum() >= 20 and np.all(touching[collar])
     assert worst_penetration(auto, auto.span) < 1e-4  # 0.1 mm: F / k_c of a 20 kN contact
     mapping = load_case_mapping(None)
     mapping["contact"]["between_nodes"] = "none"

@@ -86,6 +86,12 @@ def _indicators(first: RunStatistics, second: RunStatistics) -> dict[str, float]
     return out
 
 
+def _halves_change_pct(first: RunStatistics, second: RunStatistics, name: str) -> float:
+    """How much an indicator of :func:`_indicators` differs between a run's halves (%)."""
+    a, b = _indicators(first, first)[name], _indicators(second, second)[name]
+    return 100.0 * abs(a - b) / max(abs(a), abs(b))
+
+
 def _spread_pct(first: RunStatistics, second: RunStatistics, name: str) -> float:
     """How much an indicator differs between a run's halves (% of the larger)."""
     a, b = getattr(first, name), getattr(second, name)
@@ -100,7 +106,9 @@ def test_kept_matrix_gives_the_statistics_of_the_per_step_tangent() -> None:
     within 0.03 %. With the real stick the lowest bit speed is ≈ −0.03 rad/s in both runs and
     is compared on the bit speed's range. Measured at the kernels' round of issue 11 over the
     12 s window: RMS lateral accelerations within 0.7 %, bit speed, SSI, WOB, TOB and ROP
-    within 0.65 %; the wall-contact peak 5.7 %, against 18.9 % between one run's halves."""
+    within 0.65 %; the wall-contact peak 5.7 %, against 18.9 % between one run's halves. With
+    the tool joints: md1840 on its joint's impacts 6.1 % against 35 % between the halves, the
+    other RMS values and the globals within the tolerance."""
     reuse_case = _hard_case()
     per_step_case = override_case(reuse_case, {"solver.jacobian": "per_step"}, "<per_step>")
     reuse = _halves(reuse_case, compiled=True)
@@ -118,6 +126,14 @@ def test_kept_matrix_gives_the_statistics_of_the_per_step_tangent() -> None:
     limit = dict.fromkeys(b, TOLERANCE_PCT)
     for name in EXTREMES:
         spread = max(_spread_pct(*reuse, name), _spread_pct(*per_step, name))
+        limit[name] = max(TOLERANCE_PCT, spread)
+    # The lateral RMS of points on the wall is a chaotic impact process too: since the tool
+    # joints (docs/model.md §2) md1840 rides on its joint with impacts up to 33 kN, and one
+    # run's halves differ by ≈ 35 % in RMS there (3 % at md2140, off the wall). A change
+    # below the run's own variation cannot be told from it (the rule of the time-step study
+    # and of the studies' dt checks); where the halves agree the 5 % tolerance holds.
+    for name in (k for k in b if k.startswith("rms_lat_")):
+        spread = max(_halves_change_pct(*reuse, name), _halves_change_pct(*per_step, name))
         limit[name] = max(TOLERANCE_PCT, spread)
     failing = {k: (a[k], b[k], round(c, 2)) for k, c in changes.items() if not c < limit[k]}
     assert not failing, f"reuse vs per_step (reuse, per_step, change %): {failing}"

@@ -404,18 +404,24 @@ def test_imbalance_phase_rotated_from_the_last_evaluation_matches_sin_cos() -> N
 def test_low_wall_friction_does_not_buckle_the_hwdp_spans() -> None:
     """The default string at 60 rpm / 60 kN with almost no wall friction (μ 0.02 / 0.01: the
     WOB reaches the HWDP undiminished, ~90 kN of compression in stick-slip) runs 32 s with
-    bounded wall forces on the 10 m HWDP joints whose middles touch the wall (contact between
-    the nodes: 4 m between contacts), and the same run with contact at the nodes only buckles a
-    10 m span (pinned Euler load 88 kN) through the wall and diverges before 32 s (measured at
-    26.8 s) — the rule of docs/model.md §2.
+    bounded wall forces (its HWDP on 9.144 m joints, each with a contact point at its middle:
+    4.6 m between contacts). The rule of docs/model.md §2 itself, on the string without tool
+    joints (the pipe body on the wall, 10 m HWDP joints): with contact at the nodes only a
+    10 m span (pinned Euler load 88 kN) buckles through the wall and the run diverges before
+    32 s (measured at 26.8 s, and 27.5 s since the bit's stick damping of the tool-joint round).
     Reference: Euler's pinned column, π²EI/L².
     """
     from drill_sim_ros.core.case import apply_overrides, case_from_mapping, load_case_mapping
     from drill_sim_ros.core.errors import SolverDivergedError
 
-    def run(between_nodes: str) -> float:
+    def run(between_nodes: str, *, tool_joints: bool = True) -> float:
+        mapping = load_case_mapping(None)
+        if not tool_joints:
+            for sec in mapping["string"]["sections"]:
+                sec.pop("tool_joint_diameter_m", None)
+                sec.pop("joint_length_m", None)
         mapping = apply_overrides(
-            load_case_mapping(None),
+            mapping,
             {
                 "contact.mu_static": 0.02,
                 "contact.mu_kinetic": 0.01,
@@ -429,6 +435,6 @@ def test_low_wall_friction_does_not_buckle_the_hwdp_spans() -> None:
         sim.advance(round(16.0 / sim.dt_s))
         return sim.statistics().max_contact_force_n
 
-    assert run("auto") < 2e5  # bounded: tens of kN (measured 89 kN)
+    assert run("auto") < 2e5  # bounded: tens of kN
     with pytest.raises(SolverDivergedError):
-        run("none")
+        run("none", tool_joints=False)

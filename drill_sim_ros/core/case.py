@@ -124,10 +124,14 @@ class SectionConfig:
         length_m: section length (m).
         outer_diameter_m: body outer diameter (m).
         inner_diameter_m: bore (m); 0 for a solid section.
-        contact_diameter_m: diameter that touches the wall (m); the outer diameter unless the
-            case gives one (e.g. tool joints).
+        contact_diameter_m: diameter of the body that touches the wall (m); the outer
+            diameter unless the case gives one (a stabiliser's blades, a wear pad).
         element_length_m: element length for this section (m), or None to use the mesh's
             vertical / deviated lengths.
+        tool_joint_diameter_m: outer diameter of the tool joints (m), or None for a section
+            without (collars, subs); the joints touch the wall before the body does.
+        joint_length_m: joint length (m): the tool joints' spacing from the section's top;
+            set with ``tool_joint_diameter_m``. Each joint is one or more whole elements.
     """
 
     name: str
@@ -136,6 +140,8 @@ class SectionConfig:
     inner_diameter_m: float
     contact_diameter_m: float
     element_length_m: float | None = None
+    tool_joint_diameter_m: float | None = None
+    joint_length_m: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -530,22 +536,20 @@ class Case:
     def telemetry_point_geometry(self) -> dict[str, tuple[float, float]]:
         """Telemetry point name → (distance along the string m, radial clearance m).
 
-        The clearance is the hole radius less half the contact diameter of the section the
-        point sits in (never negative), what the reports scale lateral motion by.
+        The clearance is the hole radius less the contact radius at the point's node (a tool
+        joint's where the node is one; never negative), what the reports scale lateral
+        motion by.
         """
-        sections = self.string.sections
-        length = sum(float(s.length_m) for s in sections)
+        from .mesh import build_mesh  # the mesh module builds on this one
+
+        mesh = build_mesh(self)
+        length = sum(float(s.length_m) for s in self.string.sections)
         hole_r = 0.5 * float(self.well.hole_diameter_m)
         out: dict[str, tuple[float, float]] = {}
         for tp in self.telemetry_points:
             s = tp.along_string_m(length)
-            top, contact_d = 0.0, float(sections[-1].contact_diameter_m)
-            for sec in sections:
-                if s <= top + float(sec.length_m):
-                    contact_d = float(sec.contact_diameter_m)
-                    break
-                top += float(sec.length_m)
-            out[tp.name] = (s, max(hole_r - 0.5 * contact_d, 0.0))
+            radius = float(mesh.node_contact_radius_m[mesh.nearest_node(s)])
+            out[tp.name] = (s, max(hole_r - radius, 0.0))
         return out
 
 
@@ -830,7 +834,7 @@ def _section(value: object, source: str, key: str) -> SectionConfig:
         source,
         key,
         ("name", "length_m", "outer_diameter_m", "inner_diameter_m"),
-        ("element_length_m", "contact_diameter_m"),
+        SECTION_OPTIONAL,
     )
     name = fields.string("name")
     if not name.strip():
@@ -844,6 +848,24 @@ def _section(value: object, source: str, key: str) -> SectionConfig:
     contact = (
         fields.number("contact_diameter_m", gt=0.0) if fields.has("contact_diameter_m") else outer
     )
+    joint_od: float | None = None
+    joint_length: float | None = None
+    if fields.has("tool_joint_diameter_m") or fields.has("joint_length_m"):
+        for needed in ("tool_joint_diameter_m", "joint_length_m"):
+            if not fields.has(needed):
+                other = "joint_length_m" if needed == "tool_joint_diameter_m" else needed
+                raise fields.error(
+                    needed, "is required with the other tool-joint key (tool joints need "
+                    f"both their diameter and their spacing; {other} alone means nothing)",
+                )  # fmt: skip
+        joint_od = fields.number("tool_joint_diameter_m", gt=0.0)
+        if joint_od <= max(outer, contact):
+            msg = (
+                f"a tool joint is larger than the body it joins: must be > "
+                f"{max(outer, contact):g} m (outer / contact diameter), got {joint_od:g}"
+            )
+            raise fields.error("tool_joint_diameter_m", msg)
+        joint_length = fields.number("joint_length_m", gt=0.0)
     return SectionConfig(
         name=name,
         length_m=fields.number("length_m", gt=0.0),
@@ -851,7 +873,18 @@ def _section(value: object, source: str, key: str) -> SectionConfig:
         inner_diameter_m=inner,
         contact_diameter_m=contact,
         element_length_m=element,
+        tool_joint_diameter_m=joint_od,
+        joint_length_m=joint_length,
     )
+
+
+SECTION_OPTIONAL = (
+    "element_length_m",
+    "contact_diameter_m",
+    "tool_joint_diameter_m",
+    "joint_length_m",
+)
+"""A section's optional keys (an override may add them)."""
 
 
 STRESS_FREE_SHAPES = ("straight", "chord")
@@ -894,6 +927,7 @@ def _string(value: object, source: str, hole_diameter_m: float) -> StringConfig:
         for name, diameter in (
             ("outer_diameter_m", section.outer_diameter_m),
             ("contact_diameter_m", section.contact_diameter_m),
+            ("tool_joint_diameter_m", section.tool_joint_diameter_m or 0.0),
         ):
             too_big = diameter > hole_diameter_m if last else diameter >= hole_diameter_m
             if too_big:
@@ -1436,7 +1470,7 @@ _PATH_TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)")
 _ADDABLE: dict[tuple[str, ...], tuple[str, ...]] = {
     (): _TOP_LEVEL_OPTIONAL,
     ("well", "survey"): ("station_spacing_m",),
-    ("string", "sections"): ("element_length_m", "contact_diameter_m"),
+    ("string", "sections"): SECTION_OPTIONAL,
     ("telemetry", "points"): ("md_m", "above_bit_m"),
     ("telemetry",): ("burst_interval_s",),
 }
@@ -1462,9 +1496,10 @@ def apply_overrides(mapping: Mapping[str, Any], overrides: Mapping[str, Any]) ->
     ``string.sections[2].length_m``. Every container on the path must exist; the last key
     must exist already, unless it is an optional schema key (``description``,
     ``gravity_m_s2``, ``well.survey.station_spacing_m``, a section's ``element_length_m`` /
-    ``contact_diameter_m``, a telemetry point's ``md_m`` / ``above_bit_m``). Setting a
-    telemetry point's ``md_m`` removes its ``above_bit_m`` and vice versa. Values are not
-    validated here: pass the result to :func:`case_from_mapping`.
+    ``contact_diameter_m`` / ``tool_joint_diameter_m`` / ``joint_length_m``, a telemetry
+    point's ``md_m`` / ``above_bit_m``). Setting a telemetry point's ``md_m`` removes its
+    ``above_bit_m`` and vice versa. Values are not validated here: pass the result to
+    :func:`case_from_mapping`.
 
     Args:
         mapping: raw case mapping (not modified).

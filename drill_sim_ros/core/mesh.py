@@ -4,11 +4,15 @@ The string hangs from the rig floor (MD 0 at the top node) and its nodes are pla
 hole axis at reference measured depths. Element lengths follow the paper (§5): the section's
 own ``element_length_m`` where given, otherwise the vertical length above the kick-off and the
 deviated length below it; each stretch is split into equal elements no longer than the target.
+A section with tool joints (``tool_joint_diameter_m``, ``joint_length_m``) has a node at every
+tool joint, each joint split into the whole number of equal elements nearest its target length
+(docs/model.md §2): its joints touch the wall at their nodes with their own diameter.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,12 +33,18 @@ class Mesh:
         element_section: index into ``sections`` for each element.
         sections: properties of each case section, top to bottom.
         section_names: names of the case sections.
+        node_contact_radius_m: radius of the surface that touches the wall at each node (m):
+            the larger of its elements' sections' contact radii, a tool joint's where the node
+            is one.
+        node_tool_joint: whether each node is a tool joint.
     """
 
     node_md_m: NDArray[np.float64]
     element_section: NDArray[np.int64]
     sections: tuple[SectionProperties, ...]
     section_names: tuple[str, ...]
+    node_contact_radius_m: NDArray[np.float64]
+    node_tool_joint: NDArray[np.bool_]
 
     @property
     def n_nodes(self) -> int:
@@ -54,6 +64,28 @@ class Mesh:
 def _split(start: float, end: float, target: float) -> list[float]:
     count = max(1, math.ceil((end - start) / target - 1e-9))
     return [start + (end - start) * k / count for k in range(1, count + 1)]
+
+
+def _split_joints(
+    start: float, end: float, joint: float, target: Callable[[float], float]
+) -> tuple[list[float], list[float]]:
+    """Nodes below ``start`` and the tool joints of a jointed stretch: a joint every ``joint``
+    metres from ``start`` (the last one may be short), each split into the whole number of
+    equal elements nearest ``target(md of its middle)``."""
+    nodes: list[float] = []
+    joints = [start]
+    top = start
+    while top < end - 1e-9:
+        bottom = min(top + joint, end)
+        if end - bottom < 1e-6 * joint:
+            bottom = end  # a whole number of joints: no sliver at the end
+        count = max(1, round((bottom - top) / target(0.5 * (top + bottom))))
+        nodes += [top + (bottom - top) * k / count for k in range(1, count + 1)]
+        if bottom - top > joint - 1e-6 * joint:
+            joints.append(bottom)  # a full joint ends in a tool joint (a short one in the
+            # next section's crossover)
+        top = bottom
+    return nodes, joints
 
 
 def build_mesh(case: Case) -> Mesh:
@@ -78,6 +110,7 @@ def build_mesh(case: Case) -> Mesh:
     names = []
     md = [0.0]
     element_section: list[int] = []
+    joints: list[tuple[float, float]] = []  # (MD, tool-joint radius)
     top = 0.0
     for index, sec in enumerate(case.string.sections):
         props = section_properties(
@@ -94,7 +127,19 @@ def build_mesh(case: Case) -> Mesh:
         sections.append(props)
         names.append(sec.name)
         bottom = top + sec.length_m
-        if sec.element_length_m is not None:
+        element_length = sec.element_length_m
+
+        def target(at_md: float, own: float | None = element_length) -> float:
+            if own is not None:
+                return own
+            if at_md < md_deviate:
+                return mesh_cfg.vertical_element_length_m
+            return mesh_cfg.deviated_element_length_m
+
+        if sec.tool_joint_diameter_m is not None and sec.joint_length_m is not None:
+            new, at = _split_joints(top, bottom, sec.joint_length_m, target)
+            joints += [(md_j, 0.5 * sec.tool_joint_diameter_m) for md_j in at]
+        elif sec.element_length_m is not None:
             new = _split(top, bottom, sec.element_length_m)
         elif top < md_deviate < bottom:
             new = _split(top, md_deviate, mesh_cfg.vertical_element_length_m)
@@ -106,9 +151,23 @@ def build_mesh(case: Case) -> Mesh:
         md.extend(new)
         element_section.extend([index] * len(new))
         top = bottom
+    node_md = np.asarray(md, dtype=np.float64)
+    elements = np.asarray(element_section, dtype=np.int64)
+    radius = np.zeros(node_md.size)
+    for e, k in enumerate(elements):
+        r = sections[int(k)].contact_radius_m
+        radius[e] = max(radius[e], r)
+        radius[e + 1] = max(radius[e + 1], r)
+    tool_joint = np.zeros(node_md.size, dtype=np.bool_)
+    for md_j, r in joints:
+        node = int(np.argmin(np.abs(node_md - md_j)))
+        tool_joint[node] = True
+        radius[node] = max(radius[node], r)
     return Mesh(
-        node_md_m=np.asarray(md, dtype=np.float64),
-        element_section=np.asarray(element_section, dtype=np.int64),
+        node_md_m=node_md,
+        element_section=elements,
         sections=tuple(sections),
         section_names=tuple(names),
+        node_contact_radius_m=radius,
+        node_tool_joint=tool_joint,
     )

@@ -251,7 +251,7 @@ def build_model(case: Case, mesh: Mesh | None = None) -> FEModel:
     lengths = np.zeros(n_el)
     gravity = np.zeros(n)
     damping = np.zeros(n)
-    contact_radius = np.zeros(n_nodes)
+    contact_radius = mesh.node_contact_radius_m.copy()
     imbalance = np.zeros(n_nodes)
     lateral_mass = np.zeros(n_nodes)
     fluid = case.fluid
@@ -319,7 +319,6 @@ def build_model(case: Case, mesh: Mesh | None = None) -> FEModel:
             damping[base + THZ] += rot
             imbalance[node] += sec.steel_mass_per_length_kg_m * half * ecc
             lateral_mass[node] += m_lat
-            contact_radius[node] = max(contact_radius[node], sec.contact_radius_m)
 
     stiff[kd, V] += TOP_LATERAL_PENALTY_N_M
     stiff[kd, W] += TOP_LATERAL_PENALTY_N_M

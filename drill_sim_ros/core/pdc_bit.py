@@ -86,13 +86,16 @@ torque to what the string applies, and with the wall contacts above it sticking 
 the torque swings fast. A stiff, overdamped spring keeps that motion under the 2×10⁻³ rad/s of
 a bit that holds (lowest bit speed at 30 rpm / 40 kN: −5×10⁻³ rad/s at κ = 0.5, ζ = 0.5;
 −2.2×10⁻³ at κ = 8, ζ = 1; −1.3 to −2.4×10⁻³ at κ = 8, ζ = 2; −5.8×10⁻⁴ at κ = 8, ζ = 3; at
-κ = 32 the stuck bit rings at the step's Nyquist frequency). The bit's law has one limit (static =
+κ = 32 the stuck bit rings at the step's Nyquist frequency). With the tool joints (their wall
+stick–slip shakes the torque more): −2.3×10⁻³ at κ = 8, ζ = 3; −1.2×10⁻³ at ζ = 5; −6.7×10⁻⁴
+at ζ = 8; −1.0×10⁻³ at κ = 16, ζ = 3.) The bit's law has one limit (static =
 sliding torque), so it is continuous, and its tangent is exact in the rank-2 update: κ is not
 bounded by the kept iteration matrix. (The belt and pendulum benchmarks of tests/test_stick.py,
 whose laws have static above kinetic, hold the law at κ = 0.5.)"""
-BIT_STICK_DAMPING_RATIO = 3.0
+BIT_STICK_DAMPING_RATIO = 8.0
 """ζ of the stick spring: damps its own unloading only (zero effect while the bit slides);
-overdamped, its slow time constant is a fraction of a millisecond at the default step."""
+overdamped, its slow time constant 2ζ / √(κ c1) is 0.7 ms at the default step — three orders
+below the stick phases it holds."""
 BODY_STIFFNESS_N_M = 2.0e8
 """Bit body against rock once the cutters are buried (same order as the wall contact)."""
 _TRACK_TOLERANCE = 0.25

@@ -39,11 +39,16 @@ string:
       length_m: 1650.0
       outer_diameter_m: 0.101
       inner_diameter_m: 0.082
-      # no element_length_m: mesh.vertical / deviated lengths apply (10 m / 4 m, paper §5)
+      tool_joint_diameter_m: 0.1334   # 4 in. 15.70 lb/ft pipe, NC40 tool joint 5-1/4 in. OD (API RP 7G)
+      joint_length_m: 9.144           # range 2 joint, 30 ft (API Spec 5DP: 27-30 ft); a node at each
+      # no element_length_m: each joint in the whole number of elements nearest the mesh's
+      # vertical / deviated lengths (10 m / 4 m, paper 5): 9.144 m and 4.572 m (docs/model.md 2)
     - name: hwdp
       length_m: 320.0
       outer_diameter_m: 0.101
       inner_diameter_m: 0.065
+      tool_joint_diameter_m: 0.1334   # 4 in. HWDP: NC40, 5-1/4 in. tool joints, 30 ft joints
+      joint_length_m: 9.144           # (centre wear pad 4-1/2 in. not modelled: docs/model.md 2)
       element_length_m: 10.0          # one element per joint (paper 5); its mid-element wall
                                       # contact halves the unsupported span (docs/model.md 2)
     - name: drill_collar
