@@ -446,18 +446,40 @@ class SolverConfig:
 
 
 @dataclass(frozen=True, slots=True)
+class KickConfig:
+    """A lateral blow to the string: an impulse on one node within one solver step.
+
+    Attributes:
+        time_s: simulated time of the blow (s): it acts in the step that starts there.
+        md_m: distance of the struck point from the top of the string (m); the nearest node
+            takes it.
+        impulse_n_s: the impulse J (N·s): the struck string's lateral momentum changes by J.
+        direction_deg: its direction in the node's borehole frame, from the high side y
+            towards z (°): 0 = up (high side), 90 = z, 180 = down.
+    """
+
+    time_s: float
+    md_m: float
+    impulse_n_s: float
+    direction_deg: float = 0.0
+
+
+@dataclass(frozen=True, slots=True)
 class OperationConfig:
-    """Initial operator setpoints.
+    """Initial operator setpoints, and the scenario's lateral blows.
 
     Attributes:
         rpm: rotary speed setpoint (rpm).
         wob_n: surface weight-on-bit setpoint (N).
         statistics_start_s: simulated time from which statistics are accumulated (s).
+        kicks: lateral blows to the string (``operation.kicks``; none by default), in time
+            order.
     """
 
     rpm: float
     wob_n: float
     statistics_start_s: float
+    kicks: tuple[KickConfig, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -1259,13 +1281,37 @@ def _solver(value: object, source: str) -> SolverConfig:
 
 
 def _operation(
-    value: object, source: str, top_drive: TopDriveConfig, hoist: HoistConfig
+    value: object,
+    source: str,
+    top_drive: TopDriveConfig,
+    hoist: HoistConfig,
+    string_length_m: float,
 ) -> OperationConfig:
-    fields = _Fields(value, source, "operation", ("rpm", "wob_n", "statistics_start_s"))
+    fields = _Fields(value, source, "operation", ("rpm", "wob_n", "statistics_start_s"), ("kicks",))
+    kicks: list[KickConfig] = []
+    if fields.has("kicks"):
+        raw = fields.raw("kicks")
+        if isinstance(raw, (str, bytes)) or not isinstance(raw, Sequence):
+            raise fields.error("kicks", f"must be a list, got {_describe(raw)}")
+        for i, entry in enumerate(raw):
+            kick = _Fields(
+                entry, source, f"operation.kicks[{i}]", ("time_s", "md_m", "impulse_n_s"),
+                ("direction_deg",),
+            )  # fmt: skip
+            direction = kick.number("direction_deg") if kick.has("direction_deg") else 0.0
+            kicks.append(
+                KickConfig(
+                    time_s=kick.number("time_s", ge=0.0),
+                    md_m=kick.number("md_m", ge=0.0, le=string_length_m),
+                    impulse_n_s=kick.number("impulse_n_s", gt=0.0),
+                    direction_deg=direction,
+                )
+            )
     return OperationConfig(
         rpm=fields.number("rpm", ge=0.0, le=top_drive.max_rpm),
         wob_n=fields.number("wob_n", ge=0.0, le=hoist.max_wob_n),
         statistics_start_s=fields.number("statistics_start_s", ge=0.0),
+        kicks=tuple(sorted(kicks, key=lambda k: k.time_s)),
     )
 
 
@@ -1403,7 +1449,7 @@ def case_from_mapping(
     damping = _damping(fields.raw("damping"), source)
     bit = _bit(fields.raw("bit"), source, well.hole_diameter_m)
     solver = _solver(fields.raw("solver"), source)
-    operation = _operation(fields.raw("operation"), source, top_drive, hoist)
+    operation = _operation(fields.raw("operation"), source, top_drive, hoist, total_length)
     telemetry_points, burst_interval_s = _telemetry(
         fields.raw("telemetry"), source, total_length, solver.dt_s
     )
@@ -1473,6 +1519,8 @@ _ADDABLE: dict[tuple[str, ...], tuple[str, ...]] = {
     ("string", "sections"): SECTION_OPTIONAL,
     ("telemetry", "points"): ("md_m", "above_bit_m"),
     ("telemetry",): ("burst_interval_s",),
+    ("operation",): ("kicks",),
+    ("operation", "kicks"): ("direction_deg",),
 }
 # Setting one of these removes the other: a telemetry point has exactly one position.
 _EXCLUSIVE = {"md_m": "above_bit_m", "above_bit_m": "md_m"}

@@ -46,6 +46,7 @@ from .hoist import (
 )
 from .integrator import MechanicalState, NewmarkSolver, StepReport, newton_failure
 from .kernel_cache import refresh_kernel_cache
+from .kicks import KickLoad, kick_loads
 from .model import DOF_PER_NODE, HALF_BANDWIDTH, FEModel, build_model
 from .off_bottom_bit import OffBottomBit
 from .pdc_bit import PdcBit
@@ -128,6 +129,11 @@ class Simulation:
         self.top_drive = TopDrive(case.top_drive)
         self.hoist = Hoist(case.hoist)
         self.bit = make_bit(case.bit, self.dt_s)
+        self._kicks = kick_loads(
+            case.operation.kicks, tuple(float(x) for x in model.node_md_m), DOF_PER_NODE,
+            self.dt_ns,
+        )  # fmt: skip
+        self._next_kick = 0
         self.blade_count = int(self.bit.blade_count)
         kd = HALF_BANDWIDTH
         n = model.n_dofs
@@ -235,7 +241,8 @@ class Simulation:
         return TelemetryPointInfo(name, float(self.model.node_md_m[node]), node, f"borehole_{name}")
 
     def reset(self) -> None:
-        """Return to the static initial state (setpoints are kept)."""
+        """Return to the static initial state (setpoints are kept; the kicks are armed again)."""
+        self._next_kick = 0
         static = self.static
         n = self.n_dofs
         k = self._arrays
@@ -436,6 +443,39 @@ class Simulation:
             SolverDivergedError: at the first step that cannot be solved; the steps before
                 it are kept.
         """
+        while n_steps > 0:
+            kick = self._pending_kick()
+            if kick is None or kick.step >= self.step_count + n_steps:
+                self._advance_plain(n_steps)
+                return
+            before = kick.step - self.step_count
+            if before > 0:
+                self._advance_plain(before)
+                n_steps -= before
+            self._advance_kicked(kick)
+            n_steps -= 1
+
+    def _pending_kick(self) -> KickLoad | None:
+        """The next kick not yet applied (those whose step has passed are dropped)."""
+        kicks = self._kicks
+        while self._next_kick < len(kicks) and kicks[self._next_kick].step < self.step_count:
+            self._next_kick += 1
+        return kicks[self._next_kick] if self._next_kick < len(kicks) else None
+
+    def _advance_kicked(self, kick: KickLoad) -> None:
+        """One step with the kick's force on its node (:mod:`.kicks`), then the load as it was."""
+        load = self._arrays.string.steady_load_n
+        i = kick.dof_y
+        kept = (float(load[i]), float(load[i + 1]))
+        load[i] += kick.force_y_n
+        load[i + 1] += kick.force_z_n
+        try:
+            self._advance_plain(1)
+        finally:  # restored exactly, also when the step fails
+            load[i], load[i + 1] = kept
+            self._next_kick += 1
+
+    def _advance_plain(self, n_steps: int) -> None:
         if self._compiled:
             self._run_compiled(n_steps)
             return
