@@ -178,14 +178,19 @@ class Claim:
         paper: the statement (with the paper's magnitude where it gives one).
         rule: how our verdict is decided.
         judge: computes our numbers and the verdict from the studies.
-        why: the physical reason we differ (shown when the verdict is not *yes*).
+        why: the physical reason we differ (shown when the verdict is not *yes*): a text, or
+            a function of the studies for a reason that quotes their numbers.
     """
 
     section: str
     paper: str
     rule: str
     judge: Callable[[StudyData], Verdict]
-    why: str = ""
+    why: str | Callable[[StudyData], str] = ""
+
+    def reason(self, data: StudyData) -> str:
+        """The reason, its facts taken from ``data`` where it has any."""
+        return self.why(data) if callable(self.why) else self.why
 
 
 def _vertical(d: StudyData) -> Verdict:
@@ -262,16 +267,22 @@ def _peak_below(study: str, level: float, limit_g: float) -> Callable[[StudyData
     return judge
 
 
-def _peak_reaches(study: str, level: float, paper_g: float) -> Callable[[StudyData], Verdict]:
+def _peak_reaches(
+    study: str, level: float, paper_g: float, at: str | None = None
+) -> Callable[[StudyData], Verdict]:
+    """The peak lateral acceleration reaches the paper's ``paper_g`` at point ``at`` (or at
+    any of the three points)."""
+
     def judge(d: StudyData) -> Verdict:
         peaks = [d.at(study, level, f"peak_lat_g@{n}") for n in PAPER_NODES]
         shocks = d.at(study, level, f"shocks_5g@{NEAR_BIT}")
-        top = max(peaks)
+        top = max(peaks) if at is None else d.at(study, level, f"peak_lat_g@{at}")
         verdict = YES if _within(top, paper_g) else (PARTLY if top >= 5.0 else NO)
         extra = "" if not math.isfinite(shocks) else f"; shocks > 5 g at {NEAR_BIT}: {shocks:.0f}"
         return Verdict(
             f"peak lateral {_series(peaks, '.2g')} g at {', '.join(PAPER_NODES)} "
-            f"(largest {top / paper_g:.2g} of the paper's {paper_g:g} g){extra}",
+            f"({'at ' + at if at else 'largest'} {top / paper_g:.2g} of the paper's {paper_g:g} "
+            f"g){extra}",
             verdict,
         )
 
@@ -547,88 +558,193 @@ def _rock(d: StudyData) -> Verdict:
     )
 
 
-_NO_IMPACT = (
-    "In our runs the drill pipe in the build (md1530) rolls and slides on the low wall and "
-    "never rises above the hole axis, and the stiffer HWDP and collars at md1840 and md2140 "
-    "do not touch the wall at all: the straight stress-free string spans between its "
-    "contacts and hangs below the axis (the rows' 'highest reach'). Leaving the low side needs "
-    "a friction-driven whirl or impacts: the pipe's weight per metre is about 20 times the "
-    "mass imbalance's e ω² force even at 120 rpm (3 mm × (4π s⁻¹)² ≈ 0.05 g against 1 g), and "
-    "wall impacts that start a full-hole orbit do not build up. The impact energy is taken out "
-    "by the Hunt–Crossley law (restitution 0.5, cited in docs/model.md), stiffness-"
-    "proportional damping β = 1×10⁻⁴ s, mud drag and added mass; the paper lists no damping "
-    "at all and gives no time-step study, so which of its choices makes its orbits fill the "
-    "hole we cannot tell."
-)
-_G_LEVEL = (
-    "Tens of g need hard wall impacts: with k_c = 2×10⁸ N/m, 30 g on a 10 m drill-pipe element "
-    "is ≈ 0.3 mm of penetration. Our build pipe stays in sliding contact on the low side and "
-    "the HWDP and collars do not touch (see the whirl rows), so the lateral accelerations are "
-    "those of the wall's friction stick–slip and of the rolling pipe — below 2 g — and the "
-    "largest are the ≈ 240 Hz ringing of the drill-pipe span in the build after its wall "
-    "stick–slip (its spectrum: `drill-sim report` of a bag)."
-)
-_COLLARS = (
-    f"{NEAR_BIT} lies in the 121 mm collars, about twice the HWDP's mass per metre and far "
-    "stiffer, and in our runs it does not touch the wall, so the same excitation moves it "
-    "less; the paper's explanation (the smaller gap gives more collisions) needs collisions, "
-    "which our runs do not have there."
-)
-_BUILD_STICK = (
-    "The drill pipe in the build (md1530) has the largest RMS of the string in every run: its "
-    "wall friction sticks and slips circumferentially and each slip rings the span at "
-    "≈ 240 Hz (the y channel). The ringing is strongest at 30–60 rpm and weakens as the pipe "
-    "slides steadily at 90–120 rpm, so the build point's RMS y falls with RPM; with WOB it "
-    "peaks at 40 kN and drops at 60 kN, where the string's stick-slip moves to the bit."
-)
+def _contact_row(d: StudyData, study: str) -> str:
+    """Contact fraction per point across a study, for the reasons."""
+    return "; ".join(
+        f"{n} {_series(d.values(study, f'contact_fraction@{n}'), '.2f')}" for n in PAPER_NODES
+    )
+
+
+def _both(*reasons: Callable[[StudyData], str]) -> Callable[[StudyData], str]:
+    return lambda d: " ".join(r(d) for r in reasons)
+
+
+def _no_impact(d: StudyData) -> str:
+    tops = [d.high_side(s, x, n) for s in ("rpm", "wob") for x in d.levels(s) for n in PAPER_NODES]
+    rise = max(tops)
+    above = (
+        "no point rises above the hole axis"
+        if rise < 0.0
+        else f"the highest reach is {rise:.2f} of the clearance above the axis"
+    )
+    return (
+        "In our runs the string rests on the low side on its tool joints (docs/model.md §2): "
+        f"the share of the window in wall contact at {_levels(d, 'rpm', 'rpm')} is "
+        f"{_contact_row(d, 'rpm')} (md1530 is a drill-pipe body node between two joints, "
+        "md1840 an HWDP joint, md2140 the collars), and in every run of both studies "
+        f"{above}. Leaving the low side needs a friction-driven whirl or impacts that build "
+        "an orbit: the pipe's weight per metre is about 20 times the mass imbalance's e ω² "
+        "force even at 120 rpm (3 mm × (4π s⁻¹)² ≈ 0.05 g against 1 g), and the joints' "
+        "strikes at 120 rpm (the lateral-acceleration rows) are taken out by the "
+        "Hunt–Crossley law (restitution 0.5, cited in docs/model.md), stiffness-proportional "
+        "damping β = 1×10⁻⁴ s, mud drag and added mass before they build one. The paper lists "
+        "no damping at all and gives no time-step study, so which of its choices makes its "
+        "orbits fill the hole we cannot tell. A blow can start a backward whirl that fills it "
+        "(docs/examples/backward_whirl.yaml: with wall friction 0.5 it does, with 0.3 not)."
+    )
+
+
+def _g_level(d: StudyData) -> str:
+    top = d.levels("rpm")[-1]
+    peaks = {n: d.at("rpm", top, f"peak_lat_g@{n}") for n in PAPER_NODES}
+    shocks = {n: d.at("rpm", top, f"shocks_5g@{n}") for n in PAPER_NODES}
+    loud = max(peaks, key=lambda n: peaks[n])
+    return (
+        f"At {top:g} rpm the largest peaks are at {loud} ({peaks[loud]:.2g} g, "
+        f"{shocks[loud]:.0f} shocks above 5 g in the window), next to drill-pipe and HWDP "
+        "tool joints that strike the wall, not near the bit: the collars at md2140 do not "
+        f"touch the wall (contact {_series(d.values('rpm', f'contact_fraction@{NEAR_BIT}'), '.2f')}"
+        f" across the RPM study) and stay at {peaks[NEAR_BIT]:.2g} g. Tens of g need hard "
+        "impacts: with k_c = 2×10⁸ N/m, 30 g on a 10 m drill-pipe element is ≈ 0.3 mm of "
+        "penetration. At 60 rpm the joints rest on the wall rather than strike it."
+    )
+
+
+def _collars(d: StudyData) -> str:
+    cf = d.values("wob", f"contact_fraction@{NEAR_BIT}")
+    return (
+        f"{NEAR_BIT} lies in the 121 mm collars, about twice the HWDP's mass per metre and far "
+        "stiffer, and in these runs it does not touch the wall (contact "
+        f"{_series(cf, '.2f')} across the WOB study), so the same excitation moves it less; "
+        "the paper's explanation (the smaller gap gives more collisions) needs collisions, "
+        "which our runs have at the joints above, not there."
+    )
+
+
+def _falls(d: StudyData, study: str) -> str:
+    """The series of a study that do not rise at every step, with their values."""
+    out = []
+    for n in PAPER_NODES:
+        for ax in "yz":
+            xs = d.values(study, f"rms_lat_{ax}_g@{n}")
+            if not _rises(xs):
+                out.append(f"{n} {ax} {_series(xs, '.2g')} g")
+    return "; ".join(out) or "none"
+
+
+def _build_stick(study: str) -> Callable[[StudyData], str]:
+    def why(d: StudyData) -> str:
+        unit = "rpm" if study == "rpm" else "kN"
+        return (
+            f"The series that do not rise at every step (at {_levels(d, study, unit)}): "
+            f"{_falls(d, study)}. The lateral motion at these points is set by the tool "
+            "joints' contact — resting, sticking and slipping on the low wall at low speed, "
+            "striking it at 120 rpm — and by the bit's torsional stick-slip, which the "
+            "paper's monotonic rise does not know about; which of them makes each step fall "
+            "is not isolated here."
+        )
+
+    return why
+
+
+def _stick_30(d: StudyData) -> str:
+    ssi = d.at("rpm", 30.0, "ssi")
+    stuck = d.at("rpm", 30.0, "stuck_fraction")
+    near = []
+    for n in ("md1840", NEAR_BIT):
+        slow, fast = (d.at("rpm", x, f"rms_lat_g@{n}") for x in (30.0, 60.0))
+        near.append(f"{n} {slow:.2g} against {fast:.2g} g")
+    return (
+        f"At 30 rpm the torsional stick-slip (SSI {ssi:.2f}, the bit stuck {stuck:.2f} of the "
+        "window) changes the regime: the bit sticks and slips fast, and the slips shake the "
+        f"BHA laterally, so near the bit the RMS at 30 rpm lies above that at 60 rpm "
+        f"({'; '.join(near)})."
+    )
+
+
 _STICK_DELAY = (
     "Our torsional stick-slip comes from the PDC law's state-dependent delay (regenerative "
     "axial–torsional coupling, cutting torque not itself falling with speed), with a stiff PI "
     "top drive (Kp = Ki = 2×10⁴) and 0.05 N·m·s/m per m torsional damping; the paper gives "
     "neither its drive model nor its torsional damping, which set where the bit sticks. At "
-    "60 rpm the bit's speed swings widely (see the SSI) but does not reach 0: an oscillation "
-    "short of a stick phase."
+    "60 rpm the bit's speed swings widely (the SSI) without reaching 0: an oscillation short "
+    "of a stick phase."
 )
-_BOUNCE = (
-    "At 60 rpm and 40–60 kN the depth of cut stays above 0: the bit's axial oscillation is too "
-    "small to lift it off the rock against that WOB. It leaves the rock at 90–120 rpm, where "
-    "the axial–torsional oscillation grows large, and at 10 kN, where the low WOB cannot hold "
-    "it on — bounce falls with WOB in our runs, the reverse of the paper's."
-)
-_LOW_WOB_BOUNCE = (
-    "At 10 kN the bit leaves the rock often (the low WOB cannot hold it on against the axial "
-    "oscillation), so lower WOB removes the torsional stick-slip but not the bounce."
-)
-_AMP_RPM = (
-    "The amplitudes peak at 90 rpm, where the bit's coupled axial–torsional oscillation (and "
-    "its bounce count) is largest, and fall at 120 rpm, where they match the paper's magnitudes "
-    "within a factor of two. Why the oscillation is strongest at 90 rpm is not isolated (a "
-    "lock-in of the delay loop with an axial mode of the string is the candidate; not shown)."
-)
-_AMP_WOB = (
-    "At 10 kN the bit bounces, so its axial velocity swings wider than the paper's 0.01 m/s; "
-    "between 40 and 60 kN the depth of cut's range stops growing. Our amplitudes are half the "
-    "range of the window's 200 Hz samples; the paper does not say how it measured its own."
-)
-_STICK_30 = (
-    "At 30 rpm the torsional stick-slip changes the regime: the bit sticks in long phases and "
-    "slips fast, and the slips shake the BHA laterally, so near the bit (md1840, md2140) the "
-    "RMS at 30 rpm lies above that at 60 rpm; the paper states only the monotonic trend."
-)
-_BUILD_RATE = (
-    "Our sweep changes the rate of the whole build (the kick-off stays at 1200 m), so each "
-    "telemetry point sits at another inclination; the wall force in the build rises with "
-    "curvature from 3 to 4°/30 m as expected (tension × curvature + weight), but the vibration "
-    "is set by the wall stick–slip, not by the force. A local dogleg at a fixed point would "
-    "isolate the paper's 'local curvature' effect better."
-)
-_ROCK = (
-    "In the RGD-type bit law the bit's axial response is set by the depth of cut per "
-    "revolution, which harder rock reduces at a given WOB: the softer rock cuts deeper and "
-    "feeds more of the delay's regenerative oscillation back into the axial motion, so the "
-    "axial vibration falls with rock strength here; the bit-speed fluctuation barely changes. "
-    "ROP falls with rock strength, as it should."
-)
+
+
+def _why_bounce(d: StudyData) -> str:
+    rows = [
+        f"{_series(d.values(st, 'bounce_count'), '.0f')} at {_levels(d, st, unit)}"
+        for st, unit in (("rpm", "rpm"), ("wob", "kN"))
+    ]
+    return (
+        f"Bounces (off-bottom transitions): {rows[0]}; {rows[1]}. The bit leaves the rock "
+        "where the WOB is low (the autodriller's 10 kN cannot hold it on against the axial "
+        "oscillation) and at 120 rpm, where the axial–torsional oscillation is largest; at "
+        "60 rpm and 40–60 kN the depth of cut stays above 0 — bounce falls with WOB in our "
+        "runs, the reverse of the paper's."
+    )
+
+
+def _low_wob_bounce(d: StudyData) -> str:
+    lo = d.levels("wob")[0]
+    return (
+        f"At {lo:g} kN the bit leaves the rock {d.at('wob', lo, 'bounce_count'):.0f} times "
+        "in the window (the low WOB cannot hold it on against the axial oscillation), so "
+        "lower WOB removes the torsional stick-slip but not the bounce."
+    )
+
+
+def _amp_rpm(d: StudyData) -> str:
+    top = d.levels("rpm")[-1]
+    return (
+        "The amplitudes do not rise at every step (the row); at "
+        f"{top:g} rpm they are {d.at('rpm', top, 'axial_vel_amp_m_s'):.2g} m/s and "
+        f"{d.at('rpm', top, 'doc_amp_mm'):.2g} mm, against the paper's 0.08 m/s and 12 mm. "
+        "The bit's axial oscillation is the delay loop's, coupled to the torsional one, and "
+        "its size at each speed follows the stick-slip regime (the SSI column of "
+        "studies/results.md), not the speed alone; why it is smallest where it is has not "
+        "been isolated."
+    )
+
+
+def _amp_wob(d: StudyData) -> str:
+    lo, hi = d.levels("wob")[0], d.levels("wob")[-1]
+    return (
+        f"At {lo:g} kN the bit bounces ({d.at('wob', lo, 'bounce_count'):.0f} times), so its "
+        f"axial velocity swings wider ({d.at('wob', lo, 'axial_vel_amp_m_s'):.2g} m/s) than "
+        f"the paper's 0.01 m/s; from 40 to {hi:g} kN the amplitudes stop growing (the next "
+        "row). Our amplitudes are half the range of the window's 200 Hz samples; the paper "
+        "does not say how it measured its own."
+    )
+
+
+def _build_rate(d: StudyData) -> str:
+    cf = [d.at("build", x, "contact_fraction@md1530") for x in d.levels("build")]
+    return (
+        "Our sweep changes the rate of the whole build (the kick-off stays at 1200 m), so each "
+        "telemetry point sits at another inclination; md1530 is a drill-pipe body node "
+        f"between two tool joints (contact {_series(cf, '.2f')} at "
+        f"{_levels(d, 'build', '°/30 m')}): its joints, not it, carry the curvature's side "
+        "force, and its vibration is the joints' contact, which the build rate moves along "
+        "the well. A local dogleg at a fixed point would isolate the paper's 'local "
+        "curvature' effect better."
+    )
+
+
+def _why_rock(d: StudyData) -> str:
+    axial = d.values("rock", "axial_vel_std_m_s")
+    tors = d.values("rock", "bit_rpm_cv")
+    return (
+        "In the RGD-type bit law the bit's axial response is set by the depth of cut per "
+        "revolution, which harder rock reduces at a given WOB: the softer rock cuts deeper and "
+        "feeds more of the delay's regenerative oscillation into the axial motion, so the "
+        f"axial vibration falls with rock strength ({_series(axial, '.2g')} m/s) while the "
+        f"torsional rises ({_series(tors, '.2g')}): the torsional, not the axial, is the more "
+        "sensitive. ROP falls with rock strength, as it should."
+    )
+
+
 _GROWTH = (
     "Above 40 kN the string's stick-slip moves to the bit (the largest SSI of the WOB study) "
     "and the axial oscillation grows faster, not slower."
@@ -647,7 +763,7 @@ CLAIMS: tuple[Claim, ...] = (
         "30 rpm, 40 kN: the build / horizontal nodes settle on the low side after a brief whirl",
         "yes when the contact arc is ≤ 90° and the pipe stays below the axis at all three points",
         _low_side("rpm", (30.0,), "rpm"),
-        _NO_IMPACT,
+        _no_impact,
     ),
     Claim(
         "§5.1.1 Whirl (Figs 6, 7)",
@@ -655,7 +771,7 @@ CLAIMS: tuple[Claim, ...] = (
         "yes when md2140 reaches 0.95 of the clearance above the axis at 60 rpm; partly when "
         "its contact arc at least grows from 30 rpm",
         _upper_edge("rpm", 60.0, "rpm"),
-        _NO_IMPACT,
+        _no_impact,
     ),
     Claim(
         "§5.1.1 Whirl (Figs 6, 7)",
@@ -664,14 +780,14 @@ CLAIMS: tuple[Claim, ...] = (
         "yes when the contact arc at md2140 reaches 300° at 120 rpm and grows with RPM at every "
         "point; partly when it grows but does not fill the hole",
         _fills_hole("rpm", "rpm"),
-        _NO_IMPACT,
+        _no_impact,
     ),
     Claim(
         "§5.1.1 Whirl (Figs 6, 7)",
         "10 / 20 kN at 60 rpm: small, stable orbits on the low side",
         "yes when the contact arc is ≤ 90° and the pipe stays below the axis at all three points",
         _low_side("wob", (10.0, 20.0), "kN"),
-        _NO_IMPACT,
+        _no_impact,
     ),
     Claim(
         "§5.1.1 Whirl (Figs 6, 7)",
@@ -680,7 +796,7 @@ CLAIMS: tuple[Claim, ...] = (
         "yes when md2140 reaches 0.95 of the clearance above the axis at 40 kN; partly when its "
         "contact arc at least grows from 10 kN",
         _upper_edge("wob", 40.0, "kN"),
-        _NO_IMPACT,
+        _no_impact,
     ),
     Claim(
         "§5.1.2 Lateral acceleration (Figs 8, 9)",
@@ -694,14 +810,14 @@ CLAIMS: tuple[Claim, ...] = (
         "yes when all six series (y, z at three points) rise at every step; partly when at "
         "least half rise end to end",
         _rms_rise("rpm", "rpm"),
-        _BUILD_STICK + " " + _STICK_30,
+        _both(_build_stick("rpm"), _stick_30),
     ),
     Claim(
         "§5.1.2 Lateral acceleration (Figs 8, 9)",
         "120 rpm: lateral acceleration y at node 280 reaches about 30 g",
-        "yes within a factor of two of 30 g; partly when at least 5 g",
-        _peak_reaches("rpm", 120.0, 30.0),
-        _G_LEVEL,
+        "yes when md2140's peak is within a factor of two of 30 g; partly when at least 5 g",
+        _peak_reaches("rpm", 120.0, 30.0, at=NEAR_BIT),
+        _g_level,
     ),
     Claim(
         "§5.1.2 Lateral acceleration (Figs 8, 9)",
@@ -709,28 +825,28 @@ CLAIMS: tuple[Claim, ...] = (
         "nodes 200 and 250",
         "yes when md2140 has the largest rise of the resultant RMS from 30 to 120 rpm",
         _faster_near_bit,
-        _COLLARS,
+        _collars,
     ),
     Claim(
         "§5.1.2 Lateral acceleration (Figs 8, 9)",
         "RMS lateral acceleration y and z rise with WOB at every node",
         "yes when all six series rise at every step; partly when at least half rise end to end",
         _rms_rise("wob", "kN"),
-        _BUILD_STICK,
+        _build_stick("wob"),
     ),
     Claim(
         "§5.1.2 Lateral acceleration (Figs 8, 9)",
         "At the same WOB the node closest to the bit vibrates most",
         "yes when md2140 has the largest RMS at every WOB; partly at some",
         _near_bit_most,
-        _COLLARS + " " + _BUILD_STICK,
+        _both(_collars, _build_stick("wob")),
     ),
     Claim(
         "§5.1.2 Lateral acceleration (Figs 8, 9)",
         "60 kN: lateral acceleration up to about 30 g",
         "yes within a factor of two of 30 g; partly when at least 5 g",
         _peak_reaches("wob", 60.0, 30.0),
-        _G_LEVEL,
+        _g_level,
     ),
     Claim(
         "§5.2.1 Bit vs RPM at 40 kN (Fig 10)",
@@ -760,7 +876,7 @@ CLAIMS: tuple[Claim, ...] = (
         "90 / 120 rpm: frequent 'sticking' of the bit (DOC 0 with negative axial velocity: bounce)",
         "yes when the bit leaves the rock at both speeds",
         _bounce("rpm", (90.0, 120.0), "rpm", rising=False),
-        _BOUNCE,
+        _why_bounce,
     ),
     Claim(
         "§5.2.1 Bit vs RPM at 40 kN (Fig 10)",
@@ -769,7 +885,7 @@ CLAIMS: tuple[Claim, ...] = (
         "yes when both amplitudes rise at every step and match at 120 rpm within a factor of "
         "two; partly when they rise end to end or match",
         _amplitudes("rpm", "rpm", {120.0: (0.08, 12.0)}),
-        _AMP_RPM,
+        _amp_rpm,
     ),
     Claim(
         "§5.2.1 Bit vs RPM at 40 kN (Fig 10)",
@@ -796,7 +912,7 @@ CLAIMS: tuple[Claim, ...] = (
         "Bit bounce ('skipping') from 40 kN, more frequent with WOB",
         "yes when the bit leaves the rock at 40 and 60 kN, more often at 60",
         _bounce("wob", (40.0, 60.0), "kN", rising=True),
-        _BOUNCE,
+        _why_bounce,
     ),
     Claim(
         "§5.2.2 Bit vs WOB at 60 rpm (Fig 11)",
@@ -805,7 +921,7 @@ CLAIMS: tuple[Claim, ...] = (
         "yes when both rise at every step and match at 10 and 60 kN within a factor of two; "
         "partly when they rise end to end or match",
         _amplitudes("wob", "kN", {10.0: (0.01, 6.0), 60.0: (0.07, 16.0)}),
-        _AMP_WOB,
+        _amp_wob,
     ),
     Claim(
         "§5.2.2 Bit vs WOB at 60 rpm (Fig 11)",
@@ -827,28 +943,28 @@ CLAIMS: tuple[Claim, ...] = (
         "yes when the contact arc and the RMS rise from the lowest to the highest value of both "
         "studies at all three points; partly when half of them do",
         _whirl_intensifies,
-        _NO_IMPACT + " " + _BUILD_STICK,
+        _both(_no_impact, _build_stick("rpm")),
     ),
     Claim(
         "§6 Conclusions",
         "(1) More local curvature of the build intensifies whirl and vibration there",
         "yes when RMS and contact arc at md1530 rise with the build rate; partly when one does",
         _curvature,
-        _BUILD_RATE,
+        _build_rate,
     ),
     Claim(
         "§6 Conclusions",
         "(2) 60 kN: torsional stick-slip and axial bit bounce",
         f"yes when the bit sticks more than {STICK_FRACTION:g} of the window and bounces",
         _sixty_kn,
-        _STICK_DELAY + " " + _BOUNCE,
+        _both(lambda d: _STICK_DELAY, _why_bounce),
     ),
     Claim(
         "§6 Conclusions",
         "(2) Lower WOB removes the stick-slip and the bounce but can cause axial stick-slip",
         "yes when at 10 kN the bit does not stick or bounce and the string sticks axially",
         _low_wob,
-        _LOW_WOB_BOUNCE,
+        _low_wob_bounce,
     ),
     Claim(
         "§6 Conclusions",
@@ -871,7 +987,7 @@ CLAIMS: tuple[Claim, ...] = (
         "yes when the bit's axial-velocity std and speed std/mean both rise with the rock "
         "factor and the axial rises more; partly when one rises end to end",
         _rock,
-        _ROCK,
+        _why_rock,
     ),
 )
 """Every finding of the paper's §5 and conclusions (1)–(2), in the paper's order."""
@@ -944,7 +1060,7 @@ def comparison_markdown(
         "",
     ]
     for i, claim, verdict in reasons:
-        why = claim.why or "No physical reason singled out: see the numbers in the row."
+        why = claim.reason(data) or "No physical reason singled out: see the numbers in the row."
         lines.append(f"* **{i}. {claim.paper}** ({verdict.verdict}). {why}")
     if missing:
         lines += [
