@@ -594,20 +594,27 @@ def _no_impact(d: StudyData) -> str:
     )
 
 
-def _g_level(d: StudyData) -> str:
-    top = d.levels("rpm")[-1]
-    peaks = {n: d.at("rpm", top, f"peak_lat_g@{n}") for n in PAPER_NODES}
-    shocks = {n: d.at("rpm", top, f"shocks_5g@{n}") for n in PAPER_NODES}
-    loud = max(peaks, key=lambda n: peaks[n])
-    return (
-        f"At {top:g} rpm the largest peaks are at {loud} ({peaks[loud]:.2g} g, "
-        f"{shocks[loud]:.0f} shocks above 5 g in the window), next to drill-pipe and HWDP "
-        "tool joints that strike the wall, not near the bit: the collars at md2140 do not "
-        f"touch the wall (contact {_series(d.values('rpm', f'contact_fraction@{NEAR_BIT}'), '.2f')}"
-        f" across the RPM study) and stay at {peaks[NEAR_BIT]:.2g} g. Tens of g need hard "
-        "impacts: with k_c = 2×10⁸ N/m, 30 g on a 10 m drill-pipe element is ≈ 0.3 mm of "
-        "penetration. At 60 rpm the joints rest on the wall rather than strike it."
-    )
+def _g_level(study: str, level: float, unit: str) -> Callable[[StudyData], str]:
+    def why(d: StudyData) -> str:
+        peaks = {n: d.at(study, level, f"peak_lat_g@{n}") for n in PAPER_NODES}
+        shocks = {n: d.at(study, level, f"shocks_5g@{n}") for n in PAPER_NODES}
+        loud = max(peaks, key=lambda n: peaks[n])
+        rpm_top = d.levels("rpm")[-1]
+        strike = {n: d.at("rpm", rpm_top, f"peak_lat_g@{n}") for n in PAPER_NODES}
+        hardest = max(strike, key=lambda n: strike[n])
+        contact = _series(d.values(study, f"contact_fraction@{NEAR_BIT}"), ".2f")
+        return (
+            f"At {level:g} {unit} the largest peak is at {loud} ({peaks[loud]:.2g} g, "
+            f"{shocks[loud]:.0f} shocks above 5 g in the window); the collars at md2140 do "
+            f"not touch the wall (contact {contact} across the study) and stay at "
+            f"{peaks[NEAR_BIT]:.2g} g. Tens of g need hard impacts (with k_c = 2×10⁸ N/m, "
+            "30 g on a 10 m drill-pipe element is ≈ 0.3 mm of penetration): in our runs "
+            f"they come from the drill-pipe and HWDP tool joints striking the wall at "
+            f"{rpm_top:g} rpm ({hardest}: {strike[hardest]:.2g} g), not from near the bit; "
+            "at 60 rpm the joints rest on the wall rather than strike it."
+        )
+
+    return why
 
 
 def _collars(d: StudyData) -> str:
@@ -817,7 +824,7 @@ CLAIMS: tuple[Claim, ...] = (
         "120 rpm: lateral acceleration y at node 280 reaches about 30 g",
         "yes when md2140's peak is within a factor of two of 30 g; partly when at least 5 g",
         _peak_reaches("rpm", 120.0, 30.0, at=NEAR_BIT),
-        _g_level,
+        _g_level("rpm", 120.0, "rpm"),
     ),
     Claim(
         "§5.1.2 Lateral acceleration (Figs 8, 9)",
@@ -846,7 +853,7 @@ CLAIMS: tuple[Claim, ...] = (
         "60 kN: lateral acceleration up to about 30 g",
         "yes within a factor of two of 30 g; partly when at least 5 g",
         _peak_reaches("wob", 60.0, 30.0),
-        _g_level,
+        _g_level("wob", 60.0, "kN"),
     ),
     Claim(
         "§5.2.1 Bit vs RPM at 40 kN (Fig 10)",
