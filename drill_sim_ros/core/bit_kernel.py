@@ -25,6 +25,8 @@ from .bit_model import (
     BO_DT_DU,
     BO_DW_DPHI,
     BO_DW_DU,
+    BO_LATERAL_Y,
+    BO_LATERAL_Z,
     BO_SIZE,
     BO_TOB,
     BO_WOB,
@@ -139,6 +141,8 @@ def bit_evaluate(
     b = bit.dof
     out = bit.out
     md = bit.md_ref_m + q[b]
+    out[BO_LATERAL_Y] = 0.0  # only the PDC bit has cutters to sum
+    out[BO_LATERAL_Z] = 0.0
     if bit.kind == BIT_PDC:
         pdc_forces(
             bit.pdc, md, q[b + 3], bit.state[BV_MAX_ANGLE], v[b + 3], c4,

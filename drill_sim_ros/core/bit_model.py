@@ -26,6 +26,8 @@ __all__ = [
     "BO_DT_DU",
     "BO_DW_DPHI",
     "BO_DW_DU",
+    "BO_LATERAL_Y",
+    "BO_LATERAL_Z",
     "BO_ON_BOTTOM",
     "BO_PER_BLADE_DEPTH",
     "BO_SIZE",
@@ -79,6 +81,8 @@ class BitForces:
         depth_of_cut_m: depth of cut per revolution (m).
         depth_of_cut_per_blade_m: per-blade depth of cut (m).
         on_bottom: whether the bit touches the rock.
+        lateral_n: the lateral resultant of the cutter forces on the bit, in the bit node's
+            (y, z) (N): zero when the engagement is even round the bit.
     """
 
     wob_n: float
@@ -86,6 +90,7 @@ class BitForces:
     depth_of_cut_m: float
     depth_of_cut_per_blade_m: tuple[float, ...]
     on_bottom: bool
+    lateral_n: tuple[float, float] = (0.0, 0.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,7 +148,11 @@ models, the deepest cutter's for the PDC bit."""
 BO_PER_BLADE_DEPTH = 8
 """Slot: the depth of cut every blade (cone) reports (m), for the models that report one value
 for all (the PDC bit reports its per-cutter depths instead)."""
-BO_SIZE = 9
+BO_LATERAL_Y = 9
+"""Slot: the lateral resultant of the cutter forces on the bit, along the bit node's y (N)."""
+BO_LATERAL_Z = 10
+"""Slot: the same along z (N); both 0 for the models without cutters."""
+BO_SIZE = 11
 
 # Discriminator of the compiled bit evaluation.
 BIT_OFF_BOTTOM = 0

@@ -216,6 +216,9 @@ class ContactConfig:
             a tenth of its clearance off the hole's axis when its nodes are on it (a chord
             in a curve, an element's own gravity sag), ``all`` on every element with a
             clearance, ``none`` at the nodes only.
+        bit_gauge_clearance_m: how far the bit is under gauge, radially (m): its gauge pads
+            touch the wall with this law once the bit node is that far off the hole's axis.
+            0 (default) is a full-gauge bit, centred by its node's contact (docs/model.md §4).
     """
 
     stiffness_n_m: float
@@ -224,6 +227,7 @@ class ContactConfig:
     mu_kinetic: float
     stribeck_velocity_m_s: float
     between_nodes: str = "auto"
+    bit_gauge_clearance_m: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -1036,9 +1040,14 @@ def _contact(value: object, source: str) -> ContactConfig:
             "mu_kinetic",
             "stribeck_velocity_m_s",
         ),
-        ("between_nodes",),
+        ("between_nodes", "bit_gauge_clearance_m"),
     )
     mu_static = fields.number("mu_static", ge=0.0)
+    gauge = (
+        fields.number("bit_gauge_clearance_m", ge=0.0, lt=0.05)
+        if fields.has("bit_gauge_clearance_m")
+        else 0.0
+    )
     return ContactConfig(
         stiffness_n_m=fields.number("stiffness_n_m", gt=0.0),
         restitution=fields.number("restitution", gt=0.0, le=1.0),
@@ -1046,6 +1055,7 @@ def _contact(value: object, source: str) -> ContactConfig:
         mu_kinetic=fields.number("mu_kinetic", ge=0.0, le=mu_static),
         stribeck_velocity_m_s=fields.number("stribeck_velocity_m_s", gt=0.0),
         between_nodes=fields.choice("between_nodes", BETWEEN_NODES_MODES, default="auto"),
+        bit_gauge_clearance_m=gauge,
     )
 
 
@@ -1520,6 +1530,7 @@ _ADDABLE: dict[tuple[str, ...], tuple[str, ...]] = {
     ("telemetry", "points"): ("md_m", "above_bit_m"),
     ("telemetry",): ("burst_interval_s",),
     ("operation",): ("kicks",),
+    ("contact",): ("between_nodes", "bit_gauge_clearance_m"),
     ("operation", "kicks"): ("direction_deg",),
 }
 # Setting one of these removes the other: a telemetry point has exactly one position.

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .bit_kernel import BitArrays, bit_evaluate
-from .bit_model import BIT_OFF_BOTTOM
+from .bit_model import BIT_OFF_BOTTOM, BO_LATERAL_Y, BO_LATERAL_Z
 from .contact import ContactArrays, contact_forces, contact_matrix_tangent
 from .integrator import (
     HARD_STEP_EXTRA_ITERATIONS,
@@ -108,6 +108,8 @@ def iteration_forces(
     if bit.kind != BIT_OFF_BOTTOM:
         wob, tob = bit_evaluate(bit, q, v, c4)
         out[bit.dof] -= wob
+        out[bit.dof + 1] += bit.out[BO_LATERAL_Y]  # the cutters' lateral resultant
+        out[bit.dof + 2] += bit.out[BO_LATERAL_Z]
         out[bit.dof + 3] -= tob
     out[_PHI0] += pi_saturation(top_drive, v[_PHI0])
     return count

@@ -48,6 +48,8 @@ from .bit_model import (
     BO_DT_DU,
     BO_DW_DPHI,
     BO_DW_DU,
+    BO_LATERAL_Y,
+    BO_LATERAL_Z,
     BO_ON_BOTTOM,
     BO_PER_BLADE_DEPTH,
     BO_SIZE,
@@ -152,6 +154,8 @@ class PdcArrays(NamedTuple):
         cutter_half_diameter_m: half the cutter diameter (n_c,) (m).
         cutter_cos_rake: cosine of the back rake (n_c,).
         cutter_height_m: cutter profile height (n_c,) (m).
+        cutter_direction: (cos θ_i, sin θ_i) of each cutter's blade angle θ_i on the bit,
+            from the bit node's y axis towards z at zero twist (n_c, 2).
         predecessor_angle_rad: Φ_ij (n_c, N_r) (rad).
         predecessor_height_m: the predecessors' profile heights (n_c, N_r) (m).
         specific_energy_pa: intrinsic specific energy ε (Pa).
@@ -181,6 +185,7 @@ class PdcArrays(NamedTuple):
     cutter_half_diameter_m: FloatArray
     cutter_cos_rake: FloatArray
     cutter_height_m: FloatArray
+    cutter_direction: FloatArray
     predecessor_angle_rad: FloatArray
     predecessor_height_m: FloatArray
     specific_energy_pa: float
@@ -202,7 +207,8 @@ def no_pdc_arrays() -> PdcArrays:
     one = np.zeros(1)
     return PdcArrays(
         one.copy(), one.copy(), one.copy(), np.zeros(2, dtype=np.int64), 1.0, 1.0, one.copy(),
-        one.copy(), one.copy(), one.copy(), np.zeros((1, 1)), np.zeros((1, 1)), 0.0, 0.0, 0.0,
+        one.copy(), one.copy(), one.copy(), np.zeros((1, 2)), np.zeros((1, 1)), np.zeros((1, 1)),
+        0.0, 0.0, 0.0,
         0.0, 1.0, 0.0, 0.0, np.zeros(3), 0.0, 0.0, one.copy(), one.copy(),
     )  # fmt: skip
 
@@ -239,6 +245,7 @@ def pdc_forces(
     half_diameter = pdc.cutter_half_diameter_m
     cos_rake = pdc.cutter_cos_rake
     height = pdc.cutter_height_m
+    blade_dir = pdc.cutter_direction
     pred_angle = pdc.predecessor_angle_rad
     pred_height = pdc.predecessor_height_m
     epsilon = pdc.specific_energy_pa
@@ -260,6 +267,8 @@ def pdc_forces(
     dt_dphi_cut = 0.0
     d_max = 0.0
     d_max_slope = 0.0
+    lateral_cos = 0.0  # Σ ε A_i cos θ_i over the blade angles θ_i (rotated by φ at the end)
+    lateral_sin = 0.0
     # Cutters on a full-redundancy layout share their predecessor angles: look each distinct
     # angle up once (a small cache scanned linearly) instead of once per cutter.
     cache_n = 0
@@ -325,6 +334,8 @@ def pdc_forces(
             darea = 2.0 * math.sqrt(2.0 * r * h - h * h)
         w_cut += zeta * epsilon * area
         t_cut += epsilon * area * radius[i]
+        lateral_cos += epsilon * area * blade_dir[i, 0]
+        lateral_sin += epsilon * area * blade_dir[i, 1]
         dw_du += zeta * epsilon * darea
         dt_du += epsilon * darea * radius[i]
         if advancing:
@@ -372,6 +383,20 @@ def pdc_forces(
         k_stick = 0.0
         stuck = omega == 0.0
     out[BO_TOB] = tob
+    # The lateral resultant of the cutters' tangential forces: on cutter i, at α_i in the
+    # bit's (y, z), the rock pushes against its motion r φ̇ (−sin α_i, cos α_i), with the
+    # share of the torque the bit carries (tob / T_s: ±1 sliding, less held by the stick).
+    # Zero when the engagement is even round the bit; left out of the tangent (the bit's
+    # rank-2 update is in (u, φ); a bit centred by its full gauge barely moves under it).
+    share = tob / t_static if t_static > 0.0 else 0.0
+    if lateral_cos != 0.0 or lateral_sin != 0.0:
+        # α_i = θ_i + φ: Σ A sin α_i = cos φ Σ A sin θ_i + sin φ Σ A cos θ_i, and so on
+        cp, sp = math.cos(phi_now), math.sin(phi_now)
+        out[BO_LATERAL_Y] = share * (cp * lateral_sin + sp * lateral_cos)
+        out[BO_LATERAL_Z] = -share * (cp * lateral_cos - sp * lateral_sin)
+    else:
+        out[BO_LATERAL_Y] = 0.0
+        out[BO_LATERAL_Z] = 0.0
     if stuck:
         # Held by the stick spring: the torque depends on the twist only.
         out[BO_DT_DU] = 0.0
@@ -450,6 +475,9 @@ class PdcBit:
         self.half_diameter = np.array([0.5 * c.diameter_m for c in cutters])
         self.cos_rake = np.array([math.cos(c.back_rake_rad) for c in cutters])
         self.height = np.array([c.profile_height_m for c in cutters])
+        self.cutter_direction = np.array(
+            [(math.cos(c.blade_angle_rad), math.sin(c.blade_angle_rad)) for c in cutters]
+        )
         self.pred_angle, self.pred_height = predecessor_angles(config)
         blade_angles = sorted({round(c.blade_angle_rad, 9) for c in cutters})
         self.blade_count = len(blade_angles)
@@ -495,7 +523,8 @@ class PdcBit:
         cfg = self.config
         return PdcArrays(
             h.angle, h.surface, h.step, h.cursor, float(h.resolution_rad), float(h.lead_rad),
-            self.radius, self.half_diameter, self.cos_rake, self.height, self.pred_angle,
+            self.radius, self.half_diameter, self.cos_rake, self.height, self.cutter_direction,
+            self.pred_angle,
             self.pred_height, float(cfg.intrinsic_specific_energy_pa), float(cfg.zeta),
             float(self.wear_flat_force_n), float(self.wear_flat_arm_m),
             float(cfg.contact_depth_m), float(self.stick_stiffness_n_m_rad),
@@ -545,6 +574,7 @@ class PdcBit:
         return BitForces(
             float(out[BO_WOB]), float(out[BO_TOB]), float(per_blade.sum()),
             tuple(per_blade.tolist()), bool(out[BO_ON_BOTTOM] > 0.0),
+            (float(out[BO_LATERAL_Y]), float(out[BO_LATERAL_Z])),
         )  # fmt: skip
 
     def _compute(self, state: BitState, kin: BitKinematics) -> FloatArray:

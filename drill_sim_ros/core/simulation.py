@@ -400,6 +400,8 @@ class Simulation:
             self._bit_forces = forces
             b = self._bit_dof
             out[b] -= forces.wob_n
+            out[b + 1] += forces.lateral_n[0]  # the cutters' lateral resultant
+            out[b + 2] += forces.lateral_n[1]
             out[b + 3] -= forces.tob_n_m
         out[_PHI0] += pi_saturation(k.rig.top_drive, float(v[_PHI0]))
 
