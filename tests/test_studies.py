@@ -114,7 +114,7 @@ def test_a_point_at_another_dt_is_a_time_step_check_not_a_study_member() -> None
     assert "| 9.1 | 20.0 | noise |" in rows["SSI"]
     # 60.0 -> 60.6 m/h: 0.99 %
     assert "| 1.0 | – | < 5 % |" in rows["ROP m/h"]
-    assert "1 metrics < 5 %, 1 within the window's noise, 1 ≥ 5 % (and 0 peaks" in md
+    assert "1 metrics < 5 %, 1 within the window's noise, 1 ≥ 5 % (and 0 extremes" in md
 
 
 def test_decimation_keeps_the_extremes() -> None:

@@ -524,9 +524,9 @@ def dt_check_lines(
         "measure it): a change below it cannot be told from the run's sampling noise. "
         f"Verdict: **< {CHECK_TOLERANCE_PCT:g} %** converged; **noise** the change is "
         f"≥ {CHECK_TOLERANCE_PCT:g} % but below the halves' difference; **≥ "
-        f"{CHECK_TOLERANCE_PCT:g} %** not converged; **info** a peak (a single sample's "
-        "extreme in a chaotic run, which need not converge; shown, not judged — as in "
-        "`drill-sim convergence`).",
+        f"{CHECK_TOLERANCE_PCT:g} %** not converged; **info** an extreme (a peak, a maximum: "
+        "a single sample's extreme in a chaotic run, which need not converge; shown, not "
+        "judged — as in `drill-sim convergence`).",
         "",
     ]
     for coarse, fine in checks:
@@ -549,7 +549,7 @@ def dt_check_lines(
                 got = [h.get(halves_key, math.nan) for h in halves]
                 got = [g for g in got if math.isfinite(g)]
                 noise = max(got) if got else math.nan
-            if key.startswith("peak_"):
+            if key.startswith("peak_") or key.endswith(("_max", "_max_mm")):
                 verdict = "info"  # one sample's extreme in a chaotic run: shown, not judged
                 verdicts["info"] += 1
             elif change < CHECK_TOLERANCE_PCT:
@@ -570,7 +570,7 @@ def dt_check_lines(
             "",
             f"{verdicts['ok']} metrics < {CHECK_TOLERANCE_PCT:g} %, {verdicts['noise']} within "
             f"the window's noise, {verdicts['fail']} ≥ {CHECK_TOLERANCE_PCT:g} % (and "
-            f"{verdicts['info']} peaks shown, not judged); "
+            f"{verdicts['info']} extremes shown, not judged); "
             f"stationary: {_stationary_cell(coarse)} / {_stationary_cell(fine)}.",
             "",
             f"| metric | dt {dts[0]:g} µs | dt {dts[1]:g} µs | change % | halves % | verdict |",
