@@ -43,11 +43,13 @@ DEFAULT_CLOCK_HZ = 100.0
 """``/clock`` rate with ``--clock`` (Hz of wall time)."""
 CLOCK_TOPIC = "/clock"
 _MAX_SLEEP_S = 0.05  # stay responsive to signals while waiting
-DISCOVERY_SETTLE_S = 1.5
+DISCOVERY_SETTLE_S = 3.0
 """Before the first message, play waits until no publisher's count of matched subscribers has
 changed for this long (``--discovery``): subscribers that were already running (a recorder,
-a controller) match the new publishers within ≈ 0.1–1 s on a loopback graph, and a message
-published before they match is lost to them (the player lost the first 0.7–0.9 s so)."""
+a controller) match the new publishers within ≈ 0.1–1 s on an idle loopback graph, and a
+message published before they match is lost to them (the player lost the first 0.7–0.9 s
+so). With both cores busy the matches of one recorder's 30 topics came more than 1.5 s
+apart (the first 1.8 s of one topic lost at 1.5 s): 3 s."""
 DISCOVERY_MAX_S = 10.0
 """The discovery wait's cap (s): subscribers that keep appearing do not hold playback back."""
 
