@@ -139,19 +139,23 @@ def _not_reproduced(reason: str) -> Any:
 # and both entries went (their strict xfails passed).
 _RPM_FALLS: dict[str, str] = {}
 _WOB_FALLS: dict[str, str] = {}
+
+
 # Near the bit the RPM study is tested from 60 rpm up: at 30 rpm the torsional stick-slip
 # (SSI 1.9, the bit stuck a quarter of the time) shakes the BHA in its slip phases, which the
 # paper's rise does not know about — tested on its own below, where the sign is clear
 # (md2140: 0.034 g at 30 rpm against 0.024 g at 60 rpm, 2.3 standard errors apart); at md1840
 # the 30 → 60 rpm step is within the window's noise (0.041 against 0.035 g, ±0.015).
+def _trend_points(falls: dict[str, str]) -> list[Any]:
+    """The trend points, each not reproduced one marked with its strict xfail."""
+    return [pytest.param(p, marks=_not_reproduced(falls[p])) if p in falls else p
+            for p in TREND_POINTS]  # fmt: skip
+
+
 _RPM_STUDY = {"md1530": RPM_RUNS, "md1840": RPM_RUNS[1:], "md2140": RPM_RUNS[1:]}
 
 
-@pytest.mark.parametrize(
-    "point",
-    [pytest.param(p, marks=_not_reproduced(_RPM_FALLS[p])) if p in _RPM_FALLS else p
-     for p in TREND_POINTS],
-)  # fmt: skip
+@pytest.mark.parametrize("point", _trend_points(_RPM_FALLS))
 def test_rms_lateral_acceleration_rises_with_rpm(
     runs: dict[str, dict[str, Any]], point: str
 ) -> None:
@@ -175,11 +179,7 @@ def test_near_bit_rms_lateral_acceleration_rises_from_30_to_60_rpm(
     assert hi > lo, f"md2140: 30 rpm {lo:.4g} g, 60 rpm {hi:.4g} g"
 
 
-@pytest.mark.parametrize(
-    "point",
-    [pytest.param(p, marks=_not_reproduced(_WOB_FALLS[p])) if p in _WOB_FALLS else p
-     for p in TREND_POINTS],
-)  # fmt: skip
+@pytest.mark.parametrize("point", _trend_points(_WOB_FALLS))
 def test_rms_lateral_acceleration_rises_with_wob(
     runs: dict[str, dict[str, Any]], point: str
 ) -> None:

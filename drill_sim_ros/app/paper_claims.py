@@ -97,11 +97,8 @@ class StudyData:
 
     def arc_deg(self, study: str, level: float, point: str) -> float:
         """Wall contact arc (whirl coverage × 360°) at a point."""
-        summary = self.point(study, level).result.get("summary") or {}
-        for q in (summary.get("statistics") or {}).get("points") or []:
-            if q.get("name") == point:
-                return 360.0 * float(q.get("whirl_coverage", math.nan))
-        return math.nan
+        coverage = self.point(study, level).point_statistics(point).get("whirl_coverage")
+        return math.nan if coverage is None else 360.0 * float(coverage)
 
     def high_side(self, study: str, level: float, point: str) -> float:
         """Largest offset towards the high side over the clearance (1 = touching the top)."""
@@ -110,13 +107,12 @@ class StudyData:
 
     def whirl(self, study: str, level: float, point: str) -> str:
         """The point's whirl indicator (``forward 1.0 Hz`` / ``none``) from the summary."""
-        summary = self.point(study, level).result.get("summary") or {}
-        for q in (summary.get("statistics") or {}).get("points") or []:
-            if q.get("name") == point:
-                w = q.get("whirl") or {}
-                d = str(w.get("direction", "none"))
-                return d if d == "none" else f"{d} {float(w.get('frequency_hz', 0.0)):.2g} Hz"
-        return "–"
+        stats = self.point(study, level).point_statistics(point)
+        if not stats:
+            return "–"
+        w = stats.get("whirl") or {}
+        d = str(w.get("direction", "none"))
+        return d if d == "none" else f"{d} {float(w.get('frequency_hz', 0.0)):.2g} Hz"
 
 
 # ------------------------------------------------------------------------------ helpers

@@ -153,6 +153,14 @@ class StudyPoint:
             return math.nan
         return float(v)
 
+    def point_statistics(self, name: str) -> dict[str, Any]:
+        """The summary's statistics of telemetry point ``name`` (empty when absent)."""
+        summary = self.result.get("summary") or {}
+        for q in (summary.get("statistics") or {}).get("points") or []:
+            if q.get("name") == name:
+                return dict(q)
+        return {}
+
     def label(self, study: str) -> str:
         v = self.factors[study]
         return f"{v:g} {_UNITS[study]}" if study != "rock" else f"rock ×{v:g}"
@@ -447,11 +455,7 @@ def _stationary_cell(p: StudyPoint) -> str:
 
 
 def _whirl_coverage(p: StudyPoint, name: str) -> float:
-    summary = p.result.get("summary") or {}
-    for q in (summary.get("statistics") or {}).get("points") or []:
-        if q.get("name") == name:
-            return _num(q.get("whirl_coverage"))
-    return math.nan
+    return _num(p.point_statistics(name).get("whirl_coverage"))
 
 
 def table_rows(points: Sequence[StudyPoint]) -> tuple[list[str], list[dict[str, Any]]]:
