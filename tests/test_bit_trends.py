@@ -17,12 +17,21 @@ Findings tested (paper):
 
 Where our model does not reproduce a finding the assertion is an ``xfail(strict=True)``
 whose reason carries the numbers measured when it was written.
+
+The runs are chaotic (wall impacts, stick–slip), so a last-bit difference grows to O(1)
+within seconds, and the compiled kernels' last bits depend on the CPU they were compiled for
+(vector width, fused multiply-adds; bags/README.md): a 30 s window's statistic may then land
+in another regime on another machine (md1840 at 20 kN: 0.15 g on one CPU, within the
+noise of 40 kN's on another). The runs therefore compile the kernels for numba's ``generic``
+x86-64 target (:data:`CODEGEN_ENV`), the same code on every machine, so that a verdict —
+a pass or a strict xfail — does not depend on where the suite runs.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
+import multiprocessing
 import os
 import statistics
 from concurrent.futures import ProcessPoolExecutor
@@ -54,6 +63,12 @@ WOB_RUNS = ["wob10", "wob20", "rpm60", "wob60"]  # 40 kN at 60 rpm is the RPM st
 POINTS = ("md1000", "md1530", "md1840", "md2140")
 TREND_POINTS = ("md1530", "md1840", "md2140")
 """The telemetry points nearest the paper's nodes 200, 250 and 280 (docs/model.md §2)."""
+
+
+CODEGEN_ENV = {"NUMBA_CPU_NAME": "generic"}
+"""The workers' numba target: baseline x86-64 code (no CPU-specific features), the same
+instructions, and so the same rounding, on every machine (about 1.3× slower, compiled once
+into numba's cache beside the native kernels)."""
 
 
 def _run(rpm: float, wob_n: float) -> dict[str, Any]:
@@ -93,11 +108,21 @@ def _run(rpm: float, wob_n: float) -> dict[str, Any]:
 
 @pytest.fixture(scope="module")
 def runs() -> dict[str, dict[str, Any]]:
-    """The seven runs, in parallel on the local cores."""
+    """The seven runs, in parallel on the local cores, compiled for :data:`CODEGEN_ENV`."""
     workers = max(1, min(len(RUNS), os.cpu_count() or 1))
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {name: pool.submit(_run, *args) for name, args in RUNS.items()}
-        results = {name: f.result() for name, f in futures.items()}
+    saved = {key: os.environ.get(key) for key in CODEGEN_ENV}
+    os.environ.update(CODEGEN_ENV)  # read by the spawned workers' numba at its import
+    try:
+        spawn = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=spawn) as pool:
+            futures = {name: pool.submit(_run, *args) for name, args in RUNS.items()}
+            results = {name: f.result() for name, f in futures.items()}
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
     for name, r in results.items():  # shown with -s / on failure: the numbers to report
         print(name, r)
     return results
@@ -138,7 +163,14 @@ def _not_reproduced(reason: str) -> Any:
 # 60 kN, its body sticking and slipping on the wall; on its joints it rises in both studies,
 # and both entries went (their strict xfails passed).
 _RPM_FALLS: dict[str, str] = {}
-_WOB_FALLS: dict[str, str] = {}
+_WOB_FALLS: dict[str, str] = {
+    "md1840": (
+        "the HWDP joint's lateral motion falls with WOB from 20 kN: 0.076 / 0.140 / 0.072 / "
+        "0.062 g (±0.02–0.03) at 10 / 20 / 40 / 60 kN in these 10–40 s windows; the studies' "
+        "longer windows give its y-axis RMS 0.11 / 0.10 / 0.05 / 0.025 g "
+        "(docs/paper_comparison.md, finding 11)"
+    ),
+}
 
 
 # Near the bit the RPM study is tested from 60 rpm up: at 30 rpm the torsional stick-slip

@@ -6,22 +6,38 @@ simulate`` call, in process) and compared with the stored one: every telemetry m
 must be byte-identical, and so the statistics the bag report derives from them — checked too,
 indicator by indicator. When the physics changes on purpose, the bags are regenerated with the
 README's commands and committed with the change (bags/README.md says how).
+
+Byte identity holds on the code-generation target that made the bags (``bags/codegen.txt``:
+CPU, instruction-set features, numba / llvmlite, libc — :func:`codegen_target`). On another
+target the fastmath kernels round differently in the last bits, and the run's contact and
+stick events amplify that to O(1) within about two seconds (measured between two CPUs: 1e-15
+at the start, 1e-9 of the signal at 1 s, 3 % at 2 s). There the test checks what still
+holds: the same topics, message counts and stamps over the whole bag, and every number of
+every message within 1e-6 of its field's scale over the first :data:`PREFIX_S` seconds.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import shlex
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pytest
 
 from drill_sim_ros import cli
 from drill_sim_ros.analysis.bag_report import write_report
-from drill_sim_ros.bag.reader import open_raw
+from drill_sim_ros.bag.reader import open_raw, read_bag
+from drill_sim_ros.core.kernel_cache import codegen_target
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 COMMAND = re.compile(r"`drill-sim (simulate [^`]*--bag bags/(ref_[a-z0-9_]+) [^`]*)`")
+PREFIX_S = 1.0
+"""Seconds from the start within which another code-generation target must agree to 1e-6."""
+RELATIVE_TOLERANCE = 1e-6
+SAME_TARGET = (BAGS / "codegen.txt").read_text(encoding="utf-8").strip() == codegen_target()
 
 
 def _commands() -> dict[str, list[str]]:
@@ -43,6 +59,52 @@ def _messages(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
     return out
 
 
+def _numbers(value: Any, out: list[float]) -> None:
+    """Append every number of a deserialised message (fields in order) to ``out``."""
+    if isinstance(value, bool | int | float | np.number):
+        out.append(float(value))
+    elif isinstance(value, np.ndarray):
+        out.extend(float(x) for x in value.ravel())
+    elif isinstance(value, list | tuple):
+        for item in value:
+            _numbers(item, out)
+    elif dataclasses.is_dataclass(value):
+        for field in dataclasses.fields(value):
+            _numbers(getattr(value, field.name), out)
+
+
+def _bag_numbers(bag: Path) -> dict[str, list[tuple[int, list[float]]]]:
+    """Topic → (log time ns, the numbers of the message) of every message but /diagnostics."""
+    out: dict[str, list[tuple[int, list[float]]]] = {}
+    for topic, _type, t_ns, msg in read_bag(bag, lambda t: t != "/diagnostics"):
+        numbers: list[float] = []
+        _numbers(msg, numbers)
+        out.setdefault(topic, []).append((t_ns, numbers))
+    return out
+
+
+def test_numbers_walk_every_field() -> None:
+    @dataclasses.dataclass
+    class Inner:
+        x: float
+        v: Any
+
+    @dataclasses.dataclass
+    class Outer:
+        n: int
+        name: str
+        inner: list[Inner]
+
+    got: list[float] = []
+    _numbers(Outer(3, "skip", [Inner(1.5, np.array([2.0, 4.0])), Inner(-1.0, np.zeros(0))]), got)
+    assert got == [3.0, 1.5, 2.0, 4.0, -1.0]
+
+
+def test_the_bags_record_their_codegen_target() -> None:
+    line = (BAGS / "codegen.txt").read_text(encoding="utf-8").strip()
+    assert len(line.split()) == 9, line  # machine, cpu, features, numba v, llvmlite v, libc v
+
+
 def test_every_reference_bag_has_a_command() -> None:
     stored = sorted(p.name for p in BAGS.glob("ref_*") if p.is_dir())
     assert stored and sorted(_commands()) == stored
@@ -58,6 +120,9 @@ def test_reference_bag_reproduces_at_head(name: str, tmp_path: Path) -> None:
     stored_messages = _messages(BAGS / name)
     fresh_messages = _messages(fresh)
     assert sorted(fresh_messages) == sorted(stored_messages)
+    if not SAME_TARGET:
+        _check_prefix(fresh, BAGS / name, stored_messages, fresh_messages)
+        return
     for topic, stored in stored_messages.items():
         got = fresh_messages[topic]
         assert len(got) == len(stored), topic
@@ -69,3 +134,37 @@ def test_reference_bag_reproduces_at_head(name: str, tmp_path: Path) -> None:
     fresh_report.pop("bag", None)
     stored_report.pop("bag", None)
     assert fresh_report == stored_report
+
+
+def _check_prefix(
+    fresh: Path,
+    stored_bag: Path,
+    stored_messages: dict[str, list[tuple[int, bytes]]],
+    fresh_messages: dict[str, list[tuple[int, bytes]]],
+) -> None:
+    """Another code-generation target: same stamps everywhere, the same numbers at the start."""
+    for topic, stored in stored_messages.items():
+        got = fresh_messages[topic]
+        assert [t for t, _ in got] == [t for t, _ in stored], f"{topic}: stamps differ"
+    start_ns = min(t for msgs in stored_messages.values() for t, _ in msgs)
+    until_ns = start_ns + int(PREFIX_S * 1e9)
+    a = _bag_numbers(fresh)
+    b = _bag_numbers(stored_bag)
+    assert sorted(a) == sorted(b)
+    for topic, stored_rows in b.items():
+        rows = a[topic]
+        assert [len(r) for _, r in rows] == [len(r) for _, r in stored_rows], topic
+        if len({len(r) for _, r in stored_rows}) != 1 or not stored_rows[0][1]:
+            continue  # variable-length messages (the string shape): their lengths matched
+        # Each field against its largest magnitude over the whole bag (a field that starts
+        # at zero, a twist at the static start, is judged on the scale it reaches).
+        scale = np.max(np.abs(np.array([r for _, r in stored_rows])), axis=0)
+        x = np.array([r for t, r in rows if t < until_ns])
+        y = np.array([r for t, r in stored_rows if t < until_ns])
+        if y.size == 0:
+            continue  # nothing on this topic within the first second
+        excess = np.abs(x - y) - RELATIVE_TOLERANCE * scale
+        assert np.all(excess <= 0.0), (
+            f"{topic}: differs by more than {RELATIVE_TOLERANCE:g} of its scale within the first "
+            f"{PREFIX_S:g} s (field {int(np.argmax(np.max(excess, axis=0)))})"
+        )

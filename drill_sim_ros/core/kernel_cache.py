@@ -12,10 +12,11 @@ happens at import.
 from __future__ import annotations
 
 import hashlib
+import platform
 import time
 from pathlib import Path
 
-__all__ = ["refresh_kernel_cache", "warm_up_kernels"]
+__all__ = ["codegen_target", "refresh_kernel_cache", "warm_up_kernels"]
 
 _refreshed = False
 
@@ -54,6 +55,31 @@ def refresh_kernel_cache() -> None:
         return
 
 
+def codegen_target() -> str:
+    """What the compiled kernels' round-off depends on, besides the sources: one line.
+
+    numba compiles for the host CPU (its name and instruction-set features: vector width, FMA)
+    with LLVM, and the kernels use fastmath (reassociation, contraction), so two machines of
+    different CPUs, or two numba / llvmlite versions, may round differently — and a chaotic
+    run amplifies a last-bit difference to O(1) within seconds (docs/model.md §7). Runs on
+    the same target reproduce bit for bit (``tests/test_reference_reproduces.py`` uses this).
+
+    Returns:
+        ``"<machine> <cpu name> <features digest> numba <v> llvmlite <v> <libc> <v>"``.
+    """
+    import llvmlite
+    import llvmlite.binding as llvm
+    import numba
+
+    features = llvm.get_host_cpu_features().flatten()
+    digest = hashlib.sha1(features.encode()).hexdigest()[:12]
+    libc, libc_version = platform.libc_ver()
+    return (
+        f"{platform.machine()} {llvm.get_host_cpu_name()} {digest} numba {numba.__version__} "
+        f"llvmlite {llvmlite.__version__} {libc or 'libc'} {libc_version or '?'}"
+    )
+
+
 def warm_up_kernels() -> float:
     """Load numba's cached machine code for the step kernels, compiling it if there is none.
 
@@ -75,3 +101,7 @@ def warm_up_kernels() -> float:
     sim.set_setpoints(rpm=60.0, wob_n=40000.0)
     sim.advance(2)
     return time.perf_counter() - t0
+
+
+if __name__ == "__main__":  # ``python -m drill_sim_ros.core.kernel_cache``: the target line
+    print(codegen_target())
