@@ -7,7 +7,7 @@ Subcommands::
     drill-sim bench [--case FILE] [--duration S] [--rpm R] [--wob N | --wob-kn KN]
                     [--repeats K] [--scale-length F]
     drill-sim convergence [--case FILE] [--duration S] [--dt S] [--levels 2|3] [--settle S]
-                          [--rpm R] [--wob N | --wob-kn KN]
+                          [--members N] [--workers W] [--rpm R] [--wob N | --wob-kn KN]
     drill-sim case (--dump | --check FILE)
 
 Setpoint units are converted here and only here: ``--rpm`` is rev/min, ``--wob`` is N and
@@ -240,6 +240,21 @@ def build_parser() -> argparse.ArgumentParser:
         default=3,
         help="time steps to run: 2 = dt and dt/2, 3 = dt, dt/2 and dt/4 (default 3)",
     )
+    conv.add_argument(
+        "--members",
+        type=_positive_int,
+        default=1,
+        metavar="N",
+        help="runs per time step, each with gravity perturbed by 1e-10 x its index: metrics "
+        "are the ensemble's means, judged against its standard error (default 1)",
+    )
+    conv.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=1,
+        metavar="W",
+        help="processes running the runs in parallel (default 1)",
+    )
     _add_window_settle(conv)
     _add_setpoints(conv)
     conv.set_defaults(func=_cmd_convergence)
@@ -415,6 +430,8 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
         wob_n=_wob_n(args),
         settle_s=args.settle,
         progress=False,
+        members=args.members,
+        workers=args.workers,
     )
     print(format_convergence(report))
     return EXIT_OK

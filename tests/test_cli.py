@@ -96,6 +96,7 @@ class FakeCase:
     """The part of ``Case`` that headless / bench / convergence read."""
 
     name: str = "fake"
+    gravity_m_s2: float = 9.81
     solver: _Solver = _Solver(dt_s=2e-4, dt_ns=200_000)
     operation: _Operation = _Operation()
     telemetry_points: tuple[_Point, ...] = (_Point("md1000"), _Point("near_bit"))
@@ -735,6 +736,50 @@ def test_convergence_batch_means_errors_in_closed_form() -> None:
     assert errors["shocks_5g"] == pytest.approx(4.0 * math.sqrt(4.0 / 3.0 / 4.0))
     assert errors["shocks_10g"] == 0.0
     assert batch_metrics(batches[:1], ["p"]) == ({}, {})  # one part: no estimate
+
+
+def test_convergence_ensemble_runs_perturbed_members(fake_sim: type[FakeSimulation]) -> None:
+    """--members N: N runs per dt, member m with gravity × (1 + m·1e-10), means reported."""
+    from drill_sim_ros.app.convergence import (
+        ENSEMBLE_PERTURBATION,
+        format_convergence,
+        run_convergence,
+    )
+
+    report = run_convergence(_fake_case(), 0.2, dts=(2e-4, 1e-4), members=3)
+    cases = [sim.case for sim in fake_sim.instances]
+    assert [c.solver.dt_ns for c in cases] == [200_000] * 3 + [100_000] * 3
+    gravities = [float(c.gravity_m_s2) for c in cases[:3]]
+    assert gravities[0] == 9.81  # member 0 is the case itself
+    assert gravities[2] == pytest.approx(9.81 * (1.0 + 2.0 * ENSEMBLE_PERTURBATION), rel=1e-15)
+    assert gravities[1] != gravities[0] and gravities[2] != gravities[1]
+    assert report.members == 3 and len(report.member_values[0]) == 3
+    j = report.metrics.index("md1000.rms_lat_y_g")
+    column = [member[j] for member in report.member_values[0]]
+    assert report.values[0][j] == pytest.approx(sum(column) / 3.0)
+    text = format_convergence(report)
+    assert "ensemble: 3 runs per dt" in text
+    assert json.loads(text.strip().splitlines()[-1])["members"] == 3
+    with pytest.raises(CaseError, match="members"):
+        run_convergence(_fake_case(), 0.2, dts=(2e-4, 1e-4), members=0)
+
+
+def test_ensemble_error_is_the_larger_estimate_in_closed_form() -> None:
+    from drill_sim_ros.app.convergence import ensemble_metrics
+
+    # values 1, 2, 3: mean 2, sample variance 1 → between-member SE √(1/3) = 0.577; batch
+    # errors 0.1 each → within SE √(3 · 0.01) / 3 = 0.0577: the spread wins
+    mean, error = ensemble_metrics(
+        [{"a": 1.0, "b": 5.0}, {"a": 2.0, "b": 5.0}, {"a": 3.0, "b": 5.0}],
+        [{"a": 0.1, "b": 0.3}, {"a": 0.1, "b": 0.3}, {"a": 0.1, "b": 0.3}],
+    )
+    assert mean == {"a": 2.0, "b": 5.0}
+    assert error["a"] == pytest.approx(math.sqrt(1.0 / 3.0))
+    # identical members: the batch errors stand, √(3 · 0.09) / 3 = 0.1732
+    assert error["b"] == pytest.approx(math.sqrt(3.0 * 0.09) / 3.0)
+    # one run: its batch error, or none
+    assert ensemble_metrics([{"a": 1.0}], [{"a": 0.1}])[1] == {"a": 0.1}
+    assert math.isnan(ensemble_metrics([{"a": 1.0}], [{}])[1]["a"])
 
 
 def test_convergence_refuses_fractional_ns(fake_sim: type[FakeSimulation]) -> None:

@@ -56,16 +56,20 @@ if TYPE_CHECKING:
 __all__ = [
     "ABSOLUTE_FLOORS",
     "BATCHES",
+    "ENSEMBLE_PERTURBATION",
     "INFO_SUFFIXES",
     "NOISE_SIGMAS",
     "TOLERANCE_PCT",
     "ChangeVerdict",
     "ConvergenceReport",
+    "MemberRun",
     "batch_metrics",
     "case_with_dt",
     "checked_dt_ns",
+    "ensemble_metrics",
     "format_convergence",
     "judge_change",
+    "member_case",
     "metrics_from_statistics",
     "relative_change_pct",
     "run_convergence",
@@ -91,6 +95,12 @@ BATCHES = 20
 """Equal parts each run's statistics window is cut into for the batch-means standard errors
 (19 degrees of freedom; at a 400 s window, 20 s parts: several stick-slip periods and impact
 bursts each, so the parts are nearly independent)."""
+
+ENSEMBLE_PERTURBATION = 1e-10
+"""Relative change of gravity from one ensemble member to the next (``--members``): far below
+any physical effect (a site's g is known to ~1e-7), far above round-off, so that the members of
+a chaotic run separate within a few seconds and sample its run-to-run spread — which a window's
+batch means miss when the motion wanders between regimes slower than a batch."""
 
 NOISE_SIGMAS = 2.0
 """A change below this many standard errors of the difference is within sampling noise."""
@@ -230,6 +240,162 @@ def batch_metrics(
     return values, errors
 
 
+def member_case(case: Case, member: int) -> Case:
+    """The case of ensemble member ``member``: gravity × (1 + member·ENSEMBLE_PERTURBATION).
+
+    Args:
+        case: the case (member 0 runs it unchanged).
+        member: the member's index (≥ 0).
+
+    Returns:
+        The case itself for member 0, else the overridden case (validated as a whole).
+
+    Raises:
+        CaseError: if the case refuses the perturbed value.
+    """
+    if member == 0:
+        return case
+    gravity = float(case.gravity_m_s2) * (1.0 + member * ENSEMBLE_PERTURBATION)
+    return override_case(case, {"gravity_m_s2": gravity}, f"<convergence member {member}>")
+
+
+@dataclass(frozen=True, slots=True)
+class MemberRun:
+    """What one run of the study keeps (one time step, one ensemble member).
+
+    Attributes:
+        metrics: the compared indicators (:func:`metrics_from_statistics` with the mean 1 s
+            peaks); ``None`` when the run diverged.
+        errors: batch-means standard errors of the lateral metrics (:func:`batch_metrics`).
+        wall_s: wall-clock stepping time (s); ``nan`` when diverged.
+        diverged: the divergence message, ``None`` when the run completed.
+        unconverged: steps of the window accepted without convergence (-1 when diverged).
+        fraction: their share of the window's steps.
+        ratio: the window's largest final correction ratio.
+        halves: ``(metric, change %)`` between the halves of the run's window.
+    """
+
+    metrics: dict[str, float] | None
+    errors: dict[str, float]
+    wall_s: float
+    diverged: str | None
+    unconverged: int
+    fraction: float
+    ratio: float
+    halves: tuple[tuple[str, float], ...]
+
+
+def _run_member(
+    case: Case,
+    duration_s: float,
+    rpm: float | None,
+    wob_n: float | None,
+    settle_s: float,
+    progress: bool,
+) -> MemberRun:
+    """One headless run of the study (no bag); a divergence is recorded, not raised."""
+    try:
+        summary = run_headless(
+            case,
+            duration_s,
+            rpm=rpm,
+            wob_n=wob_n,
+            bag_path=None,
+            progress=progress,
+            settle_s=settle_s,
+            batches=BATCHES,
+        )
+    except SolverDivergedError as err:
+        return MemberRun(None, {}, math.nan, str(err), -1, math.nan, math.nan, ())
+    metrics = metrics_from_statistics(summary.statistics)
+    point_names = [p.name for p in summary.statistics.points]
+    batch_values, batch_errors = batch_metrics(summary.batches, point_names)
+    window = summary.stationarity
+    return MemberRun(
+        metrics=_with_batch_values(metrics, batch_values, point_names),
+        errors=batch_errors,
+        wall_s=summary.wall_time_s,
+        diverged=None,
+        unconverged=summary.statistics.nonconverged_steps,
+        fraction=summary.statistics.nonconverged_fraction,
+        ratio=summary.statistics.max_correction_ratio,
+        halves=() if window is None else tuple((m.name, m.change_pct) for m in window.metrics),
+    )
+
+
+def _ignore_sigint() -> None:
+    """Worker initializer: the parent handles Ctrl-C."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_members(
+    cases: Sequence[Case],
+    duration_s: float,
+    rpm: float | None,
+    wob_n: float | None,
+    settle_s: float,
+    progress: bool,
+    workers: int,
+) -> list[MemberRun]:
+    """Every run of the study, in order; on ``workers`` spawned processes when above 1."""
+    if workers == 1 or len(cases) == 1:
+        return [_run_member(c, duration_s, rpm, wob_n, settle_s, progress) for c in cases]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    # spawn: workers import fresh (no fork of a parent holding threads); the kernels load
+    # from the on-disk cache.
+    with ProcessPoolExecutor(
+        max_workers=min(workers, len(cases)),
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=_ignore_sigint,
+    ) as pool:
+        futures = [
+            pool.submit(_run_member, c, duration_s, rpm, wob_n, settle_s, False) for c in cases
+        ]
+        return [f.result() for f in futures]
+
+
+def ensemble_metrics(
+    members: Sequence[dict[str, float]], errors: Sequence[dict[str, float]]
+) -> tuple[dict[str, float], dict[str, float]]:
+    """Mean and standard error of each metric over an ensemble of runs at one time step.
+
+    The error is the larger of two estimates of the mean's standard error: from the runs'
+    own batch means, √(Σ σ_m²) / N, and from the spread between the runs, s / √N (N ≥ 2;
+    s the sample standard deviation). The second also sees a slow wandering of a chaotic
+    run between regimes, longer than a batch, which the first misses.
+
+    Args:
+        members: each run's metrics (same names).
+        errors: each run's batch-means standard errors (a subset of the names; may be empty).
+
+    Returns:
+        ``(mean, error)`` by metric name; an error is ``nan`` where neither estimate exists
+        (one run without a batch error).
+    """
+    n = len(members)
+    mean: dict[str, float] = {}
+    error: dict[str, float] = {}
+    if n == 0:
+        return mean, error
+    for name in members[0]:
+        xs = [m[name] for m in members]
+        mu = sum(xs) / n
+        mean[name] = mu
+        within = math.nan
+        if n == len(errors) and all(name in e for e in errors):
+            within = math.sqrt(sum(e[name] ** 2 for e in errors)) / n
+        between = math.nan
+        if n >= 2:
+            between = math.sqrt(sum((x - mu) ** 2 for x in xs) / (n - 1) / n)
+        finite = [v for v in (within, between) if math.isfinite(v)]
+        error[name] = max(finite) if finite else math.nan
+    return mean, error
+
+
 def _floor(metric: str) -> float:
     """Absolute noise floor of a metric name (see :data:`ABSOLUTE_FLOORS`)."""
     if metric.endswith(("rms_lat_y_g", "rms_lat_z_g")):
@@ -296,6 +462,9 @@ class ConvergenceReport:
         within_noise: ``within_noise[k][j]``: the change failed the tolerance but is below
             ``noise_pct`` (no discretisation effect can be told from the sampling noise).
         info: ``info[j]``: metric ``j`` is shown, not judged (:data:`INFO_SUFFIXES`).
+        members: runs per time step (the ensemble's size; 1: a single run).
+        member_values: ``member_values[i][m][j]`` = metric ``j`` of member ``m`` at
+            ``dts_s[i]`` (empty for a diverged time step); ``values`` holds their means.
     """
 
     case_name: str
@@ -317,6 +486,8 @@ class ConvergenceReport:
     noise_pct: tuple[tuple[float, ...], ...] = ()
     within_noise: tuple[tuple[bool, ...], ...] = ()
     info: tuple[bool, ...] = ()
+    members: int = 1
+    member_values: tuple[tuple[tuple[float, ...], ...], ...] = ()
 
     @property
     def refinement_passed(self) -> tuple[bool, ...]:
@@ -379,6 +550,11 @@ class ConvergenceReport:
                 m: [row[j] for row in self.within_noise] for j, m in enumerate(self.metrics)
             },
             "info": [m for m, i in zip(self.metrics, self.info, strict=True) if i],
+            "members": self.members,
+            "member_values": {
+                m: [[clean(member[j]) for member in run] for run in self.member_values]
+                for j, m in enumerate(self.metrics)
+            },
             "converged": self.converged,
             "converged_within_noise": self.converged_within_noise,
         }
@@ -392,6 +568,8 @@ def run_convergence(
     wob_n: float | None = None,
     settle_s: float | None = None,
     progress: bool = False,
+    members: int = 1,
+    workers: int = 1,
 ) -> ConvergenceReport:
     """Rerun a case at each time step and compare indicators between successive refinements.
 
@@ -404,16 +582,25 @@ def run_convergence(
         wob_n: weight-on-bit setpoint (N); ``None`` uses the case's.
         settle_s: start of the statistics window (s); ``None`` uses the headless rule
             ``min(statistics_start_s, duration / 2)``.
-        progress: show a progress bar per run (only on a terminal).
+        progress: show a progress bar per run (only on a terminal, one worker).
+        members: runs per time step (≥ 1): member m's gravity is scaled by
+            ``1 + m·ENSEMBLE_PERTURBATION`` (:func:`member_case`), and each metric is the
+            members' mean with the ensemble's standard error (:func:`ensemble_metrics`).
+        workers: processes running the members and time steps in parallel (≥ 1; 1 runs
+            them in this process).
 
     Returns:
         The :class:`ConvergenceReport`. A run that diverges is recorded (``diverged``) and its
         values are ``nan``; the refinements involving it fail.
 
     Raises:
-        CaseError: if fewer than two dts are given, a dt is not a whole number of ns, or the
-            window would start outside the run.
+        CaseError: if fewer than two dts are given, a dt is not a whole number of ns, the
+            window would start outside the run, or ``members`` / ``workers`` is below 1.
     """
+    if members < 1:
+        raise CaseError("<convergence>", "members", f"must be at least 1, got {members}")
+    if workers < 1:
+        raise CaseError("<convergence>", "workers", f"must be at least 1, got {workers}")
     if dts is None:
         base_ns = int(case.solver.dt_ns)
         dts = (base_ns * 1e-9, base_ns * 0.5e-9, base_ns * 0.25e-9)
@@ -430,6 +617,12 @@ def run_convergence(
             f"({duration_s:g} s), got {settle_s:g} s",
         )
 
+    tasks = [
+        (case_with_dt(case, dt_ns * 1e-9), member) for dt_ns in dts_ns for member in range(members)
+    ]
+    runs = _run_members(
+        [member_case(c, m) for c, m in tasks], duration_s, rpm, wob_n, settle_s, progress, workers
+    )
     all_metrics: list[dict[str, float] | None] = []
     walls: list[float] = []
     diverged: list[str | None] = []
@@ -438,42 +631,35 @@ def run_convergence(
     ratios: list[float] = []
     halves: list[tuple[tuple[str, float], ...]] = []
     run_errors: list[dict[str, float]] = []
-    for dt_ns in dts_ns:
-        run_case = case_with_dt(case, dt_ns * 1e-9)
-        try:
-            summary = run_headless(
-                run_case,
-                duration_s,
-                rpm=rpm,
-                wob_n=wob_n,
-                bag_path=None,
-                progress=progress,
-                settle_s=settle_s,
-                batches=BATCHES,
-            )
-        except SolverDivergedError as err:
+    member_values: list[tuple[dict[str, float], ...]] = []
+    for i in range(len(dts_ns)):
+        group = runs[i * members : (i + 1) * members]
+        failed = next((r.diverged for r in group if r.diverged is not None), None)
+        if failed is not None:
             run_errors.append({})
             all_metrics.append(None)
             walls.append(math.nan)
-            diverged.append(str(err))
+            diverged.append(failed)
             unconverged.append(-1)
             fractions.append(math.nan)
             ratios.append(math.nan)
             halves.append(())
+            member_values.append(())
             continue
-        metrics = metrics_from_statistics(summary.statistics)
-        point_names = [p.name for p in summary.statistics.points]
-        batch_values, batch_errors = batch_metrics(summary.batches, point_names)
-        all_metrics.append(_with_batch_values(metrics, batch_values, point_names))
-        run_errors.append(batch_errors)
-        unconverged.append(summary.statistics.nonconverged_steps)
-        fractions.append(summary.statistics.nonconverged_fraction)
-        ratios.append(summary.statistics.max_correction_ratio)
-        window = summary.stationarity
-        halves.append(
-            () if window is None else tuple((m.name, m.change_pct) for m in window.metrics)
-        )
-        walls.append(summary.wall_time_s)
+        completed = [r.metrics for r in group if r.metrics is not None]
+        mean, error = ensemble_metrics(completed, [r.errors for r in group])
+        all_metrics.append(mean)
+        run_errors.append(error)
+        member_values.append(tuple(completed))
+        unconverged.append(sum(r.unconverged for r in group))
+        fractions.append(sum(r.fraction for r in group) / len(group))
+        ratios.append(max(r.ratio for r in group))
+        worst: dict[str, float] = {}
+        for r in group:
+            for name, change in r.halves:
+                worst[name] = max(worst.get(name, change), change)
+        halves.append(tuple(worst.items()))
+        walls.append(sum(r.wall_s for r in group))
         diverged.append(None)
 
     names: list[str] = []
@@ -526,6 +712,10 @@ def run_convergence(
         noise_pct=tuple(noise),
         within_noise=tuple(in_noise),
         info=info,
+        members=members,
+        member_values=tuple(
+            tuple(tuple(m.get(n, math.nan) for n in names) for m in run) for run in member_values
+        ),
     )
 
 
@@ -612,6 +802,13 @@ def format_convergence(report: ConvergenceReport) -> str:
         f"{report.settle_s:g} s, tolerance {report.tolerance_pct:g} % "
         f"(made at commit {source_revision()})",
     ]
+    if report.members > 1:
+        lines.append(
+            f"  ensemble: {report.members} runs per dt (gravity x (1 + m x "
+            f"{ENSEMBLE_PERTURBATION:g}), m = 0..{report.members - 1}); values are the members' "
+            "means, errors the larger of the batch-means and the between-member estimate; "
+            "wall and unconverged steps are the members' sums, the window halves their worst"
+        )
     for k, (dt, wall, div) in enumerate(
         zip(report.dts_s, report.wall_s, report.diverged, strict=True)
     ):
