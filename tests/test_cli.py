@@ -832,6 +832,27 @@ def test_real_headless_1s_200_samples(tmp_path: Path) -> None:
             assert len(stamps) == 200, topic
 
 
+@pytest.mark.slow
+@needs_real_sim
+def test_real_convergence_workers_reproduce_the_inline_runs() -> None:
+    """The study's runs on spawned worker processes are the runs of this process, bit for
+    bit (same machine, same kernel cache), and the members' 1e-10 gravity reaches them."""
+    from drill_sim_ros.app.convergence import run_convergence
+    from drill_sim_ros.core.case import load_case
+
+    case = load_case(None)
+    kwargs: dict[str, Any] = {"dts": (2.5e-4, 1.25e-4), "settle_s": 0.02, "members": 2}
+    inline = run_convergence(case, 0.04, workers=1, **kwargs)
+    pooled = run_convergence(case, 0.04, workers=2, **kwargs)
+    # bit for bit (nan where a 0.02 s window has no whole 1 s interval, in both)
+    np.testing.assert_array_equal(np.array(pooled.member_values), np.array(inline.member_values))
+    np.testing.assert_array_equal(np.array(pooled.values), np.array(inline.values))
+    j = inline.metrics.index("mean_hook_load_n")
+    first, second = (member[j] for member in inline.member_values[0])
+    assert first != second  # 1e-10 of the string's weight: ~3e-5 N of ~2.6e5 N
+    assert abs(first - second) < 1e-8 * abs(first)
+
+
 @needs_case
 @pytest.mark.parametrize("factor", [0.5, 2.0])
 def test_scale_string_length(fake_sim: type[FakeSimulation], factor: float) -> None:
