@@ -159,6 +159,55 @@ def test_play_loses_nothing_to_a_subscriber_already_running(tmp_path: Path) -> N
         assert sorted(got[topic]) == sorted((t, padded(b)) for t, b in messages), topic
 
 
+class _FakeClock:
+    """time.monotonic / time.sleep for the player's discovery wait, on a fake clock."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def monotonic(self) -> float:
+        return self.now
+
+    def sleep(self, seconds: float) -> None:
+        self.now += seconds
+
+
+class _FakePublisher:
+    def __init__(self, clock: _FakeClock, matched_at: float | None) -> None:
+        self.clock, self.matched_at = clock, matched_at
+
+    def get_subscription_count(self) -> int:
+        return int(self.matched_at is not None and self.clock.now >= self.matched_at)
+
+
+@pytest.mark.parametrize(
+    ("matched_at", "returns_at"),
+    [
+        # nobody subscribes: even counts, 3 s of no change
+        ((None, None), 3.0),
+        # a recorder whose second subscription matches 4 s in (> 3 s after the first):
+        # uneven counts wait 6 s, so the match is seen; then 3 s of even counts
+        ((0.5, 4.0), 7.0),
+        # a controller on one topic only: uneven for good, 6 s after its match
+        ((0.5, None), 6.5),
+        # subscriptions that keep matching: the 10 s cap
+        ((0.5, 5.0, 9.5), 10.0),
+    ],
+)
+def test_play_discovery_waits_longer_while_counts_are_uneven(
+    monkeypatch: pytest.MonkeyPatch, matched_at: tuple[float | None, ...], returns_at: float
+) -> None:
+    """The player's discovery wait (``--discovery 3``) in closed form on a fake clock."""
+    from drill_sim_ros.ros import player
+
+    clock = _FakeClock()
+    monkeypatch.setattr(player.time, "monotonic", clock.monotonic)
+    monkeypatch.setattr(player.time, "sleep", clock.sleep)
+    publishers = {f"/t{k}": _FakePublisher(clock, t) for k, t in enumerate(matched_at)}
+    player._settle_discovery(publishers, 3.0, lambda: False)
+    assert clock.now == pytest.approx(returns_at, abs=0.021)  # the wait polls every 20 ms
+
+
 def test_recorded_log_times_are_the_header_stamps(tmp_path: Path) -> None:
     source, recorded = record_while_playing(tmp_path, 73, 2.0, "header", signal.SIGINT)
     want, got = by_topic(source), by_topic(recorded)

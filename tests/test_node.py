@@ -341,16 +341,18 @@ def test_two_rigs_in_two_namespaces_follow_their_own_setpoints(small: dict[str, 
 
 def test_busy_wait_is_an_option_and_sleeping_uses_less_cpu(small: dict[str, str]) -> None:
     """The node sleeps between ticks by default (``busy_wait`` false) and polls with
-    ``busy_wait: true``; node-bench measures the process's CPU over the wall time, and at RTF 1
-    on the short case the sleeping node uses far less of its core than the polling one."""
+    ``busy_wait: true``; node-bench measures the process's CPU over the wall time, and with
+    the same work the sleeping node uses far less of its core than the polling one. At RTF
+    0.5, so that the work is about a third of a core on any 2-core host we run on (at RTF 1
+    a slow VM's node needs ~80 % of a core whether it sleeps or not: measured 0.81 there)."""
     from drill_sim_ros.commands.node_bench import run_node_bench
 
     files = {"case": small["case"], "msg_config": small["light_config"]}
-    sleeping = run_node_bench(duration_s=1.0, **files)
-    polling = run_node_bench(duration_s=1.0, busy_wait=True, **files)
+    sleeping = run_node_bench(duration_s=1.0, real_time_factor=0.5, **files)
+    polling = run_node_bench(duration_s=1.0, real_time_factor=0.5, busy_wait=True, **files)
     for r in (sleeping, polling):
         assert r["completed"]
-        assert r["process_cpu_s"] > 0.0 and r["process_wall_s"] >= 0.9
+        assert r["process_cpu_s"] > 0.0 and r["process_wall_s"] >= 1.8
     assert (sleeping["busy_wait"], polling["busy_wait"]) == (False, True)
     assert polling["cpu_share_of_core"] > 0.8  # a core kept busy (measured ≈ 1.0)
     assert sleeping["cpu_share_of_core"] < polling["cpu_share_of_core"] - 0.3

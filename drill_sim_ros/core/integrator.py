@@ -256,6 +256,43 @@ class StepReport:
     correction_ratio: float
 
 
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _update_three(
+    first: int,
+    delta: FloatArray,
+    dq: FloatArray,
+    q: FloatArray,
+    v: FloatArray,
+    a: FloatArray,
+    q0: FloatArray,
+    c1: float,
+    c4: float,
+    linear: FloatArray,
+    rhs: FloatArray,
+    biggest: float,
+    sum_delta: float,
+    sum_increment: float,
+) -> tuple[float, float, float]:  # pragma: no cover
+    """:func:`_update` on DOFs first..first+2 (a node's translations, or its rotations).
+
+    Returns:
+        (max |δ| so far, Σδ² so far, ΣΔ² so far) of that DOF kind.
+    """
+    for j in range(first, first + 3):
+        d = -delta[j]
+        inc = dq[j] + d
+        dq[j] = inc
+        q[j] = q0[j] + inc
+        a[j] += c1 * d
+        v[j] += c4 * d
+        delta[j] = d
+        linear[j] -= rhs[j]
+        biggest = max(biggest, abs(d))
+        sum_delta += d * d
+        sum_increment += inc * inc
+    return biggest, sum_delta, sum_increment
+
+
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _update(
     delta: FloatArray,
@@ -291,30 +328,12 @@ def _update(
     # vectorises better (6.6 → 5.2 µs an iteration measured, n = 1722). A NaN or inf
     # anywhere makes a sum of squares non-finite, which is the finiteness test.
     for i in range(0, n, 6):
-        for j in range(i, i + 3):
-            d = -delta[j]
-            inc = dq[j] + d
-            dq[j] = inc
-            q[j] = q0[j] + inc
-            a[j] += c1 * d
-            v[j] += c4 * d
-            delta[j] = d
-            linear[j] -= rhs[j]
-            biggest = max(biggest, abs(d))
-            sd_t += d * d
-            si_t += inc * inc
-        for j in range(i + 3, i + 6):
-            d = -delta[j]
-            inc = dq[j] + d
-            dq[j] = inc
-            q[j] = q0[j] + inc
-            a[j] += c1 * d
-            v[j] += c4 * d
-            delta[j] = d
-            linear[j] -= rhs[j]
-            biggest = max(biggest, abs(d))
-            sd_r += d * d
-            si_r += inc * inc
+        biggest, sd_t, si_t = _update_three(
+            i, delta, dq, q, v, a, q0, c1, c4, linear, rhs, biggest, sd_t, si_t
+        )
+        biggest, sd_r, si_r = _update_three(
+            i + 3, delta, dq, q, v, a, q0, c1, c4, linear, rhs, biggest, sd_r, si_r
+        )
     ok = bool(np.isfinite(sd_t) and np.isfinite(sd_r))
     for k in range(dofs.size):
         linear[dofs[k]] += corr[k]

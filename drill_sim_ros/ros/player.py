@@ -50,6 +50,13 @@ a controller) match the new publishers within ≈ 0.1–1 s on an idle loopback 
 message published before they match is lost to them (the player lost the first 0.7–0.9 s
 so). With both cores busy the matches of one recorder's 30 topics came more than 1.5 s
 apart (the first 1.8 s of one topic lost at 1.5 s): 3 s."""
+DISCOVERY_UNEVEN_FACTOR = 2.0
+"""While the publishers' matched counts differ (some topics matched by a subscriber that
+others are not yet), the settle time is this many times longer: a recorder subscribing to
+every topic leaves the counts uneven until its last subscription matches, and on a quiet
+2-core VM one topic's match came > 3 s after the one before it (Fast DDS repairs a lost
+discovery sample at its 3 s heartbeat), so 3 s of no change lost that topic's first 0.1 s.
+A subscriber to some topics only (a controller) costs 6 s of waiting instead of 3."""
 DISCOVERY_MAX_S = 10.0
 """The discovery wait's cap (s): subscribers that keep appearing do not hold playback back."""
 
@@ -195,13 +202,16 @@ def play(
 def _settle_discovery(
     publishers: dict[str, Any], settle_s: float, stopped: Callable[[], bool]
 ) -> None:
-    """Return once no publisher's matched-subscriber count has changed for ``settle_s``."""
+    """Return once no publisher's matched-subscriber count has changed for ``settle_s``
+    (× :data:`DISCOVERY_UNEVEN_FACTOR` while the counts differ), or after
+    :data:`DISCOVERY_MAX_S`."""
     t0 = time.monotonic()
     last = [p.get_subscription_count() for p in publishers.values()]
     since = t0
     while not stopped():
         now = time.monotonic()
-        if now - since >= settle_s or now - t0 >= DISCOVERY_MAX_S:
+        need = settle_s * (DISCOVERY_UNEVEN_FACTOR if len(set(last)) > 1 else 1.0)
+        if now - since >= need or now - t0 >= DISCOVERY_MAX_S:
             return
         time.sleep(0.02)
         counts = [p.get_subscription_count() for p in publishers.values()]
