@@ -347,15 +347,27 @@ def _run_members(
 
     # spawn: workers import fresh (no fork of a parent holding threads); the kernels load
     # from the on-disk cache.
-    with ProcessPoolExecutor(
+    pool = ProcessPoolExecutor(
         max_workers=min(workers, len(cases)),
         mp_context=multiprocessing.get_context("spawn"),
         initializer=_ignore_sigint,
-    ) as pool:
+    )
+    futures = []
+    try:
         futures = [
             pool.submit(_run_member, c, duration_s, rpm, wob_n, settle_s, False) for c in cases
         ]
         return [f.result() for f in futures]
+    except BaseException:
+        # Ctrl-C or a failed run: the runs still going are stopped, not waited for (minutes).
+        for f in futures:
+            f.cancel()
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            if proc.is_alive():
+                proc.terminate()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def ensemble_metrics(
