@@ -98,9 +98,9 @@ bursts each, so the parts are nearly independent)."""
 
 ENSEMBLE_PERTURBATION = 1e-10
 """Relative change of gravity from one ensemble member to the next (``--members``): far below
-any physical effect (a site's g is known to ~1e-7), far above round-off, so that the members of
-a chaotic run separate within a few seconds and sample its run-to-run spread — which a window's
-batch means miss when the motion wanders between regimes slower than a batch."""
+any physical effect (a site's g is known to ~1e-7), far above round-off; the chaotic motion
+grows it into distinct trajectories that sample the run-to-run spread — which a window's batch
+means miss when the motion wanders between regimes slower than a batch."""
 
 NOISE_SIGMAS = 2.0
 """A change below this many standard errors of the difference is within sampling noise."""
@@ -186,6 +186,17 @@ def metrics_from_statistics(stats: RunStatistics) -> dict[str, float]:
     return out
 
 
+def _mean_and_error(xs: Sequence[float], ws: Sequence[float]) -> tuple[float, float]:
+    """Weighted mean of ``xs`` and the standard error of the mean, s / √m (``nan`` for m < 2)."""
+    w_sum = sum(ws)
+    mean = sum(w * x for w, x in zip(ws, xs, strict=True)) / w_sum
+    m = len(xs)
+    if m < 2:
+        return mean, math.nan
+    var = sum((x - mean) ** 2 for x in xs) / (m - 1)
+    return mean, math.sqrt(var / m)
+
+
 def batch_metrics(
     batches: Sequence[WindowBatch], point_names: Sequence[str]
 ) -> tuple[dict[str, float], dict[str, float]]:
@@ -208,19 +219,10 @@ def batch_metrics(
         return values, errors
     weights = [b.duration_s for b in batches]
 
-    def mean_and_error(xs: Sequence[float], ws: Sequence[float]) -> tuple[float, float]:
-        w_sum = sum(ws)
-        mean = sum(w * x for w, x in zip(ws, xs, strict=True)) / w_sum
-        m = len(xs)
-        if m < 2:
-            return mean, math.nan
-        var = sum((x - mean) ** 2 for x in xs) / (m - 1)
-        return mean, math.sqrt(var / m)
-
     for k, name in enumerate(point_names):
         for axis, label in ((0, "y"), (1, "z")):
             ms = [acceleration_g(b.rms_lateral_m_s2[k][axis]) ** 2 for b in batches]
-            mean_sq, se_sq = mean_and_error(ms, weights)
+            mean_sq, se_sq = _mean_and_error(ms, weights)
             rms = math.sqrt(mean_sq)
             errors[f"{name}.rms_lat_{label}_g"] = se_sq / (2.0 * rms) if rms > 0 else 0.0
         peaks = [
@@ -229,13 +231,13 @@ def batch_metrics(
             if math.isfinite(b.mean_interval_peak_m_s2[k])
         ]
         if peaks:
-            mean, se = mean_and_error([p for p, _ in peaks], [w for _, w in peaks])
+            mean, se = _mean_and_error([p for p, _ in peaks], [w for _, w in peaks])
             values[f"{name}.peak_1s_lat_g"] = mean
             errors[f"{name}.peak_1s_lat_g"] = se
     for j, threshold in enumerate(SHOCK_THRESHOLDS_G):
         counts = [float(b.shocks[j]) for b in batches if j < len(b.shocks)]
         if len(counts) == n:
-            _, se = mean_and_error(counts, [1.0] * n)
+            _, se = _mean_and_error(counts, [1.0] * n)
             errors[f"shocks_{threshold:g}g"] = se * n  # the window's count is n × the mean
     return values, errors
 
@@ -394,15 +396,11 @@ def ensemble_metrics(
     if n == 0:
         return mean, error
     for name in members[0]:
-        xs = [m[name] for m in members]
-        mu = sum(xs) / n
+        mu, between = _mean_and_error([m[name] for m in members], [1.0] * n)
         mean[name] = mu
         within = math.nan
         if n == len(errors) and all(name in e for e in errors):
             within = math.sqrt(sum(e[name] ** 2 for e in errors)) / n
-        between = math.nan
-        if n >= 2:
-            between = math.sqrt(sum((x - mu) ** 2 for x in xs) / (n - 1) / n)
         finite = [v for v in (within, between) if math.isfinite(v)]
         error[name] = max(finite) if finite else math.nan
     return mean, error
