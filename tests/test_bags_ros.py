@@ -183,8 +183,13 @@ class _FakePublisher:
 @pytest.mark.parametrize(
     ("matched_at", "returns_at"),
     [
-        # nobody subscribes: even counts, 3 s of no change
-        ((None, None), 3.0),
+        # nobody subscribes: even counts, 3 s of no change, but at least 4.5 s (one 3 s DDS
+        # announcement period and 1.5 s to match)
+        ((None, None), 4.5),
+        # a recorder found at once: 3 s after its last match, still at least 4.5 s
+        ((0.1, 0.2), 4.5),
+        # a recorder found at the first periodic announcement (measured 2.98-3.03 s in)
+        ((3.1, 3.3), 6.3),
         # a recorder whose second subscription matches 4 s in (> 3 s after the first):
         # uneven counts wait 6 s, so the match is seen; then 3 s of even counts
         ((0.5, 4.0), 7.0),

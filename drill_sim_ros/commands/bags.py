@@ -110,8 +110,8 @@ def register(subparsers: Any) -> None:
         metavar="S",
         help="before the first message, wait until the count of matched subscribers has not "
         "changed for S s (2 S while some topics have more subscribers than others), so "
-        "subscribers already running get everything (default 3, at most 10 s in all; 0: "
-        "start at once)",
+        "subscribers already running get everything (default 3; 4.5 to 10 s in all, one "
+        "DDS announcement period and more; 0: start at once)",
     )
     play.set_defaults(func=_cmd_play)
 

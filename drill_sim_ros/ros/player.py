@@ -33,6 +33,7 @@ from drill_sim_ros.ros.recorder import message_class, ros_context, stop_signals
 __all__ = [
     "DEFAULT_CLOCK_HZ",
     "DISCOVERY_MAX_S",
+    "DISCOVERY_MIN_S",
     "DISCOVERY_SETTLE_S",
     "PlayResult",
     "play",
@@ -57,6 +58,13 @@ every topic leaves the counts uneven until its last subscription matches, and on
 2-core VM one topic's match came > 3 s after the one before it (Fast DDS repairs a lost
 discovery sample at its 3 s heartbeat), so 3 s of no change lost that topic's first 0.1 s.
 A subscriber to some topics only (a controller) costs 6 s of waiting instead of 3."""
+DISCOVERY_MIN_S = 4.5
+"""The discovery wait lasts at least this long (s, when ``--discovery`` > 0): a participant
+that misses the player's first announcements finds it at the next periodic one, 3 s after the
+player starts (Fast DDS's default announcement period). Measured on loopback with a recorder
+already running: in 5 of 15 playbacks the two found each other 2.98–3.03 s into the wait (in
+the rest within 0.15 s), and with a 3 s wait of no change the playback started just before
+that, losing every topic's first 0.06–0.2 s. 3 s + 1.5 s for the endpoints to match."""
 DISCOVERY_MAX_S = 10.0
 """The discovery wait's cap (s): subscribers that keep appearing do not hold playback back."""
 
@@ -152,7 +160,8 @@ def play(
         delay_s: wait this long after creating the publishers (s), for discovery.
         wait_for_subscribers_s: wait up to this long until every publisher has a subscriber.
         discovery_s: then wait until the publishers' matched-subscriber counts have not
-            changed for this long (s; at most :data:`DISCOVERY_MAX_S`; 0: start at once).
+            changed for this long (s; at least :data:`DISCOVERY_MIN_S`, at most
+            :data:`DISCOVERY_MAX_S` in all; 0: start at once).
         node_name: name of the player node.
         log: where progress lines go (default: stderr).
 
@@ -203,15 +212,15 @@ def _settle_discovery(
     publishers: dict[str, Any], settle_s: float, stopped: Callable[[], bool]
 ) -> None:
     """Return once no publisher's matched-subscriber count has changed for ``settle_s``
-    (× :data:`DISCOVERY_UNEVEN_FACTOR` while the counts differ), or after
-    :data:`DISCOVERY_MAX_S`."""
+    (× :data:`DISCOVERY_UNEVEN_FACTOR` while the counts differ) and :data:`DISCOVERY_MIN_S`
+    have passed, or after :data:`DISCOVERY_MAX_S`."""
     t0 = time.monotonic()
     last = [p.get_subscription_count() for p in publishers.values()]
     since = t0
     while not stopped():
         now = time.monotonic()
         need = settle_s * (DISCOVERY_UNEVEN_FACTOR if len(set(last)) > 1 else 1.0)
-        if now - since >= need or now - t0 >= DISCOVERY_MAX_S:
+        if (now - since >= need and now - t0 >= DISCOVERY_MIN_S) or now - t0 >= DISCOVERY_MAX_S:
             return
         time.sleep(0.02)
         counts = [p.get_subscription_count() for p in publishers.values()]
