@@ -354,7 +354,10 @@ def test_busy_wait_is_an_option_and_sleeping_uses_less_cpu(small: dict[str, str]
         assert r["completed"]
         assert r["process_cpu_s"] > 0.0 and r["process_wall_s"] >= 1.8
     assert (sleeping["busy_wait"], polling["busy_wait"]) == (False, True)
-    assert polling["cpu_share_of_core"] > 0.8  # a core kept busy (measured ≈ 1.0)
+    # a core kept mostly busy: measured 0.73 (0.93 before the QoS event handlers were one
+    # waitable); an rclpy spin_once(0) loop alone uses 65 % of a core, rmw_wait with a zero
+    # timeout gives the core up part of the time
+    assert polling["cpu_share_of_core"] > 0.55
     assert sleeping["cpu_share_of_core"] < polling["cpu_share_of_core"] - 0.3
 
 
@@ -652,3 +655,34 @@ def test_live_parameter_serves_what_the_node_publishes(
     files = {"case": small["case"], "msg_config": small["msg_config"]}
     with pytest.raises(NodeParameterError, match="live_address"):
         NodeSession({**files, "live": True, "live_address": "nowhere"})
+
+
+def test_qos_events_are_one_waitable_and_still_reported(
+    node_session: Callable[..., Any], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The node's publishers' and subscriptions' QoS event handlers are one waitable of the
+    node (qos_events: the executor walks each waitable at every wake-up), and an incompatible
+    subscriber is still reported: a probe asking transient local of a volatile telemetry topic
+    fires the node's offered-incompatible-QoS handler (rclpy's default warning)."""
+    from geometry_msgs.msg import TwistStamped
+
+    from drill_sim_ros.ros.qos_events import QosEventGroup
+
+    session, probe = node_session()
+    node = session.node
+    waitables = list(node.waitables)
+    assert node.qos_events in waitables
+    # the group, and rclpy's own /parameter_events publisher's two handlers
+    assert len(waitables) <= 3
+    assert node.qos_events.handlers >= 2 * len(node.output.topics)
+    fired: list[Any] = []
+    execute = QosEventGroup.execute
+
+    async def spy(self: QosEventGroup, taken: list[tuple[Any, Any]]) -> None:
+        fired.extend(data for _handler, data in taken if data is not None)
+        await execute(self, taken)
+
+    monkeypatch.setattr(QosEventGroup, "execute", spy)
+    probe.subscribe("/drill/bit/twist", TwistStamped, transient_local=True)
+    assert probe.spin_until(lambda: bool(fired), 10.0)
+    assert any(getattr(d, "total_count", 0) >= 1 and hasattr(d, "last_policy_kind") for d in fired)

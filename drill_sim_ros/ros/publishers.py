@@ -128,7 +128,8 @@ class TelemetryOutput:
     """Publishers (and optional recorder) of every enabled channel.
 
     Args:
-        node: the rclpy node that owns the publishers.
+        node: what creates the publishers (``create_publisher``): the rclpy node, or the
+            node's :class:`~drill_sim_ros.ros.qos_events.QosEventGroup`.
         config: the validated msg_config.
         sim: the simulation (points, blade count, dt).
         publish_clock: create the ``/clock`` publisher (when the channel is enabled).

@@ -32,6 +32,7 @@ from drill_sim_ros.ros.node_case import build_case
 from drill_sim_ros.ros.pacing import TickClock
 from drill_sim_ros.ros.parameters import NODE_NAME, PARAMETERS, ParameterSpec, as_double, declare
 from drill_sim_ros.ros.publishers import TelemetryOutput, open_recorder, qos_profile
+from drill_sim_ros.ros.qos_events import QosEventGroup
 from drill_sim_ros.run.diagnostics import build_diagnostics
 from drill_sim_ros.run.loop import SETPOINT_UNITS, SETPOINTS, RunLoop
 from drill_sim_ros.run.paths import default_bag_path
@@ -96,6 +97,9 @@ class DrillSimNode(Node):
         self._given: dict[str, Parameter] = given if isinstance(given, dict) else {}
         for name, param in list(self._given.items()):  # `-p rpm:=90` is an integer: accept it
             self._given[name] = as_double(param)
+        # one waitable for every publisher's and subscription's QoS event handlers: the
+        # executor walks each waitable at every wake-up (qos_events: ≈ 8 % of a core at 100 Hz)
+        self.qos_events = QosEventGroup(self)
         self.recorder: TelemetryBagWriter | None = None
         self.live: LiveView | None = None
         self.done = False
@@ -135,7 +139,7 @@ class DrillSimNode(Node):
         if p["live"]:
             self.live = _open_live_view(str(p["live_address"]))
         self.output = TelemetryOutput(
-            self, self.msg_config, sim, self.publish_clock, recorder=self.recorder,
+            self.qos_events, self.msg_config, sim, self.publish_clock, recorder=self.recorder,
             live=self.live,
         )  # fmt: skip
         self.run = RunLoop(
@@ -159,7 +163,7 @@ class DrillSimNode(Node):
 
         for name, setpoint in _INPUTS:
             cfg = self.msg_config.input(name)
-            self.create_subscription(
+            self.qos_events.create_subscription(
                 Float64, cfg.topic, self._topic_callback(setpoint), qos_profile(cfg.qos)
             )
         for name, action in (("reset", self.reset), ("pause", self.pause), ("resume", self.resume)):
@@ -384,6 +388,11 @@ class DrillSimNode(Node):
         now = time.perf_counter_ns() if now_ns is None else now_ns
         status = build_diagnostics(self.run, self.clock.real_time_status(now, self.paused), now)
         self.output.publish_diagnostics(self.stamp_ns, status)
+
+    def destroy_node(self) -> None:
+        """Destroy the grouped QoS event handlers, then the node as rclpy does."""
+        self.qos_events.destroy()
+        super().destroy_node()
 
     def close_outputs(self) -> None:
         """Final diagnostics into the bag, then close it (readable, every message kept)."""
