@@ -59,32 +59,33 @@ class QosEventGroup(Waitable):
 
     def create_publisher(self, msg_type: Any, topic: str, qos: Any) -> Any:
         """``node.create_publisher`` with the default event handlers in this group."""
-        publisher = self._node.create_publisher(
-            msg_type,
-            topic,
-            qos,
-            event_callbacks=PublisherEventCallbacks(use_default_callbacks=False),
-        )
-        self._handlers += PublisherEventCallbacks().create_event_handlers(
-            self.callback_group, publisher.handle, publisher.topic_name
-        )
-        return publisher
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
+        publisher = self._node.create_publisher(msg_type, topic, qos, event_callbacks=quiet)
+        return self._adopt(publisher, PublisherEventCallbacks())
 
     def create_subscription(
-        self, msg_type: Any, topic: str, callback: Callable[[Any], None], qos: Any
+        self,
+        msg_type: Any,
+        topic: str,
+        callback: Callable[[Any], None],
+        qos: Any,
+        *,
+        raw: bool = False,
     ) -> Any:
-        """``node.create_subscription`` with the default event handlers in this group."""
+        """``node.create_subscription`` with the default event handlers in this group
+        (``raw``: the callback gets the serialised bytes)."""
+        quiet = SubscriptionEventCallbacks(use_default_callbacks=False)
         subscription = self._node.create_subscription(
-            msg_type,
-            topic,
-            callback,
-            qos,
-            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False),
+            msg_type, topic, callback, qos, event_callbacks=quiet, raw=raw
         )
-        self._handlers += SubscriptionEventCallbacks().create_event_handlers(
-            self.callback_group, subscription.handle, subscription.topic_name
+        return self._adopt(subscription, SubscriptionEventCallbacks())
+
+    def _adopt(self, entity: Any, defaults: Any) -> Any:
+        """Add rclpy's default event handlers of ``entity`` (publisher or subscription)."""
+        self._handlers += defaults.create_event_handlers(
+            self.callback_group, entity.handle, entity.topic_name
         )
-        return subscription
+        return entity
 
     def destroy(self) -> None:
         """Leave the node's waitables and destroy the handlers (before the node goes)."""

@@ -338,6 +338,11 @@ def record(
             "ros_domain_id": os.environ.get("ROS_DOMAIN_ID", "0"),
         }
         writer = TelemetryBagWriter(bag_path, [], 0, compression=compression, custom_data=custom)
+        from drill_sim_ros.ros.qos_events import QosEventGroup
+
+        # one waitable for the subscriptions' QoS event handlers (qos_events: the executor
+        # walks each waitable at every wake-up, and a recorder wakes for every message burst)
+        events = QosEventGroup(node)
         subscriptions: dict[str, Any] = {}
         clock = node.get_clock()
         by_header = log_time == "header"
@@ -364,7 +369,7 @@ def record(
                     t_ns = clock.now().nanoseconds
                 writer.write_raw(topic, msgtype, t_ns, raw)
 
-            subscriptions[topic] = node.create_subscription(
+            subscriptions[topic] = events.create_subscription(
                 cls, topic, on_message, _subscription_qos([i.qos_profile for i in infos]), raw=True
             )
             say(f"record: subscribed to {topic} [{msgtype}]")
@@ -409,6 +414,7 @@ def record(
                 if sum(writer.message_counts.values()) == before:
                     break
             result.wall_s = time.monotonic() - t0
+            events.destroy()
             for sub in subscriptions.values():
                 node.destroy_subscription(sub)
         result.counts = writer.message_counts
