@@ -315,3 +315,25 @@ def test_docs_list_every_parameter_with_its_default() -> None:
         assert ("| yes |" if p.settable else "| read-only |") in row
         if p.default is not None:
             assert f"`{p.default_text}`" in row
+
+
+def test_tick_clock_stops_counting_wall_time_where_the_last_step_was_due() -> None:
+    """A run that ends stops the achieved factor at its last step's due time (at most one
+    tick before that tick's start): time spent closing afterwards does not read as falling
+    behind in the final /diagnostics (the hour-long soak's last message said 0.93 of 1)."""
+    from drill_sim_ros.ros.pacing import TickClock
+
+    dt_ns, ms = 250_000, 1_000_000
+    clock = TickClock(dt_ns, 1.0, 100.0, 1.0, 100, 0)
+    clock.begin(0, 0, paused=False)  # anchor: step k due at k · 0.25 ms
+    clock.account(3920, 1, 1, late=False)  # the steps due by 980 ms
+    clock.begin(990 * ms, 3920, paused=False)  # this tick's 40 steps are due by 990 ms...
+    clock.account(30, 1, 1, late=False)  # ...and the run ends 30 steps in, at step 3950
+    clock.stop(3950, 995 * ms)
+    # closed form: step 3950 was due at 987.5 ms: 0.9875 s of sim over 0.9875 s of wall
+    status = clock.real_time_status(2_000 * ms, paused=False)  # closed a second later
+    assert status.achieved_real_time_factor == pytest.approx(1.0)
+    assert status.achieved_real_time_factor_total == pytest.approx(1.0)
+    assert clock.bench(3950, True, 2_000 * ms)["wall_time_s"] == pytest.approx(0.9875)
+    clock.resume(2_500 * ms, 3950)  # a resume after the end does not count again
+    assert clock.meter.total(3_000 * ms) == pytest.approx(1.0)

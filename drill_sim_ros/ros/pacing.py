@@ -144,6 +144,13 @@ class RateMeter:
         if self._since_ns is None:
             self._since_ns = int(now_ns)
 
+    def stop_at(self, at_ns: int) -> None:
+        """Stop counting wall time at ``at_ns`` (not before the last count: time is not
+        taken back)."""
+        if self._since_ns is not None:
+            self._accrue(max(int(at_ns), self._since_ns))
+            self._since_ns = None
+
     def window(self, now_ns: int) -> float:
         """Factor since the previous window (nan when no wall time ran; last value if paused)."""
         self._accrue(now_ns)
@@ -254,6 +261,7 @@ class TickClock:
         self.burst_limit = int(burst_limit_steps)
         self.last_tick_ns: int | None = None
         self.first_tick_ns: int | None = None
+        self.stopped = False
         self._diag_period_ns = round(_NS_PER_S / diagnostics_rate_hz) if diagnostics_rate_hz else 0
         self._next_diag_ns = now_ns + self._diag_period_ns
 
@@ -321,8 +329,30 @@ class TickClock:
 
     def resume(self, now_ns: int, steps_done: int) -> None:
         """Count wall time again, pacing from now (no catch-up of the paused time)."""
-        self.meter.resume(now_ns)
+        if not self.stopped:
+            self.meter.resume(now_ns)
         self.pacer.anchor(now_ns, steps_done)
+
+    def stop(self, steps_done: int, now_ns: int) -> None:
+        """The run has ended: stop counting wall time where its last step was due.
+
+        A run that ends at its duration ends inside a tick, so its wall time is counted to
+        when the last step was due (at most one tick before that tick's start), not to that
+        tick's start or to whenever the outputs are closed: the achieved factors read after
+        it (the final ``/diagnostics``, the summary) are the run's. Idempotent.
+
+        Args:
+            steps_done: steps taken.
+            now_ns: steady clock now (ns).
+        """
+        if self.stopped:
+            return
+        self.stopped = True
+        at = now_ns if self.last_tick_ns is None else self.last_tick_ns
+        due = self.pacer.due_wall_ns(steps_done)
+        if due is not None and self.last_tick_ns is not None:
+            at = min(max(due, self.last_tick_ns - self.period_ns), self.last_tick_ns)
+        self.meter.stop_at(at)
 
     def real_time_status(self, now_ns: int, paused: bool) -> RealTimeStatus:
         """The real-time part of the diagnostics (starts a new achieved-factor window)."""
@@ -353,14 +383,10 @@ class TickClock:
             ended: the run has stopped (it ended inside a tick).
             now_ns: steady clock now, if no tick ran yet (ns).
         """
+        if ended:
+            self.stop(steps_done, now_ns)
         now = self.last_tick_ns if self.last_tick_ns is not None else now_ns
         total = self.meter.total(now)
-        due = self.pacer.due_wall_ns(steps_done)
-        if due is not None and ended and self.meter.wall_s > 0.0:
-            # A run that ends at its duration ends inside a tick: count its wall time to when
-            # the last step was due (at most one tick earlier), not to that tick's start.
-            early = min(max(now - due, 0), self.period_ns) / 1e9
-            total = self.meter.sim_s / max(self.meter.wall_s - early, 1e-9)
         out: dict[str, Any] = dict(self.counters.as_dict())
         out.update(
             {

@@ -326,9 +326,16 @@ class DrillSimNode(Node):
         reason: str = "stop requested",
         exit_code: int = 0,
     ) -> None:
-        """Ask the spin loop to end (signal handlers call this); the first request counts."""
+        """Ask the spin loop to end (signal handlers call this); the first request counts.
+
+        The achieved real-time factor stops counting here (at the last step's due time), so
+        the final ``/diagnostics`` and the summary do not count the closing as falling behind.
+        """
         if not self.done:
             self.stopped_by, self.stop_reason, self.exit_code = stop, reason, exit_code
+            clock = getattr(self, "clock", None)  # None while the node is still being set up
+            if clock is not None:
+                clock.stop(self.run.steps_done, time.perf_counter_ns())
         self.done = True
 
     # ------------------------------------------------------------------------------ stepping
