@@ -55,8 +55,10 @@ DISCOVERY_UNEVEN_FACTOR = 2.0
 """While the publishers' matched counts differ (some topics matched by a subscriber that
 others are not yet), the settle time is this many times longer: a recorder subscribing to
 every topic leaves the counts uneven until its last subscription matches, and on a quiet
-2-core VM one topic's match came > 3 s after the one before it (Fast DDS repairs a lost
-discovery sample at its 3 s heartbeat), so 3 s of no change lost that topic's first 0.1 s.
+2-core VM one topic's match came > 3 s after the one before it (at the time read as a lost
+discovery sample repaired at Fast DDS's 3 s heartbeat; :data:`DISCOVERY_MIN_S` names the
+3 s participant announcement that was found later to cause the test's failures), so 3 s of
+no change lost that topic's first 0.1 s.
 A subscriber to some topics only (a controller) costs 6 s of waiting instead of 3."""
 DISCOVERY_MIN_S = 4.5
 """The discovery wait lasts at least this long (s, when ``--discovery`` > 0): a participant
