@@ -347,6 +347,8 @@ def _run_members(
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
+    from drill_sim_ros.sweep.runner import stop_pool
+
     # spawn: workers import fresh (no fork of a parent holding threads); the kernels load
     # from the on-disk cache.
     pool = ProcessPoolExecutor(
@@ -362,11 +364,7 @@ def _run_members(
         return [f.result() for f in futures]
     except BaseException:
         # Ctrl-C or a failed run: the runs still going are stopped, not waited for (minutes).
-        for f in futures:
-            f.cancel()
-        for proc in list((getattr(pool, "_processes", None) or {}).values()):
-            if proc.is_alive():
-                proc.terminate()
+        stop_pool(pool, futures)
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)

@@ -53,6 +53,7 @@ __all__ = [
     "read_result",
     "run_point",
     "run_sweep",
+    "stop_pool",
 ]
 
 RESULT_SCHEMA = 1
@@ -383,16 +384,24 @@ def _iter_local(
                     ) from exc
                 raise
     except BaseException:
-        for fut in futures:
-            fut.cancel()
-        if isinstance(pool, ProcessPoolExecutor):
-            procs = list((getattr(pool, "_processes", None) or {}).values())
-            for proc in procs:
-                if proc.is_alive():
-                    proc.terminate()
-        pool.shutdown(wait=True, cancel_futures=True)
+        stop_pool(pool, futures)
         raise
     pool.shutdown(wait=True)
+
+
+def stop_pool(
+    pool: ProcessPoolExecutor | ThreadPoolExecutor, futures: Sequence[Future[Any]]
+) -> None:
+    """Stop a local pool now (Ctrl-C, a failed run): cancel what has not started, terminate
+    the worker processes still running (a point takes minutes; waiting for it is not a stop),
+    then shut the pool down."""
+    for fut in futures:
+        fut.cancel()
+    if isinstance(pool, ProcessPoolExecutor):
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            if proc.is_alive():
+                proc.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _iter_dask(tasks: Sequence[PointTask], scheduler: str) -> Iterator[dict[str, Any]]:
