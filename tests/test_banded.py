@@ -16,8 +16,11 @@ from drill_sim_ros.core.banded import (
     band_cholesky_solve,
     band_diagonals,
     band_symv,
+    block_backward_last,
+    block_backward_rest,
     block_cholesky_solve,
     block_factor,
+    block_forward,
     block_refactor,
     diagonal_symv,
     full_blocks,
@@ -58,6 +61,22 @@ def test_block_and_band_solves_match_dense_solve(solver) -> None:  # type: ignor
     aliased = b.copy()
     block_cholesky_solve(block_factor(solver.factor), aliased, aliased)
     assert np.array_equal(aliased, x_block)
+
+
+def test_split_sweeps_are_the_solve_and_give_its_energy_norm(solver) -> None:  # type: ignore[no-untyped-def]
+    """Forward sweep, last node, rest of the backward sweep: the block solve (to round-off:
+    compiled apart, the kernels may contract their products differently), and the forward
+    sweep's ‖y‖² is bᵀ A⁻¹ b (the correction bound's energy, docs/model.md §7)."""
+    blocks = block_factor(solver.factor)
+    b = np.random.default_rng(12).standard_normal(solver.factor.shape[0])
+    x = np.empty_like(b)
+    block_cholesky_solve(blocks, b, x)
+    y = b.copy()
+    energy = block_forward(blocks, y, y)
+    last = block_backward_last(blocks, y)
+    block_backward_rest(blocks, y, last)
+    assert np.abs(y - x).max() <= 1e-13 * np.abs(x).max()
+    assert energy == pytest.approx(float(b @ x), rel=1e-12)
 
 
 def test_band_and_diagonal_products_match_dense_product(solver) -> None:  # type: ignore[no-untyped-def]

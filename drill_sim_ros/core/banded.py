@@ -29,9 +29,13 @@ __all__ = [
     "band_diagonals",
     "band_matvec2",
     "band_symv",
+    "block_backward_last",
+    "block_backward_rest",
     "block_cholesky_solve",
     "block_factor",
+    "block_forward",
     "block_refactor",
+    "block_shifted_definite",
     "diagonal_symv",
     "full_blocks",
 ]
@@ -308,6 +312,107 @@ def block_cholesky_solve(
         y = _node_sweep(p, i, 0, b, i > 0, y, x)
     for i in range(nb - 1, -1, -1):
         y = _node_sweep(p, i, 2, x, i < nb - 1, y, x)
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+def block_forward(blocks: BlockFactor, b: FloatArray, y: FloatArray) -> float:  # pragma: no cover
+    """The forward sweep of :func:`block_cholesky_solve`, y = U⁻ᵀ b; returns ‖y‖² = bᵀ A⁻¹ b.
+
+    With :func:`block_backward_last` and :func:`block_backward_rest` after it, ``y`` becomes
+    the solution of A x = b, bit for bit the one :func:`block_cholesky_solve` writes; the sum
+    is the energy norm of that solution, ‖x‖²_A, known half-way (``y`` may alias ``b``).
+    """
+    p = blocks[2]
+    nb = p.shape[0]
+    t = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    energy = 0.0
+    for i in range(nb):
+        t = _node_sweep(p, i, 0, b, i > 0, t, y)
+        energy += t[0] * t[0] + t[1] * t[1] + t[2] * t[2] + t[3] * t[3] + t[4] * t[4] + t[5] * t[5]
+    return energy
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def block_backward_last(
+    blocks: BlockFactor, x: FloatArray
+) -> tuple[float, float, float, float, float, float]:  # pragma: no cover
+    """The backward sweep's first node, in place: the last node's x from its y; returns it."""
+    p = blocks[2]
+    t = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return _node_sweep(p, p.shape[0] - 1, 2, x, False, t, x)
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+def block_backward_rest(
+    blocks: BlockFactor, x: FloatArray, t: tuple[float, float, float, float, float, float]
+) -> None:  # pragma: no cover
+    """The rest of the backward sweep in place, from the last node's result ``t`` upwards."""
+    p = blocks[2]
+    for i in range(p.shape[0] - 2, -1, -1):
+        t = _node_sweep(p, i, 2, x, True, t, x)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def block_shifted_definite(
+    diag: FloatArray, upper: FloatArray, rho: float, sigma: float, slack: float
+) -> bool:  # pragma: no cover
+    """Whether P (A − η D) P − σ I is positive definite, P = diag(1, 1, 1, ρ, ρ, ρ) per node.
+
+    A is the symmetric block-tridiagonal matrix of :func:`block_refactor` (without E), D its
+    diagonal on each node's first :data:`CONTACT_DOFS` DOFs (where E acts), η the slack; the
+    test is the block Cholesky factorisation (backward stable: a success certifies
+    λ_min ≥ σ up to a rounding of ~10⁻¹⁴ of the largest entry).
+
+    Args:
+        diag: A's symmetric diagonal blocks (n_nodes, 6, 6).
+        upper: A's super-diagonal blocks (n_nodes, 6, 6) (the last is unused).
+        rho: the rotations' scale ρ (> 0).
+        sigma: the shift σ.
+        slack: η, the fraction of D taken off.
+    """
+    nb = diag.shape[0]
+    scale = np.ones(NODE)
+    for r in range(3, NODE):
+        scale[r] = rho
+    s = np.empty((NODE, NODE))
+    u = np.empty((NODE, NODE))
+    c = np.zeros((NODE, NODE))
+    for i in range(nb):
+        for r in range(NODE):
+            for k in range(NODE):
+                s[r, k] = scale[r] * diag[i, r, k] * scale[k]
+            if r < CONTACT_DOFS:
+                s[r, r] -= slack * scale[r] * diag[i, r, r] * scale[r]
+            s[r, r] -= sigma
+        if i > 0:
+            for r in range(NODE):
+                for k in range(r, NODE):
+                    acc = 0.0
+                    for m in range(NODE):
+                        acc += c[m, r] * c[m, k]
+                    s[r, k] -= acc
+        for r in range(NODE):
+            acc = s[r, r]
+            for m in range(r):
+                acc -= u[m, r] * u[m, r]
+            if not acc > 0.0:
+                return False
+            d = np.sqrt(acc)
+            u[r, r] = d
+            for k in range(r + 1, NODE):
+                acc = s[r, k]
+                for m in range(r):
+                    acc -= u[m, r] * u[m, k]
+                u[r, k] = acc / d
+        if i < nb - 1:
+            # C = U_ii⁻ᵀ (P A_{i,i+1} P), by forward substitution on each column.
+            for k in range(NODE):
+                for r in range(NODE):
+                    acc = scale[r] * upper[i, r, k] * scale[k]
+                    for m in range(r):
+                        acc -= u[m, r] * c[m, k]
+                    c[r, k] = acc / u[r, r]
+    return True
 
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")

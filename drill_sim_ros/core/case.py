@@ -434,6 +434,9 @@ class SolverConfig:
         max_iterations: Newton iterations per step (-).
         tolerance: relative convergence tolerance on the step increment (-).
         jacobian: ``reuse`` (factorisation kept across steps) or ``per_step``.
+        acceptance: ``bounded`` (a step is accepted once its next correction is proven
+            within half the tolerance, that correction not applied; ``reuse`` only) or
+            ``applied`` (the last correction always solved and applied).
     """
 
     dt_s: float
@@ -442,6 +445,7 @@ class SolverConfig:
     max_iterations: int
     tolerance: float
     jacobian: Literal["reuse", "per_step"]
+    acceptance: Literal["bounded", "applied"] = "bounded"
 
     @property
     def dt_ns(self) -> int:
@@ -1271,6 +1275,7 @@ def _solver(value: object, source: str) -> SolverConfig:
         source,
         "solver",
         ("dt_s", "newmark_gamma", "newmark_beta", "max_iterations", "tolerance", "jacobian"),
+        ("acceptance",),
     )
     dt_s = fields.number("dt_s", gt=0.0)
     # Stamps are integer ns and time is step count × dt_ns: dt must be a whole number of
@@ -1286,6 +1291,10 @@ def _solver(value: object, source: str) -> SolverConfig:
         tolerance=fields.number("tolerance", gt=0.0),
         jacobian=cast(
             Literal["reuse", "per_step"], fields.choice("jacobian", ("reuse", "per_step"))
+        ),
+        acceptance=cast(
+            Literal["bounded", "applied"],
+            fields.choice("acceptance", ("bounded", "applied"), default="bounded"),
         ),
     )
 

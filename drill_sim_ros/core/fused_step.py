@@ -22,6 +22,7 @@ from .contact import ContactArrays, contact_forces, contact_matrix_tangent
 from .integrator import (
     HARD_STEP_EXTRA_ITERATIONS,
     KEPT_REFRESH_STEPS,
+    NEWTON_BOUNDED,
     NEWTON_CONTINUE,
     NEWTON_DIVERGED,
     NEWTON_GROWING,
@@ -167,6 +168,8 @@ def fused_step(
         iterations = it
         verdict, ratio, size = newton_iterate(solver, scratch, tangent, q0, trial, it, previous)
         if verdict != NEWTON_CONTINUE:
+            if verdict == NEWTON_BOUNDED:
+                iterations = it - 1  # proven converged: that correction was not applied
             break
         previous = size
         contacts = iteration_forces(q, v, fnl_new, string, contact, bit, top_drive, c4)
@@ -175,8 +178,7 @@ def fused_step(
             # A hard step (an impact, a stick transition): the contacts' tangent enters the
             # iteration matrix and the step iterates on with it (docs/model.md §7).
             refactor_with_tangent(solver, contact_matrix_tangent(contact))
-        for i in range(fnl.size):
-            fnl[i] = fnl_new[i]
+        fnl, fnl_new = fnl_new, fnl  # the new iterate's forces are the last ones now
     report[R_ITERATIONS] = iterations
     report[R_CONVERGED] = 1.0 if ratio <= 1.0 else 0.0
     report[R_RATIO] = ratio

@@ -59,9 +59,13 @@ from .banded import (
     band_cholesky_solve,
     band_diagonals,
     band_matvec2,
+    block_backward_last,
+    block_backward_rest,
     block_cholesky_solve,
     block_factor,
+    block_forward,
     block_refactor,
+    block_shifted_definite,
     diagonal_symv,
     full_blocks,
 )
@@ -69,12 +73,17 @@ from .errors import SolverDivergedError
 
 __all__ = [
     "BASIS_NEGLIGIBLE",
+    "BOUND_ACCEPT",
     "CORRECTION_GROWTH_FACTOR",
     "CORRECTION_GROWTH_FLOOR",
+    "ENERGY_LOG2_FIRST",
+    "ENERGY_LOG2_LAST",
     "HARD_STEP_EXTRA_ITERATIONS",
+    "KEPT_DEFINITE_SLACK",
     "KEPT_REFRESH_STEPS",
     "KEPT_TANGENT_TOLERANCE",
     "NEWTON_AT_LIMIT",
+    "NEWTON_BOUNDED",
     "NEWTON_CONTINUE",
     "NEWTON_CONVERGED",
     "NEWTON_DIVERGED",
@@ -87,6 +96,7 @@ __all__ = [
     "SolverArrays",
     "StepReport",
     "basis_start",
+    "energy_floor",
     "newton_failure",
     "newton_iterate",
     "predict",
@@ -130,6 +140,35 @@ CORRECTION_GROWTH_FACTOR = 10.0
 CORRECTION_GROWTH_FLOOR = 1e-3
 """...once it is larger than this (m or rad); smaller corrections may grow harmlessly."""
 
+BOUND_ACCEPT = 0.5
+"""A step is accepted before its next correction is applied when that correction is proven to
+be at most this fraction of the convergence test's tolerance (docs/model.md §7).
+
+The forward half of the block solve gives the correction's energy norm ‖δ‖²_A = Rᵀ A⁻¹ R
+exactly (with the bit's Woodbury term from the last node, the first of the backward sweep);
+a certified lower bound of the scaled iteration matrix's smallest eigenvalue
+(:attr:`SolverArrays.energy_floor`) turns it into a bound of the test's ratio. At or below
+this value the standard test would pass after the correction with room to spare
+(ratio ≤ 0.5 / (1 − 0.5 ε)), so the backward sweep and the update are skipped; the accepted
+iterate then lies within half the tolerance of the one the correction would give. Measured
+on the default case drilling at 60 rpm / 40 kN: the bound is 1.9–4.3 times the true ratio
+(5–95 %), and it accepts 81 % of the steps at their second iteration."""
+
+KEPT_DEFINITE_SLACK = 0.01
+"""The correction bound holds while every kept contact block E_i ⪰ −η D_i (D_i its node's
+own J0 diagonal, η this slack): the energy floors are certified for J0 − η D, so
+J0 + E ⪰ J0 − η D. A block more indefinite than that (a Hunt–Crossley contact rebounding
+fast enough to make its damping tangent negative) switches the bound off until the kept
+tangent is refreshed."""
+
+ENERGY_FLOOR_STEPS = 14
+"""Bisection steps of each certified floor (a factor 10¹² searched to ≈ 0.2 %)."""
+
+ENERGY_LOG2_FIRST = -4
+"""log₂ of the smallest rotation-to-translation tolerance ratio ρ with an energy floor."""
+ENERGY_LOG2_LAST = 16
+"""log₂ of the largest; above it the last floor holds (the floor does not fall as ρ grows)."""
+
 # Verdicts of one Newton iteration (:func:`newton_iterate`).
 NEWTON_CONTINUE = 0
 """Iterate again."""
@@ -137,9 +176,12 @@ NEWTON_CONVERGED = 1
 """The convergence test is met: accept the step."""
 NEWTON_AT_LIMIT = 2
 """``max_iterations`` reached: accept the step as not converged."""
-NEWTON_NONFINITE = 3
+NEWTON_BOUNDED = 3
+"""The next correction is proven to pass the convergence test (:data:`BOUND_ACCEPT`): accept
+the iterate as it is, the correction neither solved to the end nor applied."""
+NEWTON_NONFINITE = 4
 """A non-finite correction: the step diverged."""
-NEWTON_GROWING = 4
+NEWTON_GROWING = 5
 """A growing correction (see ``CORRECTION_GROWTH_*``): the step diverged."""
 NEWTON_DIVERGED = NEWTON_NONFINITE
 """Verdicts from this one up mean the step diverged."""
@@ -195,7 +237,8 @@ class SolverArrays(NamedTuple):
         kept_nodes: the nodes whose block of E is not zero, first ``kept_info[0]`` entries.
         kept_corr: E δ of the last correction on those nodes (n_nodes, 4).
         kept_info: (number of kept nodes, refactorisations so far, first row of ``z`` above
-            which the Woodbury basis is below round-off: :func:`basis_start`).
+            which the Woodbury basis is below round-off: :func:`basis_start`, 1 while every
+            kept block is positive semi-definite, which the correction bound needs).
         kept_scale: the change of a block entry of E that makes it enter the matrix anew,
             ``KEPT_TANGENT_TOLERANCE`` √(J0_rr J0_kk) (n_nodes, 4, 4).
         dt_s: time step (s).
@@ -204,6 +247,12 @@ class SolverArrays(NamedTuple):
         c4: ∂q̇/∂q = γ / (β dt) (1/s).
         tolerance: ε of the convergence test.
         max_iterations: Newton iterations per step.
+        energy_floor: certified lower bounds of λ_min(P J0 P), P = diag(1, 1, 1, ρ, ρ, ρ) on
+            each node, at ρ = 2^(k + ``ENERGY_LOG2_FIRST``) (:func:`energy_floor`); empty
+            where the correction bound is not used (``jacobian: per_step``, a boundary DOF
+            outside the last node).
+        increment_sq: (‖Δ‖² of the translations, of the rotations) after the last correction.
+        translation: 1.0 on the translation DOFs (u, v, w of each node), 0.0 on the rotations.
     """
 
     mass_t: FloatArray
@@ -230,6 +279,9 @@ class SolverArrays(NamedTuple):
     c4: float
     tolerance: float
     max_iterations: int
+    energy_floor: FloatArray
+    increment_sq: FloatArray
+    translation: FloatArray
 
 
 @dataclass(frozen=True, slots=True)
@@ -256,43 +308,6 @@ class StepReport:
     correction_ratio: float
 
 
-@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
-def _update_three(
-    first: int,
-    delta: FloatArray,
-    dq: FloatArray,
-    q: FloatArray,
-    v: FloatArray,
-    a: FloatArray,
-    q0: FloatArray,
-    c1: float,
-    c4: float,
-    linear: FloatArray,
-    rhs: FloatArray,
-    biggest: float,
-    sum_delta: float,
-    sum_increment: float,
-) -> tuple[float, float, float]:  # pragma: no cover
-    """:func:`_update` on DOFs first..first+2 (a node's translations, or its rotations).
-
-    Returns:
-        (max |δ| so far, Σδ² so far, ΣΔ² so far) of that DOF kind.
-    """
-    for j in range(first, first + 3):
-        d = -delta[j]
-        inc = dq[j] + d
-        dq[j] = inc
-        q[j] = q0[j] + inc
-        a[j] += c1 * d
-        v[j] += c4 * d
-        delta[j] = d
-        linear[j] -= rhs[j]
-        biggest = max(biggest, abs(d))
-        sum_delta += d * d
-        sum_increment += inc * inc
-    return biggest, sum_delta, sum_increment
-
-
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _update(
     delta: FloatArray,
@@ -308,12 +323,14 @@ def _update(
     dofs: NDArray[np.int64],
     corr: FloatArray,
     tol: float,
+    increment_sq: FloatArray,
+    translation: FloatArray,
 ) -> tuple[bool, float, float]:  # pragma: no cover
     """Apply the correction −δ; track L += J0(−δ) = −R + U·corr; test it.
 
     One pass does the update and the sums of the convergence test ‖δ‖ / (ε‖Δ‖ + floor), the
     worse of translations and rotations (measured 1.3 µs an iteration less than two passes,
-    n = 1722).
+    n = 1722); ``increment_sq`` receives the two kinds' ΣΔ² of the new increment.
 
     Returns:
         (all values finite, the correction ratio, max |δ|).
@@ -324,19 +341,32 @@ def _update(
     si_t = 0.0
     si_r = 0.0
     n = delta.size
-    # Translations and rotations in their own inner loops: no branch per DOF, so the pass
-    # vectorises better (6.6 → 5.2 µs an iteration measured, n = 1722). A NaN or inf
-    # anywhere makes a sum of squares non-finite, which is the finiteness test.
-    for i in range(0, n, 6):
-        biggest, sd_t, si_t = _update_three(
-            i, delta, dq, q, v, a, q0, c1, c4, linear, rhs, biggest, sd_t, si_t
-        )
-        biggest, sd_r, si_r = _update_three(
-            i + 3, delta, dq, q, v, a, q0, c1, c4, linear, rhs, biggest, sd_r, si_r
-        )
+    # One loop over all DOFs, the kinds' sums split by the 0/1 mask (exact: w d² and
+    # d² − w d² are d² or 0), so the pass vectorises without a branch per DOF (5.2 → 4.0 µs
+    # an iteration, n = 1722, against translations and rotations in inner loops of three).
+    # A NaN or inf anywhere makes a sum of squares non-finite, which is the finiteness test.
+    for j in range(n):
+        d = -delta[j]
+        inc = dq[j] + d
+        dq[j] = inc
+        q[j] = q0[j] + inc
+        a[j] += c1 * d
+        v[j] += c4 * d
+        delta[j] = d
+        linear[j] -= rhs[j]
+        biggest = max(biggest, abs(d))
+        w = translation[j]
+        dd = d * d
+        ii = inc * inc
+        sd_t += w * dd
+        sd_r += dd - w * dd
+        si_t += w * ii
+        si_r += ii - w * ii
     ok = bool(np.isfinite(sd_t) and np.isfinite(sd_r))
     for k in range(dofs.size):
         linear[dofs[k]] += corr[k]
+    increment_sq[0] = si_t
+    increment_sq[1] = si_r
     floor = _FLOOR * np.sqrt(n / 2.0)
     rt = np.sqrt(sd_t) / (tol * np.sqrt(si_t) + floor)
     rr = np.sqrt(sd_r) / (tol * np.sqrt(si_r) + floor)
@@ -651,6 +681,67 @@ def predicted_residual(
         corr[k] = 0.0
 
 
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+def _correction_bound(
+    solver: SolverArrays, x: FloatArray, energy: float, tangent: FloatArray
+) -> float:  # pragma: no cover
+    """An upper bound of the next correction's test ratio from its energy norm.
+
+    The correction is δ = A⁻¹ R with A = A_f + U C Uᵀ (A_f = J0 + E factorised, C the bit's
+    tangent): δ = A_f⁻¹ (R − U w), w = C (I + S C)⁻¹ g, g = Uᵀ A_f⁻¹ R, so
+    ‖δ‖²_{A_f} = Rᵀ A_f⁻¹ R − 2 wᵀ g + wᵀ S w. With W = diag(τ_t, τ_r) (the test's
+    tolerances) and E positive semi-definite, ‖W⁻¹ δ‖² ≤ ‖δ‖²_{A_f} / λ_min(W J0 W), and
+    λ_min(W J0 W) = τ_t² λ_min(P J0 P) with ρ = τ_r / τ_t, at least the floor of any grid
+    ρ below it (the floor does not fall as ρ grows: with z = ρ x_r the Rayleigh quotient's
+    numerator is fixed and its denominator |x_t|² + |z|²/ρ² only shrinks).
+
+    Args:
+        solver: the solver's arrays (``energy_floor`` not empty, ``increment_sq`` current).
+        x: the forward sweep's result with the last node solved (so the bit's DOFs, which
+            are in the last node, hold g).
+        energy: Rᵀ A_f⁻¹ R.
+        tangent: the bit's tangent C (k, k), k = 0 or 2.
+
+    Returns:
+        The bound of the ratio ‖δ‖ / (ε‖Δ‖ + floor) of the worse DOF kind; inf when none.
+    """
+    dofs = solver.dofs
+    if dofs.size == 2:
+        s = solver.s
+        c = tangent
+        g0 = x[dofs[0]]
+        g1 = x[dofs[1]]
+        # (I + S C) d = g, w = C d
+        m00 = 1.0 + s[0, 0] * c[0, 0] + s[0, 1] * c[1, 0]
+        m01 = s[0, 0] * c[0, 1] + s[0, 1] * c[1, 1]
+        m10 = s[1, 0] * c[0, 0] + s[1, 1] * c[1, 0]
+        m11 = 1.0 + s[1, 0] * c[0, 1] + s[1, 1] * c[1, 1]
+        det = m00 * m11 - m01 * m10
+        d0 = (m11 * g0 - m01 * g1) / det
+        d1 = (m00 * g1 - m10 * g0) / det
+        w0 = c[0, 0] * d0 + c[0, 1] * d1
+        w1 = c[1, 0] * d0 + c[1, 1] * d1
+        sw0 = s[0, 0] * w0 + s[0, 1] * w1
+        sw1 = s[1, 0] * w0 + s[1, 1] * w1
+        energy += w0 * sw0 + w1 * sw1 - 2.0 * (w0 * g0 + w1 * g1)
+    elif dofs.size != 0:
+        return np.inf
+    if not (energy >= 0.0 and energy < np.inf):
+        return np.inf  # NaN, inf or a rounding below zero: no bound, the solve goes on
+    floor = _FLOOR * np.sqrt(x.size / 2.0)
+    tol = solver.tolerance
+    tau_t = tol * np.sqrt(solver.increment_sq[0]) + floor
+    tau_r = tol * np.sqrt(solver.increment_sq[1]) + floor
+    level = math.floor(math.log2(tau_r / tau_t)) - ENERGY_LOG2_FIRST
+    if not level >= 0:
+        return np.inf
+    floors = solver.energy_floor
+    lam = floors[min(int(level), floors.size - 1)]
+    if not lam > 0.0:
+        return np.inf
+    return float(np.sqrt(energy / (tau_t * tau_t * lam)))
+
+
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def newton_iterate(
     solver: SolverArrays,
@@ -675,10 +766,21 @@ def newton_iterate(
 
     Returns:
         (``NEWTON_*`` verdict, correction ratio, max |δ|); the ratio is NaN for a non-finite
-        correction.
+        correction. With ``NEWTON_BOUNDED`` nothing was applied: the ratio is the bound of
+        the correction not applied, max |δ| the previous one's.
     """
     delta = scratch.delta
-    block_cholesky_solve(solver.blocks, scratch.rhs, delta)
+    if iteration >= 2 and solver.energy_floor.size > 0 and solver.kept_info[3] == 1:
+        # The forward sweep gives the correction's energy norm: enough, most of the time,
+        # to prove it passes the test without the backward sweep and the update.
+        energy = block_forward(solver.blocks, scratch.rhs, delta)
+        last = block_backward_last(solver.blocks, delta)
+        bound = _correction_bound(solver, delta, energy, tangent)
+        if bound <= BOUND_ACCEPT:
+            return NEWTON_BOUNDED, bound, previous
+        block_backward_rest(solver.blocks, delta, last)
+    else:
+        block_cholesky_solve(solver.blocks, scratch.rhs, delta)
     if solver.dofs.size > 0:
         _low_rank_correct(
             delta, solver.z, solver.s, tangent, solver.dofs, solver.corr, solver.kept_info[2]
@@ -688,7 +790,8 @@ def newton_iterate(
         _kept_product(delta, solver.kept, solver.kept_nodes, kept_count, solver.kept_corr)
     finite, ratio, size = _update(
         delta, scratch.dq, trial.q, trial.v, trial.a, q0, solver.c1, solver.c4, solver.linear,
-        scratch.rhs, solver.dofs, solver.corr, solver.tolerance,
+        scratch.rhs, solver.dofs, solver.corr, solver.tolerance, solver.increment_sq,
+        solver.translation,
     )  # fmt: skip
     if kept_count > 0:
         _add_kept(solver.linear, solver.kept_nodes, kept_count, solver.kept_corr)
@@ -710,6 +813,86 @@ def newton_iterate(
     ):
         return NEWTON_AT_LIMIT, ratio, size
     return NEWTON_CONTINUE, ratio, size
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _kept_semidefinite(
+    j0_diag: FloatArray, kept: FloatArray, nodes: IntArray, count: int
+) -> bool:  # pragma: no cover
+    """Whether every kept block satisfies E_i + η D_i ≻ 0 (:data:`KEPT_DEFINITE_SLACK`)."""
+    m = np.empty((CONTACT_DOFS, CONTACT_DOFS))
+    for j in range(count):
+        i = nodes[j]
+        for r in range(CONTACT_DOFS):
+            for k in range(CONTACT_DOFS):
+                m[r, k] = kept[i, r, k]
+            m[r, r] += KEPT_DEFINITE_SLACK * j0_diag[i, r, r]
+        # Cholesky in place (lower triangle).
+        for r in range(CONTACT_DOFS):
+            for k in range(r + 1):
+                acc = m[r, k]
+                for p in range(k):
+                    acc -= m[r, p] * m[k, p]
+                if r == k:
+                    if not acc > 0.0:
+                        return False
+                    m[r, r] = np.sqrt(acc)
+                else:
+                    m[r, k] = acc / m[k, k]
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _certified_floor(
+    j0_diag: FloatArray, j0_upper: FloatArray, rho: float
+) -> float:  # pragma: no cover
+    """A certified lower bound of λ_min(P (J0 − η D) P) at one ρ (0 when none is found)."""
+    nb = j0_diag.shape[0]
+    hi = np.inf
+    biggest = 0.0
+    for i in range(nb):
+        for r in range(NODE):
+            w = 1.0 if r < 3 else rho
+            d = w * w * j0_diag[i, r, r] * (1.0 - KEPT_DEFINITE_SLACK if r < CONTACT_DOFS else 1.0)
+            hi = min(hi, d)  # λ_min is at most the smallest diagonal entry
+            for k in range(NODE):
+                wk = 1.0 if k < 3 else rho
+                biggest = max(
+                    biggest, abs(w * wk * j0_diag[i, r, k]), abs(w * wk * j0_upper[i, r, k])
+                )
+    lo = 1e-12 * hi
+    if not block_shifted_definite(j0_diag, j0_upper, rho, lo, KEPT_DEFINITE_SLACK):
+        return 0.0
+    for _ in range(ENERGY_FLOOR_STEPS):
+        mid = np.sqrt(lo * hi)
+        if block_shifted_definite(j0_diag, j0_upper, rho, mid, KEPT_DEFINITE_SLACK):
+            lo = mid
+        else:
+            hi = mid
+    # The factorisation's rounding (≈ 6 ε per entry over 12 entries a row), taken off.
+    return max(lo - 1e-13 * biggest, 0.0)
+
+
+def energy_floor(j0_diag: FloatArray, j0_upper: FloatArray) -> FloatArray:
+    """Certified floors of λ_min(P (J0 − η D) P) at ρ = 2^k, k = ENERGY_LOG2_FIRST…LAST.
+
+    Each is the largest shift σ (to a bisection's precision) at which P (J0 − η D) P − σ I
+    still has a block Cholesky factor; a floor is never below the one before it (the true
+    value does not fall as ρ grows, see :func:`_correction_bound`).
+
+    Args:
+        j0_diag: J0's symmetric diagonal node blocks (n_nodes, 6, 6).
+        j0_upper: J0's super-diagonal node blocks (n_nodes, 6, 6).
+
+    Returns:
+        The floors (ENERGY_LOG2_LAST − ENERGY_LOG2_FIRST + 1,).
+    """
+    floors = np.zeros(ENERGY_LOG2_LAST - ENERGY_LOG2_FIRST + 1)
+    best = 0.0
+    for k in range(floors.size):
+        best = max(best, _certified_floor(j0_diag, j0_upper, 2.0 ** (k + ENERGY_LOG2_FIRST)))
+        floors[k] = best
+    return floors
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -758,6 +941,7 @@ def refactor_with_tangent(solver: SolverArrays, tangent: FloatArray) -> bool:  #
     if first == nb:
         return True
     solver.kept_info[1] += 1
+    solver.kept_info[3] = 1 if _kept_semidefinite(solver.j0_diag, kept, nodes, count) else 0
     if not block_refactor(solver.j0_diag, solver.j0_upper, kept, first, solver.blocks):
         return False
     dofs = solver.dofs
@@ -808,6 +992,8 @@ class NewmarkSolver:
         max_iterations: Newton iterations per step (paper: 3).
         tolerance: ε of the convergence test (paper: 1e-5).
         jacobian: ``"reuse"`` or ``"per_step"``.
+        bounded: accept a step once its next correction is proven to pass the test
+            (:data:`BOUND_ACCEPT`; ``reuse`` only), else always apply the last correction.
     """
 
     def __init__(
@@ -822,6 +1008,7 @@ class NewmarkSolver:
         max_iterations: int = 3,
         tolerance: float = 1e-5,
         jacobian: str = "reuse",
+        bounded: bool = True,
     ) -> None:
         self.mass_band = mass_band
         self.stiffness_band = stiffness_band
@@ -866,7 +1053,7 @@ class NewmarkSolver:
             kept=np.zeros((nb, CONTACT_DOFS, CONTACT_DOFS)),
             kept_nodes=np.zeros(nb, dtype=np.int64),
             kept_corr=np.zeros((nb, CONTACT_DOFS)),
-            kept_info=np.zeros(3, dtype=np.int64),
+            kept_info=np.array([0, 0, 0, 1], dtype=np.int64),
             kept_scale=np.ascontiguousarray(
                 KEPT_TANGENT_TOLERANCE
                 * np.sqrt(
@@ -882,6 +1069,11 @@ class NewmarkSolver:
             c4=float(self.c4),
             tolerance=float(tolerance),
             max_iterations=int(max_iterations),
+            energy_floor=(
+                energy_floor(j0_diag, j0_upper) if bounded and jacobian == "reuse" else np.zeros(0)
+            ),
+            increment_sq=np.zeros(2),
+            translation=np.tile(np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0]), nb),
         )
         """The iteration matrix and tracked forces, shared with the compiled step (the boundary
         DOFs and their Woodbury basis are set by :meth:`set_boundary_dofs`)."""
@@ -906,6 +1098,11 @@ class NewmarkSolver:
         index = np.asarray(dofs, dtype=np.int64)
         z, s = self._woodbury_basis(self.factor, self.inv_diag, index)
         self.arrays = self.arrays._replace(dofs=index, corr=np.zeros(len(dofs)), z=z, s=s)
+        n = self.arrays.linear.size
+        if index.size not in (0, 2) or (index.size and int(index.min()) < n - NODE):
+            # The correction bound reads the bit's DOFs from the last node, the first the
+            # backward sweep solves (and has the rank-2 form only).
+            self.arrays = self.arrays._replace(energy_floor=np.zeros(0))
         self.arrays.kept_info[2] = basis_start(z)
 
     @staticmethod
@@ -994,7 +1191,9 @@ class NewmarkSolver:
             inv_diag = 1.0 / factor[:, -1]
             z, s = self._woodbury_basis(factor, inv_diag, arrays.dofs)
             arrays.kept_info[2] = basis_start(z)
-            arrays = arrays._replace(blocks=block_factor(factor), z=z, s=s)
+            arrays = arrays._replace(
+                blocks=block_factor(factor), z=z, s=s, energy_floor=np.zeros(0)
+            )
             self.factorizations += 1
             incremental = False
         if boundary_tangent is None:
@@ -1014,6 +1213,8 @@ class NewmarkSolver:
                 self.refresh[0] = 0
                 raise SolverDivergedError(time_s=time_s, what=newton_failure(verdict, size))
             if verdict != NEWTON_CONTINUE:
+                if verdict == NEWTON_BOUNDED:
+                    iterations -= 1  # proven converged: that correction was not applied
                 break
             previous = size
             nonlinear(trial.q, trial.v, trial.a, fnl_new)

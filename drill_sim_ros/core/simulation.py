@@ -171,6 +171,7 @@ class Simulation:
             max_iterations=solver_cfg.max_iterations,
             tolerance=solver_cfg.tolerance,
             jacobian=solver_cfg.jacobian,
+            bounded=solver_cfg.acceptance == "bounded",
         )
 
         self.bit.set_c4(self.solver.c4)

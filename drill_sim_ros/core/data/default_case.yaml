@@ -151,6 +151,7 @@ solver:                             # Newmark + modified Newton (paper §4, docs
   max_iterations: 3
   tolerance: 1.0e-5
   jacobian: reuse                   # reuse | per_step
+  acceptance: bounded               # bounded | applied (docs/model.md §7)
 
 operation:                          # initial setpoints
   rpm: 60.0
