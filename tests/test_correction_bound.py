@@ -14,11 +14,12 @@ import math
 
 import numpy as np
 import pytest
+from test_banded import _dense
+from test_jacobian_reuse import _hard_case
 
 from drill_sim_ros.app.convergence import TOLERANCE_PCT
 from drill_sim_ros.core.banded import (
     CONTACT_DOFS,
-    KD,
     block_backward_last,
     block_cholesky_solve,
     block_forward,
@@ -35,15 +36,6 @@ from drill_sim_ros.core.integrator import (
     refactor_with_tangent,
 )
 from drill_sim_ros.core.simulation import Simulation
-
-
-def _dense(abt: np.ndarray) -> np.ndarray:
-    n = abt.shape[0]
-    a = np.zeros((n, n))
-    for j in range(n):
-        for i in range(max(0, j - KD), j + 1):
-            a[i, j] = a[j, i] = abt[j, KD + i - j]
-    return a
 
 
 @pytest.fixture(scope="module")
@@ -207,17 +199,7 @@ def test_bounded_acceptance_gives_the_statistics_of_every_correction_applied() -
     study's 5 %. Measured when written: corrections per step 1.81 against 2.11; 3 and 2 of
     the 24 000 steps unconverged; bit speed, WOB, TOB and ROP within 0.05 %, the bit speed
     range 0.1 %, the points' RMS lateral accelerations within 0.4 %."""
-    base = case_from_mapping(scale_case_mapping(load_case_mapping(None), 0.35), "short")
-    hard = override_case(
-        base,
-        {
-            "top_drive.ramp_rpm_per_s": 120.0,
-            "hoist.tag_speed_m_s": 0.1,
-            "operation.rpm": 120.0,
-            "operation.wob_n": 40e3,
-        },
-        "<hard case>",
-    )
+    hard = _hard_case()
     applied_case = override_case(hard, {"solver.acceptance": "applied"}, "<applied>")
     bounded, bounded_its = _window(hard, 3.0, 6.0)
     applied, applied_its = _window(applied_case, 3.0, 6.0)

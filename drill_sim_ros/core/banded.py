@@ -352,6 +352,31 @@ def block_backward_rest(
         t = _node_sweep(p, i, 2, x, True, t, x)
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _upper_cholesky(s: FloatArray, u: FloatArray) -> bool:  # pragma: no cover
+    """U with Uᵀ U = S for a 6×6 block (its upper triangle read; U's lower part zeroed).
+
+    Returns:
+        False if S is not positive definite (U is then incomplete).
+    """
+    for r in range(NODE):
+        acc = s[r, r]
+        for m in range(r):
+            acc -= u[m, r] * u[m, r]
+        if not acc > 0.0:
+            return False
+        d = np.sqrt(acc)
+        u[r, r] = d
+        for k in range(r + 1, NODE):
+            acc = s[r, k]
+            for m in range(r):
+                acc -= u[m, r] * u[m, k]
+            u[r, k] = acc / d
+        for k in range(r):
+            u[r, k] = 0.0
+    return True
+
+
 @numba.njit(cache=True, error_model="numpy")
 def block_shifted_definite(
     diag: FloatArray, upper: FloatArray, rho: float, sigma: float, slack: float
@@ -391,19 +416,8 @@ def block_shifted_definite(
                     for m in range(NODE):
                         acc += c[m, r] * c[m, k]
                     s[r, k] -= acc
-        for r in range(NODE):
-            acc = s[r, r]
-            for m in range(r):
-                acc -= u[m, r] * u[m, r]
-            if not acc > 0.0:
-                return False
-            d = np.sqrt(acc)
-            u[r, r] = d
-            for k in range(r + 1, NODE):
-                acc = s[r, k]
-                for m in range(r):
-                    acc -= u[m, r] * u[m, k]
-                u[r, k] = acc / d
+        if not _upper_cholesky(s, u):
+            return False
         if i < nb - 1:
             # C = U_ii⁻ᵀ (P A_{i,i+1} P), by forward substitution on each column.
             for k in range(NODE):
@@ -519,21 +533,8 @@ def block_refactor(
                         acc += c[i - 1, m, r] * c[i - 1, m, k]
                     s[r, k] -= acc
         # Upper Cholesky of the Schur complement (its upper triangle is read).
-        for r in range(NODE):
-            acc = s[r, r]
-            for m in range(r):
-                acc -= u[m, r] * u[m, r]
-            if not acc > 0.0:
-                return False
-            d = np.sqrt(acc)
-            u[r, r] = d
-            for k in range(r + 1, NODE):
-                acc = s[r, k]
-                for m in range(r):
-                    acc -= u[m, r] * u[m, k]
-                u[r, k] = acc / d
-            for k in range(r):
-                u[r, k] = 0.0
+        if not _upper_cholesky(s, u):
+            return False
         # Inverse of the upper-triangular U_ii, by columns.
         for k in range(NODE):
             for r in range(NODE - 1, -1, -1):
