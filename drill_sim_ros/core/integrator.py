@@ -238,7 +238,8 @@ class SolverArrays(NamedTuple):
         kept_corr: E δ of the last correction on those nodes (n_nodes, 4).
         kept_info: (number of kept nodes, refactorisations so far, first row of ``z`` above
             which the Woodbury basis is below round-off: :func:`basis_start`, 1 while every
-            kept block is positive semi-definite, which the correction bound needs).
+            kept block E_i ⪰ −η D_i, which the correction bound needs:
+            :data:`KEPT_DEFINITE_SLACK`).
         kept_scale: the change of a block entry of E that makes it enter the matrix anew,
             ``KEPT_TANGENT_TOLERANCE`` √(J0_rr J0_kk) (n_nodes, 4, 4).
         dt_s: time step (s).
@@ -247,8 +248,8 @@ class SolverArrays(NamedTuple):
         c4: ∂q̇/∂q = γ / (β dt) (1/s).
         tolerance: ε of the convergence test.
         max_iterations: Newton iterations per step.
-        energy_floor: certified lower bounds of λ_min(P J0 P), P = diag(1, 1, 1, ρ, ρ, ρ) on
-            each node, at ρ = 2^(k + ``ENERGY_LOG2_FIRST``) (:func:`energy_floor`); empty
+        energy_floor: certified lower bounds of λ_min(P (J0 − η D) P), P = diag(1, 1, 1, ρ,
+            ρ, ρ) on each node, at ρ = 2^(k + ``ENERGY_LOG2_FIRST``) (:func:`energy_floor`); empty
             where the correction bound is not used (``jacobian: per_step``, a boundary DOF
             outside the last node).
         increment_sq: (‖Δ‖² of the translations, of the rotations) after the last correction.
@@ -690,10 +691,11 @@ def _correction_bound(
     The correction is δ = A⁻¹ R with A = A_f + U C Uᵀ (A_f = J0 + E factorised, C the bit's
     tangent): δ = A_f⁻¹ (R − U w), w = C (I + S C)⁻¹ g, g = Uᵀ A_f⁻¹ R, so
     ‖δ‖²_{A_f} = Rᵀ A_f⁻¹ R − 2 wᵀ g + wᵀ S w. With W = diag(τ_t, τ_r) (the test's
-    tolerances) and E positive semi-definite, ‖W⁻¹ δ‖² ≤ ‖δ‖²_{A_f} / λ_min(W J0 W), and
-    λ_min(W J0 W) = τ_t² λ_min(P J0 P) with ρ = τ_r / τ_t, at least the floor of any grid
-    ρ below it (the floor does not fall as ρ grows: with z = ρ x_r the Rayleigh quotient's
-    numerator is fixed and its denominator |x_t|² + |z|²/ρ² only shrinks).
+    tolerances) and every kept block E_i ⪰ −η D_i (so A_f ⪰ J0 − η D),
+    ‖W⁻¹ δ‖² ≤ ‖δ‖²_{A_f} / λ_min(W (J0 − η D) W), and that is τ_t² λ_min(P (J0 − η D) P)
+    with ρ = τ_r / τ_t, at least the floor of any grid ρ below it (the floor does not fall
+    as ρ grows: with z = ρ x_r the Rayleigh quotient's numerator is fixed and its
+    denominator |x_t|² + |z|²/ρ² only shrinks).
 
     Args:
         solver: the solver's arrays (``energy_floor`` not empty, ``increment_sq`` current).
