@@ -326,6 +326,55 @@ def test_a_change_in_the_second_half_is_not_stationary() -> None:
     assert ok["bit_speed_mean_rad_s"] and ok["stick_slip_severity"]
 
 
+def _long_window(lateral: Callable[[int], float]) -> Any:
+    """A 40 s window (steps 0..40000 at 1 ms), halves of 20 s: four 5 s noise batches each."""
+    sim = StepSim(lateral, lambda k: 5.0)
+    run = RunLoop(sim, stop_after_steps=40_000, window_midpoint_step=20_000)
+    run.advance()
+    return run.stationarity()
+
+
+def test_halves_within_their_batch_noise_are_settled_not_stationary() -> None:
+    # Batch RMS (m/s²) 1, 3, 1, 3 in the first half and 10 % more in the second: the
+    # halves' RMS √5 and 1.1 √5 differ by 9.1 % (> 5 %), while the batches' spread gives
+    # 2 √(s₁²/4 + s₂²/4) / (1.1 √5) with s₁² = 4/3, s₂² = 1.21 · 4/3 (sample variances):
+    # 2 √(2.21 / 3) / 2.4597 = 69.8 % — computed by hand from NOISE_SIGMAS = 2.
+    def lateral(k: int) -> float:
+        level = 1.0 if ((k - 1) // 5000) % 2 == 0 else 3.0
+        return level * (1.1 if k > 20_000 else 1.0)
+
+    result = _long_window(lateral)
+    assert result is not None
+    rms = {m.name: m for m in result.metrics}["rms_lateral_g@p1"]
+    assert rms.change_pct == pytest.approx(100.0 * 0.1 / 1.1, rel=1e-9)
+    expected = 100.0 * 2.0 * math.sqrt(2.21 / 3.0) / (1.1 * math.sqrt(5.0))
+    assert rms.noise_pct == pytest.approx(expected, rel=1e-6)
+    assert not rms.passed and rms.within_noise and rms.settled
+    assert not result.stationary and result.settled and result.verdict == "noise"
+
+
+def test_a_drift_beyond_the_batch_noise_is_not_settled() -> None:
+    # Steady within each half (no batch spread: noise 0), 20 % up in the second: a drift.
+    result = _long_window(lambda k: 1.0 if k <= 20_000 else 1.2)
+    assert result is not None
+    rms = {m.name: m for m in result.metrics}["rms_lateral_g@p1"]
+    assert rms.noise_pct == pytest.approx(0.0, abs=1e-9)
+    assert not rms.within_noise and not result.settled and result.verdict == "no"
+    worst = result.worst
+    assert worst is not None and worst.name.startswith("rms_lateral_g@")
+    # A steady window is stationary outright: the verdict says yes.
+    steady = _long_window(lambda k: 1.0)
+    assert steady is not None and steady.verdict == "yes"
+
+
+def test_short_halves_have_no_noise_estimate() -> None:
+    # 0.4 s halves hold no 5 s batch: the noise is unknown and only the 5 % rule decides.
+    result = _run_window(lambda k: 1.0 if k <= 600 else 1.2, lambda k: 5.0)
+    assert result is not None
+    assert all(math.isnan(m.noise_pct) for m in result.metrics)
+    assert result.verdict == "no" and not result.settled
+
+
 def test_small_absolute_changes_pass_and_short_windows_have_no_verdict() -> None:
     # SSI 0.001 → 0.004 is +75 % but below its 0.01 floor
     result = _run_window(
@@ -507,6 +556,12 @@ def test_summary_stop_reason_text_and_json() -> None:
     assert data["stop"] == "duration reached" and data["stationary"] is True
     assert data["interrupted"] is False and data["diverged"] is None
     assert {m["name"] for m in data["stationarity"]["metrics"]} >= {"stick_slip_severity"}
+    assert data["settled"] is True and data["stationarity_verdict"] == "yes"
+    # 0.45 s halves hold no 5 s noise batch: unmeasured noise is null, never within it
+    assert all(
+        m["noise_pct"] is None and m["within_noise"] is False
+        for m in data["stationarity"]["metrics"]
+    )
     div = summarize(run, case_name="c", stop=StopReason.DIVERGED, stop_detail="blow-up")
     assert div.diverged == "blow-up" and "DIVERGED: blow-up" in format_summary(div)
     stopped = summarize(run, case_name="c", stop=StopReason.INTERRUPTED, stop_detail="SIGINT")

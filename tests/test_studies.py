@@ -73,8 +73,16 @@ def test_point_factors_read_overrides_and_the_base_case() -> None:
     assert f["dt"] == 1.25e-4 and f["rpm"] == 60.0
 
 
-def _result(name: str, indicators: dict[str, float], halves: dict[str, float]) -> dict[str, Any]:
-    metrics = [{"name": k, "change_pct": v} for k, v in halves.items()]
+def _result(
+    name: str,
+    indicators: dict[str, float],
+    halves: dict[str, float],
+    noise: dict[str, float] | None = None,
+) -> dict[str, Any]:
+    noise = noise or {}
+    metrics = [
+        {"name": k, "change_pct": v, "noise_pct": noise.get(k, math.nan)} for k, v in halves.items()
+    ]
     return {
         "name": name,
         "status": "ok",
@@ -89,6 +97,7 @@ def test_a_point_at_another_dt_is_a_time_step_check_not_a_study_member() -> None
         result=_result(
             "ref", {"rms_lat_g@md2140": 0.100, "ssi": 0.50, "rop_m_h": 60.0},
             {"rms_lateral_g@md2140": 3.0, "stick_slip_severity": 20.0},
+            {"rms_lateral_g@md2140": 4.0, "stick_slip_severity": 24.0},
         ),
         factors={**ref},
     )  # fmt: skip
@@ -96,6 +105,7 @@ def test_a_point_at_another_dt_is_a_time_step_check_not_a_study_member() -> None
         result=_result(
             "ref_dt_half", {"rms_lat_g@md2140": 0.110, "ssi": 0.55, "rop_m_h": 60.6},
             {"rms_lateral_g@md2140": 2.0, "stick_slip_severity": 4.0},
+            {"rms_lateral_g@md2140": 3.0, "stick_slip_severity": 10.0},
         ),
         factors={**ref, "dt": 1.25e-4},
     )  # fmt: skip
@@ -107,13 +117,13 @@ def test_a_point_at_another_dt_is_a_time_step_check_not_a_study_member() -> None
     assert [(a.name, b.name) for a, b in checks] == [("ref", "ref_dt_half")]
     md = "\n".join(dt_check_lines(checks, ["md2140"]))
     rows = {r.split(" | ")[0].strip("| "): r for r in md.splitlines() if r.startswith("| ")}
-    # 0.100 -> 0.110: 9.1 % of the finer value, above the 5 % tolerance and above the
-    # larger window-halves difference (3 %): not converged
-    assert "| 9.1 | 3.0 | ≥ 5 % |" in rows["RMS lateral g md2140"]
-    # 0.50 -> 0.55: 9.1 %, but the coarse run's halves differ by 20 %: noise
-    assert "| 9.1 | 20.0 | noise |" in rows["SSI"]
+    # 0.100 -> 0.110: 9.1 % of the finer value, above the 5 % tolerance and above the runs'
+    # difference noise √(4² + 3²) / 2 = 2.5 % (halves noise 4 % and 3 %): not converged
+    assert "| 9.1 | 3.0 | 2.5 | ≥ 5 % |" in rows["RMS lateral g md2140"]
+    # 0.50 -> 0.55: 9.1 %, within the noise √(24² + 10²) / 2 = 13 %: noise
+    assert "| 9.1 | 20.0 | 13.0 | noise |" in rows["SSI"]
     # 60.0 -> 60.6 m/h: 0.99 %
-    assert "| 1.0 | – | < 5 % |" in rows["ROP m/h"]
+    assert "| 1.0 | – | – | < 5 % |" in rows["ROP m/h"]
     assert "1 metrics < 5 %, 1 within the window's noise, 1 ≥ 5 % (and 0 extremes" in md
 
 

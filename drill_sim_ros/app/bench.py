@@ -173,7 +173,7 @@ def _stationarity(windows: list[RunStatistics]) -> dict[str, Any]:
     """``stationary`` (first against last timed window, as the halves of a run's window are
     compared; None with one window or windows after resets) and its worst metric."""
     if len(windows) < 2:
-        return {"stationary": None, "stationarity_worst": None}
+        return {"stationary": None, "stationarity_verdict": None, "stationarity_worst": None}
     verdict = compare_windows(windows[0], windows[-1])
     worst = verdict.worst
     described = None
@@ -184,4 +184,9 @@ def _stationarity(windows: list[RunStatistics]) -> dict[str, Any]:
             "second": worst.second if math.isfinite(worst.second) else None,
             "change_pct": worst.change_pct if math.isfinite(worst.change_pct) else None,
         }
-    return {"stationary": verdict.stationary, "stationarity_worst": described}
+    # Two short windows hold no batches for a noise estimate: the verdict is the 5 % rule.
+    return {
+        "stationary": verdict.stationary,
+        "stationarity_verdict": verdict.verdict,
+        "stationarity_worst": described,
+    }

@@ -447,10 +447,17 @@ _POINT_COLUMNS = (
 
 
 def _stationary_cell(p: StudyPoint) -> str:
-    """yes / NO / n/a (window too short to split) from the point's summary."""
+    """yes / noise / NO / n/a (window too short to split) from the point's summary: yes the
+    halves agree within 5 %, noise they differ by no more than their sampling noise."""
+    summary = p.result.get("summary") or {}
+    verdict = p.ind.get("stationarity_verdict") or summary.get("stationarity_verdict")
+    if verdict in ("yes", "noise"):
+        return str(verdict)
+    if verdict == "no":
+        return "NO"
     value = p.ind.get("stationary")
     if value is None:
-        value = (p.result.get("summary") or {}).get("stationary")
+        value = summary.get("stationary")
     return "n/a" if value is None else ("yes" if value else "NO")
 
 
@@ -507,27 +514,50 @@ CHECK_TOLERANCE_PCT = 5.0
 """A time-step check's metric passes when dt → dt/2 changes it by less than this (%)."""
 
 
-def _halves_pct(p: StudyPoint) -> dict[str, float]:
-    """The point's stationarity metrics: name → change between the window's halves (%)."""
+def _halves_pct(p: StudyPoint, field: str = "change_pct") -> dict[str, float]:
+    """The point's stationarity metrics: name → change between the window's halves (%), or
+    with ``field="noise_pct"`` the halves' sampling noise (two standard errors, %)."""
     summary = p.result.get("summary") or {}
     rows = (summary.get("stationarity") or {}).get("metrics") or []
-    return {str(r.get("name")): _num(r.get("change_pct")) for r in rows}
+    return {str(r.get("name")): _num(r.get(field)) for r in rows}
+
+
+def run_difference_noise_pct(noise_a_pct: float, noise_b_pct: float) -> float:
+    """Two standard errors of the difference of one metric between two independent runs (%).
+
+    Each run's ``noise_pct`` is two standard errors of the difference of its window's halves;
+    a half has twice the window's variance, so that difference has four times it, and the
+    difference of two whole windows has the sum of theirs: 2 SE = √(n_a² + n_b²) / 2.
+
+    Args:
+        noise_a_pct: one run's halves noise (%).
+        noise_b_pct: the other's (%).
+
+    Returns:
+        The runs' difference noise (%); nan when either is unknown.
+    """
+    if not (math.isfinite(noise_a_pct) and math.isfinite(noise_b_pct)):
+        return math.nan
+    return 0.5 * math.hypot(noise_a_pct, noise_b_pct)
 
 
 def dt_check_lines(
     checks: Sequence[tuple[StudyPoint, StudyPoint]], names: Sequence[str]
 ) -> list[str]:
     """The Markdown section of the time-step checks: per pair, each metric at both steps,
-    the change, and the window halves' own change (the run's sampling noise) beside it."""
+    the change, the window halves' own change, and the sampling noise of the change."""
     lines = [
         "## Time-step check: reference points at dt/2",
         "",
         "The same point run at a second solver step. **change** = |fine − coarse| / |fine|; "
         "**halves** = how much the metric differs between the two halves of each run's own "
-        "window (the larger of the two runs; – where the stationarity check does not "
-        "measure it): a change below it cannot be told from the run's sampling noise. "
+        "window (the larger of the two runs); **noise** = two standard errors of the change "
+        "between the two runs, from each run's batch means (5 s batches: "
+        "√(n₁² + n₂²) / 2 with n the halves' noise of each run; – where the stationarity "
+        "check does not measure the metric): a chaotic run's window is a finite sample, and "
+        "a change below its noise cannot be told from it. "
         f"Verdict: **< {CHECK_TOLERANCE_PCT:g} %** converged; **noise** the change is "
-        f"≥ {CHECK_TOLERANCE_PCT:g} % but below the halves' difference; **≥ "
+        f"≥ {CHECK_TOLERANCE_PCT:g} % but within its noise; **≥ "
         f"{CHECK_TOLERANCE_PCT:g} %** not converged; **info** an extreme (a peak, a maximum: "
         "a single sample's extreme in a chaotic run, which need not converge; shown, not "
         "judged — as in `drill-sim convergence`).",
@@ -536,6 +566,7 @@ def dt_check_lines(
     for coarse, fine in checks:
         dts = [p.factors.get("dt", math.nan) * 1e6 for p in (coarse, fine)]
         halves = [_halves_pct(coarse), _halves_pct(fine)]
+        noises = [_halves_pct(coarse, "noise_pct"), _halves_pct(fine, "noise_pct")]
         rows: list[list[str]] = []
         metrics: list[tuple[str, str, str | None]] = []
         for n in names:
@@ -548,18 +579,22 @@ def dt_check_lines(
             if not (math.isfinite(a) and math.isfinite(b)):
                 continue
             change = 0.0 if a == b else (math.inf if b == 0 else 100.0 * abs(b - a) / abs(b))
+            spread = math.nan
             noise = math.nan
             if halves_key is not None:
                 got = [h.get(halves_key, math.nan) for h in halves]
                 got = [g for g in got if math.isfinite(g)]
-                noise = max(got) if got else math.nan
+                spread = max(got) if got else math.nan
+                noise = run_difference_noise_pct(
+                    noises[0].get(halves_key, math.nan), noises[1].get(halves_key, math.nan)
+                )
             if key.startswith("peak_") or key.endswith(("_max", "_max_mm")):
                 verdict = "info"  # one sample's extreme in a chaotic run: shown, not judged
                 verdicts["info"] += 1
             elif change < CHECK_TOLERANCE_PCT:
                 verdict = f"< {CHECK_TOLERANCE_PCT:g} %"
                 verdicts["ok"] += 1
-            elif math.isfinite(noise) and change < noise:
+            elif math.isfinite(noise) and change <= noise:
                 verdict = "noise"
                 verdicts["noise"] += 1
             else:
@@ -567,7 +602,7 @@ def dt_check_lines(
                 verdicts["fail"] += 1
             rows.append(
                 [label, _cell(a, ".4g"), _cell(b, ".4g"), _cell(change, ".1f"),
-                 _cell(noise, ".1f"), verdict]
+                 _cell(spread, ".1f"), _cell(noise, ".1f"), verdict]
             )  # fmt: skip
         lines += [
             f"### {coarse.name} (dt {dts[0]:g} µs) against {fine.name} (dt {dts[1]:g} µs)",
@@ -577,8 +612,9 @@ def dt_check_lines(
             f"{verdicts['info']} extremes shown, not judged); "
             f"stationary: {_stationary_cell(coarse)} / {_stationary_cell(fine)}.",
             "",
-            f"| metric | dt {dts[0]:g} µs | dt {dts[1]:g} µs | change % | halves % | verdict |",
-            "|---|---|---|---|---|---|",
+            f"| metric | dt {dts[0]:g} µs | dt {dts[1]:g} µs | change % | halves % | noise % "
+            "| verdict |",
+            "|---|---|---|---|---|---|---|",
             *["| " + " | ".join(r) + " |" for r in rows],
             "",
         ]
@@ -666,9 +702,12 @@ def write_tables(
         "Generated by `drill-sim studies` from the sweep "
         f"`{spec.name}` ({len(spec.points)} points, {run.duration_s:g} s simulated each, "
         f"statistics from {_settle(spec, spec.base_mapping):g} s; {len(points)} points ok). "
-        "**stationary**: the statistics window's two halves agree within 5 % in RMS lateral "
-        "acceleration at every point, mean bit speed and SSI (a point that is not is reported "
-        "as such, its values are a transient's); **RTF**: each point's simulated time over "
+        "**stationary**: **yes** the statistics window's two halves agree within 5 % in RMS "
+        "lateral acceleration at every point, mean bit speed and SSI; **noise** they do not, "
+        "but no metric changes by more than its sampling noise (two standard errors of the "
+        "halves' difference from 5 s batch means: a chaotic limit cycle's halves are finite "
+        "samples); **NO** a metric drifts beyond its noise — a transient, its values are "
+        "reported as such, not as a limit cycle's; **RTF**: each point's simulated time over "
         "its own stepping time, measured in a sweep worker running beside the others on the "
         "same cores and recording its bag (so below a lone headless run's). "
         "RMS, peak, SSI, stick, bounce and ROP values are the solver-rate statistics of the "
@@ -1148,6 +1187,8 @@ def comparison_page(
     rel = Path(os.path.relpath(out.resolve(), target.resolve().parent)).as_posix()
     in_studies = [p for p in points if p.studies]
     stationary = sum(_stationary_cell(p) == "yes" for p in in_studies)
+    settled = sum(_stationary_cell(p) == "noise" for p in in_studies)
+    drifting = [p.name for p in in_studies if _stationary_cell(p) == "NO"]
     check_text = "; ".join(
         f"{a.name} against {b.name} (dt {a.factors.get('dt', math.nan) * 1e6:g} → "
         f"{b.factors.get('dt', math.nan) * 1e6:g} µs)"
@@ -1155,6 +1196,12 @@ def comparison_page(
     )
     run = spec.run
     have = "has" if stationary == 1 else "have"
+    drift_text = (
+        "none drifts beyond its noise"
+        if not drifting
+        else f"{len(drifting)} drift beyond it and are read as transients: "
+        + ", ".join(f"`{n}`" for n in drifting)
+    )
     header = f"""# The paper's studies, reproduced: comparison with §5 and §6
 
 **Generated** by `drill-sim studies` at commit `{revision}` — do not edit by hand; rerun the
@@ -1175,8 +1222,9 @@ and [results.csv]({rel}/results.csv); whirl orbits [Fig 6]({rel}/fig06_whirl_rpm
 
 **Stationarity:** {stationary} of the {len(in_studies)} study points {have} a stationary window
 (its halves agree within 5 % in RMS lateral acceleration at every point, mean bit speed and
-SSI; results.md has the column): the others' values are those of a window that still drifts
-— chaotic stick–slip and wall contact whose 30 s halves differ — and are read as such.
+SSI); {settled} more differ between their halves by no more than the halves' sampling noise
+(two standard errors from 5 s batch means: chaotic stick–slip and wall impacts make each
+half a finite sample of the same limit cycle); {drift_text}. results.md has the column.
 **Time step:** {check_text or "no time-step check in this sweep"}; the table is in
 [results.md]({rel}/results.md#time-step-check-reference-points-at-dt2).
 

@@ -8,6 +8,16 @@ absolute floor, :data:`ABSOLUTE_FLOORS`):
 * the mean bit speed (rad/s),
 * the stick-slip severity ``(max − min) / (2 · mean)`` of the bit speed.
 
+A chaotic limit cycle (irregular stick-slip, wall impacts) is stationary and still has
+halves that differ: each half is a finite sample. So every metric also carries the sampling
+noise of that difference, two standard errors from batch means (each half cut into batches
+of :data:`NOISE_BATCH_S`, the batches' spread, ``2 √(s₁²/n₁ + s₂²/n₂)`` relative to the
+larger half), and the window is called **settled** when every metric passes the 5 % rule
+or changes by no more than that noise: a drift the window's own variability cannot
+explain — a growing or decaying start-up oscillation — is what fails it. The verdict reads
+``yes`` (stationary), ``noise`` (settled: the halves differ by their sampling noise only)
+or ``no``.
+
 No Python runs per solver step. The core's statistics are cumulative sums over the window,
 so the run loop takes a snapshot of them (:meth:`StationarityMonitor.checkpoint`) every
 :data:`CHECKPOINT_INTERVAL_S` of sim time and at the window's midpoint when the end is known;
@@ -38,6 +48,9 @@ __all__ = [
     "ABSOLUTE_FLOORS",
     "CHECKPOINT_INTERVAL_S",
     "MAX_BLOCKS",
+    "NOISE_BATCH_S",
+    "NOISE_MIN_BATCHES",
+    "NOISE_SIGMAS",
     "PEAK_INTERVAL_S",
     "PROBE_RATE_HZ",
     "TOLERANCE_PCT",
@@ -79,6 +92,18 @@ MAX_BLOCKS = 2048
 MIN_PROBES = 4
 """A half with fewer bit-speed reads has no stick-slip severity: no verdict."""
 
+NOISE_BATCH_S = 5.0
+"""Length of the batches whose spread gives each metric's noise (s): longer than a stick-slip
+period of the default string (≈ 3–5 s), so neighbouring batch means are nearly independent
+(a shorter batch would understate the noise and call more windows unsettled, not fewer)."""
+
+NOISE_MIN_BATCHES = 2
+"""Fewest batches in each half for a noise estimate; with fewer the noise is unknown (nan)
+and only the 5 % rule decides."""
+
+NOISE_SIGMAS = 2.0
+"""Standard errors of the halves' difference that still count as noise (≈ 95 %)."""
+
 
 def half_change_pct(first: float, second: float) -> float:
     """Relative change between the halves, ``|second − first| / max(|first|, |second|)`` (%).
@@ -107,6 +132,8 @@ class HalfComparison:
         second: value in the second half.
         change_pct: :func:`half_change_pct` (%).
         passed: the change is below the tolerance or below the metric's absolute floor.
+        noise_pct: :data:`NOISE_SIGMAS` standard errors of the halves' difference from batch
+            means, relative to the larger half (%); nan when not measured.
     """
 
     name: str
@@ -114,6 +141,17 @@ class HalfComparison:
     second: float
     change_pct: float
     passed: bool
+    noise_pct: float = math.nan
+
+    @property
+    def within_noise(self) -> bool:
+        """The change is no larger than the halves' sampling noise (False when unmeasured)."""
+        return bool(math.isfinite(self.change_pct) and self.change_pct <= self.noise_pct)
+
+    @property
+    def settled(self) -> bool:
+        """Passed the 5 % rule, or changed by no more than its noise."""
+        return self.passed or self.within_noise
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,9 +176,26 @@ class Stationarity:
         return all(m.passed for m in self.metrics)
 
     @property
+    def settled(self) -> bool:
+        """Every metric passed or changed by no more than its sampling noise."""
+        return all(m.settled for m in self.metrics)
+
+    @property
+    def verdict(self) -> str:
+        """``yes`` (stationary), ``noise`` (settled, not stationary) or ``no``."""
+        if self.stationary:
+            return "yes"
+        return "noise" if self.settled else "no"
+
+    @property
     def worst(self) -> HalfComparison | None:
-        """The metric that changed most among those that failed (else among all)."""
-        pool = [m for m in self.metrics if not m.passed] or list(self.metrics)
+        """The metric that changed most among those that failed (else among all): the
+        unsettled ones first, then those that failed the 5 % rule."""
+        pool = (
+            [m for m in self.metrics if not m.settled]
+            or [m for m in self.metrics if not m.passed]
+            or list(self.metrics)
+        )
         return max(pool, key=lambda m: -1.0 if math.isnan(m.change_pct) else m.change_pct)
 
 
@@ -314,22 +369,34 @@ class StationarityMonitor:
         count2 = sum(b.probe_count for b in second)
         if min(count1, count2) < MIN_PROBES:
             return None
+        # Batch values of each half: (RMS per point..., mean bit speed, SSI) per batch.
+        per_batch = round(NOISE_BATCH_S / dt_s)
+        runs1 = _batch_values(blocks, 0, split, per_batch)
+        runs2 = _batch_values(blocks, split + 1, len(blocks) - 1, per_batch)
         metrics: list[HalfComparison] = []
         for k, point in enumerate(stats.points):
             rms1 = acceleration_g(math.sqrt(mid.sum_sq_lateral(k) / n1))
             second_sq = max(end.sum_sq_lateral(k) - mid.sum_sq_lateral(k), 0.0)
             rms2 = acceleration_g(math.sqrt(second_sq / n2))
-            metrics.append(_compare(f"rms_lateral_g@{point.name}", rms1, rms2, "rms_lateral_g"))
+            noise = _noise_pct(runs1, runs2, k, rms1, rms2)
+            metrics.append(
+                _compare(f"rms_lateral_g@{point.name}", rms1, rms2, "rms_lateral_g", noise)
+            )
+        n_points = len(stats.points)
         mean1 = mid.sum_omega / n1
         mean2 = (end.sum_omega - mid.sum_omega) / n2
-        metrics.append(_compare("bit_speed_mean_rad_s", mean1, mean2, "bit_speed_mean_rad_s"))
+        noise = _noise_pct(runs1, runs2, n_points, mean1, mean2)
+        metrics.append(
+            _compare("bit_speed_mean_rad_s", mean1, mean2, "bit_speed_mean_rad_s", noise)
+        )
         ssi1 = stick_slip_severity(
             min(b.probe_min for b in first), max(b.probe_max for b in first), mean1
         )
         ssi2 = stick_slip_severity(
             min(b.probe_min for b in second), max(b.probe_max for b in second), mean2
         )
-        metrics.append(_compare("stick_slip_severity", ssi1, ssi2, "stick_slip_severity"))
+        noise = _noise_pct(runs1, runs2, n_points + 1, ssi1, ssi2)
+        metrics.append(_compare("stick_slip_severity", ssi1, ssi2, "stick_slip_severity", noise))
         return Stationarity(first_s=n1 * dt_s, second_s=n2 * dt_s, metrics=tuple(metrics))
 
     def batches(self, stats: RunStatistics, dt_s: float, count: int) -> tuple[WindowBatch, ...]:
@@ -424,12 +491,92 @@ def compare_windows(first: RunStatistics, second: RunStatistics) -> Stationarity
     )
 
 
-def _compare(name: str, first: float, second: float, floor_key: str) -> HalfComparison:
+def _batch_values(
+    blocks: list[_Block], first: int, last: int, per_batch: int
+) -> list[tuple[float, ...]]:
+    """One half cut into batches of about ``per_batch`` steps at block boundaries: each
+    batch's (RMS resultant lateral acceleration per point (g), mean bit speed (rad/s), SSI).
+
+    Args:
+        blocks: the window's blocks.
+        first: index of the half's first block.
+        last: index of the half's last block.
+        per_batch: steps wanted per batch (≥ 1).
+
+    Returns:
+        The batches' values, in time order; a batch without bit-speed reads has an SSI of nan.
+    """
+    out: list[tuple[float, ...]] = []
+    previous = blocks[first - 1] if first > 0 else None
+    low, high, reads = math.inf, -math.inf, 0
+    for i in range(first, last + 1):
+        block = blocks[i]
+        low = min(low, block.probe_min)
+        high = max(high, block.probe_max)
+        reads += block.probe_count
+        steps = block.steps - (previous.steps if previous is not None else 0)
+        if steps < max(per_batch, 1) and i != last:
+            continue
+        if 2 * steps < per_batch:
+            break  # a short remainder at the half's end: no batch of its own
+        values: list[float] = []
+        for k in range(len(block.sum_sq_y)):
+            base = previous.sum_sq_lateral(k) if previous is not None else 0.0
+            values.append(
+                acceleration_g(math.sqrt(max(block.sum_sq_lateral(k) - base, 0.0) / steps))
+            )
+        omega0 = previous.sum_omega if previous is not None else 0.0
+        mean = (block.sum_omega - omega0) / steps
+        values.append(mean)
+        values.append(stick_slip_severity(low, high, mean) if reads >= MIN_PROBES else math.nan)
+        out.append(tuple(values))
+        previous = block
+        low, high, reads = math.inf, -math.inf, 0
+    return out
+
+
+def _noise_pct(
+    first: list[tuple[float, ...]],
+    second: list[tuple[float, ...]],
+    index: int,
+    first_value: float,
+    second_value: float,
+) -> float:
+    """:data:`NOISE_SIGMAS` standard errors of the halves' difference of one metric (%).
+
+    Args:
+        first: the first half's batch values (:func:`_batch_values`).
+        second: the second half's.
+        index: the metric's position in a batch's values.
+        first_value: the metric over the first half.
+        second_value: over the second half.
+
+    Returns:
+        ``NOISE_SIGMAS · √(s₁²/n₁ + s₂²/n₂) / max(|first|, |second|)`` in %, s the batches'
+        sample standard deviation; nan with fewer than :data:`NOISE_MIN_BATCHES` finite
+        batches in a half or a zero scale.
+    """
+    variance = 0.0
+    for half in (first, second):
+        xs = [b[index] for b in half if math.isfinite(b[index])]
+        if len(xs) < NOISE_MIN_BATCHES:
+            return math.nan
+        mean = sum(xs) / len(xs)
+        variance += sum((x - mean) ** 2 for x in xs) / (len(xs) - 1) / len(xs)
+    scale = max(abs(first_value), abs(second_value))
+    if not (math.isfinite(scale) and scale > 0.0):
+        return math.nan
+    return 100.0 * NOISE_SIGMAS * math.sqrt(variance) / scale
+
+
+def _compare(
+    name: str, first: float, second: float, floor_key: str, noise_pct: float = math.nan
+) -> HalfComparison:
     change = half_change_pct(first, second)
     if math.isnan(first) and math.isnan(second):
         # Undefined in both halves (an SSI with the bit not turning): nothing changed.
-        return HalfComparison(name, first, second, change, True)
+        return HalfComparison(name, first, second, change, True, noise_pct)
     passed = math.isfinite(change) and (
         change < TOLERANCE_PCT or abs(second - first) < ABSOLUTE_FLOORS[floor_key]
     )
-    return HalfComparison(name, first, second, change, passed)
+    return HalfComparison(name, first, second, change, passed, noise_pct)

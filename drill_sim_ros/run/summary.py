@@ -110,6 +110,12 @@ class RunSummary:
         """Whether the statistics window is stationary (None: too short to tell)."""
         return None if self.stationarity is None else self.stationarity.stationary
 
+    @property
+    def settled(self) -> bool | None:
+        """Whether the window's halves differ by no more than their sampling noise where
+        they fail the 5 % rule (None: too short to tell)."""
+        return None if self.stationarity is None else self.stationarity.settled
+
 
 def summarize(
     run: RunLoop,
@@ -186,13 +192,16 @@ def _stationarity_line(summary: RunSummary) -> str:
     if s is None:
         return "  stationary: n/a (window too short to split)"
     worst = s.worst
-    verdict = "yes" if s.stationary else "NO"
+    verdict = {"yes": "yes", "noise": "within noise", "no": "NO"}[s.verdict]
     tail = ""
     if worst is not None:
-        tail = f"; largest change {worst.name} {_fmt(worst.change_pct, '.1f')} %"
+        tail = (
+            f"; largest change {worst.name} {_fmt(worst.change_pct, '.1f')} % "
+            f"(noise {_fmt(worst.noise_pct, '.1f')} %)"
+        )
     return (
         f"  stationary: {verdict} (halves of {s.first_s:.3f} s / {s.second_s:.3f} s, "
-        f"tolerance {s.tolerance_pct:g} %{tail})"
+        f"tolerance {s.tolerance_pct:g} % or the halves' noise{tail})"
     )
 
 
@@ -343,10 +352,20 @@ def summary_to_dict(summary: RunSummary) -> dict[str, Any]:
     Returns:
         Nested dict mirroring :class:`RunSummary` and :class:`RunStatistics` field names, the
         stop reason as its word, plus ``diverged`` (message or null), ``interrupted`` and
-        ``stationary`` (true / false / null).
+        ``stationary`` (true / false / null), ``settled`` (the same, with the halves'
+        sampling noise allowed) and ``stationarity_verdict`` (``yes`` / ``noise`` / ``no`` /
+        null); each compared metric carries its ``noise_pct`` and ``within_noise``.
     """
     out = _dataclass_dict(summary)
     out["diverged"] = summary.diverged
     out["interrupted"] = summary.interrupted
     out["stationary"] = summary.stationary
+    out["settled"] = summary.settled
+    out["stationarity_verdict"] = (
+        None if summary.stationarity is None else summary.stationarity.verdict
+    )
+    if summary.stationarity is not None:
+        metrics = out.get("stationarity", {}).get("metrics", [])
+        for row, metric in zip(metrics, summary.stationarity.metrics, strict=False):
+            row["within_noise"] = metric.within_noise
     return dict(_jsonable(out))

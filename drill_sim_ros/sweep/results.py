@@ -93,7 +93,8 @@ def indicators_from_summary(summary: RunSummary) -> dict[str, Any]:
     ``nonconverged_steps``, ``nonconverged_fraction`` (of the window's steps),
     ``max_correction_ratio`` (largest final Newton correction ratio, ≤ 1 converged),
     ``sim_time_s``, ``stats_window_s``, ``stationary`` (the window's halves within 5 %: true /
-    false, None when too short to split), ``real_time_factor``, ``wall_time_s`` (stepping),
+    false, None when too short to split), ``settled`` (within 5 % or their sampling noise),
+    ``stationarity_verdict`` (yes / noise / no), ``real_time_factor``, ``wall_time_s`` (stepping),
     ``setup_time_s``. Per point also ``whirl`` (forward / backward / none) and
     ``whirl_frequency_hz``.
     """
@@ -102,6 +103,10 @@ def indicators_from_summary(summary: RunSummary) -> dict[str, Any]:
         "sim_time_s": _f(summary.sim_time_s),
         "stats_window_s": _f(st.sim_time_s),
         "stationary": summary.stationary,
+        "settled": summary.settled,
+        "stationarity_verdict": (
+            None if summary.stationarity is None else summary.stationarity.verdict
+        ),
         "ssi": _f(st.stick_slip_severity),
         "bounce_count": int(st.bounce_count),
         "stuck_fraction": _f(st.stuck_fraction),
