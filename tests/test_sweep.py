@@ -178,7 +178,7 @@ def test_paper_studies_sweep_is_shipped_and_valid() -> None:
     assert '"sweeps/*.yaml"' in (REPO / "setup.py").read_text(encoding="utf-8")
     spec = load_spec(path)
     # 60 s statistics windows after 10 s of start-up (issue 14: 60 s or more per point)
-    assert spec.run.duration_s == pytest.approx(70.0) and spec.run.settle_s == pytest.approx(10.0)
+    assert spec.run.duration_s == pytest.approx(130.0) and spec.run.settle_s == pytest.approx(10.0)
     assert spec.run.record_bags
 
     def get(p: Any, key: str, default: float) -> float:

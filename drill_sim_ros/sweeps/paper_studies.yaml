@@ -11,12 +11,12 @@ name: paper_studies
 description: >-
   Paper studies: RPM 30/60/90/120 at WOB 40 kN; WOB 10/20/40/60 kN at 60 rpm; rock strength
   (eps and sigma) x0.5, x1, x2 at 60 rpm / 40 kN; build rate 3, 4, 6 deg/30 m at 60 rpm / 40 kN.
-  70 s simulated per point, statistics over the last 60 s (each point's summary says whether
+  130 s simulated per point, statistics over the last 120 s (each point's summary says whether
   that window is stationary). Two time-step checks: the reference point and 120 rpm / 40 kN
   again at dt/2.
 base_case: default
 run:
-  duration_s: 70.0
+  duration_s: 130.0
   settle_s: 10.0
   telemetry_rate_hz: 200.0
   record_bags: true
