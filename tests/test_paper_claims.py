@@ -127,3 +127,16 @@ def test_a_sweep_without_a_study_says_which_claims_it_cannot_judge() -> None:
                c.paper for c in missing)  # fmt: skip
     page = comparison_markdown(data, revision="r", header="# T")
     assert "Not judged (their studies or levels are not in this sweep)" in page
+
+
+def test_a_claim_read_from_a_drifting_window_says_so() -> None:
+    # The 30 rpm point's window drifts beyond its noise (stationarity verdict "no"): a claim
+    # is marked exactly when its rule reads that point, and the WOB-only claims are not.
+    data = _data({})
+    data.by["rpm"][30.0].result["indicators"]["stationarity_verdict"] = "no"
+    judged, _ = evaluate_claims(data)
+    marked = {c.paper for c, v in judged if "*transient windows: `rpm30`*" in v.ours}
+    reads = {c.paper for c, _ in judged if "rpm30" in {p.name for p in data.trace(c.judge)[1]}}
+    assert marked and marked == reads
+    assert len(marked) < len(judged)  # the WOB, rock and build claims do not read it
+    assert all("transient" not in v.ours for c, v in judged if c.paper not in reads)

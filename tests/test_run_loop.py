@@ -337,8 +337,8 @@ def _long_window(lateral: Callable[[int], float]) -> Any:
 def test_halves_within_their_batch_noise_are_settled_not_stationary() -> None:
     # Batch RMS (m/s²) 1, 3, 1, 3 in the first half and 10 % more in the second: the
     # halves' RMS √5 and 1.1 √5 differ by 9.1 % (> 5 %), while the batches' spread gives
-    # 2 √(s₁²/4 + s₂²/4) / (1.1 √5) with s₁² = 4/3, s₂² = 1.21 · 4/3 (sample variances):
-    # 2 √(2.21 / 3) / 2.4597 = 69.8 % — computed by hand from NOISE_SIGMAS = 2.
+    # 3 √(s₁²/4 + s₂²/4) / (1.1 √5) with s₁² = 4/3, s₂² = 1.21 · 4/3 (sample variances):
+    # 3 √(2.21 / 3) / 2.4597 = 104.7 % — computed by hand from NOISE_SIGMAS = 3.
     def lateral(k: int) -> float:
         level = 1.0 if ((k - 1) // 5000) % 2 == 0 else 3.0
         return level * (1.1 if k > 20_000 else 1.0)
@@ -347,7 +347,7 @@ def test_halves_within_their_batch_noise_are_settled_not_stationary() -> None:
     assert result is not None
     rms = {m.name: m for m in result.metrics}["rms_lateral_g@p1"]
     assert rms.change_pct == pytest.approx(100.0 * 0.1 / 1.1, rel=1e-9)
-    expected = 100.0 * 2.0 * math.sqrt(2.21 / 3.0) / (1.1 * math.sqrt(5.0))
+    expected = 100.0 * 3.0 * math.sqrt(2.21 / 3.0) / (1.1 * math.sqrt(5.0))
     assert rms.noise_pct == pytest.approx(expected, rel=1e-6)
     assert not rms.passed and rms.within_noise and rms.settled
     assert not result.stationary and result.settled and result.verdict == "noise"

@@ -97,7 +97,7 @@ def test_a_point_at_another_dt_is_a_time_step_check_not_a_study_member() -> None
         result=_result(
             "ref", {"rms_lat_g@md2140": 0.100, "ssi": 0.50, "rop_m_h": 60.0},
             {"rms_lateral_g@md2140": 3.0, "stick_slip_severity": 20.0},
-            {"rms_lateral_g@md2140": 4.0, "stick_slip_severity": 24.0},
+            {"rms_lateral_g@md2140": 4.0, "stick_slip_severity": 30.0},
         ),
         factors={**ref},
     )  # fmt: skip
@@ -105,7 +105,7 @@ def test_a_point_at_another_dt_is_a_time_step_check_not_a_study_member() -> None
         result=_result(
             "ref_dt_half", {"rms_lat_g@md2140": 0.110, "ssi": 0.55, "rop_m_h": 60.6},
             {"rms_lateral_g@md2140": 2.0, "stick_slip_severity": 4.0},
-            {"rms_lateral_g@md2140": 3.0, "stick_slip_severity": 10.0},
+            {"rms_lateral_g@md2140": 3.0, "stick_slip_severity": 15.0},
         ),
         factors={**ref, "dt": 1.25e-4},
     )  # fmt: skip
@@ -118,10 +118,11 @@ def test_a_point_at_another_dt_is_a_time_step_check_not_a_study_member() -> None
     md = "\n".join(dt_check_lines(checks, ["md2140"]))
     rows = {r.split(" | ")[0].strip("| "): r for r in md.splitlines() if r.startswith("| ")}
     # 0.100 -> 0.110: 9.1 % of the finer value, above the 5 % tolerance and above the runs'
-    # difference noise √(4² + 3²) / 2 = 2.5 % (halves noise 4 % and 3 %): not converged
-    assert "| 9.1 | 3.0 | 2.5 | ≥ 5 % |" in rows["RMS lateral g md2140"]
-    # 0.50 -> 0.55: 9.1 %, within the noise √(24² + 10²) / 2 = 13 %: noise
-    assert "| 9.1 | 20.0 | 13.0 | noise |" in rows["SSI"]
+    # difference noise at 2 SE, √(4² + 3²) / 3 = 1.67 % (halves noise 4 % and 3 % at 3 SE):
+    # not converged
+    assert "| 9.1 | 3.0 | 1.7 | ≥ 5 % |" in rows["RMS lateral g md2140"]
+    # 0.50 -> 0.55: 9.1 %, within the noise √(30² + 15²) / 3 = 11.2 %: noise
+    assert "| 9.1 | 20.0 | 11.2 | noise |" in rows["SSI"]
     # 60.0 -> 60.6 m/h: 0.99 %
     assert "| 1.0 | – | – | < 5 % |" in rows["ROP m/h"]
     assert "1 metrics < 5 %, 1 within the window's noise, 1 ≥ 5 % (and 0 extremes" in md

@@ -70,6 +70,35 @@ class StudyData:
             study: {p.factors[study]: p for p in members} for study, members in studies.items()
         }
         self.geometry = dict(geometry)
+        self.read: set[str] = set()
+        """Names of the points read since the last :meth:`trace` began."""
+
+    def trace(self, judge: Callable[[StudyData], Verdict]) -> tuple[Verdict, list[StudyPoint]]:
+        """Judge a claim and return the points its rule read.
+
+        Args:
+            judge: the claim's rule.
+
+        Returns:
+            The verdict and the points read (sweep order of their names).
+
+        Raises:
+            KeyError, IndexError, ValueError, ZeroDivisionError: as the rule raises them
+            (a study or level of the claim is not in the sweep).
+        """
+        self.read = set()
+        verdict = judge(self)
+        everyone = {p.name: p for members in self.by.values() for p in members.values()}
+        return verdict, [everyone[n] for n in sorted(self.read) if n in everyone]
+
+    def all_points(self) -> list[StudyPoint]:
+        """Every point of every study (each once), noted as read."""
+        seen: dict[str, StudyPoint] = {}
+        for members in self.by.values():
+            for p in members.values():
+                seen[p.name] = p
+        self.read.update(seen)
+        return list(seen.values())
 
     def levels(self, study: str) -> list[float]:
         """The study's factor values, ascending."""
@@ -77,7 +106,9 @@ class StudyData:
 
     def values(self, study: str, key: str) -> list[float]:
         """``key`` at each level of ``study`` (ascending; nan where absent)."""
-        return [self.by[study][x].value(key) for x in self.levels(study)]
+        points = [self.by[study][x] for x in self.levels(study)]
+        self.read.update(p.name for p in points)
+        return [p.value(key) for p in points]
 
     def point(self, study: str, level: float) -> StudyPoint:
         """The point at ``level`` of ``study``.
@@ -85,7 +116,9 @@ class StudyData:
         Raises:
             KeyError: the sweep has no such point (the claim cannot be judged).
         """
-        return self.by[study][level]
+        point = self.by[study][level]
+        self.read.add(point.name)
+        return point
 
     def at(self, study: str, level: float, key: str) -> float:
         """``key`` of the point at ``level`` of ``study`` (nan when it lacks the key).
@@ -190,8 +223,9 @@ class Claim:
 
 
 def _vertical(d: StudyData) -> Verdict:
-    contact = [p.value(f"contact_fraction@{VERTICAL}") for s in d.by.values() for p in s.values()]
-    offset = [p.value(f"max_offset_mm@{VERTICAL}") for s in d.by.values() for p in s.values()]
+    everyone = d.all_points()
+    contact = [p.value(f"contact_fraction@{VERTICAL}") for p in everyone]
+    offset = [p.value(f"max_offset_mm@{VERTICAL}") for p in everyone]
     clearance = d.geometry.get(VERTICAL, (math.nan, math.nan))[1] * 1e3
     ours = (
         f"{VERTICAL}: largest contact fraction over all runs {_f(max(contact), '.2g')}; "
@@ -1006,9 +1040,17 @@ def evaluate_claims(data: StudyData) -> tuple[list[tuple[Claim, Verdict]], list[
     judged, missing = [], []
     for claim in CLAIMS:
         try:
-            judged.append((claim, claim.judge(data)))
+            verdict, read = data.trace(claim.judge)
         except (KeyError, IndexError, ValueError, ZeroDivisionError):
             missing.append(claim)  # a study (or a level) of the claim is not in this sweep
+            continue
+        transients = [p.name for p in read if p.drifts]
+        if transients:
+            # Read from windows that drift beyond their noise: their values are a transient's
+            # (docs/model.md §8), and the row says so instead of passing them off as averages.
+            names = ", ".join(f"`{n}`" for n in transients)
+            verdict = Verdict(f"{verdict.ours} — *transient windows: {names}*", verdict.verdict)
+        judged.append((claim, verdict))
     return judged, missing
 
 

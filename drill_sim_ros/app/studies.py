@@ -51,6 +51,7 @@ from numpy.typing import NDArray
 from drill_sim_ros.analysis.plotting import pyplot, require_plotting
 from drill_sim_ros.app.provenance import source_revision
 from drill_sim_ros.core.units import G_M_S2, N_PER_KN, RPM_PER_RAD_S, n_to_kn
+from drill_sim_ros.run.stationarity import NOISE_SIGMAS as HALVES_SIGMAS
 from drill_sim_ros.sweep.results import lookup
 
 if TYPE_CHECKING:
@@ -143,6 +144,12 @@ class StudyPoint:
     @property
     def ind(self) -> dict[str, Any]:
         return dict(self.result.get("indicators") or {})
+
+    @property
+    def drifts(self) -> bool:
+        """Whether the point's statistics window drifts beyond its sampling noise (a
+        transient: stationarity verdict ``no``)."""
+        return _stationary_cell(self) == "NO"
 
     def value(self, key: str) -> float:
         """An indicator (``rms_lat_g@md2140``, ``ssi``, …) or bag indicator; nan if absent."""
@@ -510,24 +517,31 @@ _CHECK_RUN_METRICS = (
 )
 """The run metrics of a time-step check: (indicator, label, stationarity metric or None)."""
 
+CHECK_SIGMAS = 2.0
+"""Standard errors of a time-step check's change that count as noise, per metric (as
+``drill-sim convergence`` judges its changes)."""
+
 CHECK_TOLERANCE_PCT = 5.0
 """A time-step check's metric passes when dt → dt/2 changes it by less than this (%)."""
 
 
 def _halves_pct(p: StudyPoint, field: str = "change_pct") -> dict[str, float]:
     """The point's stationarity metrics: name → change between the window's halves (%), or
-    with ``field="noise_pct"`` the halves' sampling noise (two standard errors, %)."""
+    with ``field="noise_pct"`` the halves' sampling noise (``NOISE_SIGMAS`` standard errors of
+    :mod:`drill_sim_ros.run.stationarity`, %)."""
     summary = p.result.get("summary") or {}
     rows = (summary.get("stationarity") or {}).get("metrics") or []
     return {str(r.get("name")): _num(r.get(field)) for r in rows}
 
 
 def run_difference_noise_pct(noise_a_pct: float, noise_b_pct: float) -> float:
-    """Two standard errors of the difference of one metric between two independent runs (%).
+    """Two standard errors of the difference of one metric between two independent runs (%),
+    the per-metric noise band of ``drill-sim convergence``.
 
-    Each run's ``noise_pct`` is two standard errors of the difference of its window's halves;
-    a half has twice the window's variance, so that difference has four times it, and the
-    difference of two whole windows has the sum of theirs: 2 SE = √(n_a² + n_b²) / 2.
+    Each run's ``noise_pct`` is k = ``NOISE_SIGMAS`` standard errors of the difference of its
+    window's halves; a half has twice the window's variance, so that difference has four times
+    it, and the difference of two whole windows has the sum of theirs:
+    k SE = √(n_a² + n_b²) / 2, and two of them are 2 / k of that.
 
     Args:
         noise_a_pct: one run's halves noise (%).
@@ -538,7 +552,7 @@ def run_difference_noise_pct(noise_a_pct: float, noise_b_pct: float) -> float:
     """
     if not (math.isfinite(noise_a_pct) and math.isfinite(noise_b_pct)):
         return math.nan
-    return 0.5 * math.hypot(noise_a_pct, noise_b_pct)
+    return 0.5 * math.hypot(noise_a_pct, noise_b_pct) * CHECK_SIGMAS / HALVES_SIGMAS
 
 
 def dt_check_lines(
@@ -553,9 +567,10 @@ def dt_check_lines(
         "**halves** = how much the metric differs between the two halves of each run's own "
         "window (the larger of the two runs); **noise** = two standard errors of the change "
         "between the two runs, from each run's batch means (5 s batches: "
-        "√(n₁² + n₂²) / 2 with n the halves' noise of each run; – where the stationarity "
-        "check does not measure the metric): a chaotic run's window is a finite sample, and "
-        "a change below its noise cannot be told from it. "
+        "√(n₁² + n₂²) / 3 with n the halves' noise of each run, three standard errors of its "
+        "halves' difference; – where the stationarity check does not measure the metric): a "
+        "chaotic run's window is a finite sample, and a change below its noise cannot be told "
+        "from it. "
         f"Verdict: **< {CHECK_TOLERANCE_PCT:g} %** converged; **noise** the change is "
         f"≥ {CHECK_TOLERANCE_PCT:g} % but within its noise; **≥ "
         f"{CHECK_TOLERANCE_PCT:g} %** not converged; **info** an extreme (a peak, a maximum: "
@@ -704,7 +719,7 @@ def write_tables(
         f"statistics from {_settle(spec, spec.base_mapping):g} s; {len(points)} points ok). "
         "**stationary**: **yes** the statistics window's two halves agree within 5 % in RMS "
         "lateral acceleration at every point, mean bit speed and SSI; **noise** they do not, "
-        "but no metric changes by more than its sampling noise (two standard errors of the "
+        "but no metric changes by more than its sampling noise (three standard errors of the "
         "halves' difference from 5 s batch means: a chaotic limit cycle's halves are finite "
         "samples); **NO** a metric drifts beyond its noise — a transient, its values are "
         "reported as such, not as a limit cycle's; **RTF**: each point's simulated time over "
@@ -1223,7 +1238,7 @@ and [results.csv]({rel}/results.csv); whirl orbits [Fig 6]({rel}/fig06_whirl_rpm
 **Stationarity:** {stationary} of the {len(in_studies)} study points {have} a stationary window
 (its halves agree within 5 % in RMS lateral acceleration at every point, mean bit speed and
 SSI); {settled} more differ between their halves by no more than the halves' sampling noise
-(two standard errors from 5 s batch means: chaotic stick–slip and wall impacts make each
+(three standard errors from 5 s batch means: chaotic stick–slip and wall impacts make each
 half a finite sample of the same limit cycle); {drift_text}. results.md has the column.
 **Time step:** {check_text or "no time-step check in this sweep"}; the table is in
 [results.md]({rel}/results.md#time-step-check-reference-points-at-dt2).

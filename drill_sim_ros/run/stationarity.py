@@ -10,8 +10,9 @@ absolute floor, :data:`ABSOLUTE_FLOORS`):
 
 A chaotic limit cycle (irregular stick-slip, wall impacts) is stationary and still has
 halves that differ: each half is a finite sample. So every metric also carries the sampling
-noise of that difference, two standard errors from batch means (each half cut into batches
-of :data:`NOISE_BATCH_S`, the batches' spread, ``2 √(s₁²/n₁ + s₂²/n₂)`` relative to the
+noise of that difference, :data:`NOISE_SIGMAS` (3) standard errors from batch means (each
+half cut into batches of :data:`NOISE_BATCH_S`, the batches' spread, ``3 √(s₁²/n₁ + s₂²/n₂)``
+relative to the
 larger half), and the window is called **settled** when every metric passes the 5 % rule
 or changes by no more than that noise: a drift the window's own variability cannot
 explain — a growing or decaying start-up oscillation — is what fails it. The verdict reads
@@ -101,8 +102,13 @@ NOISE_MIN_BATCHES = 2
 """Fewest batches in each half for a noise estimate; with fewer the noise is unknown (nan)
 and only the 5 % rule decides."""
 
-NOISE_SIGMAS = 2.0
-"""Standard errors of the halves' difference that still count as noise (≈ 95 %)."""
+NOISE_SIGMAS = 3.0
+"""Standard errors of the halves' difference that still count as noise. Three, not two: the
+verdict is on a family of six or so metrics at once, and at two standard errors a window on
+a stationary limit cycle would fail one of them about a quarter of the time (each about 5 %,
+the batch spread from ≈ 20 degrees of freedom); at three each fails ≈ 0.7 % of the time,
+the window ≈ 4 %. (Two were tried first: the 120 s study windows then flagged halves that
+differed by 19.6 % against a noise of 18.8 %.)"""
 
 
 def half_change_pct(first: float, second: float) -> float:
