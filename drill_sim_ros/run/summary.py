@@ -195,10 +195,12 @@ def _stationarity_line(summary: RunSummary) -> str:
     verdict = {"yes": "yes", "noise": "within noise", "no": "NO"}[s.verdict]
     tail = ""
     if worst is not None:
-        tail = (
-            f"; largest change {worst.name} {_fmt(worst.change_pct, '.1f')} % "
-            f"(noise {_fmt(worst.noise_pct, '.1f')} %)"
+        noise = (
+            f"noise {worst.noise_pct:.1f} %"
+            if math.isfinite(worst.noise_pct)
+            else "no noise estimate: halves under two 5 s batches"
         )
+        tail = f"; largest change {worst.name} {_fmt(worst.change_pct, '.1f')} % ({noise})"
     return (
         f"  stationary: {verdict} (halves of {s.first_s:.3f} s / {s.second_s:.3f} s, "
         f"tolerance {s.tolerance_pct:g} % or the halves' noise{tail})"
