@@ -111,7 +111,7 @@ def test_an_under_gauge_bit_pushed_sideways_touches_with_the_wall_law() -> None:
         q[b + 2] = push * math.sin(0.3)
         contact_restart(contact, q)
         out = np.zeros(model.n_dofs)
-        contact_forces(contact, q, v, 8000.0, out)
+        contact_forces(contact, q, v, 8000.0, out, True)
         expected = k_c * max(push - gauge, 0.0)
         assert contact.normal_force_n[-1] == pytest.approx(expected, abs=1e-6 * k_c * gauge)
         # pushed back towards the axis, along the push

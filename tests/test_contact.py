@@ -10,6 +10,7 @@ References (each a closed form of the law as docs/model.md §4 states it):
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -94,7 +95,7 @@ def _drop(mass_kg: float, v0_m_s: float, e: float, dt_s: float) -> tuple[float, 
 
     def forces(q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         out[:] = 0.0
-        contact_forces(contact, q, v, c4, out)
+        contact_forces(contact, q, v, c4, out, True)
 
     # Approach along a lateral direction at 30° (both DOFs move), 0.5 mm off the wall.
     direction = np.array([math.cos(0.5), math.sin(0.5)])
@@ -156,21 +157,57 @@ def test_a_contact_keeps_the_approach_speed_it_began_with() -> None:
     out = np.zeros(12)
     q[7] = 0.0099  # 0.1 mm off the wall, approaching at 0.2 m/s
     v[7] = 0.2
-    contact_forces(contact, q, v, 8000.0, out)
+    contact_forces(contact, q, v, 8000.0, out, True)
     contact_commit(contact, q, v)
     assert contact.onset_speed_m_s[1] == pytest.approx(0.2)
     q[7] = 0.0101  # in contact, nearly stopped: the force uses v0 = 0.2 m/s
     v[7] = 0.01
-    contact_forces(contact, q, v, 8000.0, out)
+    contact_forces(contact, q, v, 8000.0, out, True)
     a = hunt_crossley_factor(0.5)
     assert contact.normal_force_n[1] == pytest.approx(K_C * 1e-4 * (1.0 + a / 0.2 * 0.01))
     contact_commit(contact, q, v)
     assert contact.onset_speed_m_s[1] == pytest.approx(0.2)  # kept while the contact lasts
     q[7] = 0.0099  # off the wall again, at rest: back to the floor
     v[7] = 0.0
-    contact_forces(contact, q, v, 8000.0, out)
+    contact_forces(contact, q, v, 8000.0, out, True)
     contact_commit(contact, q, v)
     assert contact.onset_speed_m_s[1] == MIN_ONSET_SPEED_M_S
+
+
+def test_an_evaluation_without_tangents_gives_the_same_forces_and_keeps_them() -> None:
+    # Two nodes; node 1 pressed 0.1 mm into the wall and sliding. The forces and the law's
+    # state do not depend on the flag; without it the tangent keeps its last values, with it
+    # every node's is written — zero for one that left the wall meanwhile.
+    config = ContactConfig(K_C, 0.5, 0.3, 0.2, 0.05)
+
+    def fresh() -> Any:
+        return contact_arrays(
+            np.array([1.0, 0.01]), np.array([0.05, 0.05]), config, np.full(2, 50.0), 6.4e7
+        )
+
+    q = np.zeros(12)
+    v = np.zeros(12)
+    q[7] = 0.0101
+    v[6] = 0.3  # axial slip
+    v[9] = 2.0  # spinning
+    with_t, without_t = fresh(), fresh()
+    f1, f2 = np.zeros(12), np.zeros(12)
+    contact_forces(with_t, q, v, 8000.0, f1, True)
+    contact_forces(without_t, q, v, 8000.0, f2, False)
+    assert np.array_equal(f1, f2) and np.any(f1 != 0.0)
+    assert np.array_equal(with_t.trial_m, without_t.trial_m)
+    assert np.array_equal(with_t.stuck, without_t.stuck)
+    assert np.any(with_t.tangent[1] != 0.0) and not np.any(without_t.tangent != 0.0)
+    # pressed deeper without tangents: the forces move, node 1's tangent stays as it was ...
+    kept = with_t.tangent.copy()
+    q[7] = 0.0102
+    contact_forces(with_t, q, v, 8000.0, f1, False)
+    assert with_t.normal_force_n[1] == pytest.approx(2.0 * 20000.0)  # k_c · 0.2 mm
+    assert np.array_equal(with_t.tangent, kept)
+    # ... and off the wall it is cleared in either mode (no stale tangent off the wall)
+    q[7] = 0.0099
+    contact_forces(with_t, q, v, 8000.0, f1, False)
+    assert not np.any(with_t.tangent != 0.0)
 
 
 # ------------------------------------------------------------------------- between the nodes
@@ -260,7 +297,7 @@ def test_span_point_in_a_curve_carries_the_closed_form_force(shape: str) -> None
         1.0e6, span,
     )  # fmt: skip
     contact_restart(contact, q)
-    contact_forces(contact, q, np.zeros_like(q), 8000.0, np.zeros_like(q))
+    contact_forces(contact, q, np.zeros_like(q), 8000.0, np.zeros_like(q), True)
     assert contact.span.normal_force_n[k] == pytest.approx(normal[k], rel=1e-9)
 
 

@@ -618,8 +618,13 @@ def _wall_law(
     vel: FloatArray,
     c4: float,
     force: FloatArray,
+    with_tangent: bool,
 ) -> int:  # pragma: no cover
-    """The wall law at every contact point from ``first`` on; point i's (u, v, w, φ) at q[6i:]."""
+    """The wall law at every contact point from ``first`` on; point i's (u, v, w, φ) at q[6i:].
+
+    ``with_tangent`` False leaves the tangents of the points on the wall as they are (forces
+    and the law's state only: the tangent is read only when it enters the iteration matrix);
+    a point leaving the wall clears its own in either mode."""
     n_nodes = clearance_m.size
     count = 0
     for i in range(first):
@@ -646,6 +651,8 @@ def _wall_law(
             factor = 1.0 + chi * (ny * vel[b + 1] + nz * vel[b + 2])
             fn = k_c * depth * factor
         if fn <= 0.0:
+            # A point leaving the wall clears its tangent in either mode, so no tangent off
+            # the wall is ever stale; one on it is written by the next evaluation with them.
             if normal_force_n[i] != 0.0:
                 for r_ in range(CONTACT_DOFS):
                     for k in range(CONTACT_DOFS):
@@ -671,6 +678,11 @@ def _wall_law(
             # centres it (normal law only) and its drag is the bit's (docs/model.md §4).
             force[b + 1] += -fn * ny
             force[b + 2] += -fn * nz
+            trial[i, 0] = 0.0
+            trial[i, 1] = 0.0
+            stuck[i] = 0.0
+            if not with_tangent:
+                continue
             k_n = k_c * (factor + depth * chi * c4)
             turn = fn / r
             for r_ in range(CONTACT_DOFS):
@@ -680,9 +692,6 @@ def _wall_law(
             tangent[i, 1, 2] = (k_n - turn) * ny * nz
             tangent[i, 2, 1] = tangent[i, 1, 2]
             tangent[i, 2, 2] = k_n * nz * nz + turn * (1.0 - nz * nz)
-            trial[i, 0] = 0.0
-            trial[i, 1] = 0.0
-            stuck[i] = 0.0
             continue
         mode = MODE_FREE
         if switched[i] != 0.0:
@@ -701,6 +710,8 @@ def _wall_law(
         force[b + 1] += -fn * ny - ft * nz
         force[b + 2] += -fn * nz + ft * ny
         force[b + 3] += ro * ft
+        if not with_tangent:
+            continue
         # Tangent of −force: K_n n nᵀ + (F_n / r)(I − n nᵀ) on (v, w), and G K Gᵀ of the
         # friction with G = [e_u, g_t], g_t = (0, −n_z, n_y, r_o) (symmetric parts only: the
         # friction's dependence on F_n and on the normal's direction is left to the iteration).
@@ -752,7 +763,12 @@ def _lateral(
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _span_forces(
-    contact: ContactArrays, q: FloatArray, vel: FloatArray, c4: float, force: FloatArray
+    contact: ContactArrays,
+    q: FloatArray,
+    vel: FloatArray,
+    c4: float,
+    force: FloatArray,
+    with_tangent: bool,
 ) -> int:  # pragma: no cover
     span = contact.span
     m = span.element.size
@@ -829,7 +845,7 @@ def _span_forces(
         span.stick_damping_n_s_m, span.onset_speed_m_s, span.elastic_m, span.trial_m,
         start, normal, span.stuck, span.switched, span.tangent,
         contact.stiffness_n_m, contact.hunt_crossley_a, contact.mu_static, contact.mu_kinetic,
-        contact.stribeck_m_s, pq, pv, c4, pf,
+        contact.stribeck_m_s, pq, pv, c4, pf, with_tangent,
     )  # fmt: skip
     for k in range(m):
         if normal[k] == 0.0:
@@ -850,7 +866,12 @@ def _span_forces(
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def contact_forces(
-    contact: ContactArrays, q: FloatArray, vel: FloatArray, c4: float, force: FloatArray
+    contact: ContactArrays,
+    q: FloatArray,
+    vel: FloatArray,
+    c4: float,
+    force: FloatArray,
+    with_tangent: bool,
 ) -> int:  # pragma: no cover
     """Add the wall-contact forces of every node (but the guided top node) and span point.
 
@@ -861,6 +882,11 @@ def contact_forces(
         vel: velocities (n,).
         c4: ∂q̇/∂q of the integrator (1/s), for the tangent's velocity terms.
         force: force vector (n,), accumulated into.
+        with_tangent: also write the tangents (``contact.tangent``, the span's), which only
+            an evaluation before the iteration matrix takes them needs; without, they keep
+            their last values (measured in one process, 30 alternating rounds: 7.4 → 6.4 µs
+            an evaluation at best, 11.0 → 10.2 µs median on a loaded VM, with 106 node and
+            20 span contacts, default case drilling at 8 s).
 
     Returns:
         The number of contacts: nodes and span points on the wall.
@@ -871,9 +897,10 @@ def contact_forces(
         contact.trial_m, contact.start_m, contact.normal_force_n, contact.stuck,
         contact.switched, contact.tangent, contact.stiffness_n_m, contact.hunt_crossley_a,
         contact.mu_static, contact.mu_kinetic, contact.stribeck_m_s, q, vel, c4, force,
+        with_tangent,
     )  # fmt: skip
     if contact.span.element.size > 0:
-        count += _span_forces(contact, q, vel, c4, force)
+        count += _span_forces(contact, q, vel, c4, force, with_tangent)
     return count
 
 

@@ -89,6 +89,7 @@ def iteration_forces(
     bit: BitArrays,
     top_drive: TopDriveArrays,
     c4: float,
+    with_tangent: bool,
 ) -> int:  # pragma: no cover
     """out = held string forces + wall contact + bit + top-drive saturation; returns contacts.
 
@@ -101,11 +102,12 @@ def iteration_forces(
         bit: the bit end (output and tangent written).
         top_drive: the top drive's state and parameters.
         c4: ∂q̇/∂q of the integrator (1/s).
+        with_tangent: also write the wall contacts' tangents (:func:`.contact.contact_forces`).
     """
     held = string.force
     for i in range(out.size):
         out[i] = held[i]
-    count = contact_forces(contact, q, v, c4, out)
+    count = contact_forces(contact, q, v, c4, out, with_tangent)
     if bit.kind != BIT_OFF_BOTTOM:
         wob, tob = bit_evaluate(bit, q, v, c4)
         out[bit.dof] -= wob
@@ -149,7 +151,14 @@ def fused_step(
     predict(solver, scratch, start, trial)
     string_forces(string, trial.q, trial.v, trial.a)
     c4 = solver.c4
-    contacts = iteration_forces(trial.q, trial.v, scratch.fnl, string, contact, bit, top_drive, c4)
+    # The contacts' tangent is read only where it enters the iteration matrix: at the next
+    # step's start when that step refreshes the kept tangent (from this step's last
+    # evaluation, whichever that is), and in a hard step after ``max_iterations``. Other
+    # evaluations skip it; the matrix gets the same tangents as if all had written them.
+    tangent_next = (solver.refresh[1] + 1) % KEPT_REFRESH_STEPS == 0
+    contacts = iteration_forces(
+        trial.q, trial.v, scratch.fnl, string, contact, bit, top_drive, c4, tangent_next
+    )
     predicted_residual(solver, scratch, start, f_ext)
     # Fields read once, outside the loop (see :func:`.rig_loop.advance_rig`).
     fnl = scratch.fnl
@@ -172,7 +181,10 @@ def fused_step(
                 iterations = it - 1  # proven converged: that correction was not applied
             break
         previous = size
-        contacts = iteration_forces(q, v, fnl_new, string, contact, bit, top_drive, c4)
+        with_tangent = tangent_next or it == solver.max_iterations
+        contacts = iteration_forces(
+            q, v, fnl_new, string, contact, bit, top_drive, c4, with_tangent
+        )
         next_residual(solver, fnl, fnl_new, rhs)
         if it == solver.max_iterations:
             # A hard step (an impact, a stick transition): the contacts' tangent enters the

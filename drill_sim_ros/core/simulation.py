@@ -390,7 +390,7 @@ class Simulation:
             string_forces(k.string, q, v, a)
             self._string_force_fresh = False
         out[:] = k.string.force
-        self._contact_count = int(contact_forces(k.contact, q, v, self.solver.c4, out))
+        self._contact_count = int(contact_forces(k.contact, q, v, self.solver.c4, out, True))
         contact_matrix_tangent(k.contact)  # what a refactorisation of this step would read
         if self._has_bit:
             bit = self.bit
