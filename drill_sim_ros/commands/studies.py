@@ -94,7 +94,7 @@ def register(subparsers: Any) -> None:
         "--duration",
         type=_positive,
         metavar="S",
-        help="simulated time per point (s; default the sweep's 70 s); statistics "
+        help="simulated time per point (s; default the sweep's 130 s); statistics "
         "from half of it when the sweep's 10 s would not fit",
     )
     p.add_argument(
