@@ -4,7 +4,7 @@ Subcommands::
 
     drill-sim simulate --duration S [--rpm R] [--wob N | --wob-kn KN] [--bag DIR | --no-bag]
                        [--case FILE] [--rate HZ] [--settle S] [--compress] [--no-progress] [--json]
-    drill-sim bench [--case FILE] [--duration S] [--rpm R] [--wob N | --wob-kn KN]
+    drill-sim bench [--case FILE] [--duration S] [--rpm R] [--wob N | --wob-kn KN] [--threads T]
                     [--repeats K] [--scale-length F]
     drill-sim convergence [--case FILE] [--duration S] [--dt S] [--levels 2|3] [--settle S]
                           [--members N] [--workers W] [--rpm R] [--wob N | --wob-kn KN]
@@ -202,6 +202,14 @@ def build_parser() -> argparse.ArgumentParser:
         "(default: the case's statistics_start_s; 0 times the start-up)",
     )
     bench.add_argument(
+        "--threads",
+        type=int,
+        choices=(1, 2),
+        default=None,
+        help="solver.threads: 2 does the predictor's K0 product on a second core (the same "
+        "steps bit for bit), 1 one thread (default: the case's)",
+    )
+    bench.add_argument(
         "--off-bottom",
         action="store_true",
         help="replace the case's bit by a free bit end (the off-bottom reference run)",
@@ -366,6 +374,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     case = _load(args.case)
     if args.scale_length is not None:
         case = scale_string_length(case, args.scale_length)
+    if args.threads is not None:
+        from drill_sim_ros.core.case import override_case
+
+        case = override_case(case, {"solver.threads": args.threads}, "--threads")
     if args.off_bottom:
         from dataclasses import replace
 
@@ -403,7 +415,12 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         )
     print(
         f"median RTF {result['rtf']:.4g}, {result['us_per_step']:.2f} us/step, "
-        f"peak RSS {result['peak_rss_mb']:.0f} MiB"
+        f"peak RSS {result['peak_rss_mb']:.0f} MiB, {result['threads']} thread(s)"
+        + (
+            f" (the worker did {100.0 * result['worker_task_fraction']:.1f} % of the K0 products)"
+            if result["threads"] == 2
+            else ""
+        )
     )
     worst = result["stationarity_worst"]
     if result["stationary"] is not None and worst is not None:

@@ -133,6 +133,8 @@ class FakeSimulation:
         self.n_nodes = 11
         self.n_dofs = 66
         self.blade_count = 3
+        self.threads = 1
+        self.worker_tasks = 0
         self.telemetry_points = tuple(
             _PointInfo(p.name, 1000.0 * (k + 1), k + 5, f"borehole_{p.name}")
             for k, p in enumerate(case.telemetry_points)
@@ -643,6 +645,7 @@ def test_cli_bench_last_line_json(
     assert result["nonconverged_fraction"] == result["nonconverged_fraction_max"] == 0.0
     assert result["nonconverged_steps_max"] == 0 and result["max_correction_ratio"] == 0.0
     assert result["stationary"] is None  # windows after resets: no verdict
+    assert result["threads"] == 1 and result["worker_task_fraction"] == 0.0  # no worker
 
 
 def test_cli_bench_says_whether_its_windows_are_stationary(

@@ -90,7 +90,9 @@ def run_bench(
         the solver's convergence over the timed steps: ``nonconverged_steps_runs``,
         ``nonconverged_fraction_runs`` and ``max_correction_ratio_runs`` (per repeat),
         ``nonconverged_fraction`` (median), ``nonconverged_fraction_max``,
-        ``nonconverged_steps_max`` and ``max_correction_ratio`` (largest over the repeats).
+        ``nonconverged_steps_max`` and ``max_correction_ratio`` (largest over the repeats);
+        ``threads`` (the loop's: 2 with a step worker) and ``worker_task_fraction`` (the
+        share of the timed steps whose K0 product the worker did; 0 with one thread).
 
     Raises:
         ValueError: if ``duration_s`` is not positive or ``repeats`` < 1.
@@ -115,6 +117,7 @@ def run_bench(
     fractions: list[float] = []
     ratios: list[float] = []
     windows: list[RunStatistics] = []
+    worker_tasks = 0
     settle_steps = round(settle_s * 1e9) // dt_ns
     if settle_steps > 0:
         sim.set_setpoints(rpm=rpm_v, wob_n=wob_v)
@@ -127,7 +130,9 @@ def run_bench(
             sim.advance(WARMUP_STEPS)
         before = getattr(sim, "total_iterations", 0)
         sim.reset_statistics()  # untimed: the window is the timed steps
+        tasks_before = sim.worker_tasks
         walls.append(_time_steps(sim, n_steps))
+        worker_tasks += sim.worker_tasks - tasks_before
         iterations.append((getattr(sim, "total_iterations", 0) - before) / n_steps)
         window = sim.statistics()
         windows.append(window)
@@ -165,6 +170,8 @@ def run_bench(
         "nonconverged_fraction_max": max(fractions),
         "nonconverged_steps_max": max(nonconverged),
         "max_correction_ratio": max(ratios),
+        "threads": int(sim.threads),
+        "worker_task_fraction": worker_tasks / (n_steps * repeats),
         **_stationarity(windows if settle_steps > 0 else []),
     }
 

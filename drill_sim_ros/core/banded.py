@@ -183,10 +183,17 @@ def band_matvec2(
 NODE = 6
 """DOFs per node: the block size."""
 
+SOLVE_SLOTS = 3
+"""Products per node in a :data:`BlockFactor`'s ``solve``."""
+_OWN = 0
+_FORWARD_LINK = 1
+_BACKWARD_LINK = 2
+
 BlockFactor = tuple[FloatArray, FloatArray, FloatArray]
-"""(U_ii⁻¹, U_i,i+1, solve), the first two (n_nodes, 6, 6); ``solve`` (n_nodes, 4, 6, 6) holds,
-column by column (``solve[i, j, m]`` is column m), the four products the triangular solves
-use: U_ii⁻ᵀ, F_i = U_ii⁻ᵀ U_{i−1,i}ᵀ, U_ii⁻¹ and B_i = U_ii⁻¹ U_i,i+1."""
+"""(U_ii⁻¹, U_i,i+1, solve), the first two (n_nodes, 6, 6); ``solve`` (n_nodes, 3, 6, 6) holds,
+column by column (``solve[i, j, m]`` is column m), the three products the triangular solves
+use: U_ii⁻ᵀ (lower triangular; the backward sweep reads it by rows as U_ii⁻¹),
+F_i = U_ii⁻ᵀ U_{i−1,i}ᵀ and B_i = U_ii⁻¹ U_i,i+1."""
 
 
 def _dense_blocks(abt: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -225,7 +232,7 @@ def block_factor(factor: FloatArray) -> BlockFactor:
     diag, upper = _dense_blocks(factor)
     inv = np.ascontiguousarray(np.linalg.inv(diag))
     upper = np.ascontiguousarray(upper)
-    solve = np.zeros((diag.shape[0], 4, NODE, NODE))
+    solve = np.zeros((diag.shape[0], SOLVE_SLOTS, NODE, NODE))
     _pack_solve(inv, upper, solve, 0)
     return inv, upper, solve
 
@@ -242,8 +249,7 @@ def _pack_solve(
     for i in range(max(first, 0), nb):
         for m in range(NODE):
             for k in range(NODE):
-                solve[i, 0, m, k] = dinv[i, m, k]  # (U_ii⁻ᵀ)[k, m]
-                solve[i, 2, m, k] = dinv[i, k, m]  # (U_ii⁻¹)[k, m]
+                solve[i, _OWN, m, k] = dinv[i, m, k]  # (U_ii⁻ᵀ)[k, m]
                 f = 0.0
                 bb = 0.0
                 for j in range(NODE):
@@ -251,8 +257,8 @@ def _pack_solve(
                         f += dinv[i, j, k] * c[i - 1, m, j]
                     if i < nb - 1:
                         bb += dinv[i, k, j] * c[i, j, m]
-                solve[i, 1, m, k] = f
-                solve[i, 3, m, k] = bb
+                solve[i, _FORWARD_LINK, m, k] = f
+                solve[i, _BACKWARD_LINK, m, k] = bb
 
 
 def band_diagonals(abt: FloatArray) -> FloatArray:
@@ -309,9 +315,9 @@ def block_cholesky_solve(
     nb = p.shape[0]
     y = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for i in range(nb):
-        y = _node_sweep(p, i, 0, b, i > 0, y, x)
+        y = _forward_node(p, i, b, i > 0, y, x)
     for i in range(nb - 1, -1, -1):
-        y = _node_sweep(p, i, 2, x, i < nb - 1, y, x)
+        y = _backward_node(p, i, x, i < nb - 1, y, x)
 
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -327,7 +333,7 @@ def block_forward(blocks: BlockFactor, b: FloatArray, y: FloatArray) -> float:  
     t = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     energy = 0.0
     for i in range(nb):
-        t = _node_sweep(p, i, 0, b, i > 0, t, y)
+        t = _forward_node(p, i, b, i > 0, t, y)
         energy += t[0] * t[0] + t[1] * t[1] + t[2] * t[2] + t[3] * t[3] + t[4] * t[4] + t[5] * t[5]
     return energy
 
@@ -339,7 +345,7 @@ def block_backward_last(
     """The backward sweep's first node, in place: the last node's x from its y; returns it."""
     p = blocks[2]
     t = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    return _node_sweep(p, p.shape[0] - 1, 2, x, False, t, x)
+    return _backward_node(p, p.shape[0] - 1, x, False, t, x)
 
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -349,7 +355,7 @@ def block_backward_rest(
     """The rest of the backward sweep in place, from the last node's result ``t`` upwards."""
     p = blocks[2]
     for i in range(p.shape[0] - 2, -1, -1):
-        t = _node_sweep(p, i, 2, x, True, t, x)
+        t = _backward_node(p, i, x, True, t, x)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -430,35 +436,120 @@ def block_shifted_definite(
 
 
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
-def _node_sweep(
+def _forward_node(
     p: FloatArray,
     i: int,
-    own: int,
     src: FloatArray,
     linked: bool,
     y: tuple[float, float, float, float, float, float],
     x: FloatArray,
 ) -> tuple[float, float, float, float, float, float]:  # pragma: no cover
-    """x_i = P_own src_i − P_own+1 y (the neighbour's result, when ``linked``); returns x_i."""
+    """x_i = U_ii⁻ᵀ src_i − F_i y (the node above's result, when ``linked``); returns x_i.
+
+    U_ii⁻ᵀ is lower triangular: its 15 structural zeros are not multiplied (the sums are
+    taken in the same order as the full product, so the result is bit for bit the same for
+    finite input; a 6×6 sweep with them measured 9.4 µs a solve against 7.7 µs, n = 1722).
+    """
     o = NODE * i
-    t0 = t1 = t2 = t3 = t4 = t5 = 0.0
-    for m in range(NODE):
-        s = src[o + m]
-        t0 += p[i, own, m, 0] * s
-        t1 += p[i, own, m, 1] * s
-        t2 += p[i, own, m, 2] * s
-        t3 += p[i, own, m, 3] * s
-        t4 += p[i, own, m, 4] * s
-        t5 += p[i, own, m, 5] * s
+    s0 = src[o]
+    s1 = src[o + 1]
+    s2 = src[o + 2]
+    s3 = src[o + 3]
+    s4 = src[o + 4]
+    s5 = src[o + 5]
+    # p[i, _OWN, m, k] = (U_ii⁻ᵀ)[k, m], zero for m > k
+    # Each sum in the order of m, as the full product takes it.
+    t0 = p[i, _OWN, 0, 0] * s0
+    t1 = p[i, _OWN, 0, 1] * s0
+    t1 += p[i, _OWN, 1, 1] * s1
+    t2 = p[i, _OWN, 0, 2] * s0
+    t2 += p[i, _OWN, 1, 2] * s1
+    t2 += p[i, _OWN, 2, 2] * s2
+    t3 = p[i, _OWN, 0, 3] * s0
+    t3 += p[i, _OWN, 1, 3] * s1
+    t3 += p[i, _OWN, 2, 3] * s2
+    t3 += p[i, _OWN, 3, 3] * s3
+    t4 = p[i, _OWN, 0, 4] * s0
+    t4 += p[i, _OWN, 1, 4] * s1
+    t4 += p[i, _OWN, 2, 4] * s2
+    t4 += p[i, _OWN, 3, 4] * s3
+    t4 += p[i, _OWN, 4, 4] * s4
+    t5 = p[i, _OWN, 0, 5] * s0
+    t5 += p[i, _OWN, 1, 5] * s1
+    t5 += p[i, _OWN, 2, 5] * s2
+    t5 += p[i, _OWN, 3, 5] * s3
+    t5 += p[i, _OWN, 4, 5] * s4
+    t5 += p[i, _OWN, 5, 5] * s5
     if linked:
         for m in range(NODE):
             s = y[m]
-            t0 -= p[i, own + 1, m, 0] * s
-            t1 -= p[i, own + 1, m, 1] * s
-            t2 -= p[i, own + 1, m, 2] * s
-            t3 -= p[i, own + 1, m, 3] * s
-            t4 -= p[i, own + 1, m, 4] * s
-            t5 -= p[i, own + 1, m, 5] * s
+            t0 -= p[i, _FORWARD_LINK, m, 0] * s
+            t1 -= p[i, _FORWARD_LINK, m, 1] * s
+            t2 -= p[i, _FORWARD_LINK, m, 2] * s
+            t3 -= p[i, _FORWARD_LINK, m, 3] * s
+            t4 -= p[i, _FORWARD_LINK, m, 4] * s
+            t5 -= p[i, _FORWARD_LINK, m, 5] * s
+    x[o] = t0
+    x[o + 1] = t1
+    x[o + 2] = t2
+    x[o + 3] = t3
+    x[o + 4] = t4
+    x[o + 5] = t5
+    return (t0, t1, t2, t3, t4, t5)
+
+
+@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+def _backward_node(
+    p: FloatArray,
+    i: int,
+    src: FloatArray,
+    linked: bool,
+    y: tuple[float, float, float, float, float, float],
+    x: FloatArray,
+) -> tuple[float, float, float, float, float, float]:  # pragma: no cover
+    """x_i = U_ii⁻¹ src_i − B_i y (the node below's result, when ``linked``); returns x_i.
+
+    U_ii⁻¹ is read by rows from the forward sweep's U_ii⁻ᵀ (one copy of it in the factor),
+    its zeros below the diagonal skipped, as in :func:`_forward_node`.
+    """
+    o = NODE * i
+    s0 = src[o]
+    s1 = src[o + 1]
+    s2 = src[o + 2]
+    s3 = src[o + 3]
+    s4 = src[o + 4]
+    s5 = src[o + 5]
+    # p[i, _OWN, k, m] = (U_ii⁻¹)[k, m], zero for m < k
+    t0 = p[i, _OWN, 0, 0] * s0
+    t0 += p[i, _OWN, 0, 1] * s1
+    t0 += p[i, _OWN, 0, 2] * s2
+    t0 += p[i, _OWN, 0, 3] * s3
+    t0 += p[i, _OWN, 0, 4] * s4
+    t0 += p[i, _OWN, 0, 5] * s5
+    t1 = p[i, _OWN, 1, 1] * s1
+    t1 += p[i, _OWN, 1, 2] * s2
+    t1 += p[i, _OWN, 1, 3] * s3
+    t1 += p[i, _OWN, 1, 4] * s4
+    t1 += p[i, _OWN, 1, 5] * s5
+    t2 = p[i, _OWN, 2, 2] * s2
+    t2 += p[i, _OWN, 2, 3] * s3
+    t2 += p[i, _OWN, 2, 4] * s4
+    t2 += p[i, _OWN, 2, 5] * s5
+    t3 = p[i, _OWN, 3, 3] * s3
+    t3 += p[i, _OWN, 3, 4] * s4
+    t3 += p[i, _OWN, 3, 5] * s5
+    t4 = p[i, _OWN, 4, 4] * s4
+    t4 += p[i, _OWN, 4, 5] * s5
+    t5 = p[i, _OWN, 5, 5] * s5
+    if linked:
+        for m in range(NODE):
+            s = y[m]
+            t0 -= p[i, _BACKWARD_LINK, m, 0] * s
+            t1 -= p[i, _BACKWARD_LINK, m, 1] * s
+            t2 -= p[i, _BACKWARD_LINK, m, 2] * s
+            t3 -= p[i, _BACKWARD_LINK, m, 3] * s
+            t4 -= p[i, _BACKWARD_LINK, m, 4] * s
+            t5 -= p[i, _BACKWARD_LINK, m, 5] * s
     x[o] = t0
     x[o + 1] = t1
     x[o + 2] = t2

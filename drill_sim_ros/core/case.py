@@ -437,6 +437,8 @@ class SolverConfig:
         acceptance: ``bounded`` (a step is accepted once its next correction is proven
             within half the tolerance, that correction not applied; ``reuse`` only) or
             ``applied`` (the last correction always solved and applied).
+        threads: 2: the string's forces on a second thread beside the predictor's K0
+            product (``reuse`` only; the same trajectory bit for bit); 1: one thread.
     """
 
     dt_s: float
@@ -446,6 +448,7 @@ class SolverConfig:
     tolerance: float
     jacobian: Literal["reuse", "per_step"]
     acceptance: Literal["bounded", "applied"] = "bounded"
+    threads: int = 2
 
     @property
     def dt_ns(self) -> int:
@@ -770,12 +773,18 @@ class _Fields:
                 raise self.error(name, f"must be {words.format(bound)}, got {number:g}")
         return number
 
-    def integer(self, name: str, *, ge: int) -> int:
+    def integer(
+        self, name: str, *, ge: int, le: int | None = None, default: int | None = None
+    ) -> int:
+        if name not in self.mapping and default is not None:
+            return default
         value = self.mapping[name]
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.error(name, f"must be an integer, got {_describe(value)}")
         if value < ge:
             raise self.error(name, f"must be >= {ge}, got {value}")
+        if le is not None and value > le:
+            raise self.error(name, f"must be <= {le}, got {value}")
         return value
 
     def string(self, name: str, *, default: str | None = None) -> str:
@@ -1275,7 +1284,7 @@ def _solver(value: object, source: str) -> SolverConfig:
         source,
         "solver",
         ("dt_s", "newmark_gamma", "newmark_beta", "max_iterations", "tolerance", "jacobian"),
-        ("acceptance",),
+        ("acceptance", "threads"),
     )
     dt_s = fields.number("dt_s", gt=0.0)
     # Stamps are integer ns and time is step count × dt_ns: dt must be a whole number of
@@ -1296,6 +1305,7 @@ def _solver(value: object, source: str) -> SolverConfig:
             Literal["bounded", "applied"],
             fields.choice("acceptance", ("bounded", "applied"), default="bounded"),
         ),
+        threads=fields.integer("threads", ge=1, le=2, default=2),
     )
 
 

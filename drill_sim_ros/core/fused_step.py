@@ -37,6 +37,7 @@ from .integrator import (
     prepare_linear,
     refactor_with_tangent,
 )
+from .step_worker import WorkerArrays, collect_k0_product, post_k0_product
 from .string_forces import StringArrays, string_forces
 from .top_drive import TopDriveArrays, pi_saturation
 
@@ -130,6 +131,7 @@ def fused_step(
     bit: BitArrays,
     top_drive: TopDriveArrays,
     report: FloatArray,
+    worker: WorkerArrays,
 ) -> int:  # pragma: no cover
     """Advance one step in place; returns ``STATUS_*`` (0 when the step was solved).
 
@@ -144,12 +146,18 @@ def fused_step(
         bit: the bit end.
         top_drive: the top drive's state and parameters.
         report: receives the ``R_*`` slots.
+        worker: the second thread's handshake, over ``solver``'s K0 and ``scratch``'s work
+            and delta (:mod:`.step_worker`); without a worker the step does its task itself.
     """
     prepare_linear(solver, start, scratch.work)
     if solver.refresh[1] % KEPT_REFRESH_STEPS == 0:
         refactor_with_tangent(solver, contact_matrix_tangent(contact))
     predict(solver, scratch, start, trial)
+    # The predictor's K0 product on the worker, the string's forces here: the two only read
+    # the predicted state (the same arithmetic whoever does the task).
+    post_k0_product(worker)
     string_forces(string, trial.q, trial.v, trial.a)
+    collect_k0_product(worker)
     c4 = solver.c4
     # The contacts' tangent is read only where it enters the iteration matrix: at the next
     # step's start when that step refreshes the kept tangent (from this step's last

@@ -101,6 +101,7 @@ __all__ = [
     "newton_iterate",
     "predict",
     "predicted_residual",
+    "predictor_k0_product",
     "prepare_linear",
     "refactor_with_tangent",
 ]
@@ -309,6 +310,31 @@ class StepReport:
     correction_ratio: float
 
 
+_ABS_BITS = 0x7FFFFFFFFFFFFFFF
+"""All bits of an IEEE double but its sign."""
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _max_abs(x: FloatArray) -> float:  # pragma: no cover
+    """max |x_j|, from the bit patterns: a vectorised integer max.
+
+    Without the sign bit a non-negative double orders as its 64-bit integer pattern does, so
+    the largest pattern is the largest magnitude, exactly; a NaN anywhere gives a NaN (its
+    pattern is above inf's). A float max reduction does not vectorise without numba's
+    ``nnan`` flag, which the kernels must not have (they report NaN).
+
+    Args:
+        x: the values (n,).
+    """
+    bits = x.view(np.int64)
+    top = 0
+    for j in range(bits.size):
+        top = max(top, bits[j] & _ABS_BITS)
+    out = np.empty(1, np.int64)
+    out[0] = top
+    return float(out.view(np.float64)[0])
+
+
 @numba.njit(cache=True, fastmath=FAST, error_model="numpy")
 def _update(
     delta: FloatArray,
@@ -331,12 +357,13 @@ def _update(
 
     One pass does the update and the sums of the convergence test ‖δ‖ / (ε‖Δ‖ + floor), the
     worse of translations and rotations (measured 1.3 µs an iteration less than two passes,
-    n = 1722); ``increment_sq`` receives the two kinds' ΣΔ² of the new increment.
+    n = 1722); ``increment_sq`` receives the two kinds' ΣΔ² of the new increment. max |δ| is
+    a second pass over δ's bit patterns (:func:`_max_abs`), which keeps the first one free of
+    a floating-point max: with it in, the pass did not vectorise (4.0 → 1.9 µs an iteration).
 
     Returns:
         (all values finite, the correction ratio, max |δ|).
     """
-    biggest = 0.0
     sd_t = 0.0
     sd_r = 0.0
     si_t = 0.0
@@ -355,7 +382,6 @@ def _update(
         v[j] += c4 * d
         delta[j] = d
         linear[j] -= rhs[j]
-        biggest = max(biggest, abs(d))
         w = translation[j]
         dd = d * d
         ii = inc * inc
@@ -363,6 +389,7 @@ def _update(
         sd_r += dd - w * dd
         si_t += w * ii
         si_r += ii - w * ii
+    biggest = _max_abs(delta)
     ok = bool(np.isfinite(sd_t) and np.isfinite(sd_r))
     for k in range(dofs.size):
         linear[dofs[k]] += corr[k]
@@ -660,6 +687,20 @@ def predict(
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def predictor_k0_product(solver: SolverArrays, scratch: NewtonScratch) -> None:  # pragma: no cover
+    """delta = K0 work, the predictor's linear stiffness product (:func:`predicted_residual`).
+
+    It reads only the predictor's ``work`` (:func:`predict`), so it can run beside the
+    string's forces at the predicted state (:mod:`.step_worker`).
+
+    Args:
+        solver: the solver's arrays.
+        scratch: the step's work vectors (``work`` read, ``delta`` written).
+    """
+    diagonal_symv(solver.k0_diagonals, scratch.work, scratch.delta)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def predicted_residual(
     solver: SolverArrays, scratch: NewtonScratch, start: NewmarkState, f_ext: FloatArray
 ) -> None:  # pragma: no cover
@@ -667,12 +708,11 @@ def predicted_residual(
 
     Args:
         solver: the solver's arrays; ``linear`` is advanced and ``corr`` cleared.
-        scratch: the step's work vectors, with ``fnl`` at the predicted state; ``rhs`` is
-            written (``delta`` used as scratch).
+        scratch: the step's work vectors, with ``fnl`` at the predicted state and ``delta``
+            holding K0 work (:func:`predictor_k0_product`); ``rhs`` is written.
         start: the state at the start of the step.
         f_ext: external force of the step (n,).
     """
-    diagonal_symv(solver.k0_diagonals, scratch.work, scratch.delta)
     _predicted_residual(
         solver.linear, scratch.delta, solver.damping, start.a, solver.dt_s, f_ext, scratch.fnl,
         scratch.rhs,
@@ -1183,6 +1223,7 @@ class NewmarkSolver:
             refactor_with_tangent(arrays, contact_tangent)
         predict(arrays, scratch, start, trial)
         nonlinear(trial.q, trial.v, trial.a, fnl)
+        predictor_k0_product(arrays, scratch)
         predicted_residual(arrays, scratch, start, f_ext)
         incremental = True
         if self.jacobian == "per_step":

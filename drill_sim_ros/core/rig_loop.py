@@ -30,6 +30,7 @@ would take the caller's flags and the results would change).
 
 from __future__ import annotations
 
+import weakref
 from typing import Any, NamedTuple
 
 import numba
@@ -50,6 +51,7 @@ from .hoist import (
 )
 from .integrator import NewmarkSolver, NewmarkState, NewtonScratch, SolverArrays
 from .statistics import StatisticsArrays, StepOutcome, accumulate_step, note_wall_forces
+from .step_worker import StepWorker, WorkerArrays, usable_threads, worker_arrays
 from .string_forces import StringArrays
 from .top_drive import (
     TD_AT_SPEED_S,
@@ -120,6 +122,7 @@ class RigKernel(NamedTuple):
         sub: the vibration sub's sums at the telemetry points (:mod:`.vibration_sub`).
         report: ``R_*`` slots of the last step (:mod:`.fused_step`).
         counts: ``OUT_*`` slots of the last call.
+        worker: the second thread's handshake and its task's arrays (:mod:`.step_worker`).
     """
 
     start: NewmarkState
@@ -135,6 +138,7 @@ class RigKernel(NamedTuple):
     sub: VibrationSubArrays
     report: FloatArray
     counts: IntArray
+    worker: WorkerArrays
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -197,6 +201,7 @@ def advance_rig(
     start = k.start
     end = k.end
     first = k.start
+    worker = k.worker
     counts = k.counts
     report = k.report
     scratch = k.scratch
@@ -226,7 +231,7 @@ def advance_rig(
     for _ in range(n_steps):
         begin_step(rig, weight, rpm_setpoint_rad_s, wob_setpoint_n, bit_out[BO_ON_BOTTOM] > 0.0, dt)
         status = fused_step(
-            start, end, f_ext, scratch, solver, string, contact, bit, top_drive, report
+            start, end, f_ext, scratch, solver, string, contact, bit, top_drive, report, worker
         )
         if status != STATUS_OK:
             counts[OUT_STATUS] = status
@@ -287,6 +292,8 @@ class RigLoop:
         statistics: the statistics' sums (cleared in place by their accumulator).
         point_nodes: node of each telemetry point.
         sub: the vibration sub's sums.
+        threads: 2 to do the predictor's K0 product on a worker thread beside the string's
+            forces (:mod:`.step_worker`; 1 where the process has one CPU), 1 for none.
     """
 
     def __init__(
@@ -299,11 +306,14 @@ class RigLoop:
         statistics: StatisticsArrays,
         point_nodes: IntArray,
         sub: VibrationSubArrays,
+        threads: int = 1,
     ) -> None:
         n = string.steady_load_n.size
+        start = NewmarkState(np.zeros(n), np.zeros(n), np.zeros(n))
+        end = NewmarkState(np.zeros(n), np.zeros(n), np.zeros(n))
         self.arrays = RigKernel(
-            start=NewmarkState(np.zeros(n), np.zeros(n), np.zeros(n)),
-            end=NewmarkState(np.zeros(n), np.zeros(n), np.zeros(n)),
+            start=start,
+            end=end,
             scratch=solver.scratch,
             solver=solver.arrays,
             string=string,
@@ -315,9 +325,31 @@ class RigLoop:
             sub=sub,
             report=np.zeros(REPORT_SLOTS),
             counts=np.zeros(3, dtype=np.int64),
+            worker=worker_arrays(
+                solver.arrays.k0_diagonals, solver.scratch.work, solver.scratch.delta
+            ),
         )
         """The loop's arrays (:class:`RigKernel`)."""
         self._call: Any = advance_rig
+        self.threads = usable_threads(threads)
+        """Threads the loop steps with (1 or 2)."""
+        self._worker: StepWorker | None = None
+        if self.threads == 2:
+            self._worker = StepWorker(self.arrays.worker)
+            # The thread ends with the loop (it holds the worker, not the loop).
+            weakref.finalize(self, self._worker.close)
+
+    @property
+    def worker_tasks(self) -> int:
+        """Tasks the worker thread has done so far (0 without one)."""
+        return 0 if self._worker is None else self._worker.served
+
+    def close(self) -> None:
+        """Stop the worker thread, if any; the loop then steps on one thread."""
+        if self._worker is not None:
+            self._worker.close()
+            self._worker = None
+            self.threads = 1
 
     def run(
         self,
@@ -349,7 +381,15 @@ class RigLoop:
         np.copyto(start.q, q)
         np.copyto(start.v, v)
         np.copyto(start.a, a)
-        self._call(n_steps, self.arrays, rpm_setpoint_rad_s, wob_setpoint_n)
+        worker = self._worker
+        if worker is None or n_steps == 0:
+            self._call(n_steps, self.arrays, rpm_setpoint_rad_s, wob_setpoint_n)
+        else:
+            worker.begin()
+            try:
+                self._call(n_steps, self.arrays, rpm_setpoint_rad_s, wob_setpoint_n)
+            finally:
+                worker.end()
         if self._call is advance_rig:
             self._call = compiled_entry(advance_rig)
 

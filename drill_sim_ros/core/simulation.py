@@ -222,6 +222,7 @@ class Simulation:
             vibration_sub_arrays(
                 len(self.telemetry_points), max(1, round(case.burst_interval_s / self.dt_s))
             ),
+            threads=solver_cfg.threads if solver_cfg.jacobian == "reuse" else 1,
         )
         self._arrays = self._loop.arrays
         """The working arrays of both paths (:class:`.rig_loop.RigKernel`)."""
@@ -311,6 +312,20 @@ class Simulation:
     def compiled(self) -> bool:
         """Whether steps run in the compiled loop (else in the Python reference path)."""
         return self._compiled
+
+    @property
+    def threads(self) -> int:
+        """Threads the compiled loop steps with: 2 with a step worker (:mod:`.step_worker`)."""
+        return self._loop.threads
+
+    @property
+    def worker_tasks(self) -> int:
+        """Predictor K0 products the step worker has done so far (0 without one)."""
+        return self._loop.worker_tasks
+
+    def close_worker(self) -> None:
+        """Stop the step worker thread, if any (the run goes on single-threaded, same steps)."""
+        self._loop.close()
 
     def warm_up(self) -> None:
         """Load (or compile) the compiled loop now, so that the first step is not slow.

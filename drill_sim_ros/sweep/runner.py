@@ -169,7 +169,7 @@ def run_point(task: PointTask) -> dict[str, Any]:
     cpu_start = time.process_time()
     _ensure_warm()
     from drill_sim_ros.app.headless import run_headless
-    from drill_sim_ros.core.case import case_from_mapping
+    from drill_sim_ros.core.case import case_from_mapping, override_case
     from drill_sim_ros.core.errors import DrillSimError, SolverDivergedError
     from drill_sim_ros.run.summary import summary_to_dict
     from drill_sim_ros.sweep.results import indicators_from_summary
@@ -186,6 +186,9 @@ def run_point(task: PointTask) -> dict[str, Any]:
     try:
         base_dir = None if task.base_dir is None else Path(task.base_dir)
         case = case_from_mapping(task.case_mapping, task.case_source, base_dir=base_dir)
+        # A sweep's points fill the cores as processes: a step worker thread beside each
+        # would only take turns with them (the trajectory is the same either way).
+        case = override_case(case, {"solver.threads": 1}, "<sweep worker>")
         case_build_s = time.perf_counter() - t_case
         summary = run_headless(
             case,

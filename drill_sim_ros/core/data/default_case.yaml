@@ -152,6 +152,7 @@ solver:                             # Newmark + modified Newton (paper §4, docs
   tolerance: 1.0e-5
   jacobian: reuse                   # reuse | per_step
   acceptance: bounded               # bounded | applied (docs/model.md §7)
+  threads: 2                        # 1 | 2: the string's forces on a second core (same result)
 
 operation:                          # initial setpoints
   rpm: 60.0
