@@ -53,6 +53,7 @@ def run_node_bench(
     msg_config: str = "",
     record_path: str | None = None,
     busy_wait: bool = False,
+    step_worker: bool = False,
     sample_every_s: float = SAMPLE_EVERY_S,
     on_sample: Any = None,
 ) -> dict[str, Any]:
@@ -65,12 +66,14 @@ def run_node_bench(
         msg_config: msg_config file ('' = package default).
         record_path: record a bag there too, or None.
         busy_wait: the node's ``busy_wait`` (poll between ticks instead of sleeping).
+        step_worker: the node's ``step_worker`` (a second stepping thread).
         sample_every_s: wall time between samples of the resident memory and the real-time
             factor of the interval (the soak's record).
         on_sample: called with each sample (a dict) as it is taken, or None.
 
     Returns:
         :meth:`DrillSimNode.bench_summary` plus ``case``, ``wall_limit_s``, ``busy_wait``,
+        ``step_worker``,
         the process's CPU time over the run's wall time (``process_cpu_s``,
         ``process_wall_s``, ``cpu_share_of_core``: 1.0 is one core busy all the time), the
         samples (``samples``: wall s, sim s, RSS MiB, interval RTF) and
@@ -84,6 +87,7 @@ def run_node_bench(
         "real_time_factor": float(real_time_factor),
         "duration_s": float(duration_s),
         "busy_wait": bool(busy_wait),
+        "step_worker": bool(step_worker),
     }
     if record_path is not None:
         params.update({"record": True, "bag_path": record_path})
@@ -119,6 +123,7 @@ def run_node_bench(
         wall_s = time.perf_counter() - wall0
         result = session.node.bench_summary()
         result["busy_wait"] = bool(busy_wait)
+        result["step_worker"] = bool(step_worker)
         result["process_cpu_s"] = cpu_s
         result["process_wall_s"] = wall_s
         result["cpu_share_of_core"] = cpu_s / wall_s if wall_s > 0.0 else float("nan")
@@ -150,6 +155,7 @@ def _cmd_node_bench(args: argparse.Namespace) -> int:
         msg_config=args.msg_config or "",
         record_path=args.record,
         busy_wait=args.busy_wait,
+        step_worker=args.step_worker,
         sample_every_s=args.sample_every,
         on_sample=show,
     )
@@ -230,5 +236,10 @@ def register(subparsers: Any) -> None:
         "--busy-wait",
         action="store_true",
         help="poll between ticks instead of sleeping (the node's busy_wait parameter)",
+    )
+    p.add_argument(
+        "--step-worker",
+        action="store_true",
+        help="step with a worker thread (the node's step_worker parameter)",
     )
     p.set_defaults(func=_cmd_node_bench)

@@ -1,5 +1,6 @@
 """The case the node runs: the case file, the msg_config's telemetry points, the ``dt_s``
-parameter — every override through the one case validator (no ROS import)."""
+parameter, the threads of the ``step_worker`` parameter — every override through the one
+case validator (no ROS import)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,9 @@ from drill_sim_ros.ros.msg_config import MsgConfig
 __all__ = ["build_case"]
 
 
-def build_case(case_path: str, msg_config: MsgConfig, dt_s: float = 0.0) -> Case:
+def build_case(
+    case_path: str, msg_config: MsgConfig, dt_s: float = 0.0, step_worker: bool = False
+) -> Case:
     """The case the node runs: the file (or embedded default) with the msg_config's telemetry
     points and the ``dt_s`` parameter, through the one case validator (``override_case``).
 
@@ -17,6 +20,7 @@ def build_case(case_path: str, msg_config: MsgConfig, dt_s: float = 0.0) -> Case
         case_path: case YAML; ``""`` = the embedded default case.
         msg_config: the validated msg_config.
         dt_s: time step override (s); 0 keeps the case's.
+        step_worker: the ``step_worker`` parameter: ``solver.threads`` 2 if true, else 1.
 
     Raises:
         CaseError: bad case, a telemetry point outside the string, a dt that is not a whole
@@ -36,6 +40,9 @@ def build_case(case_path: str, msg_config: MsgConfig, dt_s: float = 0.0) -> Case
         case = override_case(case, {key: value}, msg_config.source)
     if dt_s > 0.0:
         case = override_case(case, {"solver.dt_s": dt_s}, "<parameters>")
+    # The node decides the threads: at RTF 1 it idles half the time already, and a worker
+    # spinning through its ticks would double its CPU for a few per cent (docs/node.md).
+    case = override_case(case, {"solver.threads": 2 if step_worker else 1}, "<parameters>")
     msg_config.check_rates(float(case.solver.dt_s))
     msg_config.check_points([p.name for p in case.telemetry_points])
     return case

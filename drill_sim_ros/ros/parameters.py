@@ -160,6 +160,13 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ),
     ParameterSpec("publish_clock", "bool", True, "Publish the simulation time on /clock."),
     ParameterSpec(
+        "step_worker",
+        "bool",
+        False,
+        "Step with a worker thread (the case's solver.threads 2): about 5 % less solver time "
+        "a step for about twice the process's CPU; false (default) steps on one thread.",
+    ),
+    ParameterSpec(
         "busy_wait",
         "bool",
         False,

@@ -152,7 +152,7 @@ solver:                             # Newmark + modified Newton (paper §4, docs
   tolerance: 1.0e-5
   jacobian: reuse                   # reuse | per_step
   acceptance: bounded               # bounded | applied (docs/model.md §7)
-  threads: 2                        # 1 | 2: the string's forces on a second core (same result)
+  threads: 2                        # 1 | 2: K0 product on a second core (same steps)
 
 operation:                          # initial setpoints
   rpm: 60.0
