@@ -446,6 +446,9 @@ def _forward_node(
 ) -> tuple[float, float, float, float, float, float]:  # pragma: no cover
     """x_i = U_ii⁻ᵀ src_i − F_i y (the node above's result, when ``linked``); returns x_i.
 
+    :func:`_backward_node` is its mirror, written out too: the shared chain product and
+    stores as a helper inlined by numba (tuples in and out) made the solve 2.3× slower.
+
     U_ii⁻ᵀ is lower triangular: its 15 structural zeros are not multiplied (the sums are
     taken in the same order as the full product, so the result is bit for bit the same for
     finite input; a 6×6 sweep with them measured 9.4 µs a solve against 7.7 µs, n = 1722).

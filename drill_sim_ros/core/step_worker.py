@@ -97,6 +97,9 @@ LINGER_SPINS = 20_000
 ends before it waits on its event: about half a millisecond, so the next batch of steps (the
 run loop publishes between batches) finds it awake."""
 
+_ADOPT_POLLS = 32
+"""Reads of the worker's epoch before an advance wakes it (a lingering one answers first)."""
+
 _WAKE_TIMEOUT_S = 2e-3
 """How long an advance waits for a parked worker to come awake before it starts without it."""
 
@@ -310,12 +313,15 @@ class StepWorker:
 
     def begin(self) -> None:
         """Start an advance: wake the worker and give it the GIL until it serves (≤ 2 ms)."""
+        if not self._thread.is_alive():
+            return  # a forked child (its copy has no thread) or a closed worker: one thread
         flags = self._flags
         self._epoch += 1
         epoch = self._epoch
         flags[W_RUN] = epoch
-        if flags[W_ALIVE] == epoch:
-            return
+        for _ in range(_ADOPT_POLLS):  # a lingering worker takes the new epoch in ≪ 1 µs
+            if flags[W_ALIVE] == epoch:
+                return
         self._wake.set()
         deadline = time.perf_counter() + _WAKE_TIMEOUT_S
         while flags[W_ALIVE] != epoch and time.perf_counter() < deadline:
