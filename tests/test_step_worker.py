@@ -58,9 +58,10 @@ def test_worker_gives_the_single_thread_trajectory_bit_for_bit(short_case: Case)
     assert np.array_equal(one.state.a, two.state.a)
     assert one.total_iterations == two.total_iterations
     assert one.worker_tasks == 0
-    # Most products are the worker's (it takes each task while the step does the string's
-    # forces); a few can be the step's own, when the worker is descheduled or still waking.
-    assert two.worker_tasks > 0.5 * steps
+    # The worker did products (on an idle machine nearly all: it takes each task while the
+    # step does the string's forces); the rest were the step's own, the worker descheduled
+    # by other load or still waking — which share is the scheduler's, the steps are the same.
+    assert two.worker_tasks > 0
 
 
 def _thread_cpu_s(native_id: int) -> float:

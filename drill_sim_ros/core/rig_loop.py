@@ -184,11 +184,16 @@ def end_step(rig: RigArrays, q: FloatArray, v: FloatArray, dt_s: float) -> None:
     hoist_commit(rig.hoist, q[_U0], v[_U0], dt_s)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", nogil=True)
 def advance_rig(
     n_steps: int, k: RigKernel, rpm_setpoint_rad_s: float, wob_setpoint_n: float
 ) -> None:  # pragma: no cover
     """Advance up to ``n_steps`` steps in place (see the module docstring).
+
+    The loop runs without the GIL: a step worker (:mod:`.step_worker`) wakes while it runs,
+    and the other threads of the process (a Dask worker's heartbeats, a thread executor's
+    other points) are not held up by it. Nothing else reads or writes the loop's arrays
+    while it runs: the simulation's adapters call it and read them from the same thread.
 
     Args:
         n_steps: steps to take.

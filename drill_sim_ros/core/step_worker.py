@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import os
 import threading
-import time
 from typing import Any, NamedTuple
 
 import numba
@@ -92,16 +91,13 @@ TASK_MAIN = 3
 TASK_DONE = 4
 """The worker has done the task; its results are visible to the stepping thread."""
 
-LINGER_SPINS = 20_000
+LINGER_SPINS = 5_000
 """Idle polls (each with a ``pause``, ≈ 20–50 ns) the worker keeps spinning after an advance
-ends before it waits on its event: about half a millisecond, so the next batch of steps (the
-run loop publishes between batches) finds it awake."""
+ends before it waits on its event: ≈ 0.1–0.25 ms, so the next batch of a run that only
+samples between batches finds it awake, and one that writes a bag there lets it park."""
 
 _ADOPT_POLLS = 32
 """Reads of the worker's epoch before an advance wakes it (a lingering one answers first)."""
-
-_WAKE_TIMEOUT_S = 2e-3
-"""How long an advance waits for a parked worker to come awake before it starts without it."""
 
 
 def _atomic_load_ir(typingctx: Any, arr: Any, idx: Any) -> Any:
@@ -277,8 +273,7 @@ def usable_threads(requested: int) -> int:
 class StepWorker:
     """The worker thread of one simulation: parked, or serving an advance.
 
-    Use :meth:`begin` before the compiled loop runs and :meth:`end` after it (the loop itself
-    holds the GIL: the worker must be awake in its GIL-free loop before it starts).
+    Use :meth:`begin` before the compiled loop runs and :meth:`end` after it.
 
     Args:
         worker: the handshake and the task's arrays.
@@ -287,8 +282,7 @@ class StepWorker:
     def __init__(self, worker: WorkerArrays) -> None:
         self._worker = worker
         self._flags = worker.flags
-        # Loaded (or compiled) here, not in the thread: the thread needs the GIL for it,
-        # which the stepping thread holds while its loop runs.
+        # Loaded (or compiled) here, with the simulation's set-up, not in the first advance.
         serve(worker, 0)
         self._epoch = 0
         self._wake = threading.Event()
@@ -312,7 +306,12 @@ class StepWorker:
         return int(self._flags[W_SERVED])
 
     def begin(self) -> None:
-        """Start an advance: wake the worker and give it the GIL until it serves (≤ 2 ms)."""
+        """Start an advance: a lingering worker takes it at once, a parked one is woken.
+
+        The advance does not wait for a parked worker: the compiled loop releases the GIL,
+        the worker takes it to return from its wait and joins within tens of µs; until then
+        the steps do their products themselves.
+        """
         if not self._thread.is_alive():
             return  # a forked child (its copy has no thread) or a closed worker: one thread
         flags = self._flags
@@ -323,9 +322,6 @@ class StepWorker:
             if flags[W_ALIVE] == epoch:
                 return
         self._wake.set()
-        deadline = time.perf_counter() + _WAKE_TIMEOUT_S
-        while flags[W_ALIVE] != epoch and time.perf_counter() < deadline:
-            time.sleep(0)  # releases the GIL, which the waking worker needs
 
     def end(self) -> None:
         """End the advance: the worker lingers a little, then parks."""
