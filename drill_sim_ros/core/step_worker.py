@@ -10,8 +10,8 @@ arithmetic runs on the same arrays, so the trajectory is bit for bit the one of 
 thread (a test checks it); the worker only changes who computes. The K0 product is the task
 (not the string's forces) because it moves the least between the cores: it reads the
 predictor's work vector and writes one vector, and its 160 kB of diagonals, never written,
-stay in the worker core's cache (measured: the string's forces as the task saved 4 µs a step,
-the K0 product ...).
+stay in the worker core's cache (measured on the default case: the string's forces as the
+task saved 4 µs a step, the K0 product ≈ 9 µs; docs/performance.md).
 
 The handshake is a few atomic integers (:func:`atomic_load`, :func:`atomic_store`,
 :func:`atomic_cas`: acquire/release, emitted as LLVM atomics), each in its own cache line.
@@ -210,7 +210,7 @@ def collect_k0_product(worker: WorkerArrays) -> None:  # pragma: no cover
 
 
 @numba.njit(cache=True, error_model="numpy", nogil=True)
-def serve(worker: WorkerArrays, linger_spins: int) -> int:  # pragma: no cover
+def serve(worker: WorkerArrays, linger_spins: int) -> None:  # pragma: no cover
     """The worker's loop: do posted tasks while an advance runs, then linger and return.
 
     Returns at once when no advance is running. While one is, it claims each posted task,
@@ -221,22 +221,17 @@ def serve(worker: WorkerArrays, linger_spins: int) -> int:  # pragma: no cover
     Args:
         worker: the handshake and the task's arrays.
         linger_spins: idle polls after an advance ends before returning.
-
-    Returns:
-        The tasks done in this call.
     """
     flags = worker.flags
     mine = atomic_load(flags, W_RUN)
     if mine <= 0:
-        return 0
+        return
     atomic_store(flags, W_ALIVE, mine)
-    done = 0
     idle = 0
     while True:
         if atomic_load(flags, W_TASK) == TASK_POSTED:
             if atomic_cas(flags, W_TASK, TASK_POSTED, TASK_WORKER):
                 diagonal_symv(worker.k0_diagonals, worker.work, worker.product)
-                done += 1
                 atomic_store(flags, W_SERVED, flags[W_SERVED] + 1)
                 atomic_store(flags, W_TASK, TASK_DONE)
             idle = 0
@@ -250,7 +245,7 @@ def serve(worker: WorkerArrays, linger_spins: int) -> int:  # pragma: no cover
                 continue
             idle += 1
             if idle > linger_spins:
-                return done
+                return
         _spin_pause()
 
 
