@@ -102,7 +102,7 @@ def test_an_under_gauge_bit_pushed_sideways_touches_with_the_wall_law() -> None:
     assert full.clearance_m[-1] == 0.0  # the default: full gauge, centred
     k_c = case.contact.stiffness_n_m
     mass = np.full(model.n_nodes, 100.0)
-    contact = contact_arrays(model.clearance_m, model.contact_radius_m, case.contact, mass, 1e6)
+    contact = contact_arrays(model.clearance_m, model.contact_radius_m, case.contact, mass, 0.3)
     b = DOF_PER_NODE * (model.n_nodes - 1)
     for push in (0.9e-3, 1.5e-3, 2.0e-3):
         q = np.zeros(model.n_dofs)

@@ -89,7 +89,7 @@ def _drop(mass_kg: float, v0_m_s: float, e: float, dt_s: float) -> tuple[float, 
     config = ContactConfig(K_C, e, 0.0, 0.0, 0.05)
     clearance = np.array([1.0, 0.01])
     contact = contact_arrays(
-        clearance, np.array([0.05, 0.05]), config, np.full(2, mass_kg), solver.c1
+        clearance, np.array([0.05, 0.05]), config, np.full(2, mass_kg), 0.3
     )
     c4 = solver.c4
 
@@ -149,7 +149,7 @@ def test_a_node_dropped_on_the_wall_rebounds_with_the_restitution_converged_in_d
 def test_a_contact_keeps_the_approach_speed_it_began_with() -> None:
     config = ContactConfig(K_C, 0.5, 0.3, 0.2, 0.05)
     contact = contact_arrays(
-        np.array([1.0, 0.01]), np.array([0.05, 0.05]), config, np.full(2, 50.0), 6.4e7
+        np.array([1.0, 0.01]), np.array([0.05, 0.05]), config, np.full(2, 50.0), 0.3
     )
     assert contact.onset_speed_m_s[1] == MIN_ONSET_SPEED_M_S  # at rest: the floor
     q = np.zeros(12)
@@ -182,7 +182,7 @@ def test_an_evaluation_without_tangents_gives_the_same_forces_and_keeps_them() -
 
     def fresh() -> Any:
         return contact_arrays(
-            np.array([1.0, 0.01]), np.array([0.05, 0.05]), config, np.full(2, 50.0), 6.4e7
+            np.array([1.0, 0.01]), np.array([0.05, 0.05]), config, np.full(2, 50.0), 0.3
         )
 
     q = np.zeros(12)
@@ -228,8 +228,7 @@ def _default_model_and_span(
         ]
     case = case_from_mapping(mapping, f"between-{mode}")
     model = build_model(case)
-    c1 = 1.0 / (case.solver.newmark_beta * case.solver.dt_s**2)
-    return case, model, span_points(model, case, c1)
+    return case, model, span_points(model, case)
 
 
 @pytest.mark.parametrize("shape", ["chord", "straight"])
@@ -239,11 +238,13 @@ def test_span_point_in_a_curve_carries_the_closed_form_force(shape: str) -> None
     chord (``chord``), its middle cuts into the wall by the arc's sagitta R (1 − cos α),
     α = L / 2R, less the element's own gravity sag w sin(I) L⁴ / (384 EI) (the fixed–fixed
     beam under its lateral weight) and less c (1 − cos α) (the nodes' offset turned into the
-    chord frame), so the span point carries F = k_c × that penetration, and its nodal forces
-    are that force's resultant (closed forms: circle geometry, Roark's fixed–fixed uniform
-    load). A straight stress-free pipe with its tangents on the hole's (``straight``, zero
-    rotations) bows with the arc instead — its cubic middle is L²/8R off the chord, the
-    sagitta to 1e-7 m — so the same point sags off the wall and carries nothing."""
+    chord frame), so the span point carries F = k_p × that penetration, k_p the wall in series
+    with the element's bending under a mid-span force, (1/k_c + L³/(192 EI))⁻¹, and its nodal
+    forces are that force's resultant (closed forms: circle geometry, Roark's fixed–fixed
+    uniform load and central point load). A straight stress-free pipe with its tangents on the
+    hole's (``straight``, zero rotations) bows with the arc instead — its cubic middle is L²/8R
+    off the chord, the sagitta to 1e-7 m — so the same point sags off the wall and carries
+    nothing."""
     from drill_sim_ros.core.contact import static_span_forces
 
     case, model, span = _default_model_and_span(
@@ -279,12 +280,13 @@ def test_span_point_in_a_curve_carries_the_closed_form_force(shape: str) -> None
     q[6 * (e + 1) + 1] = clearance
     force = np.zeros(model.n_dofs)
     normal = np.zeros(span.element.size)
-    static_span_forces(span, q, K_C, force, normal)
+    static_span_forces(span, q, force, normal)
     if shape == "straight":
         assert normal[k] == 0.0
         assert np.all(force == 0.0)
         return
-    assert normal[k] == pytest.approx(K_C * penetration, rel=2e-3)
+    k_p = 1.0 / (1.0 / K_C + chord**3 / (192.0 * sec.ei_n_m2))
+    assert normal[k] == pytest.approx(k_p * penetration, rel=2e-3)
     # the nodal forces are the point force's resultant: F toward the low side, in NED
     resultant = frames[e] @ force[6 * e : 6 * e + 3] + frames[e + 1] @ force[6 * e + 6 : 6 * e + 9]
     low_side = -0.5 * (frames[e][:, 1] + frames[e + 1][:, 1])
@@ -294,7 +296,7 @@ def test_span_point_in_a_curve_carries_the_closed_form_force(shape: str) -> None
     # the dynamic law at rest gives the same normal force (Hunt–Crossley factor 1 at δ̇ = 0)
     contact = contact_arrays(
         model.clearance_m, model.contact_radius_m, case.contact, np.full(model.n_nodes, 50.0),
-        1.0e6, span,
+        case.string.material.poisson_ratio, span,
     )  # fmt: skip
     contact_restart(contact, q)
     contact_forces(contact, q, np.zeros_like(q), 8000.0, np.zeros_like(q), True)
@@ -307,16 +309,21 @@ def test_static_start_touches_between_the_nodes() -> None:
     millimetres in the rock between their nodes (a 10 m collar's own sag on the low side,
     w L⁴ / 384 EI ≈ 7 mm in 22 mm clearance; a soft string's 4 m build chords by their
     sagitta, 4.7 mm at 4°/30 m)."""
-    from drill_sim_ros.core.contact import SpanPoints
+    from drill_sim_ros.core.contact import SpanPoints, span_compliance_m_n
     from drill_sim_ros.core.simulation import Simulation
 
     def worst_penetration(sim: Simulation, span: SpanPoints) -> float:
+        # The point's place is its nodes' cubic and offset less its element's bending under
+        # its force, F L³ / (192 EI) (its force is span.stiffness_n_m × the cubic's reach).
         q = sim.static.q
+        force = sim.static.span_contact_force_n if span is sim.span else np.zeros(len(span.element))
         worst = 0.0
         for k, e in enumerate(span.element):
             b = 6 * int(e)
             y, z = span.interpolation[k, 1:3] @ q[b : b + 12] - span.offset_m[k]
-            worst = max(worst, float(np.hypot(y, z)) - float(span.clearance_m[k]))
+            sec = sim.model.mesh.sections[int(sim.model.mesh.element_section[e])]
+            bend = force[k] * span_compliance_m_n(float(sim.model.element_length_m[e]), sec.ei_n_m2)
+            worst = max(worst, float(np.hypot(y, z)) - bend - float(span.clearance_m[k]))
         return worst
 
     _, _, all_points = _default_model_and_span("auto")

@@ -172,7 +172,7 @@ def test_default_spans_do_not_buckle_between_wall_contacts() -> None:
     case = load_case(None)
     model = build_model(case)
     mesh = model.mesh
-    with_point = set(span_points(model, case, 1.0e6).element.tolist())
+    with_point = set(span_points(model, case).element.tolist())
     inclination, _ = case.well.survey.inclination_azimuth_rad(mesh.node_md_m[:-1])
     limit_n = float(case.hoist.max_wob_n)
     lengths = np.diff(mesh.node_md_m)

@@ -20,12 +20,18 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from drill_sim_ros.core.contact import WALL_STICK_DAMPING_RATIO, WALL_STICK_STIFFNESS_FRACTION
+from drill_sim_ros.core.contact import WALL_STICK_DAMPING_RATIO, tangential_stiffness_ratio
 from drill_sim_ros.core.integrator import MechanicalState, NewmarkSolver
 from drill_sim_ros.core.model import HALF_BANDWIDTH
-from drill_sim_ros.core.stick import MODE_FREE, return_map
+from drill_sim_ros.core.stick import MODE_FREE, holding_limit, return_map
 
 FloatArray = NDArray[np.float64]
+
+WALL_LIKE_K_N = 2.43e5
+"""A normal stiffness for the wall's stick rule on the 1 kg benchmarks (N/m): its stick spring
+k_t = 0.82 k_n = 2.0×10⁵ N/m puts ω_t h at 0.45 at h = 1 ms, as the default string's nodes sit
+at the default step (k_t = 1.65×10⁸ N/m on 50–700 kg: ω_t h = 0.12–0.45 at 0.25 ms); the
+same k_t at every step, as the wall's."""
 
 
 def _closed_form(
@@ -51,12 +57,14 @@ def _run(
     drive: Callable[[float], float],
     kappa: float = 0.5,
     zeta: float = 0.5,
+    stick_stiffness: float | None = None,
 ) -> tuple[list[tuple[bool, int]], float]:
     """Step one DOF with spring k and the stick law; returns the stick/slip runs and peak speed.
 
     ``slip_of(velocity, time)`` is the slip velocity, ``drive(time)`` the motion of the
     support the friction acts against (its displacement), so the tangential increment over a
-    step is Δq − Δdrive.
+    step is Δq − Δdrive. The stick spring is κ c1 m (the bit's rule, scaled with the step)
+    unless ``stick_stiffness`` gives it (the wall's rule, the same at every step).
     """
     n = 12
     kd = HALF_BANDWIDTH
@@ -67,17 +75,20 @@ def _run(
     solver = NewmarkSolver(mass, stiffness, np.zeros(n), 0.0, dt_s, max_iterations=3)
     solver.set_boundary_dofs((dof,))
     c4 = solver.c4
-    k_t = kappa * solver.c1 * m  # κ · M0 of the DOF
+    k_t = kappa * solver.c1 * m if stick_stiffness is None else stick_stiffness
     c_t = 2.0 * zeta * math.sqrt(k_t * m)
     tangent = np.zeros((1, 1))
-    held = {"elastic": 0.0, "q0": 0.0, "t0": 0.0, "t1": 0.0, "new": 0.0, "stuck": True}
+    held = {
+        "elastic": 0.0, "q0": 0.0, "t0": 0.0, "t1": 0.0, "new": 0.0, "stuck": True,
+        "was_stuck": True,
+    }  # fmt: skip
 
     def forces(q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         out[:] = 0.0
         increment = (q[dof] - held["q0"]) - (drive(held["t1"]) - drive(held["t0"]))
         fa, _ft, xa, _xt, kaa, _kat, _ktt, stuck = return_map(
             held["elastic"], 0.0, increment, 0.0, slip_of(v[dof], held["t1"]), 0.0,
-            k_t, c_t, f_s, f_k, c4, MODE_FREE,
+            k_t, c_t, holding_limit(bool(held["was_stuck"]), f_s, f_k), f_k, c4, MODE_FREE,
         )  # fmt: skip
         out[dof] = fa
         tangent[0, 0] = kaa
@@ -96,6 +107,7 @@ def _run(
         state, report = solver.step(state, f_ext, forces, step * dt_s, None, lambda: tangent)
         assert report.converged, f"step {step} did not converge"
         held["elastic"] = held["new"]
+        held["was_stuck"] = held["stuck"]
         _count_step(runs, bool(held["stuck"]))
         peak = max(peak, abs(slip_of(float(state.v[dof]), step * dt_s)))
     return runs, peak
@@ -118,25 +130,27 @@ def _phases(runs: list[tuple[bool, int]], dt_s: float) -> tuple[float, float]:
     return float(np.mean(sticks)), float(np.mean(slips))
 
 
-@pytest.mark.parametrize(
-    ("kappa", "zeta"), [(0.5, 0.5), (WALL_STICK_STIFFNESS_FRACTION, WALL_STICK_DAMPING_RATIO)]
-)
-@pytest.mark.parametrize("dt_s", [1e-3, 2.5e-4])
+@pytest.mark.parametrize("spring", ["benchmark", "wall"])
+@pytest.mark.parametrize("dt_s", [1e-3, 5e-4, 2.5e-4])
 @pytest.mark.parametrize(
     ("belt_m_s", "expected"), [(0.1, (0.2000, 0.4712)), (0.02, (1.0000, 0.3536))]
 )
 def test_mass_on_a_moving_belt_sticks_and_slips_with_the_closed_form_periods(
-    dt_s: float, belt_m_s: float, expected: tuple[float, float], kappa: float, zeta: float
+    dt_s: float, belt_m_s: float, expected: tuple[float, float], spring: str
 ) -> None:
     """m = 1 kg, k = 100 N/m, F_s = 3 N, F_k = 2 N on a belt at v: T_stick = 2Δ/(kv),
     T_slip = (π + 2 arctan(kv/(ωΔ)))/ω (0.2000/0.4712 s at 0.1 m/s, 1.0000/0.3536 s at
-    0.02 m/s), within 2 %; with the law's benchmark stick spring (κ = 0.5) and the wall's."""
+    0.02 m/s), within 2 % at h, h/2 and h/4; with the law's benchmark stick spring (κ = 0.5 of
+    the step's inertia term, ζ = 0.5) and with the wall's rule (Mindlin's share of a normal
+    stiffness, critically damped: the same spring at every step)."""
     t_stick, t_slip, _peak = _closed_form(1.0, 100.0, belt_m_s, 3.0, 2.0)
     assert (round(t_stick, 4), round(t_slip, 4)) == expected
+    wall = spring == "wall"
     runs, _ = _run(
         1.0, 100.0, 3.0, 2.0, dt_s, 5.0 * (t_stick + t_slip), 6,
         slip_of=lambda velocity, _t: velocity - belt_m_s, drive=lambda t: belt_m_s * t,
-        kappa=kappa, zeta=zeta,
+        zeta=WALL_STICK_DAMPING_RATIO if wall else 0.5,
+        stick_stiffness=tangential_stiffness_ratio(0.3) * WALL_LIKE_K_N if wall else None,
     )  # fmt: skip
     stick, slip = _phases(runs, dt_s)
     assert stick == pytest.approx(t_stick, rel=0.02)
@@ -144,19 +158,30 @@ def test_mass_on_a_moving_belt_sticks_and_slips_with_the_closed_form_periods(
     assert stick + slip == pytest.approx(t_stick + t_slip, rel=0.02)
 
 
-def test_torsional_pendulum_sticks_and_slips_with_the_closed_form_periods() -> None:
+@pytest.mark.parametrize(
+    ("spring", "dt_s"), [("benchmark", 1e-3), ("wall", 1e-3), ("wall", 5e-4)]
+)
+def test_torsional_pendulum_sticks_and_slips_with_the_closed_form_periods(
+    spring: str, dt_s: float
+) -> None:
     """J = 400 kg·m², k = 320 N·m/rad driven at Ω = 2π rad/s, T_s = 15 kN·m, T_k = 10 kN·m on
     a fixed ground: T_stick 4.974 s, T_slip 4.457 s, T 9.431 s, peak bit speed 21.6 rad/s
-    (closed forms above with m → J, v → Ω, the twist Ωt − θ as the stretch), within 2 %."""
+    (closed forms above with m → J, v → Ω, the twist Ωt − θ as the stretch), within 2 %; with
+    the law's benchmark spring and with a fixed, critically damped one (the wall's rule) at h
+    and h/2 (k_t = 8×10⁷ N·m/rad: ω_t h = 0.45 at 1 ms)."""
     j, k, omega = 400.0, 320.0, 2.0 * math.pi
     t_stick, t_slip, peak = _closed_form(j, k, omega, 15e3, 10e3)
     assert (round(t_stick, 3), round(t_slip, 3), round(peak, 1)) == (4.974, 4.457, 21.6)
-    dt_s = 1e-3
     dof = 9  # node 1's twist
     n_steps = round(4.0 * (t_stick + t_slip) / dt_s)
     # The spring is driven at its top: f_ext = k Ω t on the bit DOF (K q on the left side);
     # the friction acts against the fixed ground (no drive), slip = θ̇.
-    runs, bit_peak = _run_driven(j, k, omega, 15e3, 10e3, dt_s, n_steps, dof)
+    wall = spring == "wall"
+    runs, bit_peak = _run_driven(
+        j, k, omega, 15e3, 10e3, dt_s, n_steps, dof,
+        zeta=WALL_STICK_DAMPING_RATIO if wall else 0.5,
+        stick_stiffness=tangential_stiffness_ratio(0.3) * WALL_LIKE_K_N * j if wall else None,
+    )  # fmt: skip
     stick, slip = _phases(runs, dt_s)
     assert stick == pytest.approx(t_stick, rel=0.02)
     assert slip == pytest.approx(t_slip, rel=0.02)
@@ -176,8 +201,10 @@ def _run_driven(
     dof: int,
     kappa: float = 0.5,
     zeta: float = 0.5,
+    stick_stiffness: float | None = None,
 ) -> tuple[list[tuple[bool, int]], float]:
-    """The bit of a torsional pendulum: spring k to a top turning at Ω, stick law to ground."""
+    """The bit of a torsional pendulum: spring k to a top turning at Ω, stick law to ground
+    (its spring κ c1 J unless ``stick_stiffness`` gives it)."""
     n = 12
     kd = HALF_BANDWIDTH
     mass = np.zeros((kd + 1, n))
@@ -187,10 +214,10 @@ def _run_driven(
     solver = NewmarkSolver(mass, stiffness, np.zeros(n), 0.0, dt_s, max_iterations=3)
     solver.set_boundary_dofs((dof,))
     c4 = solver.c4
-    k_t = kappa * solver.c1 * j
+    k_t = kappa * solver.c1 * j if stick_stiffness is None else stick_stiffness
     c_t = 2.0 * zeta * math.sqrt(k_t * j)
     tangent = np.zeros((1, 1))
-    held = {"elastic": 0.0, "q0": 0.0, "new": 0.0, "stuck": True}
+    held = {"elastic": 0.0, "q0": 0.0, "new": 0.0, "stuck": True, "was_stuck": True}
 
     def forces(q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:
         out[:] = 0.0
@@ -203,7 +230,7 @@ def _run_driven(
             0.0,
             k_t,
             c_t,
-            t_s,
+            holding_limit(bool(held["was_stuck"]), t_s, t_k),
             t_k,
             c4,
             MODE_FREE,
@@ -225,6 +252,7 @@ def _run_driven(
         state, report = solver.step(state, f_ext, forces, step * dt_s, None, lambda: tangent)
         assert report.converged, f"step {step} did not converge"
         held["elastic"] = held["new"]
+        held["was_stuck"] = held["stuck"]
         _count_step(runs, bool(held["stuck"]))
         peak = max(peak, abs(float(state.v[dof])))
     return runs, peak

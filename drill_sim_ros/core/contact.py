@@ -44,13 +44,12 @@ from numpy.typing import NDArray
 from .banded import CONTACT_DOFS, FAST
 from .case import Case, ContactConfig
 from .model import FEModel
-from .stick import MODE_FREE, MODE_HOLD, MODE_SLIP, return_map
+from .stick import MODE_FREE, MODE_HOLD, MODE_SLIP, holding_limit, return_map
 
 __all__ = [
     "MIN_ONSET_SPEED_M_S",
     "SPAN_OFFSET_FRACTION",
     "WALL_STICK_DAMPING_RATIO",
-    "WALL_STICK_STIFFNESS_FRACTION",
     "ContactArrays",
     "SpanPoints",
     "contact_arrays",
@@ -61,10 +60,12 @@ __all__ = [
     "friction_coefficient",
     "hunt_crossley_factor",
     "no_span_points",
+    "span_compliance_m_n",
     "span_points",
     "span_tangent_band",
     "static_span_forces",
     "static_wall_forces",
+    "tangential_stiffness_ratio",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -78,19 +79,36 @@ get an unbounded χ. Impacts at 0.1 m/s and above (a whirling string's: 0.1–1 
 with the case's e; slower ones keep χ = a / 0.1 s/m, Hunt and Crossley's own constant-χ
 reading, and rebound more elastically (e ≈ 1 − 2 a v0 / 0.3), as slow impacts do."""
 
-WALL_STICK_STIFFNESS_FRACTION = 0.05
-"""κ: a node's wall-stick spring k_t as a fraction of its iteration-matrix inertia c1 · m.
+def tangential_stiffness_ratio(poisson_ratio: float) -> float:
+    """k_t / k_n of an elastic contact before it slides: 2 (1 − ν) / (2 − ν) (0.82 at ν = 0.3).
 
-Rigid on the motion's scale (presliding μ_s F_n / k_t: about 2 µm at 10 kN on a 50 kg node at
-the default step) and, being of the inertia term's order, a stuck contact still contracts the
-kept iteration until a hard step puts its exact tangent into the matrix."""
+    Mindlin's result for two elastic bodies of one material pressed together and loaded
+    tangentially (R. D. Mindlin, "Compliance of elastic bodies in contact", J. Appl. Mech. 16,
+    259–268, 1949; K. L. Johnson, *Contact Mechanics*, 1985, §7.2). The wall's stick spring is
+    this share of the contact's normal stiffness k_c: the contact's own elasticity, nothing of
+    the integrator, so it is the same at every time step and never stiffer than k_c. Its
+    presliding μ_s F_n / k_t is 0.55 µm at 300 N and 18 µm at 10 kN on the default
+    k_c = 2×10⁸ N/m — the micrometres of presliding of steel contacts (Al-Bender & Swevers,
+    "Characterization of friction force dynamics", IEEE Control Systems Magazine 28(6), 2008:
+    1–10 µm).
+
+    Args:
+        poisson_ratio: ν of the string's steel (-), in (-1, 0.5).
+
+    Returns:
+        k_t / k_n (-), in (0.67, 1) for ν in (0, 0.5).
+    """
+    return 2.0 * (1.0 - poisson_ratio) / (2.0 - poisson_ratio)
+
 
 WALL_STICK_DAMPING_RATIO = 1.0
-"""ζ of the wall-stick spring: damps its own ringing only (nothing while the contact slides).
+"""ζ of the wall-stick spring on its contact's mass: damps its own ringing only (nothing while
+the contact slides: the force is then μ F_n).
 
-Critical: at κ = 0.05 the spring's mode is resolved by the step (ω_t h ≈ 0.45) and, less
-damped, rings at entry into stick with the amplitude μ_s F_n − μ_k F_n and breaks away early
-(the belt benchmark's stick time −55 % at ζ = 0.5; 0.1 % at ζ = 1, tests/test_stick.py)."""
+Critical: entering stick the spring takes the jump μ_s F_n − μ_k F_n and, less damped, rings
+with it and breaks away early (the belt benchmark's stick time −55 % at ζ = 0.5, 0.1 % at
+ζ = 1 with a resolved spring, tests/test_stick.py). On the default string the spring's mode
+lies at 80–300 Hz (k_t = 1.65×10⁸ N/m on 50–700 kg)."""
 
 
 def hunt_crossley_factor(restitution: float) -> float:
@@ -216,6 +234,9 @@ class SpanPoints(NamedTuple):
             q L⁴ / (384 EI) (m).
         clearance_m: radial clearance at each point (m).
         contact_radius_m: the pipe's radius there (m).
+        stiffness_n_m: the point's normal stiffness k_p = (1/k_c + L³/(192 EI))⁻¹: the wall in
+            series with the element's own bending under the point's force (N/m,
+            :func:`span_compliance_m_n`).
         stick_stiffness_n_m: k_t per point (N/m).
         stick_damping_n_s_m: c_t per point (N·s/m).
         onset_speed_m_s: state, v0 per point (m/s).
@@ -244,6 +265,7 @@ class SpanPoints(NamedTuple):
     offset_m: FloatArray
     clearance_m: FloatArray
     contact_radius_m: FloatArray
+    stiffness_n_m: FloatArray
     stick_stiffness_n_m: FloatArray
     stick_damping_n_s_m: FloatArray
     onset_speed_m_s: FloatArray
@@ -277,13 +299,14 @@ def _span_state(
     offset_m: FloatArray,
     clearance_m: FloatArray,
     contact_radius_m: FloatArray,
+    k_p: FloatArray,
     k_t: FloatArray,
     c_t: FloatArray,
     n_nodes: int,
 ) -> SpanPoints:
     m = element.size
     return SpanPoints(
-        element, interpolation, offset_m, clearance_m, contact_radius_m, k_t, c_t,
+        element, interpolation, offset_m, clearance_m, contact_radius_m, k_p, k_t, c_t,
         np.full(m, MIN_ONSET_SPEED_M_S), np.zeros((m, 2)), np.zeros((m, 4)), np.zeros((m, 2)),
         np.zeros(m), np.zeros(m), np.zeros(m), np.zeros((m, CONTACT_DOFS, CONTACT_DOFS)),
         np.zeros(6 * m), np.zeros(6 * m), np.zeros(6 * m),
@@ -300,7 +323,7 @@ def no_span_points(n_nodes: int) -> SpanPoints:
     """
     z = np.zeros(0)
     return _span_state(
-        np.zeros(0, dtype=np.int64), np.zeros((0, 4, 12)), np.zeros((0, 2)), z, z, z, z,
+        np.zeros(0, dtype=np.int64), np.zeros((0, 4, 12)), np.zeros((0, 2)), z, z, z, z, z,
         n_nodes,
     )  # fmt: skip
 
@@ -319,13 +342,41 @@ def _midpoint_rows(length_m: float) -> FloatArray:
     return rows
 
 
-def span_points(model: FEModel, case: Case, c1: float) -> SpanPoints:
+def span_compliance_m_n(length_m: float, ei_n_m2: float) -> float:
+    """L³ / (192 EI): how far a point force moves the middle of an element off its nodes' cubic.
+
+    Between its nodes an Euler–Bernoulli element's deflection is the cubic Hermite
+    interpolation of its end displacements and slopes (the beam's homogeneous solution) plus the
+    clamped–clamped span's response to what loads it in between (the particular solution, zero
+    with zero slope at both ends). For a force P at mid-span that response is P L³ / (192 EI)
+    at the middle (Timoshenko & Gere; Roark's Formulas, clamped–clamped beam), and its
+    fixed-end reactions P/2 and ±P L / 8 are the Hermite interpolation's transpose: the span
+    point's force and the element's bending under it are exact to the beam theory (the axial
+    force's effect on the span's bending, ±35 % at a quarter of its clamped buckling load, is
+    left out).
+
+    Args:
+        length_m: element length L (m).
+        ei_n_m2: bending stiffness EI (N·m²).
+
+    Returns:
+        The mid-span compliance (m/N).
+    """
+    return length_m**3 / (192.0 * ei_n_m2)
+
+
+def span_points(model: FEModel, case: Case) -> SpanPoints:
     """The span points of a model, chosen by ``case.contact.between_nodes``.
+
+    Each point's normal law is the wall's in series with its element's own bending under the
+    point's force (:func:`span_compliance_m_n`), so a span pressed onto the wall bends onto it:
+    a collar lying in a horizontal hole rests along its length instead of on a rigid pad its
+    sag proud of the chord. Its stick spring is the wall's (Mindlin's share of k_c,
+    :func:`tangential_stiffness_ratio`).
 
     Args:
         model: the assembled model.
-        case: the validated case (well survey, hole size, contact section).
-        c1: 1 / (β dt²) of the integrator (1/s²), for the points' stick springs.
+        case: the validated case (well survey, hole size, contact section, steel).
 
     Returns:
         The points (none for ``between_nodes: none``).
@@ -346,6 +397,8 @@ def span_points(model: FEModel, case: Case, c1: float) -> SpanPoints:
     clearances: list[float] = []
     radii: list[float] = []
     masses: list[float] = []
+    stiffnesses: list[float] = []
+    k_c = float(case.contact.stiffness_n_m)
     for e in range(model.n_elements):
         sec = model.mesh.sections[int(model.mesh.element_section[e])]
         clearance = hole_radius_m - sec.contact_radius_m
@@ -373,6 +426,7 @@ def span_points(model: FEModel, case: Case, c1: float) -> SpanPoints:
         offsets.append(offset)
         clearances.append(clearance)
         radii.append(sec.contact_radius_m)
+        stiffnesses.append(1.0 / (1.0 / k_c + span_compliance_m_n(length, sec.ei_n_m2)))
         half = 0.5 * length
         masses.append(
             min(
@@ -383,12 +437,12 @@ def span_points(model: FEModel, case: Case, c1: float) -> SpanPoints:
     if not chosen:
         return no_span_points(n_nodes)
     mass = np.array(masses)
-    k_t = WALL_STICK_STIFFNESS_FRACTION * c1 * mass
+    k_t = np.full(mass.size, tangential_stiffness_ratio(case.string.material.poisson_ratio) * k_c)
     c_t = 2.0 * WALL_STICK_DAMPING_RATIO * np.sqrt(k_t * mass)
     return _span_state(
         np.array(chosen, dtype=np.int64), np.ascontiguousarray(np.array(rows)),
-        np.ascontiguousarray(np.array(offsets)), np.array(clearances), np.array(radii), k_t,
-        c_t, n_nodes,
+        np.ascontiguousarray(np.array(offsets)), np.array(clearances), np.array(radii),
+        np.array(stiffnesses), k_t, c_t, n_nodes,
     )  # fmt: skip
 
 
@@ -398,12 +452,12 @@ class ContactArrays(NamedTuple):
     Attributes:
         clearance_m: radial clearance per node (m).
         contact_radius_m: contact surface radius per node (m).
-        stiffness_n_m: contact stiffness k_c (N/m).
+        stiffness_n_m: normal stiffness k_c per node (N/m).
         hunt_crossley_a: a = χ v0 of the case's restitution (-).
         mu_static: static friction coefficient (-).
         mu_kinetic: kinetic friction coefficient (-).
         stribeck_m_s: Stribeck decay velocity (m/s).
-        stick_stiffness_n_m: k_t per node, the stick spring (N/m).
+        stick_stiffness_n_m: k_t per node, the stick spring: Mindlin's share of k_c (N/m).
         stick_damping_n_s_m: c_t per node (N·s/m), damping only the stick spring's ringing.
         onset_speed_m_s: state, approach speed v0 per node (m/s): of the contact while it
             lasts, else the node's current approach speed (:func:`contact_commit`).
@@ -423,7 +477,7 @@ class ContactArrays(NamedTuple):
 
     clearance_m: FloatArray
     contact_radius_m: FloatArray
-    stiffness_n_m: float
+    stiffness_n_m: FloatArray
     hunt_crossley_a: float
     mu_static: float
     mu_kinetic: float
@@ -446,7 +500,7 @@ def contact_arrays(
     contact_radius_m: FloatArray,
     config: ContactConfig,
     node_mass_kg: FloatArray,
-    c1: float,
+    poisson_ratio: float,
     span: SpanPoints | None = None,
 ) -> ContactArrays:
     """:class:`ContactArrays` of a model's nodes and the case's contact section.
@@ -455,10 +509,11 @@ def contact_arrays(
         clearance_m: radial clearance per node (m).
         contact_radius_m: contact surface radius per node (m).
         config: the case's contact parameters.
-        node_mass_kg: each node's effective mass for its stick spring (kg): the smaller of
-            the lateral mass and the twist inertia over r_o², so both directions of a
-            contact's slip contract.
-        c1: 1 / (β dt²) of the integrator (1/s²).
+        node_mass_kg: each node's effective mass for its stick spring's damper (kg): the
+            smaller of the lateral mass and the twist inertia over r_o², so that both
+            directions of a contact's slip are at least critically damped.
+        poisson_ratio: ν of the steel, for the stick spring k_t = 2 (1 − ν)/(2 − ν) k_c
+            (:func:`tangential_stiffness_ratio`).
         span: the contact points between the nodes (:func:`span_points`); none by default.
 
     Raises:
@@ -466,10 +521,11 @@ def contact_arrays(
     """
     c = config
     n = clearance_m.size
-    k_t = WALL_STICK_STIFFNESS_FRACTION * c1 * node_mass_kg
+    k_c = float(c.stiffness_n_m)
+    k_t = np.full(n, tangential_stiffness_ratio(poisson_ratio) * k_c)
     c_t = 2.0 * WALL_STICK_DAMPING_RATIO * np.sqrt(k_t * node_mass_kg)
     return ContactArrays(
-        clearance_m, contact_radius_m, float(c.stiffness_n_m),
+        clearance_m, contact_radius_m, np.full(n, k_c),
         hunt_crossley_factor(c.restitution), float(c.mu_static), float(c.mu_kinetic),
         float(c.stribeck_velocity_m_s), k_t, c_t, np.full(n, MIN_ONSET_SPEED_M_S),
         np.zeros((n, 2)), np.zeros((n, 4)), np.zeros((n, 2)), np.zeros(n), np.zeros(n),
@@ -609,7 +665,7 @@ def _wall_law(
     stuck: FloatArray,
     switched: FloatArray,
     tangent: FloatArray,
-    k_c: float,
+    k_normal: FloatArray,
     hc_a: float,
     mu_s: float,
     mu_k: float,
@@ -642,6 +698,7 @@ def _wall_law(
         depth = 0.0
         chi = 0.0
         factor = 0.0
+        k_c = 0.0
         if r2 > c * c and r2 > 1e-24:  # off the wall needs no square root (most nodes)
             r = math.sqrt(r2)
             depth = r - c
@@ -649,6 +706,7 @@ def _wall_law(
             nz = z / r
             chi = hc_a / onset[i]
             factor = 1.0 + chi * (ny * vel[b + 1] + nz * vel[b + 2])
+            k_c = k_normal[i]
             fn = k_c * depth * factor
         if fn <= 0.0:
             # A point leaving the wall clears its tangent in either mode, so no tangent off
@@ -696,8 +754,11 @@ def _wall_law(
         mode = MODE_FREE
         if switched[i] != 0.0:
             mode = MODE_HOLD if stuck[i] != 0.0 else MODE_SLIP
+        # While the mode is free the status is the step's start's: static friction holds a
+        # contact that was at rest, a sliding one re-sticks within the sliding force.
+        static_limit = holding_limit(stuck[i] != 0.0, mu_s * fn, sliding)
         fa, ft, xa, xt, kaa, kat, ktt, held = return_map(
-            elastic[i, 0], elastic[i, 1], du, dt_, va, vt, k_t[i], c_t[i], mu_s * fn,
+            elastic[i, 0], elastic[i, 1], du, dt_, va, vt, k_t[i], c_t[i], static_limit,
             sliding, c4, mode,
         )  # fmt: skip
         trial[i, 0] = xa
@@ -844,7 +905,7 @@ def _span_forces(
         0, clearance, span.contact_radius_m, span.stick_stiffness_n_m,
         span.stick_damping_n_s_m, span.onset_speed_m_s, span.elastic_m, span.trial_m,
         start, normal, span.stuck, span.switched, span.tangent,
-        contact.stiffness_n_m, contact.hunt_crossley_a, contact.mu_static, contact.mu_kinetic,
+        span.stiffness_n_m, contact.hunt_crossley_a, contact.mu_static, contact.mu_kinetic,
         contact.stribeck_m_s, pq, pv, c4, pf, with_tangent,
     )  # fmt: skip
     for k in range(m):
@@ -948,7 +1009,6 @@ def contact_matrix_tangent(contact: ContactArrays) -> FloatArray:  # pragma: no 
 def static_span_forces(
     span: SpanPoints,
     q: FloatArray,
-    stiffness_n_m: float,
     force: FloatArray,
     normal_force_n: FloatArray,
 ) -> None:
@@ -960,9 +1020,9 @@ def static_span_forces(
     Args:
         span: the span points.
         q: displacements (n,).
-        stiffness_n_m: contact stiffness k_c (N/m).
         force: force vector (n,), accumulated into.
-        normal_force_n: output, normal force per point (N).
+        normal_force_n: output, normal force per point (N): its stiffness
+            (``span.stiffness_n_m``, the wall with the element's bending) times its penetration.
     """
     m = span.element.size
     if m == 0:
@@ -972,7 +1032,7 @@ def static_span_forces(
     r = np.hypot(lateral[:, 0], lateral[:, 1])
     depth = r - span.clearance_m
     on = depth > 0.0
-    normal_force_n[:] = np.where(on, stiffness_n_m * np.maximum(depth, 0.0), 0.0)
+    normal_force_n[:] = np.where(on, span.stiffness_n_m * np.maximum(depth, 0.0), 0.0)
     safe = np.where(r > 1e-12, r, 1.0)
     point = -(normal_force_n / safe)[:, None] * lateral
     nodal = np.einsum("krj,kr->kj", span.interpolation[:, 1:3, :], point)
@@ -980,9 +1040,8 @@ def static_span_forces(
 
 
 def span_tangent_band(
-    ab: FloatArray, span: SpanPoints, q: FloatArray, normal_force_n: FloatArray,
-    stiffness_n_m: float,
-) -> None:  # fmt: skip
+    ab: FloatArray, span: SpanPoints, q: FloatArray, normal_force_n: FloatArray
+) -> None:
     """ab += Pᵀ K P of every span point on the wall (normal part), upper band storage.
 
     Args:
@@ -990,7 +1049,6 @@ def span_tangent_band(
         span: the span points.
         q: displacements (n,).
         normal_force_n: the points' normal forces at ``q`` (N).
-        stiffness_n_m: contact stiffness k_c (N/m).
     """
     kd = ab.shape[0] - 1
     for k in np.nonzero(normal_force_n > 0.0)[0]:
@@ -1000,7 +1058,7 @@ def span_tangent_band(
         r = float(np.hypot(y, z))
         n = np.array([y, z]) / r
         turn = normal_force_n[k] / r
-        local = stiffness_n_m * np.outer(n, n) + turn * (np.eye(2) - np.outer(n, n))
+        local = span.stiffness_n_m[k] * np.outer(n, n) + turn * (np.eye(2) - np.outer(n, n))
         block = rows.T @ local @ rows
         for j in range(12):
             for i in range(j + 1):

@@ -149,9 +149,8 @@ class Simulation:
         stiffness = model.stiffness_band.copy()
         stiffness[kd, _U0] += self.hoist.stiffness_n_m
 
-        # Contact points between the nodes (their stick springs need c1 = 1 / (β dt²)).
-        c1 = 1.0 / (case.solver.newmark_beta * self.dt_s**2)
-        self.span = span_points(model, case, c1)
+        # Contact points between the nodes (each with its element's bending in series).
+        self.span = span_points(model, case)
         self.static: StaticSolution = solve_static(
             model, stiffness, model.steady_load, case.contact.stiffness_n_m, mass, span=self.span
         )
@@ -203,7 +202,7 @@ class Simulation:
         self._loop = RigLoop(
             self.solver,
             string_arrays(model, reference_tension, self.static.q),
-            # Wall stick springs scale with each node's inertia term of the iteration matrix.
+            # Wall stick springs: Mindlin's share of k_c, critically damped on each node's mass.
             contact_arrays(
                 model.clearance_m,
                 model.contact_radius_m,
@@ -212,7 +211,7 @@ class Simulation:
                     mass[kd, 1::DOF_PER_NODE],
                     mass[kd, 3::DOF_PER_NODE] / np.maximum(model.contact_radius_m, 1e-3) ** 2,
                 ),
-                self.solver.c1,
+                case.string.material.poisson_ratio,
                 self.span,
             ),
             bit_arrays(self.bit, self._bit_dof, float(model.node_md_m[-1])),

@@ -161,7 +161,7 @@ def _relax(
         out[:] = 0.0
         model_string_forces(model, x, v, a, no_reference, False, out, tension, torque)
         static_wall_forces(x, v, model.clearance_m, contact_stiffness_n_m, 2.0e4, out, fn)
-        static_span_forces(span, x, contact_stiffness_n_m, out, fn_span)
+        static_span_forces(span, x, out, fn_span)
         out += springs * x
 
     state = MechanicalState(q_start.copy(), np.zeros(n), np.zeros(n))
@@ -198,7 +198,8 @@ def solve_static(
         model: the assembled model.
         stiffness_band: linear stiffness including the hook spring (banded).
         external_force: gravity and the hook's block-side force (n,).
-        contact_stiffness_n_m: wall contact stiffness (N/m).
+        contact_stiffness_n_m: wall contact stiffness at the nodes (N/m); the span points carry
+            their own (``span.stiffness_n_m``).
         mass_band: mass matrix; when given and Newton from the low-side guess fails, a
             damped dynamic relaxation first finds the contact set and Newton is retried.
         max_iterations: Newton iteration limit.
@@ -239,7 +240,7 @@ def solve_static(
         fnl = np.zeros(n)
         model_string_forces(model, x, zeros, zeros, no_reference, False, fnl, tension, torque)
         static_wall_forces(x, zeros, model.clearance_m, contact_stiffness_n_m, 0.0, fnl, fn)
-        static_span_forces(span, x, contact_stiffness_n_m, fnl, fn_span)
+        static_span_forces(span, x, fnl, fn_span)
         r = np.empty(n)
         band_matvec2(k_static_t, x, zero_mass_t, zeros, r)
         return r - external_force - fnl
@@ -289,7 +290,7 @@ def _newton(
         tangent = k_static.copy()
         add_element_band(tangent, model.geometric_axial, tension.copy())
         contact_tangent_band(tangent, q, model.clearance_m, fn, contact_stiffness_n_m, 1.0)
-        span_tangent_band(tangent, span, q, fn_span, contact_stiffness_n_m)
+        span_tangent_band(tangent, span, q, fn_span)
         full = _upper_to_general(tangent)
         _add_tension_derivative(full, q, model.geometric_axial, model.axial_force_row)
         delta = solve_banded((kd, kd), full, -r)

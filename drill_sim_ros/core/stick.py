@@ -14,9 +14,9 @@ the iteration matrix's inertia term, so the stick is rigid on the motion's scale
 kept iteration matrix still contracts) and c_t = 2 ζ_t √(k_t m) damps only its own ringing:
 in slip the damper only turns the trial direction, the force is F_k.
 
-One kernel serves the PDC bit's rotation (one component, :mod:`.pdc_bit`) and is meant for
-the wall too (axial + circumferential slip, :mod:`.contact`, which still uses its regularised
-law). The belt and torsional-pendulum benchmarks of
+One kernel serves the PDC bit's rotation (one component, :mod:`.pdc_bit`) and the wall
+(axial + circumferential slip, :mod:`.contact`, whose stick spring is the contact's own
+elasticity, Mindlin's share of k_c). The belt and torsional-pendulum benchmarks of
 ``tests/test_stick.py`` check it through the production Newmark/Newton solver against their
 closed forms.
 """
@@ -27,7 +27,7 @@ import math
 
 import numba
 
-__all__ = ["MODE_FREE", "MODE_HOLD", "MODE_SLIP", "return_map"]
+__all__ = ["MODE_FREE", "MODE_HOLD", "MODE_SLIP", "holding_limit", "return_map"]
 
 MODE_FREE = 0
 """The law decides: stick while the trial force is within the static limit."""
@@ -35,6 +35,31 @@ MODE_HOLD = 1
 """The contact is held (stuck) whatever the trial force: a status frozen within a step."""
 MODE_SLIP = 2
 """The contact slides whatever the trial force: a status frozen within a step."""
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def holding_limit(
+    stuck_at_start: bool, static_limit: float, sliding_force: float
+) -> float:  # pragma: no cover
+    """The largest force a contact's stick holds in this step: F_s if it was stuck, else F_k.
+
+    Static friction holds a contact at rest. One that slid at the step's start sticks again
+    once the sliding force holds it — its relative motion has stopped or turned — and not as
+    soon as its trial force falls below F_s: that would re-stick it right after break-away
+    for the presliding (F_s − F_k) / k_t (a few ms of chatter at each break-away, shorter the
+    stiffer k_t; Karnopp's stick test, "Computer simulation of stick-slip friction in
+    mechanical dynamic systems", J. Dyn. Syst. Meas. Control 107, 1985, in its
+    elastic–plastic form).
+
+    Args:
+        stuck_at_start: whether the contact held at the step's start.
+        static_limit: F_s, μ_s N (N or N·m).
+        sliding_force: F_k, the sliding force (N or N·m).
+
+    Returns:
+        The ``static_limit`` to give :func:`return_map`.
+    """
+    return static_limit if stuck_at_start else sliding_force
 
 
 @numba.njit(cache=True, error_model="numpy")
