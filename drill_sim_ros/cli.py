@@ -51,9 +51,10 @@ PROG = "drill-sim"
 def _add_case(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--case",
-        metavar="FILE",
+        metavar="NAME|FILE",
         default=None,
-        help="case YAML file (default: the embedded paper case; see 'drill-sim case --dump')",
+        help="a shipped case (field, paper: 'drill-sim case --list') or a case YAML file "
+        "(default: field)",
     )
 
 
@@ -269,12 +270,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     case = sub.add_parser(
         "case",
-        help="dump the embedded default case or check a case file",
-        description="Print the embedded default case YAML, or validate a case file.",
+        help="list the shipped cases, dump one, or check a case file",
+        description="List the shipped cases, print one's YAML, or validate a case file.",
     )
     what = case.add_mutually_exclusive_group(required=True)
-    what.add_argument("--dump", action="store_true", help="print the embedded default case YAML")
-    what.add_argument("--check", metavar="FILE", help="validate a case file; prints one OK line")
+    what.add_argument("--list", action="store_true", help="name the shipped cases, one a line")
+    what.add_argument(
+        "--dump",
+        nargs="?",
+        const="field",
+        metavar="NAME",
+        help="print a shipped case's YAML (default: field)",
+    )
+    what.add_argument(
+        "--check", metavar="NAME|FILE", help="validate a case file; prints one OK line"
+    )
     case.set_defaults(func=_cmd_case)
     for module_name in COMMAND_MODULES:
         try:
@@ -454,8 +464,11 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def default_case_text() -> str:
-    """The embedded default case YAML, verbatim (package data ``core/data/default_case.yaml``).
+def default_case_text(name: str = "field") -> str:
+    """A shipped case's YAML, verbatim (package data under ``core/data/``).
+
+    Args:
+        name: the shipped case (``field``, the default, or ``paper``).
 
     Raises:
         CaseError: if the data file is missing from the installation.
@@ -463,7 +476,7 @@ def default_case_text() -> str:
     from drill_sim_ros.core import case as case_module
 
     try:
-        return str(case_module.default_case_text())
+        return str(case_module.default_case_text(name))
     except (FileNotFoundError, ModuleNotFoundError) as exc:
         raise CaseError(
             "<embedded>", "<file>", f"default case data file is missing ({exc})"
@@ -471,8 +484,20 @@ def default_case_text() -> str:
 
 
 def _cmd_case(args: argparse.Namespace) -> int:
-    if args.dump:
-        text = default_case_text()
+    from drill_sim_ros.core.case import DEFAULT_CASE_NAME, SHIPPED_CASES
+
+    if args.list:
+        for name, (_resource, description) in SHIPPED_CASES.items():
+            default = " (default)" if name == DEFAULT_CASE_NAME else ""
+            print(f"{name}{default}: {description}")
+        return EXIT_OK
+    if args.dump is not None:
+        if args.dump not in SHIPPED_CASES:
+            raise CaseError(
+                "<command line>", "--dump",
+                f"no shipped case {args.dump!r} (shipped: {', '.join(SHIPPED_CASES)})",
+            )  # fmt: skip
+        text = default_case_text(args.dump)
         sys.stdout.write(text if text.endswith("\n") else text + "\n")
         return EXIT_OK
     case = _load(args.check)

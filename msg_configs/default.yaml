@@ -73,6 +73,32 @@ channels:
     type: sensor_msgs/msg/JointState
     rate_hz: 50.0
     qos: {reliability: reliable, durability: volatile, depth: 10}
+  # The bit's own sensor (as a point's channels): its motion in its hole (free within the
+  # gauge clearance), the gauge pads' wall force, the loads above it, its burst log.
+  bit_imu:
+    topic: drill/bit/imu
+    type: sensor_msgs/msg/Imu
+    rate_hz: 200.0
+    qos: {reliability: reliable, durability: volatile, depth: 10}
+  bit_lateral:
+    topic: drill/bit/lateral
+    type: geometry_msgs/msg/PointStamped
+    rate_hz: 200.0
+    qos: {reliability: reliable, durability: volatile, depth: 10}
+  bit_contact:
+    topic: drill/bit/contact
+    type: geometry_msgs/msg/Vector3Stamped
+    rate_hz: 50.0
+    qos: {reliability: reliable, durability: volatile, depth: 10}
+  bit_loads:
+    topic: drill/bit/loads
+    type: geometry_msgs/msg/WrenchStamped
+    rate_hz: 200.0
+    qos: {reliability: reliable, durability: volatile, depth: 10}
+  bit_vibration:
+    topic: drill/bit/vibration
+    type: sensor_msgs/msg/JointState
+    qos: {reliability: reliable, durability: volatile, depth: 10}
   # The rig floor.
   surface_wrench:
     topic: drill/surface/wrench

@@ -99,6 +99,10 @@ def _run(rpm: float, wob_n: float) -> dict[str, Any]:
         "ssi": (omega_max - omega_min) / (2.0 * omega_mean),
         "stuck": sum(st.stuck_fraction for st in parts) / PARTS,
         "rop_m_h": sum(st.mean_rop_m_s for st in parts) / PARTS * 3600.0,
+        "contact_fraction": {
+            p: sum(st.points[k].contact_fraction for st in parts) / PARTS
+            for k, p in enumerate(POINTS)
+        },
         "wob_n": sum(st.mean_wob_n for st in parts) / PARTS,
         "omega": (omega_min, omega_mean, omega_max),
         "nonconverged": sum(st.nonconverged_steps for st in parts),
@@ -163,14 +167,10 @@ def _not_reproduced(reason: str) -> Any:
 # 60 kN, its body sticking and slipping on the wall; on its joints it rises in both studies,
 # and both entries went (their strict xfails passed).
 _RPM_FALLS: dict[str, str] = {}
-_WOB_FALLS: dict[str, str] = {
-    "md1840": (
-        "the HWDP joint's lateral motion falls with WOB from 20 kN: 0.076 / 0.140 / 0.072 / "
-        "0.062 g (±0.02–0.03) at 10 / 20 / 40 / 60 kN in these 10–40 s windows; the studies' "
-        "longer windows give its y-axis RMS 0.11 / 0.10 / 0.05 / 0.025 g "
-        "(docs/paper_comparison.md, finding 11)"
-    ),
-}
+_WOB_FALLS: dict[str, str] = {}
+# With the spans bending onto the wall (docs/model.md §4) the HWDP joint (md1840) no longer
+# falls beyond the noise: 0.078 / 0.123 / 0.088 / 0.073 g (±0.01–0.02) at 10 / 20 / 40 /
+# 60 kN when written (it had fallen from 20 kN: 0.076 / 0.140 / 0.072 / 0.062 g).
 
 
 # Near the bit the RPM study is tested from 60 rpm up: at 30 rpm the torsional stick-slip
@@ -242,6 +242,16 @@ def test_rms_lateral_acceleration_highest_near_the_bit(
 def test_near_bit_lateral_shocks_reach_the_papers_level(runs: dict[str, dict[str, Any]]) -> None:
     """§5.1.2: at 120 rpm the near-bit lateral acceleration exceeds 5 g (paper: up to 30 g)."""
     assert runs["rpm120"]["peak_lat_g"]["md2140"] > 5.0, _numbers(runs, "peak_lat_g", "rpm120")
+
+
+def test_the_near_bit_point_reaches_the_wall(runs: dict[str, dict[str, Any]]) -> None:
+    """The collars lie on the wall along their length (their spans bend onto it,
+    docs/model.md §4): at 60 rpm / 40 kN the near-bit point md2140 is in wall contact — its
+    orbit reaches the clearance — for most of the window (> 50 %; with the spans as rigid pads
+    7 mm proud of their chords it never touched: 0 %)."""
+    assert runs["rpm60"]["contact_fraction"]["md2140"] > 0.5, _numbers(
+        runs, "contact_fraction", "rpm60"
+    )
 
 
 def test_torsional_stick_slip_at_30_rpm_fades_by_120_rpm(runs: dict[str, dict[str, Any]]) -> None:

@@ -50,7 +50,7 @@ def _stations(*rows: tuple[float, float, float]) -> dict[str, Any]:
 
 def test_default_case_loads_with_the_paper_values() -> None:
     case = load_case()
-    assert case.name == "paper_default"
+    assert case.name == "field"
     assert case.source.endswith("default_case.yaml")
     assert case.gravity_m_s2 == 9.81
     assert case.well.hole_diameter_m == 0.165

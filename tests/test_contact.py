@@ -88,9 +88,7 @@ def _drop(mass_kg: float, v0_m_s: float, e: float, dt_s: float) -> tuple[float, 
     b = 6
     config = ContactConfig(K_C, e, 0.0, 0.0, 0.05)
     clearance = np.array([1.0, 0.01])
-    contact = contact_arrays(
-        clearance, np.array([0.05, 0.05]), config, np.full(2, mass_kg), 0.3
-    )
+    contact = contact_arrays(clearance, np.array([0.05, 0.05]), config, np.full(2, mass_kg), 0.3)
     c4 = solver.c4
 
     def forces(q: FloatArray, v: FloatArray, a: FloatArray, out: FloatArray) -> None:

@@ -158,9 +158,7 @@ def test_mass_on_a_moving_belt_sticks_and_slips_with_the_closed_form_periods(
     assert stick + slip == pytest.approx(t_stick + t_slip, rel=0.02)
 
 
-@pytest.mark.parametrize(
-    ("spring", "dt_s"), [("benchmark", 1e-3), ("wall", 1e-3), ("wall", 5e-4)]
-)
+@pytest.mark.parametrize(("spring", "dt_s"), [("benchmark", 1e-3), ("wall", 1e-3), ("wall", 5e-4)])
 def test_torsional_pendulum_sticks_and_slips_with_the_closed_form_periods(
     spring: str, dt_s: float
 ) -> None:

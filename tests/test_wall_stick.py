@@ -94,3 +94,56 @@ def test_a_string_held_below_break_off_does_not_creep(physics_case, stations) ->
     assert unconverged <= 1e-3 * round((LOAD_S + HOLD_S) / 2.5e-4)
     broken, _, _ = _creep(case, 1.1)
     assert broken > 1.0e-2
+
+
+AXIAL_LOAD_S = 5.0
+"""The axial pull is built up in 100 even increments over 5 s: many periods of the 300 m
+string's first axial mode (free–free, ≈ 8.5 Hz), so the load is quasi-static."""
+
+
+def _axial_creep(physics_case, stations, fraction: float, dt_s: float) -> tuple[float, float, int]:
+    """A 300 m, 127 mm string in mud lying in a horizontal hole, hung from a slack hook
+    (1 N/m: nothing holds it axially but the wall), pulled along the hole at its bottom end
+    by ``fraction`` of the break-off force F_bo = μ_s Σ N_i (nodes and span points), then
+    held 10 s. Returns (the largest axial creep speed of a contact node — the change of its
+    2 s-averaged position over the hold — (m/s), F_bo (N), steps unconverged)."""
+    case = physics_case(
+        300.0, 5.0, survey=stations((0, 90, 0), (300, 90, 0)), fluid_density_kg_m3=1200.0,
+        added_mass_coefficient=1.0,
+        overrides={"hoist.hook_stiffness_n_m": 1.0, "solver.dt_s": dt_s, "operation.rpm": 0.0},
+    )  # fmt: skip
+    sim = Simulation(case)
+    normal = np.concatenate([sim.static.contact_force_n, sim.static.span_contact_force_n])
+    f_bo = float(case.contact.mu_static * normal.sum())
+    touching = np.nonzero(sim.static.contact_force_n > 0.0)[0]
+    load = sim._arrays.string.steady_load_n  # the loop's constant load, written in place
+    bottom_u = 6 * (sim.model.n_nodes - 1)
+    base = float(load[bottom_u])
+    increments = 100
+    for k in range(1, increments + 1):
+        load[bottom_u] = base + fraction * f_bo * k / increments
+        sim.advance(round(AXIAL_LOAD_S / increments / dt_s))
+    samples = 100
+    positions = np.empty((samples, touching.size))
+    for k in range(samples):
+        sim.advance(round(HOLD_S / samples / dt_s))
+        positions[k] = sim.state.q[6 * touching]
+    window = round(samples * 2.0 / HOLD_S)
+    moved = positions[-window:].mean(axis=0) - positions[:window].mean(axis=0)
+    creep = float(np.abs(moved).max()) / (HOLD_S - 2.0)
+    return creep, f_bo, sim.statistics().nonconverged_steps
+
+
+@pytest.mark.parametrize("dt_s", [2.5e-4, 1.25e-4])
+def test_a_string_pulled_along_the_hole_below_break_off_does_not_creep(
+    physics_case, stations, dt_s: float
+) -> None:
+    """Axial wall stick (Coulomb, rigid stick): pulled at 0.9 F_bo for 10 s no contact node
+    creeps faster than 1e-4 m/s, at the default step and at half of it (the stick spring is
+    the contact's own, not the step's); at 1.1 F_bo the string slides (> 1e-2 m/s)."""
+    creep, f_bo, unconverged = _axial_creep(physics_case, stations, 0.9, dt_s)
+    assert f_bo > 10.0e3  # a real load: 60 contacts of ≈ 0.5 kN each
+    assert creep < 1.0e-4, f"held string creeps at {creep:.3g} m/s"
+    assert unconverged <= 1e-3 * round((AXIAL_LOAD_S + HOLD_S) / dt_s)
+    slid, _, _ = _axial_creep(physics_case, stations, 1.1, dt_s)
+    assert slid > 1.0e-2

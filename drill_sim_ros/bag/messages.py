@@ -55,12 +55,13 @@ from rosbags.typesys import Stores, get_typestore
 
 from drill_sim_ros.core.case import POINT_NAME
 from drill_sim_ros.core.errors import BagError
-from drill_sim_ros.core.telemetry import TelemetrySample
+from drill_sim_ros.core.telemetry import BIT_FRAME_ID, PointSample, TelemetrySample
 from drill_sim_ros.core.units import NS_PER_S
 from drill_sim_ros.core.vibration_sub import BURST_FIELDS
 
 __all__ = [
     "BIT_FRAME_ID",
+    "BIT_SENSOR_TOPICS",
     "BIT_STATE_NAMES",
     "DIAGNOSTICS_HARDWARE_ID",
     "QOS_DEPTH",
@@ -87,13 +88,21 @@ TOPIC_BIT_TWIST = "/drill/bit/twist"
 TOPIC_BIT_WRENCH = "/drill/bit/wrench"
 TOPIC_BIT_DEPTH_OF_CUT = "/drill/bit/depth_of_cut"
 TOPIC_BIT_STATE = "/drill/bit/state"
+BIT_SENSOR_TOPICS = (
+    "/drill/bit/imu",
+    "/drill/bit/lateral",
+    "/drill/bit/contact",
+    "/drill/bit/loads",
+    "/drill/bit/vibration",
+)
+"""The bit's own sensor channels, as a point's (imu, lateral, contact, loads, vibration):
+its motion in its hole, its gauge pads' wall force, the loads above it, its bursts."""
 TOPIC_SURFACE_WRENCH = "/drill/surface/wrench"
 TOPIC_SURFACE_TWIST = "/drill/surface/twist"
 TOPIC_SETPOINT_APPLIED = "/drill/setpoint/applied"
 TOPIC_WELL_PATH = "/drill/well_path"
 TOPIC_DIAGNOSTICS = "/diagnostics"
 
-BIT_FRAME_ID = "borehole_bit"
 SURFACE_FRAME_ID = "rig_floor"
 WELL_FRAME_ID = "well"
 """Frame of the well path: x = north, y = east, z = down (m), origin at the rig floor (NED)."""
@@ -247,7 +256,7 @@ class TelemetryMessages:
     def topic_specs(self) -> tuple[TopicSpec, ...]:
         """Every topic this stream can produce, telemetry first, then well path, diagnostics."""
         specs: list[TopicSpec] = []
-        for imu, lateral, contact, loads, vibration in self.point_topic_names:
+        for imu, lateral, contact, loads, vibration in (*self.point_topic_names, BIT_SENSOR_TOPICS):
             specs += [
                 TopicSpec(imu, IMU),
                 TopicSpec(lateral, POINT_STAMPED),
@@ -309,7 +318,7 @@ class TelemetryMessages:
         header = self._header
         vector3 = self._vector3
         out: dict[str, tuple[str, Any]] = {}
-        for point, name, (imu_topic, lateral_topic, contact_topic, loads_topic, _) in zip(
+        for point, name, topics in zip(
             points, self.point_names, self.point_topic_names, strict=True
         ):
             if point.name != name:
@@ -318,47 +327,9 @@ class TelemetryMessages:
                     f"{name!r} was expected (order {list(self.point_names)})"
                 )
                 raise BagError(msg)
-            point_header = header(stamp=stamp, frame_id=point.frame_id)
-            acc = point.acceleration_m_s2
-            omega = point.angular_velocity_rad_s
-            lateral = point.lateral_displacement_m
-            out[imu_topic] = (
-                IMU,
-                self._imu(
-                    header=point_header,
-                    orientation=self._no_orientation,
-                    orientation_covariance=self._orientation_covariance,
-                    angular_velocity=vector3(x=omega[0], y=omega[1], z=omega[2]),
-                    angular_velocity_covariance=self._zero_covariance,
-                    linear_acceleration=vector3(x=acc[0], y=acc[1], z=acc[2]),
-                    linear_acceleration_covariance=self._zero_covariance,
-                ),
-            )
-            out[lateral_topic] = (
-                POINT_STAMPED,
-                self._point_stamped(
-                    header=point_header,
-                    point=self._point(x=point.axial_displacement_m, y=lateral[0], z=lateral[1]),
-                ),
-            )
-            out[contact_topic] = (
-                VECTOR3_STAMPED,
-                self._vector3_stamped(
-                    header=point_header,
-                    vector=vector3(x=point.contact_force_n, y=0.0, z=0.0),
-                ),
-            )
-            loads = point.loads
-            out[loads_topic] = (
-                WRENCH_STAMPED,
-                self._wrench_stamped(
-                    header=point_header,
-                    wrench=self._wrench(
-                        force=vector3(x=loads[0], y=loads[1], z=loads[2]),
-                        torque=vector3(x=loads[3], y=loads[4], z=loads[5]),
-                    ),
-                ),
-            )
+            self._build_point(out, point, topics, stamp)
+        if bit.sensor is not None:
+            self._build_point(out, bit.sensor, BIT_SENSOR_TOPICS, stamp)
 
         bit_header = header(stamp=stamp, frame_id=BIT_FRAME_ID)
         surface_header = header(stamp=stamp, frame_id=SURFACE_FRAME_ID)
@@ -438,7 +409,10 @@ class TelemetryMessages:
         )
         if bursts and sample.burst_index > 0:
             burst_stamp = self.stamp(sample.burst_end_ns)
-            for point, topics in zip(points, self.point_topic_names, strict=True):
+            sensors = list(zip(points, self.point_topic_names, strict=True))
+            if bit.sensor is not None:
+                sensors.append((bit.sensor, BIT_SENSOR_TOPICS))
+            for point, topics in sensors:
                 out[topics[4]] = (
                     JOINT_STATE,
                     self._joint_state_msg(
@@ -448,6 +422,56 @@ class TelemetryMessages:
                     ),
                 )
         return out
+
+    def _build_point(
+        self,
+        out: dict[str, tuple[str, Any]],
+        point: PointSample,
+        topics: tuple[str, ...],
+        stamp: Any,
+    ) -> None:
+        """A sensor point's imu, lateral, contact and loads messages into ``out``."""
+        vector3 = self._vector3
+        point_header = self._header(stamp=stamp, frame_id=point.frame_id)
+        acc = point.acceleration_m_s2
+        omega = point.angular_velocity_rad_s
+        lateral = point.lateral_displacement_m
+        out[topics[0]] = (
+            IMU,
+            self._imu(
+                header=point_header,
+                orientation=self._no_orientation,
+                orientation_covariance=self._orientation_covariance,
+                angular_velocity=vector3(x=omega[0], y=omega[1], z=omega[2]),
+                angular_velocity_covariance=self._zero_covariance,
+                linear_acceleration=vector3(x=acc[0], y=acc[1], z=acc[2]),
+                linear_acceleration_covariance=self._zero_covariance,
+            ),
+        )
+        out[topics[1]] = (
+            POINT_STAMPED,
+            self._point_stamped(
+                header=point_header,
+                point=self._point(x=point.axial_displacement_m, y=lateral[0], z=lateral[1]),
+            ),
+        )
+        out[topics[2]] = (
+            VECTOR3_STAMPED,
+            self._vector3_stamped(
+                header=point_header, vector=vector3(x=point.contact_force_n, y=0.0, z=0.0)
+            ),
+        )
+        loads = point.loads
+        out[topics[3]] = (
+            WRENCH_STAMPED,
+            self._wrench_stamped(
+                header=point_header,
+                wrench=self._wrench(
+                    force=vector3(x=loads[0], y=loads[1], z=loads[2]),
+                    torque=vector3(x=loads[3], y=loads[4], z=loads[5]),
+                ),
+            ),
+        )
 
     def well_path(self, time_ns: int, positions_ned_m: np.ndarray) -> Any:
         """``nav_msgs/msg/Path`` of the hole axis.
@@ -542,28 +566,14 @@ class TelemetryMessages:
         stamp = _STAMP.pack(sec, nanosec)
         prefix = self._cdr_prefix
         out: dict[str, tuple[str, bytes]] = {}
-        for point, name, (imu_topic, lateral_topic, contact_topic, loads_topic, _) in zip(
+        for point, name, topics in zip(
             points, self.point_names, self.point_topic_names, strict=True
         ):
             if point.name != name:
                 self.build(sample)  # raises the detailed BagError
-            head = _ENCAPSULATION + stamp + prefix(point.frame_id)
-            acc = point.acceleration_m_s2
-            omega = point.angular_velocity_rad_s
-            lateral = point.lateral_displacement_m
-            out[imu_topic] = (
-                IMU,
-                head + _IMU_ORIENTATION + _VEC3.pack(*omega) + _ZERO9 + _VEC3.pack(*acc) + _ZERO9,
-            )
-            out[lateral_topic] = (
-                POINT_STAMPED,
-                head + _VEC3.pack(point.axial_displacement_m, lateral[0], lateral[1]),
-            )
-            out[contact_topic] = (
-                VECTOR3_STAMPED,
-                head + _VEC3.pack(point.contact_force_n, 0.0, 0.0),
-            )
-            out[loads_topic] = (WRENCH_STAMPED, head + _VEC6.pack(*point.loads))
+            self._encode_point(out, point, topics, stamp)
+        if bit.sensor is not None:
+            self._encode_point(out, bit.sensor, BIT_SENSOR_TOPICS, stamp)
         bit_head = _ENCAPSULATION + stamp + prefix(BIT_FRAME_ID)
         surface_head = _ENCAPSULATION + stamp + prefix(SURFACE_FRAME_ID)
         out[TOPIC_BIT_TWIST] = (
@@ -616,7 +626,10 @@ class TelemetryMessages:
         if bursts and sample.burst_index > 0:
             sec, nanosec = divmod(int(sample.burst_end_ns), NS_PER_S)
             burst_stamp = _STAMP.pack(sec, nanosec)
-            for point, topics in zip(points, self.point_topic_names, strict=True):
+            sensors = list(zip(points, self.point_topic_names, strict=True))
+            if bit.sensor is not None:
+                sensors.append((bit.sensor, BIT_SENSOR_TOPICS))
+            for point, topics in sensors:
                 out[topics[4]] = (
                     JOINT_STATE,
                     self._joint_state_cdr(
@@ -625,6 +638,28 @@ class TelemetryMessages:
                     ),
                 )  # fmt: skip
         return out
+
+    def _encode_point(
+        self,
+        out: dict[str, tuple[str, bytes]],
+        point: PointSample,
+        topics: tuple[str, ...],
+        stamp: bytes,
+    ) -> None:
+        """A sensor point's imu, lateral, contact and loads CDR bytes into ``out``."""
+        head = _ENCAPSULATION + stamp + self._cdr_prefix(point.frame_id)
+        lateral = point.lateral_displacement_m
+        out[topics[0]] = (
+            IMU,
+            head + _IMU_ORIENTATION + _VEC3.pack(*point.angular_velocity_rad_s) + _ZERO9
+            + _VEC3.pack(*point.acceleration_m_s2) + _ZERO9,
+        )  # fmt: skip
+        out[topics[1]] = (
+            POINT_STAMPED,
+            head + _VEC3.pack(point.axial_displacement_m, lateral[0], lateral[1]),
+        )
+        out[topics[2]] = (VECTOR3_STAMPED, head + _VEC3.pack(point.contact_force_n, 0.0, 0.0))
+        out[topics[3]] = (WRENCH_STAMPED, head + _VEC6.pack(*point.loads))
 
     def _cdr_prefix(self, frame_id: str) -> bytes:
         """frame_id string + padding to the 8-byte alignment of the float64 that follows."""

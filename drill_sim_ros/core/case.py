@@ -40,7 +40,11 @@ from drill_sim_ros.core.units import dt_to_ns
 
 __all__ = [
     "BETWEEN_NODES_MODES",
+    "BIT_SENSOR_NAME",
+    "DEFAULT_CASE_NAME",
+    "FRICTION_RADII",
     "POINT_NAME",
+    "SHIPPED_CASES",
     "BitConfig",
     "Case",
     "ContactConfig",
@@ -68,9 +72,32 @@ __all__ = [
     "load_case_mapping",
     "override_case",
     "parse_telemetry_points",
+    "shipped_case_name",
 ]
 
-_DEFAULT_RESOURCE = "default_case.yaml"
+SHIPPED_CASES: dict[str, tuple[str, str]] = {
+    "field": (
+        "default_case.yaml",
+        "the default: the paper's string and well with the project's cited choices (tool "
+        "joints, contact between the nodes, Hunt-Crossley restitution, damping, a bit free in "
+        "its hole)",
+    ),
+    "paper": (
+        "paper_case.yaml",
+        "the paper's model as it states it: Table 1, the section 5 mesh, eq. 5's elastic "
+        "penalty contact at the nodes, no tool joints, no damping it does not state",
+    ),
+}
+"""The cases shipped as package data: name → (resource file, one-line description). A case
+argument that is one of these names (``--case paper``, the node's ``case`` parameter, a
+sweep's ``base_case``) loads it; anything else is a file path."""
+DEFAULT_CASE_NAME = "field"
+"""The case used when none is named."""
+_DEFAULT_RESOURCE = SHIPPED_CASES[DEFAULT_CASE_NAME][0]
+
+BIT_SENSOR_NAME = "bit"
+"""The bit's own sensor point (the last node: its lateral motion, gauge contact and bursts),
+which every run carries after the case's telemetry points; no telemetry point may take it."""
 
 POINT_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 """What a telemetry point name must fully match (``POINT_NAME.fullmatch``).
@@ -219,6 +246,9 @@ class ContactConfig:
         bit_gauge_clearance_m: how far the bit is under gauge, radially (m): its gauge pads
             touch the wall with this law once the bit node is that far off the hole's axis.
             0 (default) is a full-gauge bit, centred by its node's contact (docs/model.md §4).
+        friction_radius: the lever of the wall friction's torque and of its circumferential
+            slip: ``pipe`` (default) the pipe's contact radius, the torque about its own
+            axis; ``hole`` the hole's radius, as the paper's eq. 5 writes T_f = (d_w / 2) F_t.
     """
 
     stiffness_n_m: float
@@ -228,6 +258,7 @@ class ContactConfig:
     stribeck_velocity_m_s: float
     between_nodes: str = "auto"
     bit_gauge_clearance_m: float = 0.0
+    friction_radius: str = "pipe"
 
 
 @dataclass(frozen=True, slots=True)
@@ -630,14 +661,37 @@ _CaseLoader.add_constructor(
 )
 
 
-def default_case_text() -> str:
-    """The embedded default case file, verbatim (comments included)."""
-    resource = resources.files("drill_sim_ros.core.data").joinpath(_DEFAULT_RESOURCE)
+def default_case_text(name: str = DEFAULT_CASE_NAME) -> str:
+    """A shipped case file, verbatim (comments included).
+
+    Args:
+        name: one of :data:`SHIPPED_CASES` (default: the field case).
+
+    Raises:
+        KeyError: for a name that is not a shipped case.
+    """
+    resource = resources.files("drill_sim_ros.core.data").joinpath(SHIPPED_CASES[name][0])
     return resource.read_text(encoding="utf-8")
 
 
-def _default_source() -> str:
-    return str(resources.files("drill_sim_ros.core.data").joinpath(_DEFAULT_RESOURCE))
+def _default_source(name: str = DEFAULT_CASE_NAME) -> str:
+    return str(resources.files("drill_sim_ros.core.data").joinpath(SHIPPED_CASES[name][0]))
+
+
+def shipped_case_name(path: str | Path | None) -> str | None:
+    """The shipped case a case argument names, or None when it is a file path.
+
+    Args:
+        path: a case argument: None or ``""`` (the default case), a shipped case's name, or a
+            file path.
+
+    Returns:
+        The shipped case's name, or None for a path.
+    """
+    if path is None or path == "":
+        return DEFAULT_CASE_NAME
+    text = str(path)
+    return text if text in SHIPPED_CASES else None
 
 
 def _parse_yaml(text: str, source: str) -> dict[str, Any]:
@@ -655,7 +709,8 @@ def load_case_mapping(path: str | Path | None = None) -> dict[str, Any]:
     """Read a case file as a raw YAML mapping (not validated).
 
     Args:
-        path: case file, or None for the embedded default.
+        path: case file, a shipped case's name (:data:`SHIPPED_CASES`), or None for the
+            default one.
 
     Returns:
         The parsed mapping.
@@ -664,8 +719,10 @@ def load_case_mapping(path: str | Path | None = None) -> dict[str, Any]:
         CaseError: key ``<file>`` if the file is missing, unreadable, not YAML or not a
             mapping.
     """
-    if path is None:
-        return _parse_yaml(default_case_text(), _default_source())
+    shipped = shipped_case_name(path)
+    if shipped is not None:
+        return _parse_yaml(default_case_text(shipped), _default_source(shipped))
+    assert path is not None
     source = str(path)
     try:
         text = Path(path).read_text(encoding="utf-8")
@@ -680,9 +737,9 @@ def load_case(path: str | Path | None = None) -> Case:
     """Read and validate a case file.
 
     Args:
-        path: case file, or None for the embedded default
-            (``drill_sim_ros/core/data/default_case.yaml``). A CSV survey path in the file is
-            relative to the file's directory.
+        path: case file, a shipped case's name (``field``, ``paper``: :data:`SHIPPED_CASES`),
+            or None for the default one (``field``). A CSV survey path in the file is relative
+            to the file's directory.
 
     Returns:
         The validated case.
@@ -691,8 +748,9 @@ def load_case(path: str | Path | None = None) -> Case:
         CaseError: (or its subclass SurveyError) naming the file and the dotted key.
     """
     mapping = load_case_mapping(path)
-    source = _default_source() if path is None else str(path)
-    base_dir = None if path is None else Path(path).resolve().parent
+    shipped = shipped_case_name(path)
+    source = _default_source(shipped) if shipped is not None else str(path)
+    base_dir = None if shipped is not None or path is None else Path(path).resolve().parent
     return case_from_mapping(mapping, source, base_dir=base_dir)
 
 
@@ -1023,6 +1081,8 @@ def _fluid(value: object, source: str) -> FluidConfig:
 
 BETWEEN_NODES_MODES = ("auto", "all", "none")
 """Values of ``contact.between_nodes`` (:class:`ContactConfig`)."""
+FRICTION_RADII = ("pipe", "hole")
+"""Values of ``contact.friction_radius`` (:class:`ContactConfig`)."""
 
 _REMOVED_CONTACT_KEYS = {
     "damping_n_s_m": (
@@ -1053,7 +1113,7 @@ def _contact(value: object, source: str) -> ContactConfig:
             "mu_kinetic",
             "stribeck_velocity_m_s",
         ),
-        ("between_nodes", "bit_gauge_clearance_m"),
+        ("between_nodes", "bit_gauge_clearance_m", "friction_radius"),
     )
     mu_static = fields.number("mu_static", ge=0.0)
     gauge = (
@@ -1069,6 +1129,7 @@ def _contact(value: object, source: str) -> ContactConfig:
         stribeck_velocity_m_s=fields.number("stribeck_velocity_m_s", gt=0.0),
         between_nodes=fields.choice("between_nodes", BETWEEN_NODES_MODES, default="auto"),
         bit_gauge_clearance_m=gauge,
+        friction_radius=fields.choice("friction_radius", FRICTION_RADII, default="pipe"),
     )
 
 
@@ -1378,6 +1439,9 @@ def parse_telemetry_points(
         if not POINT_NAME.fullmatch(name):
             msg = f"must be letters, digits and _, starting with a letter, got {name!r}"
             raise point.error("name", msg)
+        if name == BIT_SENSOR_NAME:
+            msg = f"{name!r} is the bit's own sensor (its channels are /drill/bit/...)"
+            raise point.error("name", msg)
         if any(other.name == name for other in points):
             raise point.error("name", f"duplicate telemetry point name {name!r}")
         if point.has("md_m") == point.has("above_bit_m"):
@@ -1549,7 +1613,7 @@ _ADDABLE: dict[tuple[str, ...], tuple[str, ...]] = {
     ("telemetry", "points"): ("md_m", "above_bit_m"),
     ("telemetry",): ("burst_interval_s",),
     ("operation",): ("kicks",),
-    ("contact",): ("between_nodes", "bit_gauge_clearance_m"),
+    ("contact",): ("between_nodes", "bit_gauge_clearance_m", "friction_radius"),
     ("operation", "kicks"): ("direction_deg",),
 }
 # Setting one of these removes the other: a telemetry point has exactly one position.

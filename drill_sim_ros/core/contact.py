@@ -79,6 +79,7 @@ get an unbounded χ. Impacts at 0.1 m/s and above (a whirling string's: 0.1–1 
 with the case's e; slower ones keep χ = a / 0.1 s/m, Hunt and Crossley's own constant-χ
 reading, and rebound more elastically (e ≈ 1 − 2 a v0 / 0.3), as slow impacts do."""
 
+
 def tangential_stiffness_ratio(poisson_ratio: float) -> float:
     """k_t / k_n of an elastic contact before it slides: 2 (1 − ν) / (2 − ν) (0.82 at ν = 0.3).
 
@@ -425,7 +426,10 @@ def span_points(model: FEModel, case: Case) -> SpanPoints:
         rows.append(_midpoint_rows(length) @ model.element_transform[e])
         offsets.append(offset)
         clearances.append(clearance)
-        radii.append(sec.contact_radius_m)
+        # the friction's lever: the pipe's radius, or the hole's (contact.friction_radius)
+        radii.append(
+            hole_radius_m if case.contact.friction_radius == "hole" else sec.contact_radius_m
+        )
         stiffnesses.append(1.0 / (1.0 / k_c + span_compliance_m_n(length, sec.ei_n_m2)))
         half = 0.5 * length
         masses.append(

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from .bit_kernel import bit_arrays
 from .bit_model import BitForces, BitKinematics, BitState
 from .bit_selection import make_bit
-from .case import Case
+from .case import BIT_SENSOR_NAME, Case
 from .contact import (
     contact_arrays,
     contact_commit,
@@ -56,7 +56,7 @@ from .static_equilibrium import StaticSolution, add_element_band, solve_static
 from .statistics import RunStatistics, StatisticsAccumulator
 from .string_forces import string_arrays, string_forces
 from .string_loads import section_load_map, section_loads
-from .telemetry import BitSample, PointSample, SurfaceSample, TelemetrySample
+from .telemetry import BIT_FRAME_ID, BitSample, PointSample, SurfaceSample, TelemetrySample
 from .top_drive import (
     TD_TORQUE,
     TopDrive,
@@ -186,13 +186,15 @@ class Simulation:
             self._point_info(p.name, p.along_string_m(case.string.total_length_m))
             for p in case.telemetry_points
         )
-        self._load_maps = tuple(
-            section_load_map(model, p.node_index) for p in self.telemetry_points
+        # The bit's own sensor after the case's points: its lateral motion in its hole, its
+        # gauge contact and bursts, in the statistics (its row "bit") and the samples.
+        self.bit_sensor = TelemetryPointInfo(
+            BIT_SENSOR_NAME, float(model.node_md_m[-1]), model.n_nodes - 1, BIT_FRAME_ID
         )
+        sensors = (*self.telemetry_points, self.bit_sensor)
+        self._load_maps = tuple(section_load_map(model, p.node_index) for p in sensors)
         self._stats = StatisticsAccumulator(
-            tuple(p.name for p in self.telemetry_points),
-            tuple(p.md_m for p in self.telemetry_points),
-            self.dt_s,
+            tuple(p.name for p in sensors), tuple(p.md_m for p in sensors), self.dt_s
         )
         rig = RigArrays(
             self.top_drive.arrays(self.top_drive.initial_state()),
@@ -205,7 +207,7 @@ class Simulation:
             # Wall stick springs: Mindlin's share of k_c, critically damped on each node's mass.
             contact_arrays(
                 model.clearance_m,
-                model.contact_radius_m,
+                self._friction_radius_m(),
                 case.contact,
                 np.minimum(
                     mass[kd, 1::DOF_PER_NODE],
@@ -217,10 +219,8 @@ class Simulation:
             bit_arrays(self.bit, self._bit_dof, float(model.node_md_m[-1])),
             rig,
             self._stats.arrays,
-            np.array([p.node_index for p in self.telemetry_points], dtype=np.int64),
-            vibration_sub_arrays(
-                len(self.telemetry_points), max(1, round(case.burst_interval_s / self.dt_s))
-            ),
+            np.array([p.node_index for p in sensors], dtype=np.int64),
+            vibration_sub_arrays(len(sensors), max(1, round(case.burst_interval_s / self.dt_s))),
             threads=solver_cfg.threads if solver_cfg.jacobian == "reuse" else 1,
         )
         self._arrays = self._loop.arrays
@@ -236,6 +236,13 @@ class Simulation:
         self.warm_up()
 
     # ----------------------------------------------------------------------------- set-up
+
+    def _friction_radius_m(self) -> FloatArray:
+        """The lever of each node's wall friction (``contact.friction_radius``): the pipe's
+        contact radius, or the hole's radius as the paper's eq. 5 writes it."""
+        if self.case.contact.friction_radius == "hole":
+            return np.full(self.n_nodes, 0.5 * self.case.well.hole_diameter_m)
+        return self.model.contact_radius_m
 
     def _point_info(self, name: str, md_m: float) -> TelemetryPointInfo:
         node = self.model.mesh.nearest_node(md_m)
@@ -624,18 +631,19 @@ class Simulation:
         q, v, a = self.state.q, self.state.v, self.state.a
         normal_force = self._arrays.contact.normal_force_n
         sub = self._arrays.sub
-        instant = np.zeros((len(self.telemetry_points), MEAN_FIELDS))
-        for k, info in enumerate(self.telemetry_points):
+        sensors = (*self.telemetry_points, self.bit_sensor)
+        instant = np.zeros((len(sensors), MEAN_FIELDS))
+        for k, info in enumerate(sensors):
             b = DOF_PER_NODE * info.node_index
             instant[k, 0:3] = a[b : b + 3]
             instant[k, 3:6] = v[b + 3 : b + 6]
             instant[k, 6:8] = q[b + 1 : b + 3]
         means = (instant if peek else take_means(sub, instant)).tolist()
         closed = bursts_closed(sub)
-        bursts = sub.last.tolist() if closed else [[] for _ in self.telemetry_points]
+        bursts = sub.last.tolist() if closed else [[] for _ in sensors]
         points = []
         for info, load_map, mean, burst in zip(
-            self.telemetry_points, self._load_maps, means, bursts, strict=True
+            sensors, self._load_maps, means, bursts, strict=True
         ):
             b = DOF_PER_NODE * info.node_index
             points.append(
@@ -652,6 +660,7 @@ class Simulation:
                     burst=tuple(burst),
                 )
             )
+        *points, sensor = points
         kin = self._bit_kinematics(q, v)
         forces = self.bit_forces
         bit = BitSample(
@@ -666,6 +675,7 @@ class Simulation:
             rop_m_s=self.bit_state.rop_m_s,
             bit_depth_m=kin.md_m,
             hole_depth_m=self.bit_state.hole_depth_m,
+            sensor=sensor,
         )
         hs = self.hoist_state
         td = self.top_drive_state

@@ -10,11 +10,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "BIT_FRAME_ID",
     "BitSample",
     "PointSample",
     "SurfaceSample",
     "TelemetrySample",
 ]
+
+
+BIT_FRAME_ID = "borehole_bit"
+"""Frame id of the borehole frame at the bit (x downhole tangent, y high side, z = x × y)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,6 +77,11 @@ class BitSample:
         rop_m_s: rate of penetration of the rock surface (m/s).
         bit_depth_m: current measured depth of the bit (m).
         hole_depth_m: current measured depth of the hole bottom (m).
+        sensor: the bit's own vibration-sub channels, as a point named ``bit`` in the frame
+            ``borehole_bit``: its anti-aliased acceleration, rotation rates and lateral
+            offset in its hole (the bit free within its gauge clearance), the gauge pads'
+            wall force, the section loads above it and its bursts; None where a sample
+            carries none.
     """
 
     axial_velocity_m_s: float
@@ -85,6 +95,7 @@ class BitSample:
     rop_m_s: float
     bit_depth_m: float
     hole_depth_m: float
+    sensor: PointSample | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -72,7 +72,8 @@ class ChannelSpec:
         msgtype: the one message type the channel is built as.
         per_point: one topic per telemetry point (the topic must contain ``{point}``).
         rated: whether the channel takes ``rate_hz`` (False: published once, or once per
-            vibration burst for ``point_vibration``: the case's ``telemetry.burst_interval_s``).
+            vibration burst for ``point_vibration`` and ``bit_vibration``: the case's
+            ``telemetry.burst_interval_s``).
         wall_rate: whether ``rate_hz`` is in wall time (diagnostics) rather than sim time.
         default_topic: the topic of the default config.
         default_transient_local: default durability.
@@ -130,6 +131,23 @@ CHANNELS: Mapping[str, ChannelSpec] = {
             default_topic="drill/bit/depth_of_cut",
         ),
         ChannelSpec("bit_state", "sensor_msgs/msg/JointState", default_topic="drill/bit/state"),
+        # The bit's own sensor: its motion in its hole, gauge contact, loads, bursts.
+        ChannelSpec("bit_imu", "sensor_msgs/msg/Imu", default_topic="drill/bit/imu"),
+        ChannelSpec(
+            "bit_lateral", "geometry_msgs/msg/PointStamped", default_topic="drill/bit/lateral"
+        ),
+        ChannelSpec(
+            "bit_contact", "geometry_msgs/msg/Vector3Stamped", default_topic="drill/bit/contact"
+        ),
+        ChannelSpec(
+            "bit_loads", "geometry_msgs/msg/WrenchStamped", default_topic="drill/bit/loads"
+        ),
+        ChannelSpec(
+            "bit_vibration",
+            "sensor_msgs/msg/JointState",
+            rated=False,
+            default_topic="drill/bit/vibration",
+        ),
         ChannelSpec(
             "surface_wrench",
             "geometry_msgs/msg/WrenchStamped",

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from drill_sim_ros.bag.messages import (
+    BIT_SENSOR_TOPICS,
     WELL_FRAME_ID,
     DiagnosticStatusTuple,
     TelemetryMessages,
@@ -51,6 +52,10 @@ SAMPLE_CHANNELS: dict[str, str] = {
     "bit_wrench": "/drill/bit/wrench",
     "bit_depth_of_cut": "/drill/bit/depth_of_cut",
     "bit_state": "/drill/bit/state",
+    "bit_imu": BIT_SENSOR_TOPICS[0],
+    "bit_lateral": BIT_SENSOR_TOPICS[1],
+    "bit_contact": BIT_SENSOR_TOPICS[2],
+    "bit_loads": BIT_SENSOR_TOPICS[3],
     "surface_wrench": "/drill/surface/wrench",
     "surface_twist": "/drill/surface/twist",
     "setpoint_applied": "/drill/setpoint/applied",
@@ -190,6 +195,10 @@ class TelemetryOutput:
                     self._sample_routes.append(
                         self._route(channel, topics[index], channel.topic_for(name), dt_s)
                     )
+            elif channel.name == "bit_vibration":
+                self._burst_routes.append(
+                    self._route(channel, BIT_SENSOR_TOPICS[4], channel.topic, dt_s)
+                )
             elif channel.name in SAMPLE_CHANNELS:
                 self._sample_routes.append(
                     self._route(channel, SAMPLE_CHANNELS[channel.name], channel.topic, dt_s)

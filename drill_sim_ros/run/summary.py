@@ -216,7 +216,8 @@ def format_summary(summary: RunSummary) -> str:
     Returns:
         Multi-line text (no trailing newline): timing, the statistics window and whether it is
         stationary, per-point vibration indicators (RMS lateral acceleration y/z and peak
-        resultant lateral acceleration in g, max contact force in kN), then surface / bit
+        resultant lateral acceleration in g, max contact force in kN, the share of the
+        window's steps in wall contact), then surface / bit
         indicators in engineering units (kN, kN·m, m/h, rpm), and the solver's steps
         accepted without convergence (count and share of the window) with the largest final
         Newton correction ratio (≤ 1 converged).
@@ -242,7 +243,7 @@ def format_summary(summary: RunSummary) -> str:
     lines.append("")
     header = (
         f"  {'point':<12}{'MD m':>9}{'RMS y g':>10}{'RMS z g':>10}{'peak g':>9}{'max Fc kN':>11}"
-        "  whirl"
+        f"{'contact %':>11}  whirl"
     )
     lines.append(header)
     for p in st.points:
@@ -250,7 +251,8 @@ def format_summary(summary: RunSummary) -> str:
         lines.append(
             f"  {p.name:<12}{p.md_m:>9.1f}{_fmt(ry):>10}{_fmt(rz):>10}"
             f"{_fmt(acceleration_g(p.peak_lateral_acceleration_m_s2), '.2f'):>9}"
-            f"{_fmt(n_to_kn(p.max_contact_force_n), '.2f'):>11}  {p.whirl.describe()}"
+            f"{_fmt(n_to_kn(p.max_contact_force_n), '.2f'):>11}"
+            f"{_fmt(100.0 * p.contact_fraction, '.1f'):>11}  {p.whirl.describe()}"
         )
     lines.append("")
     rows = [

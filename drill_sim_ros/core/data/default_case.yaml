@@ -1,4 +1,5 @@
-# drill_sim_ros default case: the paper's horizontal-well drill string (see docs/case_format.md).
+# drill_sim_ros shipped case `field`, the default: the paper's horizontal-well drill string with the
+# project's cited choices (docs/model.md, "The two shipped cases"; docs/case_format.md).
 #
 # Copy this file to start your own case. Units are SI and named in every key (m, s, kg, N, Pa,
 # rad only inside the solver; deg, rpm and /30 m appear where the key says so).
@@ -6,7 +7,7 @@
 # (string, materials, contact) and docs/model.md §1, §2, §6 (well, mesh, bit).
 # Exponents carry a sign (2.0e+8) so that any YAML 1.1 reader sees numbers, not strings.
 
-name: paper_default
+name: field
 description: >-
   Horizontal well of the paper (Fig. 5 shape; geometry numbers are ours, docs/model.md §1):
   vertical to 1200 m, build and turn at 4 deg/30 m to 90 deg while the azimuth turns
@@ -85,7 +86,7 @@ contact:                            # wall contact (paper Table 1, eq. 5)
   mu_kinetic: 0.2
   stribeck_velocity_m_s: 0.05       # slip speed of the static -> kinetic decay
   between_nodes: auto               # mid-element contact where a chord or a sag leaves the axis (docs/model.md 4)
-  bit_gauge_clearance_m: 0.0        # full gauge: the bit centred; > 0: an under-gauge bit's pads touch the wall (docs/model.md 4)
+  bit_gauge_clearance_m: 1.0e-3     # the bit free in its hole: 1 mm radially under the hole (API Spec 7-1 bit tolerance + an over-gauge hole; docs/model.md 4)
 
 damping:                            # Rayleigh-type structural damping
   lateral_alpha_1_s: 0.1
