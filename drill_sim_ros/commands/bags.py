@@ -131,10 +131,10 @@ def register(subparsers: Any) -> None:
     )
     rep.add_argument(
         "--case",
-        metavar="FILE",
+        metavar="NAME|FILE",
         default=None,
-        help="case the bag was run with, for the hole clearance circles (default: the "
-        "embedded paper case when its telemetry points match the bag)",
+        help="case the bag was run with (a shipped case or a file), for the hole clearance "
+        "circles (default: field, when its telemetry points match the bag)",
     )
     rep.add_argument(
         "--settle",

@@ -220,7 +220,12 @@ def register(subparsers: Any) -> None:
         metavar="F",
         help="target real-time factor (default 1.0; 0 = as fast as possible)",
     )
-    p.add_argument("--case", metavar="FILE", default=None, help="case YAML (default: embedded)")
+    p.add_argument(
+        "--case",
+        metavar="NAME|FILE",
+        default=None,
+        help="a shipped case (field, paper) or a case YAML file (default: field)",
+    )
     p.add_argument(
         "--msg-config", metavar="FILE", default=None, help="msg_config (default: package's)"
     )

@@ -98,6 +98,12 @@ def register(subparsers: Any) -> None:
         "from half of it when the sweep's 10 s would not fit",
     )
     p.add_argument(
+        "--case",
+        metavar="NAME|FILE",
+        help="the case the studies vary: a shipped case (field, paper) or a case file "
+        "(default: the sweep's, field); use its own --sweep-dir and --out",
+    )
+    p.add_argument(
         "--skip-run",
         action="store_true",
         help="run nothing: draw from the results already in --sweep-dir",
@@ -124,7 +130,7 @@ def _cmd_studies(args: argparse.Namespace) -> int:
         _err(str(exc))
         return EXIT_USAGE
     try:
-        spec = load_spec(paper_studies_path())
+        spec = load_spec(paper_studies_path(), base_case=args.case)
         if args.duration is not None:
             changes: dict[str, Any] = {"duration_s": float(args.duration)}
             settle = spec.run.settle_s

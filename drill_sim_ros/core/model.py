@@ -323,11 +323,14 @@ def build_model(case: Case, mesh: Mesh | None = None) -> FEModel:
     stiff[kd, V] += TOP_LATERAL_PENALTY_N_M
     stiff[kd, W] += TOP_LATERAL_PENALTY_N_M
     hole_radius = 0.5 * case.well.hole_diameter_m
-    # A bit under gauge: its node (the string's last) touches the wall with its gauge pads
-    # once it is that far off the axis; 0 keeps a full-gauge bit centred (docs/model.md §4).
+    # A bit under gauge: the nodes of the bottom section (the bit's, its top one included)
+    # touch the wall with its gauge pads once that far off the axis; 0 keeps a full-gauge bit
+    # centred (docs/model.md §4).
     gauge = case.contact.bit_gauge_clearance_m
     if gauge > 0.0:
-        contact_radius[-1] = min(contact_radius[-1], hole_radius - gauge)
+        bit_elements = np.nonzero(mesh.element_section == len(mesh.sections) - 1)[0]
+        bit_nodes = np.unique(np.concatenate([bit_elements, bit_elements + 1]))
+        contact_radius[bit_nodes] = np.minimum(contact_radius[bit_nodes], hole_radius - gauge)
     clearance = np.maximum(hole_radius - contact_radius, 0.0)
     return FEModel(
         mesh=mesh,

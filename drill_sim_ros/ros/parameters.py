@@ -111,7 +111,9 @@ def _number(value: float) -> str:
 
 
 PARAMETERS: tuple[ParameterSpec, ...] = (
-    ParameterSpec("case", "string", "", "Case YAML file; '' = the embedded paper case."),
+    ParameterSpec(
+        "case", "string", "", "A shipped case (field, paper) or a case YAML file; '' = field."
+    ),
     ParameterSpec(
         "msg_config",
         "string",

@@ -4,7 +4,7 @@ A sweep file is a YAML mapping::
 
     name: rpm_wob_map                 # optional (default: the file's stem)
     description: ...                  # optional
-    base_case: default                # "default" (the embedded case) or a case file path,
+    base_case: default                # "default" (field), a shipped case (paper) or a case file,
                                       # relative to the sweep file
     scale_length: 1.0                 # optional: string length factor (core.case_scaling)
     base_overrides:                   # optional: dotted case key -> value, applied to every point
@@ -128,7 +128,7 @@ class SweepSpec:
         name: sweep name.
         description: free text.
         source: the sweep file path (or label).
-        base_case: ``"default"`` or the resolved case file path.
+        base_case: ``"default"``, a shipped case's name or the resolved case file path.
         base_dir: directory that a relative CSV survey in the base case is relative to.
         base_mapping: the raw base case mapping after ``scale_length`` and ``base_overrides``.
         run: run settings.
@@ -216,11 +216,13 @@ def paper_studies_path() -> Path:
     return Path(str(resources.files("drill_sim_ros").joinpath(PAPER_STUDIES_RESOURCE)))
 
 
-def load_spec(path: str | Path) -> SweepSpec:
+def load_spec(path: str | Path, base_case: str | None = None) -> SweepSpec:
     """Read and validate a sweep file.
 
     Args:
         path: the sweep YAML file.
+        base_case: replaces the file's ``base_case`` (a shipped case's name, ``default`` or a
+            case file, relative to the current directory); None keeps the file's.
 
     Returns:
         The validated :class:`SweepSpec`.
@@ -241,9 +243,11 @@ def load_spec(path: str | Path) -> SweepSpec:
         raise SweepError(source, "<file>", f"not valid YAML: {exc}") from None
     if not isinstance(data, dict):
         raise SweepError(source, "<file>", f"must be a YAML mapping, got {type(data).__name__}")
-    return spec_from_mapping(
-        data, source, base_dir=Path(path).resolve().parent, default_name=Path(path).stem
-    )
+    base_dir = Path(path).resolve().parent
+    if base_case is not None:
+        data["base_case"] = base_case
+        base_dir = Path.cwd()
+    return spec_from_mapping(data, source, base_dir=base_dir, default_name=Path(path).stem)
 
 
 def _number(
@@ -421,7 +425,7 @@ def spec_from_mapping(
     Raises:
         SweepError: naming the first problem's key.
     """
-    from drill_sim_ros.core.case import case_from_mapping, load_case_mapping
+    from drill_sim_ros.core.case import SHIPPED_CASES, case_from_mapping, load_case_mapping
     from drill_sim_ros.core.case_scaling import scale_case_mapping
 
     _check_unknown(data, _TOP_KEYS, source, "")
@@ -436,14 +440,17 @@ def spec_from_mapping(
     base = data.get("base_case", "default")
     if not isinstance(base, str) or not base.strip():
         raise SweepError(
-            source, "base_case", f"must be 'default' or a case file path, got {base!r}"
+            source,
+            "base_case",
+            f"must be 'default', a shipped case ({', '.join(SHIPPED_CASES)}) or a case file "
+            f"path, got {base!r}",
         )
     root = base_dir if base_dir is not None else Path.cwd()
     try:
-        if base == "default":
-            mapping = load_case_mapping(None)
+        if base == "default" or base in SHIPPED_CASES:
+            mapping = load_case_mapping(None if base == "default" else base)
             case_dir: Path | None = None
-            base_case = "default"
+            base_case = base
         else:
             path = Path(base)
             if not path.is_absolute():
