@@ -450,3 +450,52 @@ def test_error_family_messages_and_pickling() -> None:
     assert (setpoint.name, setpoint.value) == ("rpm", math.inf)
     diverged = pickle.loads(pickle.dumps(errors[3]))
     assert diverged.time_s == 1.23456
+
+
+def test_the_shipped_cases_are_listed_loaded_and_differ_where_the_model_page_says(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """`drill-sim case --list` names field (the default) and paper; `--case paper` loads the
+    paper's model as docs/model.md's table of the two cases states it; an unknown name is a
+    file path."""
+    from drill_sim_ros.cli import main
+    from drill_sim_ros.core.case import DEFAULT_CASE_NAME, SHIPPED_CASES
+
+    assert main(["case", "--list"]) == 0
+    listed = [line.split(":")[0] for line in capsys.readouterr().out.splitlines()]
+    assert listed == ["field (default)", "paper"]
+    assert DEFAULT_CASE_NAME == "field" and set(SHIPPED_CASES) == {"field", "paper"}
+    assert main(["case", "--dump", "paper"]) == 0
+    assert yaml.safe_load(capsys.readouterr().out)["name"] == "paper"
+    assert main(["case", "--dump", "nothing"]) == 2
+    field, paper = load_case("field"), load_case("paper")
+    assert load_case().name == field.name == "field"
+    assert paper.name == "paper"
+    # the paper's Table 1 in both
+    assert paper.contact.stiffness_n_m == field.contact.stiffness_n_m == 2.0e8
+    assert (paper.contact.mu_static, paper.contact.mu_kinetic) == (0.3, 0.2)
+    assert paper.string.eccentricity_m == field.string.eccentricity_m == 0.003
+    # eq. 5 at the nodes, elastic; its friction torque at the hole's radius
+    assert paper.contact.between_nodes == "none" and field.contact.between_nodes == "auto"
+    assert paper.contact.restitution == 1.0 and field.contact.restitution == 0.5
+    assert paper.contact.friction_radius == "hole" and field.contact.friction_radius == "pipe"
+    # no tool joints, a full-gauge bit, no damping nor added mass the paper does not state
+    assert all(s.tool_joint_diameter_m is None for s in paper.string.sections)
+    assert paper.contact.bit_gauge_clearance_m == 0.0
+    assert field.contact.bit_gauge_clearance_m == 1.0e-3
+    d = paper.damping
+    assert (d.lateral_alpha_1_s, d.stiffness_beta_s, d.axial_alpha_1_s) == (0.0, 0.0, 0.0)
+    assert paper.fluid.added_mass_coefficient == 0.0
+    assert paper.fluid.lateral_damping_n_s_m2 == paper.fluid.torsional_damping_n_m_s_m == 0.0
+    assert paper.string.stress_free_shape == "chord"
+    assert paper.solver.dt_s == pytest.approx(0.5 * field.solver.dt_s)
+    with pytest.raises(CaseError) as info:
+        load_case("feild")  # not a shipped name: a file path, and there is none
+    assert info.value.key == "<file>"
+
+
+def test_the_bit_sensor_name_is_refused_for_a_telemetry_point() -> None:
+    mapping = _set(_raw(), "telemetry.points[1].name", "bit")
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(mapping, SOURCE)
+    assert info.value.key == "telemetry.points[1].name" and "/drill/bit" in info.value.message

@@ -177,7 +177,7 @@ def test_paper_studies_sweep_is_shipped_and_valid() -> None:
     assert path.is_file()
     assert '"sweeps/*.yaml"' in (REPO / "setup.py").read_text(encoding="utf-8")
     spec = load_spec(path)
-    # 60 s statistics windows after 10 s of start-up (issue 14: 60 s or more per point)
+    # 120 s statistics windows after 10 s of start-up
     assert spec.run.duration_s == pytest.approx(130.0) and spec.run.settle_s == pytest.approx(10.0)
     assert spec.run.record_bags
 
@@ -202,7 +202,7 @@ def test_paper_studies_sweep_is_shipped_and_valid() -> None:
     # two time-step checks at half the default dt (issue 14 item 4)
     halves = [p for p in spec.points if "solver.dt_s" in p.overrides]
     assert sorted(get(p, rpm, 60) for p in halves) == [60.0, 120.0]
-    assert all(get(p, "solver.dt_s", 0.0) == pytest.approx(1.25e-4) for p in halves)
+    assert all(p.case_mapping["solver"]["dt_s"] == pytest.approx(1.25e-4) for p in halves)
     # ε and σ change together: one factor of the report
     results = [{"overrides": p.overrides, "status": "ok"} for p in spec.points]
     facs = factors(results, spec.swept_keys, spec.base_mapping)
@@ -426,3 +426,41 @@ def test_ctrl_c_keeps_finished_points_and_exits_130(tmp_path: Path) -> None:
     assert 1 <= len(done) < 6 and all(d is not None for d in done)
     assert (out / "results.csv").is_file()
     assert not list(out.glob("points/*/.*.tmp"))
+
+
+def test_a_sweep_and_the_studies_take_a_shipped_case_as_their_base() -> None:
+    """``base_case: paper`` (and the studies' ``--case paper``: ``load_spec(..., base_case)``)
+    vary the paper case; ``default`` stays the field case."""
+    spec = spec_from_mapping(_tiny(base_case="paper"), "s.yaml")
+    assert spec.base_case == "paper" and spec.base_mapping["name"] == "paper"
+    assert spec_from_mapping(_tiny(), "s.yaml").base_mapping["name"] == "field"
+    studies = load_spec(paper_studies_path(), base_case="paper")
+    assert studies.base_mapping["name"] == "paper"
+    assert [p.point_id for p in studies.points] == [
+        p.point_id for p in load_spec(paper_studies_path()).points
+    ]
+    half = [p.case_mapping["solver"]["dt_s"] for p in studies.points if p.name.endswith("dt_half")]
+    assert half == [6.25e-5, 6.25e-5]  # half the paper case's step
+
+
+@pytest.mark.parametrize(
+    ("value", "key"),
+    [
+        ({"times": -0.5}, "points[0].overrides.solver.dt_s.times"),
+        ({"times": "half"}, "points[0].overrides.solver.dt_s.times"),
+    ],
+)
+def test_a_relative_override_is_checked_naming_the_key(value: Any, key: str) -> None:
+    data = _tiny(points=[{"overrides": {"solver.dt_s": value}}])
+    del data["grid"]
+    with pytest.raises(SweepError) as info:
+        spec_from_mapping(data, "s.yaml")
+    assert info.value.key == key
+
+
+def test_a_relative_override_needs_a_number_in_the_base_case() -> None:
+    data = _tiny(points=[{"overrides": {"contact.between_nodes": {"times": 2.0}}}])
+    del data["grid"]
+    with pytest.raises(SweepError) as info:
+        spec_from_mapping(data, "s.yaml")
+    assert info.value.key == "points[0].overrides.contact.between_nodes"

@@ -21,6 +21,8 @@ A sweep file is a YAML mapping::
     points:                           # OR explicit points
       - name: soft_rock               # optional
         overrides: {bit.intrinsic_specific_energy_pa: 30.0e+6}
+      - name: dt_half                 # {times: F}: F × the base case's value there
+        overrides: {solver.dt_s: {times: 0.5}}
 
 Everything is checked by :func:`load_spec` before any point runs: unknown keys, an empty grid
 or value list, duplicate points, bad run settings, and every point's case through
@@ -39,6 +41,7 @@ import hashlib
 import itertools
 import json
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -326,14 +329,56 @@ def _overrides_mapping(value: Any, source: str, key: str) -> dict[str, Any]:
     return dict(value)
 
 
+_INDEXED = re.compile(r"([^\[\]]+)((?:\[\d+\])*)")
+
+
+def _base_value(mapping: Mapping[str, Any], dotted: str) -> Any:
+    """The value at a dotted case key (``a.b[2].c``) of a raw mapping, or None if absent."""
+    node: Any = mapping
+    for part in dotted.split("."):
+        match = _INDEXED.fullmatch(part)
+        if match is None or not isinstance(node, Mapping) or match.group(1) not in node:
+            return None
+        node = node[match.group(1)]
+        for index in re.findall(r"\[(\d+)\]", match.group(2)):
+            if not isinstance(node, list) or int(index) >= len(node):
+                return None
+            node = node[int(index)]
+    return node
+
+
+def _resolve_relative(
+    mapping: Mapping[str, Any], overrides: Mapping[str, Any], source: str, prefix: str
+) -> dict[str, Any]:
+    """Overrides with every ``{times: F}`` value replaced by F × the base case's number there
+    (``solver.dt_s: {times: 0.5}``: half the base case's step, whichever case it is)."""
+    out = dict(overrides)
+    for key, value in overrides.items():
+        if not (isinstance(value, Mapping) and set(value) == {"times"}):
+            continue
+        factor = value["times"]
+        base = _base_value(mapping, key)
+        if isinstance(factor, bool) or not isinstance(factor, int | float) or not factor > 0:
+            raise SweepError(
+                source, f"{prefix}{key}.times", f"must be a number > 0, got {factor!r}"
+            )
+        if isinstance(base, bool) or not isinstance(base, int | float):
+            msg = f"{{times: F}} needs a number in the base case there, found {base!r}"
+            raise SweepError(source, f"{prefix}{key}", msg)
+        out[key] = float(factor) * float(base)
+    return out
+
+
 def _apply(
     mapping: Mapping[str, Any], overrides: Mapping[str, Any], source: str, prefix: str, what: str
 ) -> dict[str, Any]:
-    """apply_overrides, with a CaseError re-raised as SweepError naming the sweep key."""
+    """apply_overrides (``{times: F}`` values resolved against ``mapping``), with a CaseError
+    re-raised as SweepError naming the sweep key."""
     from drill_sim_ros.core.case import apply_overrides
 
+    resolved = _resolve_relative(mapping, overrides, source, prefix)
     try:
-        return apply_overrides(mapping, overrides)
+        return apply_overrides(mapping, resolved)
     except CaseError as exc:
         raise SweepError(source, f"{prefix}{exc.key}", f"{what}: {exc.message}") from None
 

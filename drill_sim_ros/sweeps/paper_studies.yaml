@@ -57,9 +57,9 @@ points:
     overrides: {operation.rpm: 60.0, operation.wob_n: 40000.0, well.survey.build_rate_deg_per_30m: 3.0}
   - name: build6
     overrides: {operation.rpm: 60.0, operation.wob_n: 40000.0, well.survey.build_rate_deg_per_30m: 6.0}
-  # time-step checks (issue 14 item 4): two points again at half the default dt of 250 us;
-  # results.md tabulates them against their twins (not part of any study)
+  # time-step checks: two points again at half the case's dt (250 us in field); results.md
+  # tabulates them against their twins (not part of any study)
   - name: ref_rpm60_wob40_dt_half
-    overrides: {operation.rpm: 60.0, operation.wob_n: 40000.0, solver.dt_s: 1.25e-4}
+    overrides: {operation.rpm: 60.0, operation.wob_n: 40000.0, solver.dt_s: {times: 0.5}}
   - name: rpm120_wob40_dt_half
-    overrides: {operation.rpm: 120.0, operation.wob_n: 40000.0, solver.dt_s: 1.25e-4}
+    overrides: {operation.rpm: 120.0, operation.wob_n: 40000.0, solver.dt_s: {times: 0.5}}
