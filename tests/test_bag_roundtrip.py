@@ -30,6 +30,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from drill_sim_ros.bag.messages import (
+    BIT_SENSOR_TOPICS,
     BIT_STATE_NAMES,
     TOPIC_BIT_DEPTH_OF_CUT,
     TOPIC_BIT_STATE,
@@ -59,7 +60,7 @@ DIAGNOSTICS = [
     ("drill_sim: solver", 0, "ok", {"newton_iterations": "3", "converged": "true"}),
     ("drill_sim: stick-slip", 1, "SSI 1.2 above 1.0", {"ssi": "1.2"}),
 ]
-TELEMETRY_TOPICS_PER_SAMPLE = 4 * len(POINT_NAMES) + 7
+TELEMETRY_TOPICS_PER_SAMPLE = 4 * (len(POINT_NAMES) + 1) + 7  # the points, the bit's sensor
 
 
 def make_sample(step: int) -> TelemetrySample:
@@ -92,6 +93,17 @@ def make_sample(step: int) -> TelemetrySample:
         rop_m_s=0.0025 + 1e-6 * s,
         bit_depth_m=4990.0 + 1e-4 * s,
         hole_depth_m=4990.1 + 1e-4 * s,
+        sensor=PointSample(
+            name="bit",
+            frame_id="borehole_bit",
+            md_m=4990.0,
+            acceleration_m_s2=(0.2 * s, -3.5 * s, 1.5 * s),
+            angular_velocity_rad_s=(12.0 + 0.01 * s, -0.2 * s, 0.4 * s),
+            lateral_displacement_m=(-4e-4 * s, 3e-4 * s),
+            axial_displacement_m=-0.07 * s,
+            contact_force_n=0.0 if step % 2 == 0 else 321.5 * s,
+            loads=(-9.0e4 - s, 5.0 * s, -6.0 * s, 3.0e3 + s, 20.0 - s, 30.0 + s),
+        ),
     )
     surface = SurfaceSample(
         top_drive_speed_rad_s=12.566 + 1e-3 * s,
@@ -140,9 +152,10 @@ def floats(values: Any) -> list[float]:
 
 def check_sample_messages(messages: dict[str, Any], sample: TelemetrySample) -> None:
     """Every field of one sample's messages against the sample (any decoder's objects)."""
-    for point, (imu_topic, lateral_topic, contact_topic, loads_topic, _) in zip(
-        sample.points, (point_topics(n) for n in POINT_NAMES), strict=True
-    ):
+    sensors = list(zip(sample.points, (point_topics(n) for n in POINT_NAMES), strict=True))
+    assert sample.bit.sensor is not None  # the bit's own sensor, on its /drill/bit/ topics
+    sensors.append((sample.bit.sensor, BIT_SENSOR_TOPICS))
+    for point, (imu_topic, lateral_topic, contact_topic, loads_topic, _) in sensors:
         imu = messages[imu_topic]
         assert imu.header.frame_id == point.frame_id
         assert stamp_ns(imu.header) == sample.time_ns
@@ -268,6 +281,7 @@ def check_stream(stream: Iterator[tuple[str, int, Any]]) -> dict[str, int]:
 def expected_counts() -> dict[str, int]:
     # (the samples carry no vibration burst: those topics are tested on their own)
     counts = {topic: N_SAMPLES for name in POINT_NAMES for topic in point_topics(name)[:4]}
+    counts.update({topic: N_SAMPLES for topic in BIT_SENSOR_TOPICS[:4]})
     for topic in (
         TOPIC_BIT_TWIST,
         TOPIC_BIT_WRENCH,

@@ -35,9 +35,14 @@ def _with_burst(sample, k: int):
         dataclasses.replace(p, burst=(1.0 + j, 3.0 + index % 3, 9.0 + j, 2.0, 1.0, 0.0))
         for j, p in enumerate(sample.points)
     )
-    return dataclasses.replace(
-        sample, points=points, burst_index=index, burst_end_ns=index * BURST_SAMPLES * STEP_NS
+    sensor = sample.bit.sensor
+    bit = dataclasses.replace(
+        sample.bit, sensor=dataclasses.replace(sensor, burst=(0.5, 1.0, 2.0, 0.0, 0.0, 0.0))
     )
+    return dataclasses.replace(
+        sample, points=points, bit=bit, burst_index=index,
+        burst_end_ns=index * BURST_SAMPLES * STEP_NS,
+    )  # fmt: skip
 
 
 def synthetic_bag(path: Path) -> tuple[Path, list]:

@@ -139,6 +139,7 @@ def test_imbalanced_span_whirls_with_the_rotating_shaft_amplitude(
             "damping.lateral_alpha_1_s": alpha, "top_drive.ramp_rpm_per_s": 20.0,
             "operation.rpm": 0.0, "string.eccentricity_m": e,
             "contact.mu_static": 0.0, "contact.mu_kinetic": 0.0,  # the bit is a bearing here
+            "contact.bit_gauge_clearance_m": 0.0,  # full gauge: the bit clamps the span
             "telemetry.points": [{"name": "midspan", "md_m": length / 2}],
         },
     )  # fmt: skip
