@@ -249,6 +249,9 @@ class ContactConfig:
         friction_radius: the lever of the wall friction's torque and of its circumferential
             slip: ``pipe`` (default) the pipe's contact radius, the torque about its own
             axis; ``hole`` the hole's radius, as the paper's eq. 5 writes T_f = (d_w / 2) F_t.
+        tangential_stiffness_ratio: the wall's stick spring k_t / k_c (-), in (0, 4]; None
+            (default) is Mindlin's 2 (1 − ν) / (2 − ν) of the steel (docs/model.md §4); above
+            1 the stick spring is stiffer than the normal one (sensitivity studies only).
     """
 
     stiffness_n_m: float
@@ -259,6 +262,7 @@ class ContactConfig:
     between_nodes: str = "auto"
     bit_gauge_clearance_m: float = 0.0
     friction_radius: str = "pipe"
+    tangential_stiffness_ratio: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -1113,7 +1117,12 @@ def _contact(value: object, source: str) -> ContactConfig:
             "mu_kinetic",
             "stribeck_velocity_m_s",
         ),
-        ("between_nodes", "bit_gauge_clearance_m", "friction_radius"),
+        (
+            "between_nodes",
+            "bit_gauge_clearance_m",
+            "friction_radius",
+            "tangential_stiffness_ratio",
+        ),
     )
     mu_static = fields.number("mu_static", ge=0.0)
     gauge = (
@@ -1130,6 +1139,11 @@ def _contact(value: object, source: str) -> ContactConfig:
         between_nodes=fields.choice("between_nodes", BETWEEN_NODES_MODES, default="auto"),
         bit_gauge_clearance_m=gauge,
         friction_radius=fields.choice("friction_radius", FRICTION_RADII, default="pipe"),
+        tangential_stiffness_ratio=(
+            fields.number("tangential_stiffness_ratio", gt=0.0, le=4.0)
+            if fields.has("tangential_stiffness_ratio")
+            else None
+        ),
     )
 
 
@@ -1613,7 +1627,12 @@ _ADDABLE: dict[tuple[str, ...], tuple[str, ...]] = {
     ("telemetry", "points"): ("md_m", "above_bit_m"),
     ("telemetry",): ("burst_interval_s",),
     ("operation",): ("kicks",),
-    ("contact",): ("between_nodes", "bit_gauge_clearance_m", "friction_radius"),
+    ("contact",): (
+        "between_nodes",
+        "bit_gauge_clearance_m",
+        "friction_radius",
+        "tangential_stiffness_ratio",
+    ),
     ("operation", "kicks"): ("direction_deg",),
 }
 # Setting one of these removes the other: a telemetry point has exactly one position.

@@ -66,6 +66,7 @@ __all__ = [
     "static_span_forces",
     "static_wall_forces",
     "tangential_stiffness_ratio",
+    "wall_stick_ratio",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -100,6 +101,18 @@ def tangential_stiffness_ratio(poisson_ratio: float) -> float:
         k_t / k_n (-), in (0.67, 1) for ν in (0, 0.5).
     """
     return 2.0 * (1.0 - poisson_ratio) / (2.0 - poisson_ratio)
+
+
+def wall_stick_ratio(config: ContactConfig, poisson_ratio: float) -> float:
+    """The wall's k_t / k_c: the case's ``contact.tangential_stiffness_ratio`` if it gives one,
+    else Mindlin's (:func:`tangential_stiffness_ratio`).
+
+    Args:
+        config: the case's contact section.
+        poisson_ratio: ν of the steel (-).
+    """
+    given = config.tangential_stiffness_ratio
+    return tangential_stiffness_ratio(poisson_ratio) if given is None else float(given)
 
 
 WALL_STICK_DAMPING_RATIO = 1.0
@@ -441,7 +454,9 @@ def span_points(model: FEModel, case: Case) -> SpanPoints:
     if not chosen:
         return no_span_points(n_nodes)
     mass = np.array(masses)
-    k_t = np.full(mass.size, tangential_stiffness_ratio(case.string.material.poisson_ratio) * k_c)
+    k_t = np.full(
+        mass.size, wall_stick_ratio(case.contact, case.string.material.poisson_ratio) * k_c
+    )
     c_t = 2.0 * WALL_STICK_DAMPING_RATIO * np.sqrt(k_t * mass)
     return _span_state(
         np.array(chosen, dtype=np.int64), np.ascontiguousarray(np.array(rows)),
@@ -517,7 +532,7 @@ def contact_arrays(
             smaller of the lateral mass and the twist inertia over r_o², so that both
             directions of a contact's slip are at least critically damped.
         poisson_ratio: ν of the steel, for the stick spring k_t = 2 (1 − ν)/(2 − ν) k_c
-            (:func:`tangential_stiffness_ratio`).
+            (:func:`tangential_stiffness_ratio`) unless the case gives its own ratio.
         span: the contact points between the nodes (:func:`span_points`); none by default.
 
     Raises:
@@ -526,7 +541,7 @@ def contact_arrays(
     c = config
     n = clearance_m.size
     k_c = float(c.stiffness_n_m)
-    k_t = np.full(n, tangential_stiffness_ratio(poisson_ratio) * k_c)
+    k_t = np.full(n, wall_stick_ratio(c, poisson_ratio) * k_c)
     c_t = 2.0 * WALL_STICK_DAMPING_RATIO * np.sqrt(k_t * node_mass_kg)
     return ContactArrays(
         clearance_m, contact_radius_m, np.full(n, k_c),

@@ -41,7 +41,6 @@ import hashlib
 import itertools
 import json
 import math
-import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from importlib import resources
@@ -51,6 +50,7 @@ from typing import Any
 import yaml
 
 from drill_sim_ros.core.errors import CaseError, SweepError
+from drill_sim_ros.sweep.results import lookup
 
 __all__ = [
     "PAPER_STUDIES_RESOURCE",
@@ -329,24 +329,6 @@ def _overrides_mapping(value: Any, source: str, key: str) -> dict[str, Any]:
     return dict(value)
 
 
-_INDEXED = re.compile(r"([^\[\]]+)((?:\[\d+\])*)")
-
-
-def _base_value(mapping: Mapping[str, Any], dotted: str) -> Any:
-    """The value at a dotted case key (``a.b[2].c``) of a raw mapping, or None if absent."""
-    node: Any = mapping
-    for part in dotted.split("."):
-        match = _INDEXED.fullmatch(part)
-        if match is None or not isinstance(node, Mapping) or match.group(1) not in node:
-            return None
-        node = node[match.group(1)]
-        for index in re.findall(r"\[(\d+)\]", match.group(2)):
-            if not isinstance(node, list) or int(index) >= len(node):
-                return None
-            node = node[int(index)]
-    return node
-
-
 def _resolve_relative(
     mapping: Mapping[str, Any], overrides: Mapping[str, Any], source: str, prefix: str
 ) -> dict[str, Any]:
@@ -357,7 +339,7 @@ def _resolve_relative(
         if not (isinstance(value, Mapping) and set(value) == {"times"}):
             continue
         factor = value["times"]
-        base = _base_value(mapping, key)
+        base = lookup(mapping, key)
         if isinstance(factor, bool) or not isinstance(factor, int | float) or not factor > 0:
             raise SweepError(
                 source, f"{prefix}{key}.times", f"must be a number > 0, got {factor!r}"
