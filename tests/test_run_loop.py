@@ -553,6 +553,7 @@ def test_summary_stop_reason_text_and_json() -> None:
     text = format_summary(done)
     assert "completed (duration reached)" in text and "stationary: yes" in text
     assert "no noise estimate: halves under two 5 s batches" in text  # 0.45 s halves
+    assert any("contact %" in line and "whirl" in line for line in text.splitlines())
     data = json.loads(json.dumps(summary_to_dict(done), allow_nan=False))
     assert data["stop"] == "duration reached" and data["stationary"] is True
     assert data["interrupted"] is False and data["diverged"] is None

@@ -126,3 +126,27 @@ def test_a_clamped_span_pushed_onto_the_wall_at_mid_span_matches_the_closed_form
         assert reaction[node, 1] == pytest.approx((w * length - p) / 2.0, rel=0.02)
         moment = float(np.hypot(reaction[node, 4], reaction[node, 5]))
         assert moment == pytest.approx(w * length**2 / 12.0 - p * length / 8.0, rel=0.02)
+
+
+def test_the_near_bit_point_lies_on_the_wall_on_the_default_case() -> None:
+    """The default case at 60 rpm / 40 kN, drilling (window 9–12 s): the near-bit point md2140,
+    35 m above the bit in the collars, is in wall contact — its orbit reaches the clearance —
+    for most of the window (> 50 %; 100 % when written), as the collars lie on the low side
+    along their length; with the spans as rigid pads 7 mm proud of their chords its nodes hung
+    at 0.67 of the clearance and it never touched (0 %)."""
+    from drill_sim_ros.core.case import load_case
+
+    case = load_case()
+    sim = Simulation(case)
+    sim.set_setpoints(rpm=60.0, wob_n=40000.0)
+    sim.advance(round(9.0 / sim.dt_s))
+    sim.reset_statistics()
+    sim.advance(round(3.0 / sim.dt_s))
+    stats = sim.statistics()
+    near_bit = next(p for p in stats.points if p.name == "md2140")
+    clearance = float(sim.model.clearance_m[sim.telemetry_points[-1].node_index])
+    node = 6 * sim.telemetry_points[-1].node_index
+    radius = float(np.hypot(sim.state.q[node + 1], sim.state.q[node + 2]))
+    assert radius >= 0.95 * clearance
+    assert near_bit.contact_fraction > 0.5, near_bit
+    assert stats.mean_wob_n > 20000.0  # drilling, not still tagging

@@ -9,9 +9,8 @@ rules and the reasons; the numbers and verdicts follow the sweep.
 
 Verdicts: **yes** the finding holds in our runs; **partly** the trend holds but not the regime
 or the magnitude, or only part of the statement holds; **no** it does not hold. A monotonic
-claim is judged on the window values of the four study points (the noise-aware versions are the
-strict trend tests in ``tests/test_bit_trends.py``). A magnitude matches when it is within a
-factor of two of the paper's.
+claim is judged on the window values of the four study points. A magnitude matches when it is
+within a factor of two of the paper's.
 """
 
 from __future__ import annotations

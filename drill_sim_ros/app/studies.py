@@ -1254,8 +1254,7 @@ below 1 rpm; "axial stick" = on bottom, |axial velocity| < 1 mm/s at the near-bi
 = depth of cut per revolution; amplitudes are half the range of the window's 200 Hz samples.
 Verdicts: **yes** the finding holds, **partly** the trend holds but not the regime or the
 magnitude (or only part of it holds), **no** it does not; each row's rule is listed below the
-tables. Monotonic claims are judged on the window values; the noise-aware strict trend tests
-are `tests/test_bit_trends.py`."""
+tables. Monotonic claims are judged on the window values."""
     data = StudyData(studies, geometry)
     return comparison_markdown(data, revision=revision, header=header)
 
