@@ -14,8 +14,9 @@ restitution e whatever the node's mass: no force jump at onset and no pull at li
 Friction opposes the resultant slip of the contact point — axial sliding plus the
 circumferential velocity (lateral velocity along the wall + r_o φ̇) — through the
 elastic–plastic Coulomb law of :mod:`.stick`: below the static limit μ_s F_n the contact
-sticks (no creep: its point moves only by a presliding displacement of micrometres), above it
-slides with μ(|s|) F_n, the Stribeck curve falling from μ_s to μ_k.
+sticks (no creep: its point moves only by a presliding displacement of micrometres, on a stick
+spring that is the contact's own tangential elasticity, :func:`tangential_stiffness_ratio`),
+above it slides with μ(|s|) F_n, the Stribeck curve falling from μ_s to μ_k.
 
 Contact between the nodes (``contact.between_nodes``): a node-only wall lets a chord cut the
 wall in a curve (a 4 m drill-pipe chord in the 4°/30 m build sits 4.7 mm inside the arc, 15 %
@@ -24,7 +25,10 @@ element carries the same law: its (u, v, w, φ) are the element's Hermite interp
 ξ = ½ in the chord frame (:class:`SpanPoints`), measured from the hole's axis there (the
 chord's sagitta and the element's own gravity sag, the part of the deflection a cubic element
 leaves out, are offsets), and its force goes back to the two nodes through the same
-interpolation (its transpose: the work-consistent nodal forces).
+interpolation (its transpose: the work-consistent nodal forces). The element bends under that
+force — L³ / (192 EI) at its middle, the clamped span's, beside its nodes' cubic — so the wall
+acts on the point through k_c in series with the span (:func:`span_compliance_m_n`): a span
+pressed onto the wall bends onto it.
 
 Every evaluation also writes each node's tangent (the symmetric part: normal stiffness with
 the Hunt–Crossley damping, the normal's turning, the stick law's consistent tangent) on its
