@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
+from typing import Any
 
 __all__ = [
     "EXIT_DIVERGED",
@@ -19,6 +21,7 @@ __all__ = [
     "nonnegative_float",
     "positive_float",
     "positive_int",
+    "run_sweep_reporting",
 ]
 
 EXIT_OK = 0
@@ -81,3 +84,36 @@ def error(message: str, prog: str = "drill-sim") -> None:
         prog: the program (``drill-sim``; the node's entry point: ``drill_sim_node``).
     """
     print(f"{prog}: error: {message}", file=sys.stderr)
+
+
+def run_sweep_reporting(spec: Any, out: Path, **options: Any) -> Any:
+    """:func:`drill_sim_ros.sweep.runner.run_sweep`, its stops turned into exit codes.
+
+    Ctrl-C (the finished points kept), a dead local worker and a ``DrillSimError`` are printed
+    as the commands print them and returned as :data:`EXIT_INTERRUPTED`,
+    :data:`EXIT_WORKER_DIED` and :data:`EXIT_USAGE`; otherwise the sweep's outcome is returned.
+
+    Args:
+        spec: the validated sweep.
+        out: its output directory.
+        **options: ``run_sweep``'s keyword options (workers, scheduler, progress, ...).
+
+    Returns:
+        The :class:`~drill_sim_ros.sweep.runner.SweepOutcome`, or an ``int`` exit code.
+    """
+    from drill_sim_ros.core.errors import DrillSimError, WorkerDiedError
+    from drill_sim_ros.sweep.runner import run_sweep
+
+    try:
+        return run_sweep(spec, out, **options)
+    except KeyboardInterrupt as exc:
+        got = getattr(exc, "outcome", None)
+        kept = "" if got is None else f"; {len(got.results)} finished points kept in {out}"
+        print(f"drill-sim: interrupted{kept}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except WorkerDiedError as exc:
+        error(str(exc))
+        return EXIT_WORKER_DIED
+    except DrillSimError as exc:
+        error(str(exc))
+        return EXIT_USAGE

@@ -21,11 +21,10 @@ from pathlib import Path
 from typing import Any
 
 from drill_sim_ros.commands.common import (
-    EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_POINTS_FAILED,
     EXIT_USAGE,
-    EXIT_WORKER_DIED,
+    run_sweep_reporting,
 )
 from drill_sim_ros.commands.common import error as _err
 from drill_sim_ros.commands.common import positive_float as _positive
@@ -80,7 +79,7 @@ def register(subparsers: Any) -> None:
 
 def _cmd_damping_study(args: argparse.Namespace) -> int:
     from drill_sim_ros.app import damping_study as study
-    from drill_sim_ros.sweep.runner import WorkerDiedError, make_tasks, read_result, run_sweep
+    from drill_sim_ros.sweep.runner import make_tasks, read_result
 
     duration = float(args.duration) if args.duration is not None else study.DURATION_S
     members = int(args.members) if args.members is not None else study.MEMBERS
@@ -110,23 +109,15 @@ def _cmd_damping_study(args: argparse.Namespace) -> int:
                 f"-> {sweep_dir}",
                 file=sys.stderr,
             )
-        try:
-            outcome = run_sweep(
-                spec,
-                sweep_dir,
-                workers=args.workers,
-                scheduler=args.scheduler,
-                progress=not args.no_progress,
-            )
-        except KeyboardInterrupt:
-            print(f"drill-sim: interrupted; finished points kept in {sweep_dir}", file=sys.stderr)
-            return EXIT_INTERRUPTED
-        except WorkerDiedError as exc:
-            _err(str(exc))
-            return EXIT_WORKER_DIED
-        except DrillSimError as exc:
-            _err(str(exc))
-            return EXIT_USAGE
+        outcome = run_sweep_reporting(
+            spec,
+            sweep_dir,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+        )
+        if isinstance(outcome, int):
+            return outcome
         results.extend(outcome.results)
         ran += len(outcome.ran)
         failed += len(outcome.failed)

@@ -28,11 +28,10 @@ from pathlib import Path
 from typing import Any
 
 from drill_sim_ros.commands.common import (
-    EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_POINTS_FAILED,
     EXIT_USAGE,
-    EXIT_WORKER_DIED,
+    run_sweep_reporting,
 )
 from drill_sim_ros.commands.common import error as _err
 from drill_sim_ros.commands.common import positive_float as _positive
@@ -116,7 +115,7 @@ def _cmd_studies(args: argparse.Namespace) -> int:
     from drill_sim_ros.analysis.plotting import require_plotting
     from drill_sim_ros.analysis.sweep_report import write_report
     from drill_sim_ros.app.studies import write_studies
-    from drill_sim_ros.sweep.runner import WorkerDiedError, make_tasks, read_result, run_sweep
+    from drill_sim_ros.sweep.runner import make_tasks, read_result
     from drill_sim_ros.sweep.spec import load_spec, paper_studies_path
 
     sweep_dir = Path(args.sweep_dir)
@@ -180,26 +179,16 @@ def _cmd_studies(args: argparse.Namespace) -> int:
                 f"{spec.run.duration_s:g} s on {where} -> {sweep_dir}",
                 file=sys.stderr,
             )
-        try:
-            outcome = run_sweep(
-                spec,
-                sweep_dir,
-                workers=args.workers,
-                scheduler=args.scheduler,
-                progress=not args.no_progress,
-                report=write_report,
-            )
-        except KeyboardInterrupt as exc:
-            got = getattr(exc, "outcome", None)
-            kept = "" if got is None else f"; {len(got.results)} finished points kept"
-            print(f"drill-sim: interrupted{kept} in {sweep_dir}", file=sys.stderr)
-            return EXIT_INTERRUPTED
-        except WorkerDiedError as exc:
-            _err(str(exc))
-            return EXIT_WORKER_DIED
-        except DrillSimError as exc:
-            _err(str(exc))
-            return EXIT_USAGE
+        outcome = run_sweep_reporting(
+            spec,
+            sweep_dir,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            progress=not args.no_progress,
+            report=write_report,
+        )
+        if isinstance(outcome, int):
+            return outcome
         results = outcome.results
         where = (
             f"the Dask cluster at {args.scheduler}"

@@ -27,7 +27,7 @@ from drill_sim_ros.commands.common import (
     EXIT_OK,
     EXIT_POINTS_FAILED,
     EXIT_USAGE,
-    EXIT_WORKER_DIED,
+    run_sweep_reporting,
 )
 from drill_sim_ros.commands.common import error as _err
 from drill_sim_ros.commands.common import positive_float as _positive
@@ -97,7 +97,6 @@ def register(subparsers: Any) -> None:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from drill_sim_ros.analysis.sweep_report import write_report
-    from drill_sim_ros.sweep.runner import WorkerDiedError, run_sweep
     from drill_sim_ros.sweep.spec import load_spec, paper_studies_path
 
     if args.paper_studies == (args.spec is not None):
@@ -147,27 +146,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         print(
             f"sweep {spec.name!r}: {len(spec.points)} points on {where} -> {out}", file=sys.stderr
         )
-    try:
-        outcome = run_sweep(
-            spec,
-            out,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            progress=not args.no_progress,
-            retry_failed=args.retry_failed,
-            report=write_report,
-        )
-    except KeyboardInterrupt as exc:
-        got = getattr(exc, "outcome", None)
-        kept = "" if got is None else f"; {len(got.results)} finished points kept in {out}"
-        print(f"drill-sim: interrupted{kept}", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except WorkerDiedError as exc:
-        _err(str(exc))
-        return EXIT_WORKER_DIED
-    except DrillSimError as exc:
-        _err(str(exc))
-        return EXIT_USAGE
+    outcome = run_sweep_reporting(
+        spec,
+        out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        progress=not args.no_progress,
+        retry_failed=args.retry_failed,
+        report=write_report,
+    )
+    if isinstance(outcome, int):
+        return outcome
     print(
         f"sweep {spec.name!r}: {len(outcome.ran)} run, {len(outcome.skipped)} skipped "
         f"(already done), {len(outcome.failed)} failed, in {outcome.wall_s:.1f} s; "
