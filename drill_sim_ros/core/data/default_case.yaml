@@ -92,7 +92,7 @@ damping:                            # Rayleigh-type structural damping
   lateral_alpha_1_s: 0.1
   axial_alpha_1_s: 0.0
   torsional_alpha_1_s: 0.0
-  stiffness_beta_s: 1.0e-4
+  stiffness_beta_s: 1.0e-4          # docs/model.md 3 "Damping": what it does, why it stays
 
 top_drive:                          # PI speed controller (docs/model.md §5): stiff by default
   inertia_kg_m2: 500.0
