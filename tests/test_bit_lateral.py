@@ -105,9 +105,8 @@ def test_an_under_gauge_bit_pushed_sideways_touches_with_the_wall_law() -> None:
     model = build_model(case)
     # both nodes of the 2 m bit element, its top (beside the stabiliser) included
     np.testing.assert_allclose(model.clearance_m[-2:], gauge)
-    assert load_case().contact.bit_gauge_clearance_m == 1.0e-3  # the default: free in its hole
-    full = build_model(override_case(load_case(), {"contact.bit_gauge_clearance_m": 0.0}, "<0>"))
-    assert full.clearance_m[-1] == 0.0  # full gauge: centred
+    full = build_model(load_case())
+    assert full.clearance_m[-1] == 0.0  # the default: full gauge, centred (docs/model.md §4)
     k_c = case.contact.stiffness_n_m
     mass = np.full(model.n_nodes, 100.0)
     contact = contact_arrays(model.clearance_m, model.contact_radius_m, case.contact, mass, 0.3)

@@ -481,8 +481,7 @@ def test_the_shipped_cases_are_listed_loaded_and_differ_where_the_model_page_say
     assert paper.contact.friction_radius == "hole" and field.contact.friction_radius == "pipe"
     # no tool joints, a full-gauge bit, no damping nor added mass the paper does not state
     assert all(s.tool_joint_diameter_m is None for s in paper.string.sections)
-    assert paper.contact.bit_gauge_clearance_m == 0.0
-    assert field.contact.bit_gauge_clearance_m == 1.0e-3
+    assert paper.contact.bit_gauge_clearance_m == field.contact.bit_gauge_clearance_m == 0.0
     d = paper.damping
     assert (d.lateral_alpha_1_s, d.stiffness_beta_s, d.axial_alpha_1_s) == (0.0, 0.0, 0.0)
     assert paper.fluid.added_mass_coefficient == 0.0

@@ -79,8 +79,8 @@ SHIPPED_CASES: dict[str, tuple[str, str]] = {
     "field": (
         "default_case.yaml",
         "the default: the paper's string and well with the project's cited choices (tool "
-        "joints, contact between the nodes, Hunt-Crossley restitution, damping, a bit free in "
-        "its hole)",
+        "joints, contact between the nodes that bends the spans, Hunt-Crossley restitution, "
+        "damping)",
     ),
     "paper": (
         "paper_case.yaml",
