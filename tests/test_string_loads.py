@@ -150,11 +150,12 @@ def test_twisted_shaft_reads_its_torque_positive_in_the_drilling_sense(physics_c
 
 def test_default_well_off_bottom_hook_load_and_torque_within_the_stiff_string_correction() -> None:
     """Off bottom on the default well, the stiff string's hook load and rotating torque (60
-    rpm, the mean over 4–5 s) stay within 1 % of the soft string's. The correction's scale: the
+    rpm, the mean over 6–14 s of every step: about two periods of the string's first torsional
+    mode, ≈ 5 s, so the mean is the steady friction torque and not a phase of the spin-up's
+    torsional swing) stay within 1 % of the soft string's. The correction's scale: the
     curvature jumps at the ends of the 4°/30 m build are carried by concentrated side forces
     of about Δκ √(EI T) (the bending boundary layer of a tensioned pipe, length √(EI/T)) —
-    ≈ 1 kN each against 252 kN of static wall force (docs/model.md §3: measured 296.77 /
-    296.77 kN, 3.382 / 3.381 kN·m)."""
+    ≈ 1 kN each against 252 kN of static wall force (docs/model.md §3)."""
     results = {}
     for shape in ("straight", "chord"):
         case = override_case(
@@ -165,13 +166,10 @@ def test_default_well_off_bottom_hook_load_and_torque_within_the_stiff_string_co
         sim = Simulation(case)
         hook = float(sim.static.element_tension_n[0])
         sim.set_setpoints(rpm=60.0)
-        steps = round(0.1 / sim.dt_s)
-        sim.advance(40 * steps)
-        torque = []
-        for _ in range(10):
-            sim.advance(steps)
-            torque.append(sim.sample().surface.top_drive_torque_n_m)
-        results[shape] = (hook, float(np.mean(torque)))
+        sim.advance(round(6.0 / sim.dt_s))
+        sim.reset_statistics()
+        sim.advance(round(8.0 / sim.dt_s))
+        results[shape] = (hook, sim.statistics().mean_surface_torque_n_m)
     (hook_stiff, torque_stiff), (hook_soft, torque_soft) = results["straight"], results["chord"]
     assert hook_stiff == pytest.approx(hook_soft, rel=0.01)
     assert torque_stiff == pytest.approx(torque_soft, rel=0.01)
