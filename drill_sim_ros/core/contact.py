@@ -251,7 +251,8 @@ class SpanPoints(NamedTuple):
             (toward the outside of the curve) minus the element's static gravity sag
             q L⁴ / (384 EI) (m).
         clearance_m: radial clearance at each point (m).
-        contact_radius_m: the pipe's radius there (m).
+        contact_radius_m: the friction's lever there (m): the pipe's radius, or the hole's
+            with ``contact.friction_radius: hole``.
         stiffness_n_m: the point's normal stiffness k_p = (1/k_c + L³/(192 EI))⁻¹: the wall in
             series with the element's own bending under the point's force (N/m,
             :func:`span_compliance_m_n`).
