@@ -33,7 +33,9 @@ rings on the twisted pipe above the first contacts (period ≈ 2 s, lightly damp
 fluid's torsional damping is), and the averages see through that ring to the creep."""
 
 
-def _lying_string(physics_case: Callable[..., Case], stations: Callable[..., Any]) -> Case:
+def _lying_string(
+    physics_case: Callable[..., Case], stations: Callable[..., Any], dt_s: float = 2.5e-4
+) -> Case:
     """400 m of 127 mm pipe: 20 m vertical, a 100 m build to 90°, 280 m horizontal, fluid.
 
     The soft string (``stress_free_shape: chord``): what is tested is the friction law. A
@@ -48,7 +50,7 @@ def _lying_string(physics_case: Callable[..., Case], stations: Callable[..., Any
         survey=stations((0, 0, 0), (20, 0, 0), (120, 90, 0), (400, 90, 0)),
         fluid_density_kg_m3=1200.0,
         added_mass_coefficient=1.0,
-        overrides={"string.stress_free_shape": "chord"},
+        overrides={"string.stress_free_shape": "chord", "solver.dt_s": dt_s},
     )
 
 
@@ -81,17 +83,18 @@ def _creep(case: Case, fraction: float) -> tuple[float, float, int]:
 
 
 @pytest.mark.slow
-def test_a_string_held_below_break_off_does_not_creep(physics_case, stations) -> None:
-    """0.9 T_bo for 10 s: no contact node creeps faster than 1e-4 rad/s; 1.1 T_bo: the same
-    loading breaks the string free (so the hold is the friction's: it turns at > 1e-2 rad/s,
-    its torque falling to the kinetic level)."""
-    case = _lying_string(physics_case, stations)
+@pytest.mark.parametrize("dt_s", [2.5e-4, 1.25e-4])
+def test_a_string_held_below_break_off_does_not_creep(physics_case, stations, dt_s: float) -> None:
+    """0.9 T_bo for 10 s: no contact node creeps faster than 1e-4 rad/s, at the default step
+    and at half of it (the stick spring is the contact's own, not the step's); 1.1 T_bo: the
+    same loading breaks the string free (so the hold is the friction's: it turns at
+    > 1e-2 rad/s, its torque falling to the kinetic level)."""
+    case = _lying_string(physics_case, stations, dt_s)
     creep, t_bo, unconverged = _creep(case, 0.9)
     assert t_bo > 100.0  # a real load: tens of contacts of kN each
     assert creep < 1.0e-4, f"held string creeps at {creep:.3g} rad/s"
-    # issue 11's target: at most 0.1 % of the steps accepted unconverged (10 of 88 000 when
-    # written, in the loading phase)
-    assert unconverged <= 1e-3 * round((LOAD_S + HOLD_S) / 2.5e-4)
+    # the target: at most 0.1 % of the steps accepted unconverged (docs/model.md §7)
+    assert unconverged <= 1e-3 * round((LOAD_S + HOLD_S) / dt_s)
     broken, _, _ = _creep(case, 1.1)
     assert broken > 1.0e-2
 
