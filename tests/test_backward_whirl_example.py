@@ -1,4 +1,4 @@
-"""The backward-whirl scenario of docs/examples (issue 12 item 6): a collar section struck
+"""The backward-whirl scenario of docs/examples: a collar section struck
 sideways goes into backward whirl when its wall friction can drive the roll (μ 0.5 / 0.33),
 and bounces and settles with the default friction (0.3 / 0.2) after the same blow. The
 classical picture (friction-driven backward whirl of a rotor rubbing its stator: the contact

@@ -10,7 +10,7 @@ References:
 * paper eqs. (9)–(10) for the roller-cone bit: T = (1/3) r_h μ_f W;
 * the tangents: central finite differences of the forces with respect to the bit's axial
   position and angle, the velocities perturbed consistently (dv = c4 · du), as the Newmark
-  Newton iteration sees them (docs/model.md §7, issue 3 item 3);
+  Newton iteration sees them (docs/model.md §7);
 * the compiled bit kernels the stepping loop runs: the Python bit models (their oracle).
 """
 

@@ -5,9 +5,9 @@ sizes) keeps these runs to seconds. References:
 
 * roller-cone bit, paper eqs. (9)–(10) and docs/model.md §6: on a lobed bottom at low WOB the
   bit loses contact (bit bounce) and in contact T = (1/3) r_h μ_f W;
-* stick-slip, docs/model.md §5/§6 and issue 3 ("a low-RPM soft-top-drive case sticks and
+* stick-slip, docs/model.md §5/§6 ("a low-RPM soft-top-drive case sticks and
   slips"): bit speed reaches zero (stick) and SSI = (max − min)/(2 mean) > 1;
-* issue 3 "Bad input": bit and rock parameters validated with the key named; a case whose WOB
+* bad input: bit and rock parameters validated with the key named; a case whose WOB
   is below the frictional threshold σ a l runs without crashing and barely drills.
 """
 
@@ -148,8 +148,8 @@ def test_low_rpm_soft_top_drive_sticks_and_slips() -> None:
 def test_the_bit_holds_at_zero_during_stick_on_the_default_case() -> None:
     """30 rpm / 40 kN on the default case (the paper's stick-slip point): the bit sticks for
     real — during stick it holds at zero speed, not creeping: the window's lowest bit speed
-    is within 2×10⁻³ rad/s of zero (issue 11's limit; the regularised torque law it replaced
-    crept at 0.068 rad/s), while the bit does stick (stuck fraction > 5 %) and slips above
+    is within 2×10⁻³ rad/s of zero (docs/model.md §6's limit; the regularised torque law it
+    replaced crept at 0.068 rad/s), while the bit does stick (stuck fraction > 5 %) and slips above
     the setpoint (SSI > 1)."""
     case = load_case(None)
     sim = Simulation(case)
@@ -180,7 +180,7 @@ def test_wob_below_the_frictional_threshold_runs_and_barely_drills() -> None:
     assert all(math.isfinite(x) for x in values)
     assert stats.mean_wob_n > 10000.0  # it does rest on bottom with weight
     assert 0.0 <= stats.mean_rop_m_s * 3600.0 < 2.0
-    if stats.mean_rop_m_s * 3600.0 < 1.0:  # the summary says so (issue 3 "Bad input")
+    if stats.mean_rop_m_s * 3600.0 < 1.0:  # the summary says so (bad input)
         verdict = drilling_verdict(stats)
         assert verdict is not None and "does not drill" in verdict
     sample = sim.sample()
@@ -214,7 +214,7 @@ def _with_bit(bit: dict[str, Any]) -> dict[str, Any]:
     ],
 )
 def test_roller_cone_bad_values_name_the_key(key: str, value: Any, words: str) -> None:
-    """Issue 3 "Bad input": roller-cone parameters are validated like the rest of the case."""
+    """Bad input: roller-cone parameters are validated like the rest of the case."""
     with pytest.raises(CaseError) as info:
         case_from_mapping(_with_bit({**ROLLER_CONE, key: value}), "rc.yaml")
     assert info.value.key == f"bit.{key}"
@@ -268,7 +268,7 @@ def _pdc_cutters(cutters: list[dict[str, Any]]) -> dict[str, Any]:
     ],
 )
 def test_pdc_bad_values_name_the_key(path: str, value: Any, key: str, words: str) -> None:
-    """Issue 3 "Bad input": ε, σ, ζ, γ, wear flat, layout checked with the key named."""
+    """Bad input: ε, σ, ζ, γ, wear flat, layout checked with the key named."""
     mapping = apply_overrides(load_case_mapping(None), {path: value})
     with pytest.raises(CaseError) as info:
         case_from_mapping(mapping, "pdc.yaml")

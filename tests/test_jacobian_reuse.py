@@ -104,7 +104,7 @@ def test_kept_matrix_gives_the_statistics_of_the_per_step_tangent() -> None:
     largest changes the resultant RMS lateral acceleration at md1840 (1.36 %), the wall
     contact peak (1.26 %) and the minimum bit speed (0.82 %); means, SSI, WOB, TOB and ROP
     within 0.03 %. With the real stick the lowest bit speed is ≈ −0.03 rad/s in both runs and
-    is compared on the bit speed's range. Measured at the kernels' round of issue 11 over the
+    is compared on the bit speed's range. Measured at the kernels' round of the real stick over the
     12 s window: RMS lateral accelerations within 0.7 %, bit speed, SSI, WOB, TOB and ROP
     within 0.65 %; the wall-contact peak 5.7 %, against 18.9 % between one run's halves. With
     the tool joints: md1840 on its joint's impacts 6.1 % against 35 % between the halves, the

@@ -1,4 +1,4 @@
-"""Tests of the claim-by-claim comparison with the paper (issue 14 item 2): each verdict
+"""Tests of the claim-by-claim comparison with the paper: each verdict
 follows its stated rule from the numbers, and the page lists every claim, the tally and the
 reasons where we differ. Synthetic studies: the numbers below are made up to hit the rules'
 edges, they are not physics.

@@ -1,4 +1,4 @@
-"""Tests of ``drill-sim studies`` (issue 3 item 5): the study assignment of sweep points, the
+"""Tests of ``drill-sim studies``: the study assignment of sweep points, the
 paper-style figures (Figs 6, 8, 10 for an RPM study) and the results tables, on a tiny
 2-point sweep of a short case (the default string at 0.3 of its length, 1 s simulated, bags
 recorded), plus the command's refusals. The physics of the full studies is not tested here

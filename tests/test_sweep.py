@@ -1,4 +1,4 @@
-"""Tests of ``drill-sim sweep`` (issue 6): sweep-file validation, point ids, resumability,
+"""Tests of ``drill-sim sweep``: sweep-file validation, point ids, resumability,
 failed points, the results table and report, the shipped paper-studies sweep, and the local
 process pool / Dask ``LocalCluster`` giving identical results.
 
@@ -199,7 +199,7 @@ def test_paper_studies_sweep_is_shipped_and_valid() -> None:
         assert (60, 40e3, 60e6 * f, 60e6 * f, 4.0) in pts
     for b in (3.0, 4.0, 6.0):
         assert (60, 40e3, 60e6, 60e6, b) in pts
-    # two time-step checks at half the default dt (issue 14 item 4)
+    # two time-step checks at half the default dt
     halves = [p for p in spec.points if "solver.dt_s" in p.overrides]
     assert sorted(get(p, rpm, 60) for p in halves) == [60.0, 120.0]
     assert all(p.case_mapping["solver"]["dt_s"] == pytest.approx(1.25e-4) for p in halves)

@@ -1,4 +1,4 @@
-# Backward whirl of a collar section after a lateral kick (issue 12 item 6).
+# Backward whirl of a collar section after a lateral kick.
 #
 #   drill-sim simulate --case docs/examples/backward_whirl.yaml --duration 30 --bag bags/backward_whirl
 #   drill-sim report bags/backward_whirl       # orbits, whirl indicator, lateral acceleration

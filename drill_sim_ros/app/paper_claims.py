@@ -1,4 +1,4 @@
-"""The paper's findings, claim by claim, judged on a finished studies sweep (issue 14 item 2).
+"""The paper's findings, claim by claim, judged on a finished studies sweep.
 
 ``drill-sim studies`` writes ``docs/paper_comparison.md`` from :func:`comparison_markdown`: every
 finding of the paper's §5 (whirl, lateral acceleration, bit dynamics against RPM and WOB) and of

@@ -1,4 +1,4 @@
-"""The paper's parameter studies (issue 3 item 5): figures and tables across a sweep's points.
+"""The paper's parameter studies: figures and tables across a sweep's points.
 
 ``drill-sim studies`` runs the shipped paper-studies sweep (``drill_sim_ros/sweeps/
 paper_studies.yaml``, see ``docs/sweeps.md``) and then calls :func:`write_studies`, which reads

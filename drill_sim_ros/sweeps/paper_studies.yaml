@@ -1,4 +1,4 @@
-# The paper's parameter studies (§5; issue 3 item 5) as one sweep of explicit points.
+# The paper's parameter studies (§5) as one sweep of explicit points.
 #
 #   drill-sim studies (figures into docs/studies) or drill-sim sweep --paper-studies [--out sweeps/paper_studies] [--workers N] [--scheduler tcp://H:P]
 #
