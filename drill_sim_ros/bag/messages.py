@@ -409,11 +409,8 @@ class TelemetryMessages:
         )
         if bursts and sample.burst_index > 0:
             burst_stamp = self.stamp(sample.burst_end_ns)
-            sensors = list(zip(points, self.point_topic_names, strict=True))
-            if bit.sensor is not None:
-                sensors.append((bit.sensor, BIT_SENSOR_TOPICS))
-            for point, topics in sensors:
-                out[topics[4]] = (
+            for point, sensor_topics in self._sensors(sample):
+                out[sensor_topics[4]] = (
                     JOINT_STATE,
                     self._joint_state_msg(
                         header(stamp=burst_stamp, frame_id=point.frame_id),
@@ -422,6 +419,15 @@ class TelemetryMessages:
                     ),
                 )
         return out
+
+    def _sensors(self, sample: TelemetrySample) -> list[tuple[PointSample, tuple[str, ...]]]:
+        """The sample's sensor points with their topics: the telemetry points, then the bit's."""
+        sensors: list[tuple[PointSample, tuple[str, ...]]] = list(
+            zip(sample.points, self.point_topic_names, strict=True)
+        )
+        if sample.bit.sensor is not None:
+            sensors.append((sample.bit.sensor, BIT_SENSOR_TOPICS))
+        return sensors
 
     def _build_point(
         self,
@@ -626,11 +632,8 @@ class TelemetryMessages:
         if bursts and sample.burst_index > 0:
             sec, nanosec = divmod(int(sample.burst_end_ns), NS_PER_S)
             burst_stamp = _STAMP.pack(sec, nanosec)
-            sensors = list(zip(points, self.point_topic_names, strict=True))
-            if bit.sensor is not None:
-                sensors.append((bit.sensor, BIT_SENSOR_TOPICS))
-            for point, topics in sensors:
-                out[topics[4]] = (
+            for point, sensor_topics in self._sensors(sample):
+                out[sensor_topics[4]] = (
                     JOINT_STATE,
                     self._joint_state_cdr(
                         burst_stamp, point.frame_id, BURST_FIELDS,

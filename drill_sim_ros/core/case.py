@@ -724,9 +724,9 @@ def load_case_mapping(path: str | Path | None = None) -> dict[str, Any]:
             mapping.
     """
     shipped = shipped_case_name(path)
-    if shipped is not None:
-        return _parse_yaml(default_case_text(shipped), _default_source(shipped))
-    assert path is not None
+    if shipped is not None or path is None:
+        name = shipped or DEFAULT_CASE_NAME
+        return _parse_yaml(default_case_text(name), _default_source(name))
     source = str(path)
     try:
         text = Path(path).read_text(encoding="utf-8")

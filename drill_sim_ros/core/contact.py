@@ -62,6 +62,7 @@ __all__ = [
     "contact_matrix_tangent",
     "contact_restart",
     "friction_coefficient",
+    "friction_lever_m",
     "hunt_crossley_factor",
     "no_span_points",
     "span_compliance_m_n",
@@ -105,6 +106,22 @@ def tangential_stiffness_ratio(poisson_ratio: float) -> float:
         k_t / k_n (-), in (0.67, 1) for ν in (0, 0.5).
     """
     return 2.0 * (1.0 - poisson_ratio) / (2.0 - poisson_ratio)
+
+
+def friction_lever_m(case: Case, contact_radius_m: FloatArray) -> FloatArray:
+    """The lever of the wall friction's torque and circumferential slip at each point.
+
+    Args:
+        case: the validated case (``contact.friction_radius``, the hole's size).
+        contact_radius_m: the pipe's contact radius at each point (m).
+
+    Returns:
+        ``contact_radius_m`` for ``pipe`` (the torque about the pipe's own axis), the hole's
+        radius at every point for ``hole`` (the paper's eq. 5, T_f = (d_w / 2) F_t) (m).
+    """
+    if case.contact.friction_radius == "hole":
+        return np.full(contact_radius_m.size, 0.5 * case.well.hole_diameter_m)
+    return contact_radius_m
 
 
 def wall_stick_ratio(config: ContactConfig, poisson_ratio: float) -> float:
@@ -444,10 +461,7 @@ def span_points(model: FEModel, case: Case) -> SpanPoints:
         rows.append(_midpoint_rows(length) @ model.element_transform[e])
         offsets.append(offset)
         clearances.append(clearance)
-        # the friction's lever: the pipe's radius, or the hole's (contact.friction_radius)
-        radii.append(
-            hole_radius_m if case.contact.friction_radius == "hole" else sec.contact_radius_m
-        )
+        radii.append(sec.contact_radius_m)
         stiffnesses.append(1.0 / (1.0 / k_c + span_compliance_m_n(length, sec.ei_n_m2)))
         half = 0.5 * length
         masses.append(
@@ -465,7 +479,8 @@ def span_points(model: FEModel, case: Case) -> SpanPoints:
     c_t = 2.0 * WALL_STICK_DAMPING_RATIO * np.sqrt(k_t * mass)
     return _span_state(
         np.array(chosen, dtype=np.int64), np.ascontiguousarray(np.array(rows)),
-        np.ascontiguousarray(np.array(offsets)), np.array(clearances), np.array(radii),
+        np.ascontiguousarray(np.array(offsets)), np.array(clearances),
+        friction_lever_m(case, np.array(radii)),
         np.array(stiffnesses), k_t, c_t, n_nodes,
     )  # fmt: skip
 

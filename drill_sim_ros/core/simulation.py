@@ -31,6 +31,7 @@ from .contact import (
     contact_forces,
     contact_matrix_tangent,
     contact_restart,
+    friction_lever_m,
     span_points,
 )
 from .errors import SolverDivergedError
@@ -207,7 +208,7 @@ class Simulation:
             # Wall stick springs: Mindlin's share of k_c, critically damped on each node's mass.
             contact_arrays(
                 model.clearance_m,
-                self._friction_radius_m(),
+                friction_lever_m(case, model.contact_radius_m),
                 case.contact,
                 np.minimum(
                     mass[kd, 1::DOF_PER_NODE],
@@ -236,13 +237,6 @@ class Simulation:
         self.warm_up()
 
     # ----------------------------------------------------------------------------- set-up
-
-    def _friction_radius_m(self) -> FloatArray:
-        """The lever of each node's wall friction (``contact.friction_radius``): the pipe's
-        contact radius, or the hole's radius as the paper's eq. 5 writes it."""
-        if self.case.contact.friction_radius == "hole":
-            return np.full(self.n_nodes, 0.5 * self.case.well.hole_diameter_m)
-        return self.model.contact_radius_m
 
     def _point_info(self, name: str, md_m: float) -> TelemetryPointInfo:
         node = self.model.mesh.nearest_node(md_m)
