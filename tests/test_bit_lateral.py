@@ -105,8 +105,9 @@ def test_an_under_gauge_bit_pushed_sideways_touches_with_the_wall_law() -> None:
     model = build_model(case)
     # both nodes of the 2 m bit element, its top (beside the stabiliser) included
     np.testing.assert_allclose(model.clearance_m[-2:], gauge)
-    full = build_model(load_case())
-    assert full.clearance_m[-1] == 0.0  # the default: full gauge, centred (docs/model.md §4)
+    # the field case's bit is free by 1 mm, the paper's full gauge (docs/model.md §4)
+    np.testing.assert_allclose(build_model(load_case()).clearance_m[-2:], 1e-3)
+    assert build_model(load_case("paper")).clearance_m[-1] == 0.0
     k_c = case.contact.stiffness_n_m
     mass = np.full(model.n_nodes, 100.0)
     contact = contact_arrays(model.clearance_m, model.contact_radius_m, case.contact, mass, 0.3)

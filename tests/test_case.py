@@ -479,9 +479,11 @@ def test_the_shipped_cases_are_listed_loaded_and_differ_where_the_model_page_say
     assert paper.contact.between_nodes == "none" and field.contact.between_nodes == "auto"
     assert paper.contact.restitution == 1.0 and field.contact.restitution == 0.5
     assert paper.contact.friction_radius == "hole" and field.contact.friction_radius == "pipe"
-    # no tool joints, a full-gauge bit, no damping nor added mass the paper does not state
+    # no tool joints, a full-gauge bit, no damping nor added mass the paper does not state;
+    # the field bit free in its hole by 1 mm
     assert all(s.tool_joint_diameter_m is None for s in paper.string.sections)
-    assert paper.contact.bit_gauge_clearance_m == field.contact.bit_gauge_clearance_m == 0.0
+    assert paper.contact.bit_gauge_clearance_m == 0.0
+    assert field.contact.bit_gauge_clearance_m == 1.0e-3
     d = paper.damping
     assert (d.lateral_alpha_1_s, d.stiffness_beta_s, d.axial_alpha_1_s) == (0.0, 0.0, 0.0)
     assert paper.fluid.added_mass_coefficient == 0.0

@@ -124,7 +124,15 @@ def _drop(mass_kg: float, v0_m_s: float, e: float, dt_s: float) -> tuple[float, 
 
 
 @pytest.mark.parametrize(
-    ("mass_kg", "v0_m_s", "e"), [(700.0, 0.3, 0.5), (300.0, 0.5, 0.3), (700.0, 0.1, 0.7)]
+    ("mass_kg", "v0_m_s", "e"),
+    [
+        (700.0, 0.3, 0.5),
+        (300.0, 0.5, 0.3),
+        (700.0, 0.1, 0.7),
+        # slow impacts: no velocity floor acts on them (measured when written: 0.5019, 0.302)
+        (700.0, 0.02, 0.5),
+        (300.0, 0.02, 0.3),
+    ],
 )
 def test_a_node_dropped_on_the_wall_rebounds_with_the_restitution_converged_in_dt(
     mass_kg: float, v0_m_s: float, e: float
@@ -142,6 +150,15 @@ def test_a_node_dropped_on_the_wall_rebounds_with_the_restitution_converged_in_d
     # the discrete sampling of the peak reads it a little low (≤ 1 % at ≥ 10 steps)
     assert deep_h == pytest.approx(delta_max, rel=0.02)
     assert deep_h2 == pytest.approx(delta_max, rel=0.01)
+
+
+@pytest.mark.parametrize("e", [0.3, 0.5])
+def test_a_slow_impact_of_the_lightest_node_rebounds_with_the_restitution(e: float) -> None:
+    # 160 kg, the field case's lightest node (11–12 steps of contact at the default step), at
+    # 0.02 m/s: e within 2 % (measured when written: 0.3035, 0.5076), nothing unconverged.
+    e_out, _deep, steps, bad = _drop(160.0, 0.02, e, 2.5e-4)
+    assert steps >= 10 and bad == 0
+    assert e_out == pytest.approx(e, rel=0.02)
 
 
 def test_a_contact_keeps_the_approach_speed_it_began_with() -> None:
@@ -170,6 +187,34 @@ def test_a_contact_keeps_the_approach_speed_it_began_with() -> None:
     contact_forces(contact, q, v, 8000.0, out, True)
     contact_commit(contact, q, v)
     assert contact.onset_speed_m_s[1] == MIN_ONSET_SPEED_M_S
+
+
+def test_a_resting_contact_struck_takes_the_strike_speed_as_its_v0() -> None:
+    # A contact that began at rest (v0 at its floor) and is then driven into the wall at
+    # 0.3 m/s: its damping term is bounded by a (F_n = (1 + a) k_c δ, not k_c δ (1 + a
+    # 0.3 / 0.01)) and its v0 becomes the strike's, so it rebounds as an impact at 0.3 m/s.
+    config = ContactConfig(K_C, 0.5, 0.3, 0.2, 0.05)
+    contact = contact_arrays(
+        np.array([1.0, 0.01]), np.array([0.05, 0.05]), config, np.full(2, 50.0), 0.3
+    )
+    q = np.zeros(12)
+    v = np.zeros(12)
+    out = np.zeros(12)
+    q[7] = 0.01001  # resting 10 µm into the wall, at rest
+    contact_forces(contact, q, v, 8000.0, out, True)
+    contact_commit(contact, q, v)
+    assert contact.onset_speed_m_s[1] == MIN_ONSET_SPEED_M_S
+    v[7] = 0.3
+    contact_forces(contact, q, v, 8000.0, out, True)
+    a = hunt_crossley_factor(0.5)
+    assert contact.normal_force_n[1] == pytest.approx(K_C * 1e-5 * (1.0 + a))
+    # the velocity term is saturated: the tangent is the spring's k_c (1 + a) only
+    assert contact.tangent[1, 1, 1] == pytest.approx(K_C * (1.0 + a))
+    contact_commit(contact, q, v)
+    assert contact.onset_speed_m_s[1] == pytest.approx(0.3)
+    v[7] = 0.1  # slower than its v0 now: the law's χ = a / 0.3
+    contact_forces(contact, q, v, 8000.0, out, True)
+    assert contact.normal_force_n[1] == pytest.approx(K_C * 1e-5 * (1.0 + a / 0.3 * 0.1))
 
 
 def test_an_evaluation_without_tangents_gives_the_same_forces_and_keeps_them() -> None:

@@ -5,9 +5,10 @@ Normal force (Hunt & Crossley 1975, linear spring, n = 1; docs/model.md §4): fo
 
     F_n = max(0, k_c δ (1 + χ δ̇)),   χ = a(e) / v0,
 
-with δ̇ the radial velocity and v0 the approach speed of the contact, stored per node when the
-contact begins (clamped below at :data:`MIN_ONSET_SPEED_M_S`). ``a`` solves the exact
-restitution relation of this law, ln((1 + a) / (1 − e a)) = a (1 + e)
+with δ̇ the radial velocity and v0 the largest approach speed since the contact began (its
+onset speed for a free impact; floored at :data:`MIN_ONSET_SPEED_M_S`, 1 cm/s), so χ δ̇
+never exceeds a. ``a`` solves the exact restitution relation of this law,
+ln((1 + a) / (1 − e a)) = a (1 + e)
 (:func:`hunt_crossley_factor`, once per case), so a free impact rebounds with the case's
 restitution e whatever the node's mass: no force jump at onset and no pull at lift-off.
 
@@ -77,13 +78,17 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-MIN_ONSET_SPEED_M_S = 0.1
-"""Smallest approach speed v0 of the Hunt–Crossley damping χ = a / v0 (m/s).
+MIN_ONSET_SPEED_M_S = 1.0e-2
+"""Smallest approach speed v0 of the Hunt–Crossley damping χ = a / v0 (m/s): 1 cm/s.
 
-A contact that starts at rest (the static start, a node rolling onto the wall) would otherwise
-get an unbounded χ. Impacts at 0.1 m/s and above (a whirling string's: 0.1–1 m/s) rebound
-with the case's e; slower ones keep χ = a / 0.1 s/m, Hunt and Crossley's own constant-χ
-reading, and rebound more elastically (e ≈ 1 − 2 a v0 / 0.3), as slow impacts do."""
+v0 is the largest approach speed since the contact began, so the damping term χ δ̇ never
+exceeds a, however slowly the contact closed (the static start, a node rolling onto the
+wall): the force stays within (1 + a) k_c δ. The floor bounds the damping's *tangent*
+a k_c δ c4 / v0 of a contact resting on the wall, which the modified Newton iteration
+needs below the iteration matrix's inertia 4 m / h² (measured on the field case at 60 rpm /
+40 kN: at 1 mm/s 90 % of the steps unconverged, at 3, 5 and 10 mm/s none). Impacts at
+1 cm/s and above rebound with the case's e; slower ones (< 8 mJ on the lightest node) keep
+χ = a / 0.01 s/m and rebound more elastically."""
 
 
 def tangential_stiffness_ratio(poisson_ratio: float) -> float:
@@ -641,15 +646,16 @@ def _commit_law(
         elastic[i, 0] = trial[i, 0]
         elastic[i, 1] = trial[i, 1]
         switched[i] = 0.0
-        if normal[i] > 0.0:
-            continue
         y = q[b + 1]
         z = q[b + 2]
         r = math.sqrt(y * y + z * z)
         approach = 0.0
         if r > 1e-12:
             approach = (y * vel[b + 1] + z * vel[b + 2]) / r
-        onset[i] = max(approach, MIN_ONSET_SPEED_M_S)
+        if normal[i] > 0.0:
+            onset[i] = max(onset[i], approach)  # the contact's largest approach speed so far
+        else:
+            onset[i] = max(approach, MIN_ONSET_SPEED_M_S)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -659,8 +665,8 @@ def contact_commit(
     """Advance the contact state with an accepted step (its last force evaluation's verdict).
 
     The step's elastic displacements are kept and its end is the next step's start. A node
-    (or span point) pressing on the wall keeps the approach speed its contact began with;
-    every other one takes its current approach speed (radial velocity, clamped below at
+    (or span point) pressing on the wall keeps the largest approach speed of its contact so
+    far; every other one takes its current approach speed (radial velocity, floored at
     :data:`MIN_ONSET_SPEED_M_S`): the v0 of a contact that begins in the next step.
 
     Args:
@@ -681,7 +687,18 @@ def contact_commit(
         for i in range(q.size):
             start_q[i] = q[i]
             start_v[i] = vel[i]
+        pq = span.q_m
+        pv = span.v_m_s
         for k in range(span.element.size):
+            if span.normal_force_n[k] > 0.0:
+                # The contact's largest approach speed so far, at the last evaluation's point.
+                p = 6 * k
+                y = pq[p + 1]
+                z = pq[p + 2]
+                r = math.sqrt(y * y + z * z)
+                if r > 1e-12:
+                    approach = (y * pv[p + 1] + z * pv[p + 2]) / r
+                    span.onset_speed_m_s[k] = max(span.onset_speed_m_s[k], approach)
             span.elastic_m[k, 0] = span.trial_m[k, 0]
             span.elastic_m[k, 1] = span.trial_m[k, 1]
             span.switched[k] = 0.0
@@ -743,8 +760,17 @@ def _wall_law(
             depth = r - c
             ny = y / r
             nz = z / r
-            chi = hc_a / onset[i]
-            factor = 1.0 + chi * (ny * vel[b + 1] + nz * vel[b + 2])
+            # v0 is the largest approach speed since the contact began (onset[i] holds it
+            # from the step's start): an impact's is its onset speed, and a resting contact's
+            # damping stays bounded by a k_c δ, however slowly it closed.
+            rate = ny * vel[b + 1] + nz * vel[b + 2]
+            v0 = onset[i]
+            chi = 0.0
+            if rate > v0:
+                factor = 1.0 + hc_a  # the speed is the contact's largest: its χ δ̇ is a
+            else:
+                chi = hc_a / v0
+                factor = 1.0 + chi * rate
             k_c = k_normal[i]
             fn = k_c * depth * factor
         if fn <= 0.0:

@@ -189,14 +189,15 @@ def fused_step(
                 iterations = it - 1  # proven converged: that correction was not applied
             break
         previous = size
-        with_tangent = tangent_next or it == solver.max_iterations
+        with_tangent = tangent_next or it >= solver.max_iterations
         contacts = iteration_forces(
             q, v, fnl_new, string, contact, bit, top_drive, c4, with_tangent
         )
         next_residual(solver, fnl, fnl_new, rhs)
-        if it == solver.max_iterations:
+        if it >= solver.max_iterations:
             # A hard step (an impact, a stick transition): the contacts' tangent enters the
-            # iteration matrix and the step iterates on with it (docs/model.md §7).
+            # iteration matrix and the step iterates on with it (docs/model.md §7), the
+            # matrix following a contact that sticks or slips again (only its blocks redone).
             refactor_with_tangent(solver, contact_matrix_tangent(contact))
         fnl, fnl_new = fnl_new, fnl  # the new iterate's forces are the last ones now
     report[R_ITERATIONS] = iterations

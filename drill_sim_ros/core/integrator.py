@@ -1263,7 +1263,7 @@ class NewmarkSolver:
             nonlinear(trial.q, trial.v, trial.a, fnl_new)
             if incremental:
                 next_residual(arrays, fnl, fnl_new, rhs)
-                if contact_tangent is not None and iterations == self.max_iterations:
+                if contact_tangent is not None and iterations >= self.max_iterations:
                     refactor_with_tangent(arrays, contact_tangent)
             else:
                 self.linear_residual(trial.q, trial.v, trial.a, arrays.linear)

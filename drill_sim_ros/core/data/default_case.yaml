@@ -86,7 +86,7 @@ contact:                            # wall contact (paper Table 1, eq. 5)
   mu_kinetic: 0.2
   stribeck_velocity_m_s: 0.05       # slip speed of the static -> kinetic decay
   between_nodes: auto               # mid-element contact where a chord or a sag leaves the axis (docs/model.md 4)
-  bit_gauge_clearance_m: 0.0        # full gauge by default; 1.0e-3 frees the bit in its hole (docs/model.md 4: why not yet)
+  bit_gauge_clearance_m: 1.0e-3     # the bit free in its hole by 1 mm radially (docs/model.md 4)
 
 damping:                            # Rayleigh-type structural damping
   lateral_alpha_1_s: 0.1
