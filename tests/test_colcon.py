@@ -96,9 +96,26 @@ def test_installed_executable_runs(install_prefix: Path) -> None:
 
 
 @pytest.mark.ros
-@pytest.mark.slow  # the installed copy has no numba cache yet: ~20 s of JIT
+@pytest.mark.slow  # ≈ 55 s of JIT where the source tree has no compiled kernels to hand over
+def _hand_over_kernel_cache(site: Path) -> None:
+    """Give the installed copy the source tree's compiled kernels (a test's shortcut).
+
+    numba keys a cached kernel on its source file's mtime and size, which the copy and the
+    install keep, so the installed kernels load instead of compiling (≈ 55 s on 2 cores);
+    where the stamps differ numba compiles as it would after any install."""
+    source = ROOT / PACKAGE / "core" / "__pycache__"
+    target = site / PACKAGE / "core" / "__pycache__"
+    if not source.is_dir():
+        return
+    target.mkdir(exist_ok=True)
+    for path in (*source.glob("*.nbi"), *source.glob("*.nbc"), source / "kernel_sources.sha1"):
+        if path.is_file():
+            shutil.copy2(path, target / path.name)
+
+
 def test_installed_node_runs_with_the_installed_msg_config(install_prefix: Path) -> None:
     site = next((install_prefix / "lib").glob("python3*/site-packages"))
+    _hand_over_kernel_cache(site)
     env = dict(os.environ)
     env["PYTHONPATH"] = f"{site}{os.pathsep}{env.get('PYTHONPATH', '')}"
     env["AMENT_PREFIX_PATH"] = str(install_prefix)
