@@ -500,3 +500,25 @@ def test_the_bit_sensor_name_is_refused_for_a_telemetry_point() -> None:
     with pytest.raises(CaseError) as info:
         case_from_mapping(mapping, SOURCE)
     assert info.value.key == "telemetry.points[1].name" and "/drill/bit" in info.value.message
+
+
+@pytest.mark.parametrize(
+    ("dotted", "value", "words"),
+    [
+        # found by mutating the default case: an untyped OverflowError and ValueErrors, and a
+        # 1e-300 m element that meshed for minutes, before these bounds
+        ("solver.dt_s", 1e308, "<= 0.01"),
+        ("well.survey.td_md_m", 1e308, "<= 20000"),
+        ("well.survey.station_spacing_m", 1e-300, ">= 0.1"),
+        ("string.sections[0].element_length_m", 1e-300, "20000"),
+        ("string.sections[0].joint_length_m", 0.01, "20000"),
+        ("mesh.vertical_element_length_m", 0.01, "20000"),
+    ],
+)
+def test_sizes_no_rig_has_are_refused_before_anything_is_built(
+    dotted: str, value: float, words: str
+) -> None:
+    with pytest.raises(CaseError) as info:
+        case_from_mapping(_set(_raw(), dotted, value), SOURCE)
+    assert info.value.key == dotted
+    assert words in info.value.message

@@ -902,8 +902,10 @@ def _survey(value: object, source: str, key: str, base_dir: Path | None) -> Surv
             fields.number("final_inclination_deg", gt=0.0, le=180.0),
             fields.number("azimuth_start_deg"),
             fields.number("azimuth_end_deg"),
-            fields.number("td_md_m", gt=kop),
-            fields.number("station_spacing_m", gt=0.0, default=30.0),
+            # deeper than any well drilled (Kola SG-3 12 262 m; extended-reach wells ≈ 15 km)
+            fields.number("td_md_m", gt=kop, le=MAX_MD_M),
+            # finer than any survey needs (a gyro's continuous stations are ≈ 1 m apart)
+            fields.number("station_spacing_m", ge=MIN_STATION_SPACING_M, default=30.0),
             source=source,
             key=key,
         )
@@ -1353,6 +1355,60 @@ def _bit(value: object, source: str, hole_diameter_m: float) -> BitConfig:
     )
 
 
+MAX_DT_S = 1.0e-2
+"""Largest time step a case may give (s)."""
+
+MAX_MD_M = 2.0e4
+"""Deepest survey a case may give (m)."""
+
+MIN_STATION_SPACING_M = 0.1
+"""Finest spacing of a build-and-turn survey's stations (m)."""
+
+MAX_NODES = 20_000
+"""Most nodes a mesh may have: 120 000 DOFs, far beyond what runs in real time (the field
+case has 287), and refused before anything is allocated."""
+
+
+def _check_node_count(string: StringConfig, mesh: MeshConfig, source: str) -> None:
+    """Refuse element lengths that would mesh the string into more than :data:`MAX_NODES`.
+
+    The estimate takes each section at its own element length or the mesh's shorter one (at
+    its tool joints' spacing where that is shorter), an upper bound of the nodes
+    :func:`.mesh.build_mesh` makes.
+
+    Raises:
+        CaseError: naming the element-length key that sets the finest elements.
+    """
+    shortest_mesh = min(mesh.vertical_element_length_m, mesh.deviated_element_length_m)
+    mesh_key = (
+        "mesh.vertical_element_length_m"
+        if mesh.vertical_element_length_m <= mesh.deviated_element_length_m
+        else "mesh.deviated_element_length_m"
+    )
+    nodes = 1.0
+    finest = (math.inf, mesh_key)
+    for i, section in enumerate(string.sections):
+        length = section.element_length_m
+        key = f"string.sections[{i}].element_length_m"
+        if length is None:
+            length, key = shortest_mesh, mesh_key
+        if section.joint_length_m is not None:
+            # A node at every tool joint, each joint split into the whole number of elements
+            # nearest the target: elements as short as the joint or ⅔ of the target.
+            spacing = min(section.joint_length_m, 2.0 * length / 3.0)
+            if section.joint_length_m < length:
+                key = f"string.sections[{i}].joint_length_m"
+            length = spacing
+        nodes += math.ceil(section.length_m / length) if length > 0.0 else math.inf
+        finest = min(finest, (length, key))
+    if not nodes <= MAX_NODES:
+        msg = (
+            f"meshes the string into about {nodes:.3g} nodes, more than the {MAX_NODES} a "
+            f"case may have (element length {finest[0]:g} m)"
+        )
+        raise CaseError(source, finest[1], msg)
+
+
 def _solver(value: object, source: str) -> SolverConfig:
     fields = _Fields(
         value,
@@ -1361,7 +1417,9 @@ def _solver(value: object, source: str) -> SolverConfig:
         ("dt_s", "newmark_gamma", "newmark_beta", "max_iterations", "tolerance", "jacobian"),
         ("acceptance", "threads"),
     )
-    dt_s = fields.number("dt_s", gt=0.0)
+    # Above 10 ms a step would not resolve even the bit's delay (one blade pass at 150 rpm
+    # with 4 blades is 0.1 s) nor the string's lateral modes (tens of Hz).
+    dt_s = fields.number("dt_s", gt=0.0, le=MAX_DT_S)
     # Stamps are integer ns and time is step count × dt_ns: dt must be a whole number of
     # nanoseconds or stamps and simulated time drift apart.
     nanoseconds = dt_to_ns(dt_s)
@@ -1551,6 +1609,7 @@ def case_from_mapping(
     description = fields.string("description", default="")
     gravity_m_s2 = fields.number("gravity_m_s2", gt=0.0, default=9.81)
     mesh = _mesh(fields.raw("mesh"), source)
+    _check_node_count(string, mesh, source)
     fluid = _fluid(fields.raw("fluid"), source)
     contact = _contact(fields.raw("contact"), source)
     damping = _damping(fields.raw("damping"), source)
