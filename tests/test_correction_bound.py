@@ -157,6 +157,36 @@ def test_bound_never_undercuts_the_correction_solved_to_the_end(sim) -> None:  #
         arrays.increment_sq[:] = saved_sq
 
 
+def test_a_tangent_that_makes_the_matrix_indefinite_leaves_j0_factored(sim) -> None:  # type: ignore[no-untyped-def]
+    """A kept block of −10 × J0's own diagonal makes J0 + E indefinite: the refactorisation
+    says so, counts it, drops E and leaves J0's factor (a solve with it is J0⁻¹ r to
+    round-off), never a damaged one."""
+    arrays = sim.solver.arrays
+    n = arrays.linear.size
+    nb = n // 6
+    saved_kept = arrays.kept.copy()
+    saved_info = arrays.kept_info.copy()
+    try:
+        zero = np.zeros((nb, CONTACT_DOFS, CONTACT_DOFS))
+        assert refactor_with_tangent(arrays, zero)
+        tangent = zero.copy()
+        node = nb // 2
+        tangent[node] = -10.0 * np.diag(np.diag(arrays.j0_diag[node])[:CONTACT_DOFS])
+        before = int(arrays.kept_info[4])
+        assert not refactor_with_tangent(arrays, tangent)
+        assert arrays.kept_info[4] == before + 1 and arrays.kept_info[0] == 0
+        assert not arrays.kept.any()
+        rhs = np.random.default_rng(3).standard_normal(n)
+        x = np.empty(n)
+        block_cholesky_solve(arrays.blocks, rhs, x)
+        j0 = _dense(np.ascontiguousarray(sim.solver.j0_band.T))
+        np.testing.assert_allclose(j0 @ x, rhs, rtol=1e-8, atol=1e-8 * np.abs(rhs).max())
+    finally:
+        arrays.kept[:] = 0.0
+        refactor_with_tangent(arrays, saved_kept)
+        arrays.kept_info[:] = saved_info
+
+
 def test_an_indefinite_kept_block_switches_the_bound_off(sim) -> None:  # type: ignore[no-untyped-def]
     """A kept block more indefinite than −η D (a contact's damping tangent gone negative)
     fails the check the bound needs; one within the slack passes."""

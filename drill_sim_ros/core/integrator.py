@@ -240,7 +240,7 @@ class SolverArrays(NamedTuple):
         kept_info: (number of kept nodes, refactorisations so far, first row of ``z`` above
             which the Woodbury basis is below round-off: :func:`basis_start`, 1 while every
             kept block E_i ⪰ −η D_i, which the correction bound needs:
-            :data:`KEPT_DEFINITE_SLACK`).
+            :data:`KEPT_DEFINITE_SLACK`, refactorisations refused as indefinite so far).
         kept_scale: the change of a block entry of E that makes it enter the matrix anew,
             ``KEPT_TANGENT_TOLERANCE`` √(J0_rr J0_kk) (n_nodes, 4, 4).
         dt_s: time step (s).
@@ -953,7 +953,8 @@ def refactor_with_tangent(solver: SolverArrays, tangent: FloatArray) -> bool:  #
             semi-definite.
 
     Returns:
-        False if the new matrix is not positive definite (the factor is then invalid).
+        False if J0 + E was not positive definite: E is then dropped (A = J0, always
+        definite, the iteration slower but valid) and ``kept_info[4]`` counts it.
     """
     kept = solver.kept
     nodes = solver.kept_nodes
@@ -984,8 +985,16 @@ def refactor_with_tangent(solver: SolverArrays, tangent: FloatArray) -> bool:  #
         return True
     solver.kept_info[1] += 1
     solver.kept_info[3] = 1 if _kept_semidefinite(solver.j0_diag, kept, nodes, count) else 0
-    if not block_refactor(solver.j0_diag, solver.j0_upper, kept, first, solver.blocks):
-        return False
+    definite = block_refactor(solver.j0_diag, solver.j0_upper, kept, first, solver.blocks)
+    if not definite:
+        # A tangent J0 cannot hold (a damaged factor would poison every later solve): iterate
+        # on J0 alone, whose factor always exists; the kept blocks enter again when they next
+        # change.
+        kept[:] = 0.0
+        solver.kept_info[0] = 0
+        solver.kept_info[3] = 1
+        solver.kept_info[4] += 1
+        block_refactor(solver.j0_diag, solver.j0_upper, kept, 0, solver.blocks)
     dofs = solver.dofs
     z = solver.z
     n = z.shape[0]
@@ -1001,7 +1010,7 @@ def refactor_with_tangent(solver: SolverArrays, tangent: FloatArray) -> bool:  #
         for b in range(dofs.size):
             solver.s[a, b] = z[dofs[a], b]
     solver.kept_info[2] = basis_start(z)
-    return True
+    return definite
 
 
 def newton_failure(verdict: int, size: float) -> str:
@@ -1095,7 +1104,7 @@ class NewmarkSolver:
             kept=np.zeros((nb, CONTACT_DOFS, CONTACT_DOFS)),
             kept_nodes=np.zeros(nb, dtype=np.int64),
             kept_corr=np.zeros((nb, CONTACT_DOFS)),
-            kept_info=np.array([0, 0, 0, 1], dtype=np.int64),
+            kept_info=np.array([0, 0, 0, 1, 0], dtype=np.int64),
             kept_scale=np.ascontiguousarray(
                 KEPT_TANGENT_TOLERANCE
                 * np.sqrt(

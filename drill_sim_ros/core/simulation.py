@@ -600,6 +600,7 @@ class Simulation:
         """Indicators since the last :meth:`reset_statistics` (or the start)."""
         stats = self._stats
         stats.refactorizations = self.solver.factorizations + int(self.solver.arrays.kept_info[1])
+        stats.indefinite_matrices = int(self.solver.arrays.kept_info[4])
         return stats.result()
 
     def reset_statistics(self) -> None:

@@ -373,6 +373,8 @@ class RunStatistics:
             any accepted step (the convergence test's own measure: ≤ 1 converged; 0 for an
             empty window).
         refactorizations: Jacobian factorisations performed.
+        indefinite_matrices: iteration matrices refused as not positive definite since the
+            run's start (the contacts' tangent dropped, J0 used; 0 in a healthy run).
     """
 
     sim_time_s: float
@@ -397,6 +399,7 @@ class RunStatistics:
     nonconverged_fraction: float
     max_correction_ratio: float
     refactorizations: int
+    indefinite_matrices: int = 0
 
 
 class StatisticsAccumulator:
@@ -431,6 +434,7 @@ class StatisticsAccumulator:
         )
         """The sums, shared with the compiled stepping loop (cleared in place by :meth:`reset`)."""
         self.refactorizations = 0
+        self.indefinite_matrices = 0
         self.reset()
 
     def reset(self) -> None:
@@ -447,6 +451,7 @@ class StatisticsAccumulator:
         arrays.sums[S_OMEGA_MIN] = math.inf
         arrays.sums[S_OMEGA_MAX] = -math.inf
         self.refactorizations = 0
+        self.indefinite_matrices = 0
 
     def take_interval_peaks(self) -> tuple[float, ...]:
         """The largest resultant lateral acceleration per point since the last call or reset
@@ -579,4 +584,5 @@ class StatisticsAccumulator:
             nonconverged_fraction=self.nonconverged_steps / n,
             max_correction_ratio=self.max_correction_ratio,
             refactorizations=self.refactorizations,
+            indefinite_matrices=self.indefinite_matrices,
         )

@@ -290,6 +290,13 @@ def format_summary(summary: RunSummary) -> str:
         ),
         ("largest Newton correction ratio (<= 1 converged)", _fmt(st.max_correction_ratio, ".3g")),
     ]
+    if st.indefinite_matrices:
+        rows.append(
+            (
+                "iteration matrices refused as indefinite (J0 used)",
+                f"{st.indefinite_matrices} since the start",
+            )
+        )
     width = max(len(k) for k, _ in rows)
     lines.extend(f"  {k:<{width}}  {v}" for k, v in rows)
     verdict = drilling_verdict(st)
