@@ -13,7 +13,6 @@ import json
 import math
 import subprocess
 import sys
-import types
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,27 +23,12 @@ import pytest
 import yaml
 
 from drill_sim_ros import cli
+from drill_sim_ros.core.case import load_case_mapping
 from drill_sim_ros.core.errors import BagError, CaseError, SolverDivergedError
 from drill_sim_ros.core.statistics import PointStatistics, RunStatistics, stick_slip_severity
 from drill_sim_ros.core.telemetry import BitSample, PointSample, SurfaceSample, TelemetrySample
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-def _importable(name: str) -> bool:
-    try:
-        importlib.import_module(name)
-    except ImportError:
-        return False
-    return True
-
-
-HAVE_SIMULATION = _importable("drill_sim_ros.core.simulation")
-HAVE_CASE = _importable("drill_sim_ros.core.case")
-needs_case = pytest.mark.skipif(not HAVE_CASE, reason="drill_sim_ros.core.case not available")
-needs_real_sim = pytest.mark.skipif(
-    not (HAVE_SIMULATION and HAVE_CASE), reason="real Simulation / case not available"
-)
 
 
 # --------------------------------------------------------------------------------------------
@@ -75,13 +59,9 @@ class _Bit:
     type_name: str = "pdc"
 
 
-def _fake_mapping() -> dict[str, Any] | None:
+def _fake_mapping() -> dict[str, Any]:
     """A real case mapping with the fake's step and points: what ``override_case`` (the
     convergence study's dt) revalidates."""
-    if not HAVE_CASE:
-        return None
-    from drill_sim_ros.core.case import load_case_mapping
-
     mapping = load_case_mapping(None)
     mapping["solver"]["dt_s"] = 2e-4
     mapping["telemetry"]["points"] = [
@@ -304,18 +284,7 @@ class FakeSimulation:
 
 @pytest.fixture
 def fake_sim(monkeypatch: pytest.MonkeyPatch) -> Iterator[type[FakeSimulation]]:
-    """Patch :class:`FakeSimulation` into headless and bench (importable without the solver)."""
-    if not HAVE_SIMULATION:
-        # The solver module is not there yet: give headless / bench something to import.
-        placeholder = types.ModuleType("drill_sim_ros.core.simulation")
-        placeholder.Simulation = FakeSimulation  # type: ignore[attr-defined]
-        monkeypatch.setitem(sys.modules, "drill_sim_ros.core.simulation", placeholder)
-        for mod in (
-            "drill_sim_ros.app.headless",
-            "drill_sim_ros.app.bench",
-            "drill_sim_ros.app.convergence",
-        ):
-            monkeypatch.delitem(sys.modules, mod, raising=False)
+    """Patch :class:`FakeSimulation` into headless and bench."""
     headless = importlib.import_module("drill_sim_ros.app.headless")
     bench = importlib.import_module("drill_sim_ros.app.bench")
     importlib.import_module("drill_sim_ros.app.convergence")
@@ -324,13 +293,6 @@ def fake_sim(monkeypatch: pytest.MonkeyPatch) -> Iterator[type[FakeSimulation]]:
     monkeypatch.setattr(FakeSimulation, "diverge_at_step", None)
     monkeypatch.setattr(FakeSimulation, "instances", [])
     yield FakeSimulation
-    if not HAVE_SIMULATION:
-        for mod in (
-            "drill_sim_ros.app.headless",
-            "drill_sim_ros.app.bench",
-            "drill_sim_ros.app.convergence",
-        ):
-            sys.modules.pop(mod, None)
 
 
 def _read_bag(path: Path) -> dict[str, list[int]]:
@@ -419,7 +381,6 @@ def test_drill_sim_error_is_one_line_exit_2(
     assert err == "drill-sim: error: bad.yaml: solver.dt_s: must be > 0 s, got -1\n"
 
 
-@needs_case
 def test_bad_case_file_subprocess(tmp_path: Path) -> None:
     text = cli.default_case_text()
     mapping = yaml.safe_load(text)
@@ -441,14 +402,12 @@ def test_bad_case_file_subprocess(tmp_path: Path) -> None:
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
-@needs_case
 def test_missing_case_file_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["case", "--check", str(tmp_path / "nope.yaml")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("drill-sim: error: ") and "Traceback" not in err
 
 
-@needs_case
 def test_case_dump_round_trips(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from drill_sim_ros.core.case import load_case
 
@@ -812,7 +771,6 @@ def test_relative_change(fake_sim: type[FakeSimulation]) -> None:
 
 
 @pytest.mark.slow
-@needs_real_sim
 def test_real_headless_1s_200_samples(tmp_path: Path) -> None:
     from dataclasses import replace
 
@@ -836,7 +794,6 @@ def test_real_headless_1s_200_samples(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@needs_real_sim
 def test_real_convergence_workers_reproduce_the_inline_runs() -> None:
     """The study's runs on spawned worker processes are the runs of this process, bit for
     bit (same machine, same kernel cache), and the members' 1e-10 gravity reaches them."""
@@ -856,7 +813,6 @@ def test_real_convergence_workers_reproduce_the_inline_runs() -> None:
     assert abs(first - second) < 1e-8 * abs(first)
 
 
-@needs_case
 @pytest.mark.parametrize("factor", [0.5, 2.0])
 def test_scale_string_length(fake_sim: type[FakeSimulation], factor: float) -> None:
     from drill_sim_ros.core.case import load_case
@@ -873,7 +829,6 @@ def test_scale_string_length(fake_sim: type[FakeSimulation], factor: float) -> N
     assert "length x" in scaled.source
 
 
-@needs_case
 def test_scale_string_length_refuses_no_pipe(fake_sim: type[FakeSimulation]) -> None:
     from drill_sim_ros.core.case import load_case_mapping
     from drill_sim_ros.core.case_scaling import scale_case_mapping
