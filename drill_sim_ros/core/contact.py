@@ -578,16 +578,6 @@ def contact_arrays(
     )  # fmt: skip
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def _approach_speed(y: float, z: float, vy: float, vz: float) -> float:  # pragma: no cover
-    """The radial speed towards the wall of a point at (y, z) moving at (vy, vz) (m/s); 0 on
-    the axis."""
-    r = math.sqrt(y * y + z * z)
-    if r > 1e-12:
-        return (y * vy + z * vz) / r
-    return 0.0
-
-
 @numba.njit(cache=True, error_model="numpy")
 def _restart_law(
     elastic: FloatArray,
@@ -656,7 +646,12 @@ def _commit_law(
         elastic[i, 0] = trial[i, 0]
         elastic[i, 1] = trial[i, 1]
         switched[i] = 0.0
-        approach = _approach_speed(q[b + 1], q[b + 2], vel[b + 1], vel[b + 2])
+        y = q[b + 1]
+        z = q[b + 2]
+        r = math.sqrt(y * y + z * z)
+        approach = 0.0
+        if r > 1e-12:
+            approach = (y * vel[b + 1] + z * vel[b + 2]) / r
         if normal[i] > 0.0:
             onset[i] = max(onset[i], approach)  # the contact's largest approach speed so far
         else:
@@ -698,8 +693,12 @@ def contact_commit(
             if span.normal_force_n[k] > 0.0:
                 # The contact's largest approach speed so far, at the last evaluation's point.
                 p = 6 * k
-                approach = _approach_speed(pq[p + 1], pq[p + 2], pv[p + 1], pv[p + 2])
-                span.onset_speed_m_s[k] = max(span.onset_speed_m_s[k], approach)
+                y = pq[p + 1]
+                z = pq[p + 2]
+                r = math.sqrt(y * y + z * z)
+                if r > 1e-12:
+                    approach = (y * pv[p + 1] + z * pv[p + 2]) / r
+                    span.onset_speed_m_s[k] = max(span.onset_speed_m_s[k], approach)
             span.elastic_m[k, 0] = span.trial_m[k, 0]
             span.elastic_m[k, 1] = span.trial_m[k, 1]
             span.switched[k] = 0.0
@@ -936,8 +935,11 @@ def _span_forces(
             start[k, 2] = zs
             start[k, 3] = _row(interp, k, 3, start_q, b)
             if span.stale[k] != 0.0:
-                vys, vzs = _lateral(interp, k, start_v, b)
-                approach = _approach_speed(ys, zs, vys, vzs)
+                rs = math.sqrt(ys * ys + zs * zs)
+                approach = 0.0
+                if rs > 1e-12:
+                    vys, vzs = _lateral(interp, k, start_v, b)
+                    approach = (ys * vys + zs * vzs) / rs
                 span.onset_speed_m_s[k] = max(approach, MIN_ONSET_SPEED_M_S)
                 span.stale[k] = 0.0
             span.fresh[k] = 1.0

@@ -988,7 +988,8 @@ def refactor_with_tangent(solver: SolverArrays, tangent: FloatArray) -> bool:  #
     definite = block_refactor(solver.j0_diag, solver.j0_upper, kept, first, solver.blocks)
     if not definite:
         # A tangent J0 cannot hold (a damaged factor would poison every later solve): iterate
-        # on J0 alone, whose factor always exists; the next call tries the tangent again.
+        # on J0 alone, whose factor always exists; the kept blocks enter again when they next
+        # change.
         kept[:] = 0.0
         solver.kept_info[0] = 0
         solver.kept_info[3] = 1
