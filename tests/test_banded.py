@@ -133,6 +133,42 @@ def test_block_refactor_from_a_node_solves_the_updated_matrix(solver) -> None:  
     assert not block_refactor(diag, upper, extra, first, blocks)
 
 
+def bit_tangent(stuck: bool = False) -> np.ndarray:
+    """A bit tangent of −f_nl on (u, v, w, φ) of a PDC bit's size: WOB and TOB per m and per
+    rad (drilling; or a stick spring on φ) and the cutters' lateral force per m and rad on the
+    rows of v and w (not symmetric); the v and w columns zero, as the bit writes them."""
+    c = np.zeros((4, 4))
+    if stuck:
+        c[0, 0], c[3, 3] = 5.0e8, 2.0e6
+    else:
+        c[0, 0], c[0, 3], c[3, 0], c[3, 3] = 2.0e9, 1.0e7, 3.0e6, 4.0e5
+    c[1, 0], c[1, 3], c[2, 0], c[2, 3] = -4.0e8, 2.0e6, 7.0e8, -3.0e6
+    return c
+
+
+def test_the_bits_woodbury_update_solves_the_unsymmetric_matrix(solver) -> None:  # type: ignore[no-untyped-def]
+    """(J0 + U C Uᵀ) x = r with C the bit's tangent on (u, v, w, φ) — the cutters' lateral force
+    makes it unsymmetric, its v and w columns zero — against numpy's dense solve, for the
+    two-column path and the general one (a C with every column filled)."""
+    arrays = solver.arrays
+    assert list(arrays.dofs) == [arrays.linear.size - 6 + i for i in range(4)]
+    j0 = _dense(np.ascontiguousarray(solver.j0_band.T))
+    rng = np.random.default_rng(13)
+    full_c = bit_tangent() + np.diag([0.0, 3.0e7, 5.0e7, 0.0])
+    full_c[1, 2] = 1.0e7
+    for c in (bit_tangent(), bit_tangent(stuck=True), full_c):
+        u = np.zeros((j0.shape[0], 4))
+        u[arrays.dofs, np.arange(4)] = 1.0
+        r = rng.standard_normal(j0.shape[0])
+        exact = np.linalg.solve(j0 + u @ c @ u.T, r)
+        x = np.empty_like(r)
+        block_cholesky_solve(block_factor(solver.factor), r, x)
+        corr = np.zeros(4)
+        _low_rank_correct(x, arrays.z, arrays.s, c, arrays.dofs, corr, 0)
+        assert np.abs(x - exact).max() <= 1e-9 * np.abs(exact).max()
+        np.testing.assert_allclose(corr, c @ exact[arrays.dofs], rtol=1e-9, atol=1e-9)
+
+
 def test_woodbury_basis_is_skipped_only_where_it_is_below_round_off(solver) -> None:  # type: ignore[no-untyped-def]
     """The bit's rank-2 correction skips the rows of Z = A⁻¹ U above ``kept_info[2]``: there Z
     is below 1e-30 of its peak (it decays away from the bit), and the correction equals the
@@ -145,9 +181,9 @@ def test_woodbury_basis_is_skipped_only_where_it_is_below_round_off(solver) -> N
     assert np.abs(z[:start]).max() <= BASIS_NEGLIGIBLE * np.abs(z).max()
     rng = np.random.default_rng(11)
     delta = rng.standard_normal(z.shape[0])
-    c = np.array([[2.0e9, 1.0e7], [3.0e6, 4.0e5]])  # a bit tangent's size: WOB/TOB per m, rad
+    c = bit_tangent()
     full, cut = delta.copy(), delta.copy()
-    corr_full, corr_cut = np.zeros(2), np.zeros(2)
+    corr_full, corr_cut = np.zeros(4), np.zeros(4)
     _low_rank_correct(full, z, arrays.s, c, arrays.dofs, corr_full, 0)
     _low_rank_correct(cut, z, arrays.s, c, arrays.dofs, corr_cut, start)
     assert np.abs(cut - full).max() <= 1e-15 * np.abs(full).max()

@@ -16,6 +16,7 @@ References:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -317,6 +318,55 @@ def test_pdc_tangent_in_the_wear_flat_ramp() -> None:
     _assert_tangent(tangent, numeric, rel=5e-3)
 
 
+def _uneven_config() -> PdcBitConfig:
+    """The default layout with blades 1 and 3 set back by 0.3 and 0.6 mm: uneven engagement,
+    so the cutters' forces leave a lateral resultant."""
+    base = _config()
+    setback = (0.0, 0.3e-3, 0.0, 0.6e-3)
+    cutters = tuple(
+        CutterConfig(c.radius_m, c.blade_angle_rad,
+                     setback[round(c.blade_angle_rad / (TWO_PI / 4)) % 4],
+                     c.diameter_m, c.back_rake_rad)
+        for c in base.cutters
+    )  # fmt: skip
+    return dataclasses.replace(base, cutters=cutters)
+
+
+def _lateral(force_of):
+    def lateral(k: BitKinematics) -> tuple[float, float]:
+        return force_of(k).lateral_n
+
+    return lateral
+
+
+@pytest.mark.parametrize("stuck", [False, True])
+def test_pdc_lateral_force_tangent_matches_finite_differences(stuck: bool) -> None:
+    """∂(F_y, F_z)/∂(u, φ) of the cutters' lateral resultant (its depths, its rotation with the
+    bit, and the share of the torque a held bit carries) vs central differences."""
+    bit, state, kin = _steady_bit(_uneven_config(), TWO_PI, 8e-3)
+    t_static = bit.forces(state, kin).tob_n_m  # sliding forward: T = T_s
+    if stuck:
+        inertia = 0.5
+        bit.set_stick(1.0 / (0.25 * DT * DT) * inertia, inertia)
+        bit.stick[:] = (0.0, kin.angle_rad, 0.0, 0.0, 0.0)
+        theta = 0.5 * t_static / bit.stick_stiffness_n_m_rad  # held at half its static torque
+        kin = BitKinematics(kin.md_m, kin.axial_velocity_m_s, kin.angle_rad + theta, 0.0)
+        h_phi = 1e-10
+    else:
+        h_phi = 1e-8
+    forces = bit.forces(state, kin)
+    fy, fz = forces.lateral_n
+    scale = forces.tob_n_m / A_BIT  # the cutting force's order
+    assert math.hypot(fy, fz) > 0.02 * scale  # the set-back blades leave a resultant
+    if stuck:  # the held bit carries half its static torque, and half the lateral force
+        assert forces.tob_n_m / t_static == pytest.approx(0.5, rel=1e-3)
+    numeric = _fd(_lateral(lambda k: bit.forces(state, k)), kin, 1e-7, h_phi)
+    analytic = np.array(forces.lateral_tangent).reshape(2, 2)  # rows F_y, F_z; cols u, φ
+    for row in range(2):
+        floor = 1e-6 * float(np.abs(numeric).max())
+        np.testing.assert_allclose(analytic[row], numeric[row], rtol=1e-4, atol=floor)
+
+
 def _quasi_static(wear_flat_m: float) -> QuasiStaticBit:
     return QuasiStaticBit(
         QuasiStaticBitConfig(
@@ -432,8 +482,9 @@ def _kernel_vs_python(bit: BitModel, hole_m: float, kin: BitKinematics) -> None:
     forces = bit.forces(state, kin)
     assert (wob, tob) == (forces.wob_n, forces.tob_n_m)
     assert bit.forces_from_out(arrays.out) == forces
-    tangent = bit.tangent(state, kin, forces, C4)
-    np.testing.assert_array_equal(arrays.tangent.ravel(), tangent)
+    tangent = bit.tangent(state, kin, forces, C4)  # (W, T) on (u, φ): the kernel's corners
+    np.testing.assert_array_equal(arrays.tangent[::3, ::3].ravel(), tangent)
+    assert not np.any(arrays.tangent[1:3]) and not np.any(arrays.tangent[:, 1:3])  # no cutters
     committed = bit.commit(state, kin, forces, DT)
     bit_commit(arrays, q, v, DT)
     assert BitState.from_array(arrays.state) == committed

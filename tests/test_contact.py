@@ -68,8 +68,13 @@ def test_former_and_impossible_contact_keys_are_refused_naming_the_key(
     assert named in str(info.value)
 
 
-def _drop(mass_kg: float, v0_m_s: float, e: float, dt_s: float) -> tuple[float, float, int, int]:
+def _drop(
+    mass_kg: float, v0_m_s: float, e: float, dt_s: float, onset_phase: float = 0.0
+) -> tuple[float, float, int, int]:
     """One free node (node 1 of a 2-node, 12-DOF system) flying into the wall at v0.
+
+    It starts 0.5 mm off the wall plus ``onset_phase`` of a step's flight, so that it touches
+    that far into a step (0: at 0.5 mm / v0 exactly, a whole number of steps at 0.02 m/s).
 
     The production contact kernel (:func:`contact_forces`, :func:`contact_commit`) and the
     production Newmark/Newton solver; the contact's tangent enters the iteration matrix the
@@ -99,7 +104,7 @@ def _drop(mass_kg: float, v0_m_s: float, e: float, dt_s: float) -> tuple[float, 
     direction = np.array([math.cos(0.5), math.sin(0.5)])
     q = np.zeros(n)
     v = np.zeros(n)
-    q[b + 1 : b + 3] = (clearance[1] - 5e-4) * direction
+    q[b + 1 : b + 3] = (clearance[1] - 5e-4 - onset_phase * v0_m_s * dt_s) * direction
     v[b + 1 : b + 3] = v0_m_s * direction
     state = MechanicalState(q, v, np.zeros(n))
     contact_restart(contact, state.q)
@@ -152,11 +157,16 @@ def test_a_node_dropped_on_the_wall_rebounds_with_the_restitution_converged_in_d
     assert deep_h2 == pytest.approx(delta_max, rel=0.01)
 
 
+@pytest.mark.parametrize("phase", [0.0, 0.25, 0.5, 0.75])
 @pytest.mark.parametrize("e", [0.3, 0.5])
-def test_a_slow_impact_of_the_lightest_node_rebounds_with_the_restitution(e: float) -> None:
+def test_a_slow_impact_of_the_lightest_node_rebounds_with_the_restitution(
+    e: float, phase: float
+) -> None:
     # 160 kg, the field case's lightest node (11–12 steps of contact at the default step), at
-    # 0.02 m/s: e within 2 % (measured when written: 0.3035, 0.5076), nothing unconverged.
-    e_out, _deep, steps, bad = _drop(160.0, 0.02, e, 2.5e-4)
+    # 0.02 m/s, touching the wall at a step boundary or a quarter, half, three quarters into a
+    # step: e within 2 % wherever the onset falls (measured when written: +1.2 / +0.6 / +0.5 /
+    # +0.7 % at e = 0.3, +1.5 / +0.6 / +0.5 / +0.8 % at e = 0.5), nothing unconverged.
+    e_out, _deep, steps, bad = _drop(160.0, 0.02, e, 2.5e-4, phase)
     assert steps >= 10 and bad == 0
     assert e_out == pytest.approx(e, rel=0.02)
 

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 import pytest
-from test_banded import _dense
+from test_banded import _dense, bit_tangent
 from test_jacobian_reuse import _hard_case
 
 from drill_sim_ros.app.convergence import TOLERANCE_PCT
@@ -124,11 +124,9 @@ def test_bound_never_undercuts_the_correction_solved_to_the_end(sim) -> None:  #
     try:
         assert refactor_with_tangent(arrays, tangent)
         assert arrays.kept_info[3] == 1
-        bits = (
-            np.zeros((2, 2)),
-            np.array([[2.0e9, 1.0e7], [3.0e6, 4.0e5]]),  # drilling: WOB/TOB per m and rad
-            np.array([[5.0e8, 0.0], [0.0, 0.5 * j0_diag[-1, 3, 3]]]),  # torsional stick spring
-        )
+        stuck = bit_tangent(stuck=True)
+        stuck[3, 3] = 0.5 * j0_diag[-1, 3, 3]  # torsional stick spring
+        bits = (np.zeros((4, 4)), bit_tangent(), stuck)  # on (u, v, w, φ), lateral rows in
         looseness = []
         for trial in range(60):
             rhs = np.zeros(n)
@@ -137,7 +135,7 @@ def test_bound_never_undercuts_the_correction_solved_to_the_end(sim) -> None:  #
                 for node in rng.choice(np.arange(nb // 3, nb - 1), size=4, replace=False):
                     rhs[6 * node : 6 * node + 4] = rng.standard_normal(4) * [1.0, 50.0, 50.0, 3.0]
             elif kind == 1:  # the bit's WOB and TOB
-                rhs[arrays.dofs] = rng.standard_normal(2) * [100.0, 20.0]
+                rhs[arrays.dofs] = rng.standard_normal(4) * [100.0, 30.0, 30.0, 20.0]
             else:
                 rhs = rng.standard_normal(n) * 10.0
             arrays.increment_sq[0] = 10.0 ** rng.uniform(-14.0, -6.0)

@@ -21,6 +21,10 @@ from .bit_model import (
     BIT_PDC,
     BIT_QUASI_STATIC,
     BIT_ROLLER_CONE,
+    BO_DFY_DPHI,
+    BO_DFY_DU,
+    BO_DFZ_DPHI,
+    BO_DFZ_DU,
     BO_DT_DPHI,
     BO_DT_DU,
     BO_DW_DPHI,
@@ -52,7 +56,7 @@ from .roller_cone_bit import (
     roller_cone_forces,
 )
 
-__all__ = ["BitArrays", "bit_arrays", "bit_commit", "bit_evaluate"]
+__all__ = ["BitArrays", "bit_arrays", "bit_commit", "bit_evaluate", "write_bit_tangent"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -67,8 +71,10 @@ class BitArrays(NamedTuple):
         md_ref_m: the bit node's reference MD (m).
         state: the bit state's ``BV_*`` array (hole depth, ROP, running maximum angle).
         out: ``BO_*`` slots of the last evaluation (forces, tangent, on bottom, depths).
-        tangent: the last evaluation's 2×2 tangent ∂(W, T)/∂(u_b, φ_b), velocity terms
-            scaled by c4 (the boundary tangent of the Newton solve).
+        tangent: the last evaluation's tangent of −f_nl on the bit node's (u, v, w, φ)
+            (4, 4): ∂(W, −F_y, −F_z, T)/∂(u_b, v_b, w_b, φ_b), velocity terms scaled by c4
+            (the boundary tangent of the Newton solve). Its v and w columns are zero: the
+            rock's forces depend on the bit's axial and twist motion only.
         clock: steps committed (1,), for the PDC bit's history.
         pdc: the PDC bit's arrays (placeholders for the other kinds).
         roller_cone: the roller-cone parameters (placeholders for the other kinds).
@@ -119,7 +125,7 @@ def bit_arrays(bit: BitModel, dof: int, md_ref_m: float) -> BitArrays:
         raise TypeError(msg)
     return BitArrays(
         int(kind), int(dof), float(md_ref_m), np.zeros(BV_SIZE), np.zeros(BO_SIZE),
-        np.zeros((2, 2)), clock, pdc, roller_cone, quasi_static,
+        np.zeros((4, 4)), clock, pdc, roller_cone, quasi_static,
     )  # fmt: skip
 
 
@@ -143,6 +149,10 @@ def bit_evaluate(
     md = bit.md_ref_m + q[b]
     out[BO_LATERAL_Y] = 0.0  # only the PDC bit has cutters to sum
     out[BO_LATERAL_Z] = 0.0
+    out[BO_DFY_DU] = 0.0
+    out[BO_DFY_DPHI] = 0.0
+    out[BO_DFZ_DU] = 0.0
+    out[BO_DFZ_DPHI] = 0.0
     if bit.kind == BIT_PDC:
         pdc_forces(
             bit.pdc, md, q[b + 3], bit.state[BV_MAX_ANGLE], v[b + 3], c4,
@@ -157,12 +167,26 @@ def bit_evaluate(
     else:
         for i in range(out.size):
             out[i] = 0.0
-    tangent = bit.tangent
-    tangent[0, 0] = out[BO_DW_DU]
-    tangent[0, 1] = out[BO_DW_DPHI]
-    tangent[1, 0] = out[BO_DT_DU]
-    tangent[1, 1] = out[BO_DT_DPHI]
+    write_bit_tangent(bit.tangent, out)
     return out[BO_WOB], out[BO_TOB]
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def write_bit_tangent(tangent: FloatArray, out: FloatArray) -> None:  # pragma: no cover
+    """Fill the (u, v, w, φ) boundary tangent of −f_nl from a bit evaluation's ``BO_*`` slots.
+
+    Args:
+        tangent: receives the tangent (4, 4); its v and w columns stay zero.
+        out: the evaluation's output slots.
+    """
+    tangent[0, 0] = out[BO_DW_DU]
+    tangent[0, 3] = out[BO_DW_DPHI]
+    tangent[1, 0] = -out[BO_DFY_DU]  # the lateral force enters f_nl with a plus sign
+    tangent[1, 3] = -out[BO_DFY_DPHI]
+    tangent[2, 0] = -out[BO_DFZ_DU]
+    tangent[2, 3] = -out[BO_DFZ_DPHI]
+    tangent[3, 0] = out[BO_DT_DU]
+    tangent[3, 3] = out[BO_DT_DPHI]
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")

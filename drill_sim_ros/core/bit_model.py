@@ -22,6 +22,10 @@ __all__ = [
     "BIT_QUASI_STATIC",
     "BIT_ROLLER_CONE",
     "BO_DEPTH",
+    "BO_DFY_DPHI",
+    "BO_DFY_DU",
+    "BO_DFZ_DPHI",
+    "BO_DFZ_DU",
     "BO_DT_DPHI",
     "BO_DT_DU",
     "BO_DW_DPHI",
@@ -83,6 +87,9 @@ class BitForces:
         on_bottom: whether the bit touches the rock.
         lateral_n: the lateral resultant of the cutter forces on the bit, in the bit node's
             (y, z) (N): zero when the engagement is even round the bit.
+        lateral_tangent: its derivatives (∂F_y/∂u, ∂F_y/∂φ, ∂F_z/∂u, ∂F_z/∂φ) at the same
+            motion (N/m, N/rad; velocity terms scaled by c4), for the Newton tangent: the
+            lateral force depends on the bit's axial and twist motion only.
     """
 
     wob_n: float
@@ -91,6 +98,7 @@ class BitForces:
     depth_of_cut_per_blade_m: tuple[float, ...]
     on_bottom: bool
     lateral_n: tuple[float, float] = (0.0, 0.0)
+    lateral_tangent: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -152,7 +160,16 @@ BO_LATERAL_Y = 9
 """Slot: the lateral resultant of the cutter forces on the bit, along the bit node's y (N)."""
 BO_LATERAL_Z = 10
 """Slot: the same along z (N); both 0 for the models without cutters."""
-BO_SIZE = 11
+BO_DFY_DU = 11
+"""Slot: ∂F_y/∂u of the lateral resultant (N/m), at the iterate (0 for the models without
+cutters, like the three below)."""
+BO_DFY_DPHI = 12
+"""Slot: ∂F_y/∂φ (N/rad), velocity terms scaled by c4."""
+BO_DFZ_DU = 13
+"""Slot: ∂F_z/∂u (N/m)."""
+BO_DFZ_DPHI = 14
+"""Slot: ∂F_z/∂φ (N/rad), velocity terms scaled by c4."""
+BO_SIZE = 15
 
 # Discriminator of the compiled bit evaluation.
 BIT_OFF_BOTTOM = 0

@@ -535,7 +535,47 @@ def basis_start(z: FloatArray) -> int:  # pragma: no cover
     return n
 
 
-@numba.njit(cache=True, fastmath=FAST, error_model="numpy", inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _two_columns(c: FloatArray) -> bool:  # pragma: no cover
+    """Whether the boundary tangent C (k, k), k = 2 or 4, is zero outside its first and last
+    columns (the bit's: the rock's forces depend on its u and φ only, on (u, v, w, φ))."""
+    k = c.shape[0]
+    if k == 2:
+        return True
+    if k != 4:
+        return False
+    zero = True
+    for i in range(4):
+        zero = zero and c[i, 1] == 0.0 and c[i, 2] == 0.0
+    return zero
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _two_column_weights(
+    s: FloatArray, c: FloatArray, ya: float, yb: float
+) -> tuple[float, float]:  # pragma: no cover
+    """d = (I₂ + S₂ Cᵤ)⁻¹ (y_a, y_b) for C with its first and last columns only (Cramer).
+
+    Cᵤ is C's first and last columns (k, 2), S₂ the first and last rows of S (2, k): with
+    U C Uᵀ = (U Cᵤ) E (E the rows of U's first and last DOFs), Woodbury's small system is
+    2 × 2 whatever k.
+    """
+    k = c.shape[0]
+    last = k - 1
+    m00 = 1.0
+    m01 = 0.0
+    m10 = 0.0
+    m11 = 1.0
+    for j in range(k):
+        m00 += s[0, j] * c[j, 0]
+        m01 += s[0, j] * c[j, last]
+        m10 += s[last, j] * c[j, 0]
+        m11 += s[last, j] * c[j, last]
+    det = m00 * m11 - m01 * m10
+    return (m11 * ya - m01 * yb) / det, (m00 * yb - m10 * ya) / det
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _rank2_correct(
     delta: FloatArray,
     z: FloatArray,
@@ -545,35 +585,44 @@ def _rank2_correct(
     corr: FloatArray,
     start: int,
 ) -> None:  # pragma: no cover
-    """:func:`_low_rank_correct` for the bit's two DOFs, in scalars (Cramer's rule).
+    """:func:`_low_rank_correct` for a tangent with two non-zero columns, in scalars.
 
-    The general path allocates its small matrices and calls LAPACK: 3.4 µs an iteration,
-    against 0.9 µs for this one over all rows and 0.3 µs from ``start`` (measured, n = 1722).
+    x = y − Z Cᵤ (I₂ + S₂ Cᵤ)⁻¹ (y_a, y_b) (:func:`_two_column_weights`); for the bit, k = 4
+    on (u, v, w, φ) with the columns of u and φ. The general path allocates its small
+    matrices and calls LAPACK: 3.4 µs an iteration, against 0.9 µs for the two-DOF form of
+    this one over all rows and 0.3 µs from ``start`` (measured, n = 1722). Compiled without
+    ``fastmath``: with it, whether LLVM fused its products into multiply-adds depended on
+    what it was compiled with (called from Python first, or only from the stepping loop),
+    and the same run rounded differently in two processes (measured: 3×10⁻²¹ m/s² at the
+    sixth step, 3×10⁻⁹ of the accelerations' scale by 3 s).
     """
-    y0 = delta[dofs[0]]
-    y1 = delta[dofs[1]]
-    if not (np.isfinite(y0) and np.isfinite(y1)):
+    k = dofs.size
+    last = k - 1
+    ya = delta[dofs[0]]
+    yb = delta[dofs[last]]
+    if not (np.isfinite(ya) and np.isfinite(yb)):
         delta[:] = np.nan
         return
-    # M = I + C S, w = M⁻¹ C y
-    m00 = 1.0 + c[0, 0] * s[0, 0] + c[0, 1] * s[1, 0]
-    m01 = c[0, 0] * s[0, 1] + c[0, 1] * s[1, 1]
-    m10 = c[1, 0] * s[0, 0] + c[1, 1] * s[1, 0]
-    m11 = 1.0 + c[1, 0] * s[0, 1] + c[1, 1] * s[1, 1]
-    r0 = c[0, 0] * y0 + c[0, 1] * y1
-    r1 = c[1, 0] * y0 + c[1, 1] * y1
-    det = m00 * m11 - m01 * m10
-    w0 = (m11 * r0 - m01 * r1) / det
-    w1 = (m00 * r1 - m10 * r0) / det
-    for i in range(start, delta.size):
-        delta[i] -= z[i, 0] * w0 + z[i, 1] * w1
-    x0 = delta[dofs[0]]
-    x1 = delta[dofs[1]]
-    corr[0] = c[0, 0] * x0 + c[0, 1] * x1
-    corr[1] = c[1, 0] * x0 + c[1, 1] * x1
+    d0, d1 = _two_column_weights(s, c, ya, yb)
+    if k == 2:
+        p0 = c[0, 0] * d0 + c[0, 1] * d1
+        p1 = c[1, 0] * d0 + c[1, 1] * d1
+        for i in range(start, delta.size):
+            delta[i] -= z[i, 0] * p0 + z[i, 1] * p1
+    else:
+        p0 = c[0, 0] * d0 + c[0, 3] * d1
+        p1 = c[1, 0] * d0 + c[1, 3] * d1
+        p2 = c[2, 0] * d0 + c[2, 3] * d1
+        p3 = c[3, 0] * d0 + c[3, 3] * d1
+        for i in range(start, delta.size):
+            delta[i] -= z[i, 0] * p0 + z[i, 1] * p1 + z[i, 2] * p2 + z[i, 3] * p3
+    xa = delta[dofs[0]]
+    xb = delta[dofs[last]]
+    for j in range(k):
+        corr[j] = c[j, 0] * xa + c[j, last] * xb
 
 
-@numba.njit(cache=True, fastmath=FAST, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy")
 def _low_rank_correct(
     delta: FloatArray,
     z: FloatArray,
@@ -603,7 +652,7 @@ def _low_rank_correct(
             if not (np.isfinite(c[i, j]) and np.isfinite(s[i, j])):
                 delta[:] = np.nan  # reported as a non-finite correction by the caller
                 return
-    if k == 2:
+    if _two_columns(c):
         _rank2_correct(delta, z, s, c, dofs, corr, start)
         return
     yb = np.empty(k)
@@ -742,32 +791,28 @@ def _correction_bound(
         x: the forward sweep's result with the last node solved (so the bit's DOFs, which
             are in the last node, hold g).
         energy: Rᵀ A_f⁻¹ R.
-        tangent: the bit's tangent C (k, k), k = 0 or 2.
+        tangent: the bit's tangent C (k, k), k = 0, or 2 or 4 with two non-zero columns
+            (:func:`_two_columns`; any other gives no bound).
 
     Returns:
         The bound of the ratio ‖δ‖ / (ε‖Δ‖ + floor) of the worse DOF kind; inf when none.
     """
     dofs = solver.dofs
-    if dofs.size == 2:
-        s = solver.s
+    k = dofs.size
+    if k != 0:
         c = tangent
-        g0 = x[dofs[0]]
-        g1 = x[dofs[1]]
-        # (I + S C) d = g, w = C d
-        m00 = 1.0 + s[0, 0] * c[0, 0] + s[0, 1] * c[1, 0]
-        m01 = s[0, 0] * c[0, 1] + s[0, 1] * c[1, 1]
-        m10 = s[1, 0] * c[0, 0] + s[1, 1] * c[1, 0]
-        m11 = 1.0 + s[1, 0] * c[0, 1] + s[1, 1] * c[1, 1]
-        det = m00 * m11 - m01 * m10
-        d0 = (m11 * g0 - m01 * g1) / det
-        d1 = (m00 * g1 - m10 * g0) / det
-        w0 = c[0, 0] * d0 + c[0, 1] * d1
-        w1 = c[1, 0] * d0 + c[1, 1] * d1
-        sw0 = s[0, 0] * w0 + s[0, 1] * w1
-        sw1 = s[1, 0] * w0 + s[1, 1] * w1
-        energy += w0 * sw0 + w1 * sw1 - 2.0 * (w0 * g0 + w1 * g1)
-    elif dofs.size != 0:
-        return np.inf
+        if not _two_columns(c):
+            return np.inf
+        s = solver.s
+        last = k - 1
+        d0, d1 = _two_column_weights(s, c, x[dofs[0]], x[dofs[last]])
+        # w = Cᵤ d; energy += wᵀ S w − 2 wᵀ g (g = x on the boundary DOFs)
+        for a in range(k):
+            wa = c[a, 0] * d0 + c[a, last] * d1
+            sw = 0.0
+            for b in range(k):
+                sw += s[a, b] * (c[b, 0] * d0 + c[b, last] * d1)
+            energy += wa * sw - 2.0 * wa * x[dofs[a]]
     if not (energy >= 0.0 and energy < np.inf):
         return np.inf  # NaN, inf or a rounding below zero: no bound, the solve goes on
     floor = _FLOOR * np.sqrt(x.size / 2.0)
@@ -1150,9 +1195,9 @@ class NewmarkSolver:
         z, s = self._woodbury_basis(self.factor, self.inv_diag, index)
         self.arrays = self.arrays._replace(dofs=index, corr=np.zeros(len(dofs)), z=z, s=s)
         n = self.arrays.linear.size
-        if index.size not in (0, 2) or (index.size and int(index.min()) < n - NODE):
+        if index.size not in (0, 2, 4) or (index.size and int(index.min()) < n - NODE):
             # The correction bound reads the bit's DOFs from the last node, the first the
-            # backward sweep solves (and has the rank-2 form only).
+            # backward sweep solves (and has the two-column form only).
             self.arrays = self.arrays._replace(energy_floor=np.zeros(0))
         self.arrays.kept_info[2] = basis_start(z)
 

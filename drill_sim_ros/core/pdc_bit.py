@@ -44,6 +44,10 @@ from numpy.typing import NDArray
 from .banded import FAST
 from .bit_model import (
     BO_DEPTH,
+    BO_DFY_DPHI,
+    BO_DFY_DU,
+    BO_DFZ_DPHI,
+    BO_DFZ_DU,
     BO_DT_DPHI,
     BO_DT_DU,
     BO_DW_DPHI,
@@ -269,6 +273,10 @@ def pdc_forces(
     d_max_slope = 0.0
     lateral_cos = 0.0  # Σ ε A_i cos θ_i over the blade angles θ_i (rotated by φ at the end)
     lateral_sin = 0.0
+    lateral_cos_du = 0.0  # their derivatives in u and (advancing) in φ through the depths
+    lateral_sin_du = 0.0
+    lateral_cos_dphi = 0.0
+    lateral_sin_dphi = 0.0
     # Cutters on a full-redundancy layout share their predecessor angles: look each distinct
     # angle up once (a small cache scanned linearly) instead of once per cutter.
     cache_n = 0
@@ -338,9 +346,13 @@ def pdc_forces(
         lateral_sin += epsilon * area * blade_dir[i, 1]
         dw_du += zeta * epsilon * darea
         dt_du += epsilon * darea * radius[i]
+        lateral_cos_du += epsilon * darea * blade_dir[i, 0]
+        lateral_sin_du += epsilon * darea * blade_dir[i, 1]
         if advancing:
             dw_dphi -= zeta * epsilon * darea * best_slope
             dt_dphi_cut -= epsilon * darea * radius[i] * best_slope
+            lateral_cos_dphi -= epsilon * darea * best_slope * blade_dir[i, 0]
+            lateral_sin_dphi -= epsilon * darea * best_slope * blade_dir[i, 1]
     level = d_max / contact_depth
     dlevel_du = 1.0 / contact_depth
     dlevel_dphi = -d_max_slope / contact_depth if advancing else 0.0
@@ -383,20 +395,6 @@ def pdc_forces(
         k_stick = 0.0
         stuck = omega == 0.0
     out[BO_TOB] = tob
-    # The lateral resultant of the cutters' tangential forces: on cutter i, at α_i in the
-    # bit's (y, z), the rock pushes against its motion r φ̇ (−sin α_i, cos α_i), with the
-    # share of the torque the bit carries (tob / T_s: ±1 sliding, less held by the stick).
-    # Zero when the engagement is even round the bit; left out of the tangent (the bit's
-    # rank-2 update is in (u, φ); a bit centred by its full gauge barely moves under it).
-    share = tob / t_static if t_static > 0.0 else 0.0
-    if lateral_cos != 0.0 or lateral_sin != 0.0:
-        # α_i = θ_i + φ: Σ A sin α_i = cos φ Σ A sin θ_i + sin φ Σ A cos θ_i, and so on
-        cp, sp = math.cos(phi_now), math.sin(phi_now)
-        out[BO_LATERAL_Y] = share * (cp * lateral_sin + sp * lateral_cos)
-        out[BO_LATERAL_Z] = -share * (cp * lateral_cos - sp * lateral_sin)
-    else:
-        out[BO_LATERAL_Y] = 0.0
-        out[BO_LATERAL_Z] = 0.0
     if stuck:
         # Held by the stick spring: the torque depends on the twist only.
         out[BO_DT_DU] = 0.0
@@ -405,6 +403,39 @@ def pdc_forces(
         sign = 1.0 if tob > 0.0 else -1.0
         out[BO_DT_DU] = sign * (dt_du + wear_flat_torque_arm * dwf_du)
         out[BO_DT_DPHI] = k_stick + sign * (dt_dphi_cut + wear_flat_torque_arm * dwf_dphi)
+    # The lateral resultant of the cutters' tangential forces: on cutter i, at α_i in the
+    # bit's (y, z), the rock pushes against its motion r φ̇ (−sin α_i, cos α_i), with the
+    # share of the torque the bit carries (tob / T_s: ±1 sliding, less held by the stick).
+    # Zero when the engagement is even round the bit. Its tangent (through the depths, the
+    # rotation α_i = θ_i + φ and the share) joins the bit's update in (u, v, w, φ): it
+    # depends on u and φ only, and acts on v and w.
+    if t_static > 0.0 and (lateral_cos != 0.0 or lateral_sin != 0.0):
+        share = tob / t_static
+        ts_du = dt_du + wear_flat_torque_arm * dwf_du
+        ts_dphi = dt_dphi_cut + wear_flat_torque_arm * dwf_dphi
+        share_du = (out[BO_DT_DU] - share * ts_du) / t_static  # 0 while sliding (share ±1)
+        share_dphi = (out[BO_DT_DPHI] - share * ts_dphi) / t_static
+        # α_i = θ_i + φ: Σ A sin α_i = cos φ Σ A sin θ_i + sin φ Σ A cos θ_i, and so on
+        cp, sp = math.cos(phi_now), math.sin(phi_now)
+        g_y = cp * lateral_sin + sp * lateral_cos
+        g_z = sp * lateral_sin - cp * lateral_cos
+        gy_du = cp * lateral_sin_du + sp * lateral_cos_du
+        gz_du = sp * lateral_sin_du - cp * lateral_cos_du
+        gy_dphi = cp * lateral_sin_dphi + sp * lateral_cos_dphi - g_z
+        gz_dphi = sp * lateral_sin_dphi - cp * lateral_cos_dphi + g_y
+        out[BO_LATERAL_Y] = share * g_y
+        out[BO_LATERAL_Z] = share * g_z
+        out[BO_DFY_DU] = share_du * g_y + share * gy_du
+        out[BO_DFY_DPHI] = share_dphi * g_y + share * gy_dphi
+        out[BO_DFZ_DU] = share_du * g_z + share * gz_du
+        out[BO_DFZ_DPHI] = share_dphi * g_z + share * gz_dphi
+    else:
+        out[BO_LATERAL_Y] = 0.0
+        out[BO_LATERAL_Z] = 0.0
+        out[BO_DFY_DU] = 0.0
+        out[BO_DFY_DPHI] = 0.0
+        out[BO_DFZ_DU] = 0.0
+        out[BO_DFZ_DPHI] = 0.0
     out[BO_ON_BOTTOM] = 1.0 if d_max > 0.0 else 0.0
     out[BO_DEPTH] = d_max
     out[BO_PER_BLADE_DEPTH] = 0.0
@@ -575,6 +606,10 @@ class PdcBit:
             float(out[BO_WOB]), float(out[BO_TOB]), float(per_blade.sum()),
             tuple(per_blade.tolist()), bool(out[BO_ON_BOTTOM] > 0.0),
             (float(out[BO_LATERAL_Y]), float(out[BO_LATERAL_Z])),
+            (
+                float(out[BO_DFY_DU]), float(out[BO_DFY_DPHI]), float(out[BO_DFZ_DU]),
+                float(out[BO_DFZ_DPHI]),
+            ),
         )  # fmt: skip
 
     def _compute(self, state: BitState, kin: BitKinematics) -> FloatArray:

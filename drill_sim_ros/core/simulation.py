@@ -177,12 +177,15 @@ class Simulation:
         self.bit.set_c4(self.solver.c4)
         if isinstance(self.bit, PdcBit):
             # The stick spring scales with the bit node's own inertia term of the iteration
-            # matrix (c1 J): rigid on the motion's scale, its tangent exact in the rank-2 update.
+            # matrix (c1 J): rigid on the motion's scale, its tangent exact in the bit's update.
             inertia = float(mass[kd, self._bit_dof + 3])
             self.bit.set_stick(self.solver.c1 * inertia, inertia)
         self._has_bit = not isinstance(self.bit, OffBottomBit)
         if self._has_bit:
-            self.solver.set_boundary_dofs((self._bit_dof, self._bit_dof + 3))
+            # The rock's forces on the bit depend on its axial and twist motion and act on
+            # all four of (u, v, w, φ): the cutters' lateral resultant is in the tangent.
+            b = self._bit_dof
+            self.solver.set_boundary_dofs((b, b + 1, b + 2, b + 3))
         self.telemetry_points = tuple(
             self._point_info(p.name, p.along_string_m(case.string.total_length_m))
             for p in case.telemetry_points
@@ -412,7 +415,13 @@ class Simulation:
             state = self.bit_state
             kin = self._bit_kinematics(q, v)
             forces = bit.forces(state, kin)
-            k.bit.tangent.flat[:] = bit.tangent(state, kin, forces, self.solver.c4)
+            tangent = k.bit.tangent  # −f_nl's on (u, v, w, φ), as write_bit_tangent fills it
+            tangent[0, 0], tangent[0, 3], tangent[3, 0], tangent[3, 3] = bit.tangent(
+                state, kin, forces, self.solver.c4
+            )
+            dfy_du, dfy_dphi, dfz_du, dfz_dphi = forces.lateral_tangent
+            tangent[1, 0], tangent[1, 3] = -dfy_du, -dfy_dphi
+            tangent[2, 0], tangent[2, 3] = -dfz_du, -dfz_dphi
             self._bit_forces = forces
             b = self._bit_dof
             out[b] -= forces.wob_n
