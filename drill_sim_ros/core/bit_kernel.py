@@ -68,7 +68,8 @@ class BitArrays(NamedTuple):
     Attributes:
         kind: which model (``BIT_*``).
         dof: the bit node's first DOF.
-        md_ref_m: the bit node's reference MD (m).
+        md_ref_m: the bit node's reference MD (1,) (m): an array, so that re-anchoring the
+            mesh (:meth:`.simulation.Simulation.reanchor`) moves it in place.
         state: the bit state's ``BV_*`` array (hole depth, ROP, running maximum angle).
         out: ``BO_*`` slots of the last evaluation (forces, tangent, on bottom, depths).
         tangent: the last evaluation's tangent of −f_nl on the bit node's (u, v, w, φ)
@@ -83,7 +84,7 @@ class BitArrays(NamedTuple):
 
     kind: int
     dof: int
-    md_ref_m: float
+    md_ref_m: FloatArray
     state: FloatArray
     out: FloatArray
     tangent: FloatArray
@@ -124,7 +125,7 @@ def bit_arrays(bit: BitModel, dof: int, md_ref_m: float) -> BitArrays:
         msg = f"no compiled evaluation for {type(bit).__name__}"
         raise TypeError(msg)
     return BitArrays(
-        int(kind), int(dof), float(md_ref_m), np.zeros(BV_SIZE), np.zeros(BO_SIZE),
+        int(kind), int(dof), np.array([float(md_ref_m)]), np.zeros(BV_SIZE), np.zeros(BO_SIZE),
         np.zeros((4, 4)), clock, pdc, roller_cone, quasi_static,
     )  # fmt: skip
 
@@ -146,7 +147,7 @@ def bit_evaluate(
     """
     b = bit.dof
     out = bit.out
-    md = bit.md_ref_m + q[b]
+    md = bit.md_ref_m[0] + q[b]
     out[BO_LATERAL_Y] = 0.0  # only the PDC bit has cutters to sum
     out[BO_LATERAL_Z] = 0.0
     out[BO_DFY_DU] = 0.0
@@ -206,7 +207,7 @@ def bit_commit(
     """
     b = bit.dof
     if bit.kind == BIT_PDC:
-        pdc_commit(bit.pdc, bit.state, bit.clock, q[b + 3], bit.md_ref_m + q[b], dt_s)
+        pdc_commit(bit.pdc, bit.state, bit.clock, q[b + 3], bit.md_ref_m[0] + q[b], dt_s)
     elif bit.kind == BIT_ROLLER_CONE:
         roller_cone_commit(bit.state, bit.out, q[b + 3], v[b + 3], dt_s)
     elif bit.kind == BIT_QUASI_STATIC:

@@ -1201,6 +1201,66 @@ class NewmarkSolver:
             self.arrays = self.arrays._replace(energy_floor=np.zeros(0))
         self.arrays.kept_info[2] = basis_start(z)
 
+    def replace_matrices(
+        self, mass_band: FloatArray, stiffness_band: FloatArray, damping_diagonal: FloatArray
+    ) -> None:
+        """New M, K0 and D of the same shape (a re-anchored mesh), in place.
+
+        J0 is refactorised, its energy floors and the boundary DOFs' Woodbury basis redone;
+        the kept contact tangent is dropped (it was about the old frames; the next refresh
+        brings the contacts' own), and the tracked linear forces are invalidated. Every array
+        the compiled loop holds keeps its identity.
+
+        Raises:
+            ValueError: for matrices of another shape, or a J0 that is not positive definite.
+        """
+        if mass_band.shape != self.mass_band.shape or stiffness_band.shape != self.mass_band.shape:
+            msg = "replace_matrices needs banded matrices of the solver's shape"
+            raise ValueError(msg)
+        if damping_diagonal.shape != self.damping_diagonal.shape:
+            msg = "replace_matrices needs a damping diagonal of the solver's size"
+            raise ValueError(msg)
+        kd = mass_band.shape[0] - 1
+        self.mass_band = mass_band
+        self.stiffness_band = stiffness_band
+        self.j0_band = self.c1 * mass_band + (1.0 + self.c4 * self.beta_r) * stiffness_band
+        self.j0_band[kd] += self.c4 * damping_diagonal
+        self.factor = band_cholesky(self.j0_band)
+        self.inv_diag = 1.0 / self.factor[:, kd]
+        arrays = self.arrays
+        np.copyto(arrays.damping, damping_diagonal)
+        self.damping_diagonal = arrays.damping
+        np.copyto(arrays.mass_t, mass_band.T)
+        np.copyto(arrays.stiffness_t, stiffness_band.T)
+        np.copyto(arrays.k0_diagonals, band_diagonals(arrays.stiffness_t))
+        j0_diag, j0_upper = full_blocks(np.ascontiguousarray(self.j0_band.T))
+        np.copyto(arrays.j0_diag, j0_diag)
+        np.copyto(arrays.j0_upper, j0_upper)
+        np.copyto(
+            arrays.kept_scale,
+            KEPT_TANGENT_TOLERANCE
+            * np.sqrt(
+                np.abs(
+                    np.einsum("nrr->nr", j0_diag)[:, :CONTACT_DOFS, None]
+                    * np.einsum("nkk->nk", j0_diag)[:, None, :CONTACT_DOFS]
+                )
+            ),
+        )
+        if arrays.energy_floor.size > 0:
+            np.copyto(arrays.energy_floor, energy_floor(j0_diag, j0_upper))
+        for mine, fresh in zip(arrays.blocks, block_factor(self.factor), strict=True):
+            np.copyto(mine, fresh)
+        arrays.kept[:] = 0.0
+        arrays.kept_info[0] = 0
+        arrays.kept_info[3] = 1
+        if arrays.dofs.size > 0:
+            z, s = self._woodbury_basis(self.factor, self.inv_diag, arrays.dofs)
+            np.copyto(arrays.z, z)
+            np.copyto(arrays.s, s)
+            arrays.kept_info[2] = basis_start(z)
+        self.factorizations += 1
+        self.invalidate()
+
     @staticmethod
     def _woodbury_basis(
         factor: FloatArray, inv_diag: FloatArray, dofs: IntArray

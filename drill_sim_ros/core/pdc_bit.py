@@ -579,6 +579,13 @@ class PdcBit:
         self.stick_stiffness_n_m_rad = k
         self.stick_damping_n_m_s_rad = 2.0 * BIT_STICK_DAMPING_RATIO * math.sqrt(k * inertia_kg_m2)
 
+    def turn_reference(self, delta_rad: float) -> None:
+        """Measure the bit's angles from a reference turned by −``delta_rad``: its history's
+        angles and its stick anchor move by ``delta_rad`` (a re-anchored mesh whose high-side
+        frame twists about the tangent, :mod:`.reanchor`)."""
+        self.history.angle += delta_rad
+        self.stick[1] += delta_rad
+
     def initial_state(self, hole_depth_m: float, kin: BitKinematics, step: int) -> BitState:
         """A flat-bottomed hole at ``hole_depth_m``; history filled with it."""
         self.history.reset_flat(kin.angle_rad, hole_depth_m, step, self._span_rad)

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .bit_kernel import bit_arrays
-from .bit_model import BitForces, BitKinematics, BitState
+from .bit_model import BV_MAX_ANGLE, BitForces, BitKinematics, BitState
 from .bit_selection import make_bit
 from .case import BIT_SENSOR_NAME, Case
 from .contact import (
@@ -37,6 +37,7 @@ from .contact import (
 from .errors import SolverDivergedError
 from .fused_step import R_CONTACTS, R_CONVERGED, R_ITERATIONS, R_MAX_CORRECTION, R_RATIO
 from .hoist import (
+    HS_BLOCK_POSITION,
     HS_HOOK_LOAD,
     HS_OFF_BOTTOM_HOOK_LOAD,
     HS_STATE_SIZE,
@@ -51,6 +52,7 @@ from .kicks import KickLoad, kick_loads
 from .model import DOF_PER_NODE, HALF_BANDWIDTH, FEModel, build_model
 from .off_bottom_bit import OffBottomBit
 from .pdc_bit import PdcBit
+from .reanchor import map_state, shifted_mesh
 from .rig_loop import RigArrays, RigLoop, begin_step, end_step
 from .setpoints import check_setpoint
 from .static_equilibrium import StaticSolution, add_element_band, solve_static
@@ -105,6 +107,13 @@ class TelemetryPointInfo:
     frame_id: str
 
 
+REANCHOR_TRAVEL_M = 0.5
+"""The string's travel since its anchor after which the mesh is re-anchored (m): 1/20 of a
+10 m element (docs/model.md §3, "Moving reference")."""
+REANCHOR_CHECK_STEPS = 400
+"""At most this many steps between two checks of the travel (0.1 s at the default step)."""
+
+
 class Simulation:
     """A running virtual rig.
 
@@ -119,6 +128,9 @@ class Simulation:
     Raises:
         SolverDivergedError: if the static start cannot be found.
     """
+
+    state: MechanicalState
+    """The mechanical state after the last step; the next step starts from it."""
 
     def __init__(self, case: Case) -> None:
         refresh_kernel_cache()  # before the first kernel call (the model build uses kernels)
@@ -142,13 +154,7 @@ class Simulation:
         self.n_dofs = n
         self._bit_dof = DOF_PER_NODE * (model.n_nodes - 1)
 
-        mass = model.mass_band.copy()
-        mass[kd, _PHI0] += self.top_drive.inertia_kg_m2
-        damping = model.damping_diagonal.copy()
-        damping[_PHI0] += self.top_drive.kp_n_m_s
-        damping[_U0] += self.hoist.damping_n_s_m
-        stiffness = model.stiffness_band.copy()
-        stiffness[kd, _U0] += self.hoist.stiffness_n_m
+        mass, damping, stiffness = self._rig_matrices(model)
 
         # Contact points between the nodes (each with its element's bending in series).
         self.span = span_points(model, case)
@@ -156,6 +162,15 @@ class Simulation:
             model, stiffness, model.steady_load, case.contact.stiffness_n_m, mass, span=self.span
         )
         reference_tension = self.static.element_tension_n.copy()
+        self._reference_tension = reference_tension
+        """Element tension in the linear stiffness (N): the static start's, material."""
+        self._reference_q = self.static.q.copy()
+        """The static displacements (the reactions' reference, the stretch the travel is
+        measured beyond): the same about every anchor."""
+        self.anchor_shift_m = 0.0
+        """How far the reference MDs have moved down the well since the start (m)."""
+        self.reanchoring = True
+        """Whether the mesh follows the string (:meth:`reanchor` as it travels)."""
         k0 = stiffness.copy()
         add_element_band(k0, model.geometric_axial, reference_tension)
         self._k0 = k0
@@ -241,12 +256,93 @@ class Simulation:
 
     # ----------------------------------------------------------------------------- set-up
 
+    def _rig_matrices(self, model: FEModel) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The string's mass, damping and stiffness with the top drive and the hook on them."""
+        kd = HALF_BANDWIDTH
+        mass = model.mass_band.copy()
+        mass[kd, _PHI0] += self.top_drive.inertia_kg_m2
+        damping = model.damping_diagonal.copy()
+        damping[_PHI0] += self.top_drive.kp_n_m_s
+        damping[_U0] += self.hoist.damping_n_s_m
+        stiffness = model.stiffness_band.copy()
+        stiffness[kd, _U0] += self.hoist.stiffness_n_m
+        return mass, damping, stiffness
+
+    def reanchor(self, shift_m: float | None = None) -> float:
+        """Move every node's reference MD down the well by ``shift_m`` and map the state.
+
+        The moving reference of docs/model.md §3 (:mod:`.reanchor`): the model is rebuilt at
+        the shifted MDs (the mesh is material), the state is mapped onto the new frames, the
+        iteration matrix is refactorised; the contacts keep their stick state, the bit its
+        history, the hook its load.
+
+        Args:
+            shift_m: the shift (m), downhole positive; default the nodes' mean axial
+                displacement (the string's travel since the last anchor).
+
+        Returns:
+            The shift applied (m).
+
+        Raises:
+            ValueError: for a shift that is not finite or would lift the top above MD 0.
+        """
+        old = self.model
+        q, v, a = self.state.q, self.state.v, self.state.a
+        shift = self.travel_since_anchor_m if shift_m is None else float(shift_m)
+        new = build_model(self.case, shifted_mesh(old.mesh, shift))
+        q2, v2, a2 = map_state(old, new, q, v, a)
+        reference_q = self._reference_q
+        mass, damping, stiffness = self._rig_matrices(new)
+        k0 = stiffness.copy()
+        add_element_band(k0, new.geometric_axial, self._reference_tension)
+        self._k0 = k0
+        self.solver.replace_matrices(mass, k0, damping)
+        k = self._arrays
+        fresh = string_arrays(new, self._reference_tension, reference_q)
+        string = k.string
+        for name in (
+            "axial_force_row", "torque_row", "node_to_chord", "geometric_axial_4",
+            "geometric_torque_4", "steady_load_n", "reference_bending",
+        ):  # fmt: skip
+            np.copyto(getattr(string, name), getattr(fresh, name))
+        contact = k.contact
+        np.copyto(contact.clearance_m, new.clearance_m)
+        np.copyto(contact.start_m, q2.reshape(-1, DOF_PER_NODE)[:, :4])
+        span = contact.span
+        if span.element.size > 0:
+            moved = span_points(new, self.case)
+            for name in ("offset_m", "clearance_m", "contact_radius_m"):
+                np.copyto(getattr(span, name), getattr(moved, name))
+            span.start_q[:] = q2
+            span.start_v[:] = v2
+            span.stale[:] = 1.0
+        k.bit.md_ref_m[0] = float(new.node_md_m[-1])
+        # The twist is measured from the high side: where that frame turns about the tangent
+        # the bit's angles (its cut surface's history, its stick anchor) turn with it.
+        turn = float(q2[self._bit_dof + 3] - q[self._bit_dof + 3])
+        if turn != 0.0:
+            k.bit.state[BV_MAX_ANGLE] += turn
+            if isinstance(self.bit, PdcBit):
+                self.bit.turn_reference(turn)
+        # The hook spring joins the block to the top node's u, now measured from the shifted
+        # reference: the block's position in the same terms (reported with the shift added).
+        k.rig.hoist.state[HS_BLOCK_POSITION] -= shift
+        self.model = new
+        sensors = (*self.telemetry_points, self.bit_sensor)
+        self._load_maps = tuple(section_load_map(new, p.node_index) for p in sensors)
+        self.state = MechanicalState(q2, v2, a2)
+        self.anchor_shift_m += shift
+        self._string_force_fresh = True
+        return shift
+
     def _point_info(self, name: str, md_m: float) -> TelemetryPointInfo:
         node = self.model.mesh.nearest_node(md_m)
         return TelemetryPointInfo(name, float(self.model.node_md_m[node]), node, f"borehole_{name}")
 
     def reset(self) -> None:
         """Return to the static initial state (setpoints are kept; the kicks are armed again)."""
+        if self.anchor_shift_m != 0.0:
+            self.reanchor(-self.anchor_shift_m)  # back to the start's reference MDs
         self._next_kick = 0
         static = self.static
         n = self.n_dofs
@@ -503,11 +599,26 @@ class Simulation:
             self._next_kick += 1
 
     def _advance_plain(self, n_steps: int) -> None:
-        if self._compiled:
-            self._run_compiled(n_steps)
-            return
-        for _ in range(n_steps):
-            self._python_step()
+        # In pieces of at most REANCHOR_CHECK_STEPS, the mesh re-anchored between them once
+        # the string has travelled REANCHOR_TRAVEL_M since its last anchor.
+        while n_steps > 0:
+            piece = min(n_steps, REANCHOR_CHECK_STEPS)
+            if self._compiled:
+                self._run_compiled(piece)
+            else:
+                for _ in range(piece):
+                    self._python_step()
+            n_steps -= piece
+            if self.reanchoring and abs(self.travel_since_anchor_m) >= REANCHOR_TRAVEL_M:
+                self.reanchor()
+
+    @property
+    def travel_since_anchor_m(self) -> float:
+        """How far the string slid since its anchor (m): the nodes' mean axial displacement
+        beyond their static stretch (re-anchored by it, the string is again stretched about
+        its reference as at the static start)."""
+        u = self.state.q[0::DOF_PER_NODE] - self._reference_q[0::DOF_PER_NODE]
+        return float(np.mean(u))
 
     def _run_compiled(self, n_steps: int) -> None:
         """Advance by up to ``n_steps`` in the compiled loop; 0 only loads (or compiles) it."""
@@ -688,7 +799,7 @@ class Simulation:
             top_drive_torque_n_m=td.torque_n_m,
             hook_load_n=hs.hook_load_n,
             surface_wob_n=hs.surface_wob_n,
-            block_position_m=hs.block_position_m,
+            block_position_m=hs.block_position_m + self.anchor_shift_m,
             block_velocity_m_s=hs.block_velocity_m_s,
             rpm_setpoint=rad_s_to_rpm(td.reference_rad_s),
             wob_setpoint_n=hs.wob_reference_n,

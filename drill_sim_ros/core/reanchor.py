@@ -1,0 +1,116 @@
+"""The moving reference: the mesh re-anchored as the string slides down the well.
+
+The model is a small-displacement description about reference node MDs (docs/model.md §3):
+as the string slides, every node's axial DOF accumulates the travel, and a uniform slide along
+the curved well is not free of elastic force in those fixed frames. Re-anchoring moves every
+node's reference MD by the same shift s (the mesh is material: its elements, sections, tool
+joints and sensors travel with the pipe) and carries the state over in the coordinates the
+wall contact reads it in: a node at reference MD with axial displacement u is at MD + u in the
+hole, offset from the hole's axis there by its lateral DOFs (v, w) (the contact is Eulerian),
+its bending rotations the pipe's tangent against the hole's. So
+
+* u_new = u − s, and the axial rate and acceleration pass unchanged;
+* the lateral offsets, the bending rotations and their rates are carried along the hole by
+  parallel transport and expressed in the new high-side frame: a rotation by −ψ in the
+  (h, z) plane, ψ the high-side frame's own twist about the tangent between MD and MD + s
+  (zero in a well that keeps its plane);
+* the twist φ (measured from the high side) becomes φ − ψ: the pipe keeps its orientation.
+
+Every wall gap, slip and twist rate is the same after the shift; what changes is the elastic
+force the fixed frames added to the slide since the last anchor (docs/model.md §7, "Long
+runs"), which re-anchoring takes away.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .mesh import Mesh
+from .model import DOF_PER_NODE, FEModel
+
+__all__ = ["frame_twist_rad", "map_state", "shifted_mesh"]
+
+FloatArray = NDArray[np.float64]
+
+
+def shifted_mesh(mesh: Mesh, shift_m: float) -> Mesh:
+    """The same mesh with every node's reference MD moved down the well by ``shift_m``.
+
+    Args:
+        shift_m: the shift (m), downhole positive.
+
+    Raises:
+        ValueError: for a non-finite shift or one that would put the top node above MD 0.
+    """
+    if not np.isfinite(shift_m):
+        msg = f"re-anchoring shift must be finite, got {shift_m!r}"
+        raise ValueError(msg)
+    moved = mesh.node_md_m + float(shift_m)
+    if moved[0] < -1e-9:
+        msg = f"re-anchoring by {shift_m:g} m would put the top node above the rig floor"
+        raise ValueError(msg)
+    return dataclasses.replace(mesh, node_md_m=moved)
+
+
+def frame_twist_rad(old: FloatArray, new: FloatArray) -> float:
+    """ψ: the angle about the tangent from the frame ``old`` carried to ``new``'s tangent by
+    the least rotation (parallel transport over a short step) to the frame ``new`` (rad).
+
+    Args:
+        old: a borehole frame (3, 3), columns (t, h, z).
+        new: another, further along the hole.
+    """
+    t0 = old[:, 0]
+    t1 = new[:, 0]
+    axis = np.cross(t0, t1)
+    sin = float(np.linalg.norm(axis))
+    cos = float(np.dot(t0, t1))
+    h0 = old[:, 1]
+    if sin > 1e-15:
+        k = axis / sin
+        # Rodrigues: the old high side turned with the tangent
+        h0 = h0 * cos + np.cross(k, h0) * sin + k * float(np.dot(k, h0)) * (1.0 - cos)
+    return float(np.arctan2(np.dot(np.cross(h0, new[:, 1]), t1), np.dot(h0, new[:, 1])))
+
+
+def map_state(
+    old: FEModel, new: FEModel, q: FloatArray, v: FloatArray, a: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The state (q, v, a) about ``old``'s reference expressed about ``new``'s.
+
+    Args:
+        old: the model the state is about.
+        new: the model of the shifted mesh (the same nodes).
+        q: displacements (n,) (m, rad).
+        v: velocities (n,) (m/s, rad/s).
+        a: accelerations (n,) (m/s², rad/s²).
+
+    Returns:
+        (q, v, a) about the new reference, new arrays.
+
+    Raises:
+        ValueError: when the two models do not have the same nodes.
+    """
+    n_nodes = old.node_md_m.size
+    if new.node_md_m.size != n_nodes or q.size != DOF_PER_NODE * n_nodes:
+        msg = "re-anchoring maps a state between two meshes of the same nodes"
+        raise ValueError(msg)
+    q2 = q.copy()
+    v2 = v.copy()
+    a2 = a.copy()
+    shift = new.node_md_m - old.node_md_m
+    for i in range(n_nodes):
+        psi = frame_twist_rad(old.node_frame[i], new.node_frame[i])
+        c, s = np.cos(psi), np.sin(psi)
+        b = DOF_PER_NODE * i
+        q2[b] = q[b] - shift[i]
+        q2[b + 3] = q[b + 3] - psi
+        for src, dst in ((q, q2), (v, v2), (a, a2)):
+            for first in (b + 1, b + 4):  # (v, w) and (θy, θz): rotated by −ψ about t
+                p, r = src[first], src[first + 1]
+                dst[first] = c * p + s * r
+                dst[first + 1] = -s * p + c * r
+    return q2, v2, a2

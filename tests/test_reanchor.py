@@ -1,0 +1,193 @@
+"""The moving reference (docs/model.md §3, "Moving reference"): the mesh re-anchored as the
+string slides down the well.
+
+References:
+
+* the mapping is a change of reference, not of state: every wall gap, and so every contact
+  force, is the same after it (to round-off), and a shift there and back is the identity;
+* the high-side frame's twist about the tangent (``frame_twist_rad``): zero where the well keeps
+  its plane, the turned angle for a frame turned about its tangent (closed form);
+* a frictionless string slid down the default well at constant speed, off bottom and without
+  rotation, stays on its static equilibrium: its wall force and bending moments against the
+  static solution at the position it has reached (``solve_static`` on the re-anchored mesh);
+  without re-anchoring the same slide drifts away from it, growing with the travel.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from drill_sim_ros.core.case import load_case, override_case
+from drill_sim_ros.core.contact import contact_forces, span_points
+from drill_sim_ros.core.model import band_matvec, build_model
+from drill_sim_ros.core.reanchor import frame_twist_rad, map_state, shifted_mesh
+from drill_sim_ros.core.simulation import Simulation
+from drill_sim_ros.core.static_equilibrium import solve_static
+from drill_sim_ros.core.string_loads import section_load_map, section_loads
+
+
+def _turned(frame: np.ndarray, angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    out = frame.copy()
+    out[:, 1] = c * frame[:, 1] + s * frame[:, 2]
+    out[:, 2] = -s * frame[:, 1] + c * frame[:, 2]
+    return out
+
+
+def test_the_frame_twist_is_the_turn_about_the_tangent() -> None:
+    model = build_model(load_case())
+    frame = model.node_frame[200]
+    for angle in (0.0, 1e-4, -0.3, 2.0):
+        assert frame_twist_rad(frame, _turned(frame, angle)) == pytest.approx(angle, abs=1e-12)
+    # a frame further along a build in one vertical plane: turned about the binormal only
+    bent = frame.copy()
+    c, s = math.cos(0.01), math.sin(0.01)
+    bent[:, 0] = c * frame[:, 0] - s * frame[:, 1]
+    bent[:, 1] = s * frame[:, 0] + c * frame[:, 1]
+    assert frame_twist_rad(frame, bent) == pytest.approx(0.0, abs=1e-12)
+    assert frame_twist_rad(frame, _turned(bent, 0.2)) == pytest.approx(0.2, abs=1e-12)
+
+
+def test_a_shifted_mesh_keeps_its_elements_and_refuses_to_leave_the_well() -> None:
+    mesh = build_model(load_case()).mesh
+    moved = shifted_mesh(mesh, 2.5)
+    np.testing.assert_allclose(moved.node_md_m - mesh.node_md_m, 2.5)
+    assert np.array_equal(moved.element_section, mesh.element_section)
+    with pytest.raises(ValueError, match="rig floor"):
+        shifted_mesh(mesh, -1.0)
+    with pytest.raises(ValueError, match="finite"):
+        shifted_mesh(mesh, math.nan)
+
+
+@pytest.fixture(scope="module")
+def drilling() -> Simulation:
+    sim = Simulation(load_case())
+    sim.reanchoring = False
+    sim.advance(round(9.0 / sim.dt_s))  # drilling at 60 rpm / 40 kN, on the wall
+    return sim
+
+
+def test_reanchoring_keeps_every_wall_gap_and_goes_back_exactly(drilling: Simulation) -> None:
+    sim = drilling
+    k = sim._arrays
+    q, v, a = sim.state.q.copy(), sim.state.v.copy(), sim.state.a.copy()
+
+    def wall(state_q: np.ndarray, state_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        out = np.zeros(sim.n_dofs)
+        contact_forces(k.contact, state_q, state_v, sim.solver.c4, out, False)
+        return k.contact.normal_force_n.copy(), k.contact.span.normal_force_n.copy()
+
+    nodes, spans = wall(q, v)
+    assert np.count_nonzero(nodes) > 50 and np.count_nonzero(spans) > 10
+    old = sim.model
+    new = build_model(sim.case, shifted_mesh(old.mesh, 1.7))
+    q2, v2, a2 = map_state(old, new, q, v, a)
+    np.testing.assert_allclose(q2[0::6], q[0::6] - 1.7, rtol=0, atol=1e-12)
+    back = map_state(new, old, q2, v2, a2)
+    for x, y in zip(back, (q, v, a), strict=True):
+        np.testing.assert_allclose(x, y, rtol=0, atol=1e-12 * max(1.0, float(np.abs(y).max())))
+    shift = sim.reanchor(1.7)
+    assert shift == 1.7 and sim.anchor_shift_m == 1.7
+    nodes2, spans2 = wall(sim.state.q, sim.state.v)
+    np.testing.assert_allclose(nodes2, nodes, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(spans2, spans, rtol=1e-9, atol=1e-6)
+    # the bit is where it was, its hook load too
+    assert sim.model.node_md_m[-1] + sim.state.q[sim._bit_dof] == pytest.approx(
+        old.node_md_m[-1] + q[sim._bit_dof], abs=1e-9
+    )
+    sim.reanchor(-1.7)
+    assert sim.anchor_shift_m == 0.0
+    np.testing.assert_allclose(sim.state.q, q, rtol=0, atol=1e-12 * float(np.abs(q).max()))
+
+
+def _slide_case():  # type: ignore[no-untyped-def]
+    return override_case(
+        load_case(),
+        {
+            "operation.rpm": 0.0, "hoist.off_bottom_m": 20.0, "hoist.tag_speed_m_s": 0.2,
+            "contact.mu_static": 0.0, "contact.mu_kinetic": 0.0,
+        },
+        "slide",
+    )  # fmt: skip
+
+
+def _against_static(sim: Simulation) -> tuple[float, float]:
+    """(wall force total vs static − 1, RMS bending-moment deviation / RMS static moment), the
+    static solution where the string is: re-anchored by its travel first (at the start, the
+    same state)."""
+    if sim.reanchoring:
+        sim.reanchor()
+    model = sim.model
+    mass, _damping, stiffness = sim._rig_matrices(model)
+    static = solve_static(
+        model, stiffness, model.steady_load, sim.case.contact.stiffness_n_m, mass,
+        span=span_points(model, sim.case),
+    )  # fmt: skip
+    k = sim._arrays
+    contact_forces(k.contact, sim.state.q, sim.state.v, sim.solver.c4, np.zeros(sim.n_dofs), False)
+    wall = float(k.contact.normal_force_n.sum() + k.contact.span.normal_force_n.sum())
+    wall_static = float(static.contact_force_n.sum() + static.span_contact_force_n.sum())
+    maps = [section_load_map(model, i) for i in range(1, model.n_nodes - 1)]
+    moment = np.array([np.hypot(*section_loads(m, sim.state.q)[4:6]) for m in maps])
+    moment_static = np.array([np.hypot(*section_loads(m, static.q)[4:6]) for m in maps])
+    deviation = float(np.sqrt(np.mean((moment - moment_static) ** 2) / np.mean(moment_static**2)))
+    return wall / wall_static - 1.0, deviation
+
+
+def test_a_rigid_slide_is_the_static_string_after_reanchoring() -> None:
+    """The static string slid rigidly by s along its axial DOFs: in the fixed frames its
+    elastic force grows with s (the curved well turns the axial DOFs into the chords), after
+    re-anchoring by s it is the static one to round-off."""
+    sim = Simulation(load_case())
+    sim.reanchoring = False
+    static_q = sim.static.q.copy()
+    k0 = sim._k0
+
+    def elastic(q: np.ndarray) -> np.ndarray:
+        return band_matvec(sim._k0, q)
+
+    base = elastic(static_q)
+    false = []
+    for s in (0.5, 1.0, 2.0):
+        slid = static_q.copy()
+        slid[0::6] += s
+        false.append(float(np.abs(elastic(slid) - base)[1::6].max()))
+    assert false[0] > 100.0  # N: the fixed frames' lateral force of half a metre of slide
+    assert false[2] == pytest.approx(4.0 * false[0], rel=1e-6)  # linear in s
+    slid = static_q.copy()
+    slid[0::6] += 1.0
+    sim.state = type(sim.state)(slid, np.zeros_like(slid), np.zeros_like(slid))
+    assert sim.travel_since_anchor_m == pytest.approx(1.0, abs=1e-12)
+    sim.reanchor()
+    assert sim._k0 is not k0
+    after = elastic(sim.state.q)
+    lateral = np.abs(after - elastic(static_q))[1::6].max()
+    assert lateral < 1e-3 * false[1]
+
+
+@pytest.mark.parametrize("reanchoring", [True, False])
+def test_a_string_slid_down_the_well_stays_near_its_static_equilibrium(reanchoring: bool) -> None:
+    """12 m of frictionless slide at 0.2 m/s (a trip into the hole), off bottom, no rotation:
+    with re-anchoring the wall force total stays within 3 % of the static string's where it
+    is and the bending moments within 10 % RMS, without growing (measured when written:
+    ±0.2–1.8 % and 4–8 %, the slide's own vibration); without, the bending deviation grows
+    with the travel (measured 9.6 % at 6 m, 18 % at 12 m)."""
+    sim = Simulation(_slide_case())
+    sim.reanchoring = reanchoring
+    rows = []
+    for _ in range(3):
+        sim.advance(round(20.0 / sim.dt_s))
+        rows.append(_against_static(sim))
+    assert sim.statistics().nonconverged_steps == 0
+    if reanchoring:
+        assert sim.anchor_shift_m > 10.0
+        for wall, bending in rows:
+            assert abs(wall) < 0.03
+            assert bending < 0.10
+        assert rows[2][1] < 2.0 * rows[0][1] + 0.02  # no growth beyond the vibration
+    else:
+        assert sim.travel_since_anchor_m > 10.0
+        assert rows[2][1] > 0.15 and rows[2][1] > 1.5 * rows[0][1]
