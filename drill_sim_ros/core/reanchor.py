@@ -55,25 +55,28 @@ def shifted_mesh(mesh: Mesh, shift_m: float) -> Mesh:
     return dataclasses.replace(mesh, node_md_m=moved)
 
 
-def frame_twist_rad(old: FloatArray, new: FloatArray) -> float:
+def frame_twist_rad(old: FloatArray, new: FloatArray) -> FloatArray:
     """ψ: the angle about the tangent from the frame ``old`` carried to ``new``'s tangent by
     the least rotation (parallel transport over a short step) to the frame ``new`` (rad).
 
     Args:
-        old: a borehole frame (3, 3), columns (t, h, z).
-        new: another, further along the hole.
+        old: borehole frames (…, 3, 3), columns (t, h, z).
+        new: the frames further along the hole, the same shape.
+
+    Returns:
+        ψ (…) (rad).
     """
-    t0 = old[:, 0]
-    t1 = new[:, 0]
+    t0 = old[..., :, 0]
+    t1 = new[..., :, 0]
+    h0 = old[..., :, 1]
+    h1 = new[..., :, 1]
     axis = np.cross(t0, t1)
-    sin = float(np.linalg.norm(axis))
-    cos = float(np.dot(t0, t1))
-    h0 = old[:, 1]
-    if sin > 1e-15:
-        k = axis / sin
-        # Rodrigues: the old high side turned with the tangent
-        h0 = h0 * cos + np.cross(k, h0) * sin + k * float(np.dot(k, h0)) * (1.0 - cos)
-    return float(np.arctan2(np.dot(np.cross(h0, new[:, 1]), t1), np.dot(h0, new[:, 1])))
+    sin = np.linalg.norm(axis, axis=-1, keepdims=True)
+    cos = np.sum(t0 * t1, axis=-1, keepdims=True)
+    k = np.where(sin > 1e-15, axis / np.where(sin > 1e-15, sin, 1.0), 0.0)
+    # Rodrigues: the old high side turned with the tangent
+    h0 = h0 * cos + np.cross(k, h0) * sin + k * np.sum(k * h0, axis=-1, keepdims=True) * (1.0 - cos)
+    return np.asarray(np.arctan2(np.sum(np.cross(h0, h1) * t1, axis=-1), np.sum(h0 * h1, axis=-1)))
 
 
 def map_state(
@@ -101,16 +104,15 @@ def map_state(
     q2 = q.copy()
     v2 = v.copy()
     a2 = a.copy()
-    shift = new.node_md_m - old.node_md_m
-    for i in range(n_nodes):
-        psi = frame_twist_rad(old.node_frame[i], new.node_frame[i])
-        c, s = np.cos(psi), np.sin(psi)
-        b = DOF_PER_NODE * i
-        q2[b] = q[b] - shift[i]
-        q2[b + 3] = q[b + 3] - psi
-        for src, dst in ((q, q2), (v, v2), (a, a2)):
-            for first in (b + 1, b + 4):  # (v, w) and (θy, θz): rotated by −ψ about t
-                p, r = src[first], src[first + 1]
-                dst[first] = c * p + s * r
-                dst[first + 1] = -s * p + c * r
+    psi = frame_twist_rad(old.node_frame, new.node_frame)
+    c = np.cos(psi)
+    s = np.sin(psi)
+    q2[0::DOF_PER_NODE] -= new.node_md_m - old.node_md_m
+    q2[3::DOF_PER_NODE] -= psi
+    for src, dst in ((q, q2), (v, v2), (a, a2)):
+        for first in (1, 4):  # (v, w) and (θy, θz): rotated by −ψ about t
+            p = src[first::DOF_PER_NODE]
+            r = src[first + 1 :: DOF_PER_NODE]
+            dst[first::DOF_PER_NODE] = c * p + s * r
+            dst[first + 1 :: DOF_PER_NODE] = -s * p + c * r
     return q2, v2, a2

@@ -16,6 +16,8 @@ stay fully implicit.
 
 from __future__ import annotations
 
+import math
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -171,6 +173,8 @@ class Simulation:
         """How far the reference MDs have moved down the well since the start (m)."""
         self.reanchoring = True
         """Whether the mesh follows the string (:meth:`reanchor` as it travels)."""
+        self._base_mesh = model.mesh
+        self._next_anchor: tuple[float, threading.Thread, dict[str, object]] | None = None
         k0 = stiffness.copy()
         add_element_band(k0, model.geometric_axial, reference_tension)
         self._k0 = k0
@@ -289,7 +293,10 @@ class Simulation:
         old = self.model
         q, v, a = self.state.q, self.state.v, self.state.a
         shift = self.travel_since_anchor_m if shift_m is None else float(shift_m)
-        new = build_model(self.case, shifted_mesh(old.mesh, shift))
+        total = self.anchor_shift_m + shift
+        new = self._take_prebuilt(total)
+        if new is None:
+            new = build_model(self.case, shifted_mesh(self._base_mesh, total))
         q2, v2, a2 = map_state(old, new, q, v, a)
         reference_q = self._reference_q
         mass, damping, stiffness = self._rig_matrices(new)
@@ -331,9 +338,36 @@ class Simulation:
         sensors = (*self.telemetry_points, self.bit_sensor)
         self._load_maps = tuple(section_load_map(new, p.node_index) for p in sensors)
         self.state = MechanicalState(q2, v2, a2)
-        self.anchor_shift_m += shift
+        self.anchor_shift_m = total
         self._string_force_fresh = True
         return shift
+
+    def _prebuild(self, total_m: float) -> None:
+        """Build the model of the anchor at ``total_m`` in a background thread: the compiled
+        loop runs without the GIL, so the rebuild (the bulk of a re-anchoring) is done while
+        the string travels towards it."""
+        box: dict[str, object] = {}
+        mesh = shifted_mesh(self._base_mesh, total_m)
+
+        def work() -> None:
+            try:
+                box["model"] = build_model(self.case, mesh)
+            except Exception as exc:  # rebuilt in the foreground, which raises it
+                box["error"] = exc
+
+        thread = threading.Thread(target=work, name="drill-sim-reanchor", daemon=True)
+        thread.start()
+        self._next_anchor = (total_m, thread, box)
+
+    def _take_prebuilt(self, total_m: float) -> FEModel | None:
+        """The prebuilt model of the anchor at ``total_m`` (waiting for it), else None."""
+        pending = self._next_anchor
+        self._next_anchor = None
+        if pending is None or pending[0] != total_m:
+            return None
+        pending[1].join()
+        model = pending[2].get("model")
+        return model if isinstance(model, FEModel) else None
 
     def _point_info(self, name: str, md_m: float) -> TelemetryPointInfo:
         node = self.model.mesh.nearest_node(md_m)
@@ -609,8 +643,12 @@ class Simulation:
                 for _ in range(piece):
                     self._python_step()
             n_steps -= piece
-            if self.reanchoring and abs(self.travel_since_anchor_m) >= REANCHOR_TRAVEL_M:
-                self.reanchor()
+            travel = self.travel_since_anchor_m
+            if self.reanchoring and abs(travel) >= REANCHOR_TRAVEL_M:
+                # Anchors on a lattice of REANCHOR_TRAVEL_M: where they fall does not depend
+                # on when the travel was checked; the next one down the well is prebuilt.
+                self.reanchor(REANCHOR_TRAVEL_M * math.trunc(travel / REANCHOR_TRAVEL_M))
+                self._prebuild(self.anchor_shift_m + REANCHOR_TRAVEL_M)
 
     @property
     def travel_since_anchor_m(self) -> float:
