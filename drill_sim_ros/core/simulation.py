@@ -110,8 +110,9 @@ class TelemetryPointInfo:
 
 
 REANCHOR_TRAVEL_M = 0.5
-"""The string's travel since its anchor after which the mesh is re-anchored (m): 1/20 of a
-10 m element (docs/model.md §3, "Moving reference")."""
+"""The string's travel since its anchor after which the mesh is re-anchored (m), and the
+spacing of the anchors' lattice: 1/20 of a 10 m element (docs/model.md §7, "Long runs: the
+moving reference")."""
 REANCHOR_CHECK_STEPS = 400
 """At most this many steps between two checks of the travel (0.1 s at the default step)."""
 
@@ -275,14 +276,15 @@ class Simulation:
     def reanchor(self, shift_m: float | None = None) -> float:
         """Move every node's reference MD down the well by ``shift_m`` and map the state.
 
-        The moving reference of docs/model.md §3 (:mod:`.reanchor`): the model is rebuilt at
-        the shifted MDs (the mesh is material), the state is mapped onto the new frames, the
-        iteration matrix is refactorised; the contacts keep their stick state, the bit its
-        history, the hook its load.
+        The moving reference of docs/model.md §7 (:mod:`.reanchor`): the model is rebuilt at
+        the shifted MDs (the mesh is material; prebuilt in the background when the shift
+        reaches the anchor :meth:`_prebuild` prepared), the state is carried over in the wall
+        contact's coordinates, the iteration matrix is refactorised; the contacts keep their
+        stick state, the bit its history, the hook its load.
 
         Args:
-            shift_m: the shift (m), downhole positive; default the nodes' mean axial
-                displacement (the string's travel since the last anchor).
+            shift_m: the shift (m), downhole positive; default :attr:`travel_since_anchor_m`
+                (the string's travel since the last anchor, beyond its static stretch).
 
         Returns:
             The shift applied (m).
