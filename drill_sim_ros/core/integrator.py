@@ -1070,6 +1070,20 @@ def newton_failure(verdict: int, size: float) -> str:
     return f"Newton correction growing ({size:.3g} m or rad)"
 
 
+def _kept_scale(j0_diag: FloatArray) -> FloatArray:
+    """How far a node's kept contact tangent may be off before it is refactorised: a fraction
+    of the geometric mean of J0's diagonal entries it couples (n_nodes, 4, 4)."""
+    return np.ascontiguousarray(
+        KEPT_TANGENT_TOLERANCE
+        * np.sqrt(
+            np.abs(
+                np.einsum("nrr->nr", j0_diag)[:, :CONTACT_DOFS, None]
+                * np.einsum("nkk->nk", j0_diag)[:, None, :CONTACT_DOFS]
+            )
+        )
+    )
+
+
 class NewmarkSolver:
     """Newmark(γ, β) stepper with a modified Newton iteration on banded matrices.
 
@@ -1118,12 +1132,7 @@ class NewmarkSolver:
         self.jacobian = jacobian
         self.c1 = 1.0 / (beta * dt_s**2)
         self.c4 = gamma / (beta * dt_s)
-        kd = mass_band.shape[0] - 1
-        self.j0_band = self.c1 * mass_band + (1.0 + self.c4 * stiffness_beta_s) * stiffness_band
-        self.j0_band[kd] += self.c4 * damping_diagonal
-        self.factor = band_cholesky(self.j0_band)
-        self.inv_diag = 1.0 / self.factor[:, kd]
-        """1 / diagonal of :attr:`factor`, for :func:`.banded.band_cholesky_solve`."""
+        self._factor_j0(damping_diagonal)
         self.factor_blocks = block_factor(self.factor)
         """The factor in node blocks, for the per-iteration solves."""
         self.refresh = np.zeros(2, dtype=np.int64)
@@ -1150,15 +1159,7 @@ class NewmarkSolver:
             kept_nodes=np.zeros(nb, dtype=np.int64),
             kept_corr=np.zeros((nb, CONTACT_DOFS)),
             kept_info=np.array([0, 0, 0, 1, 0], dtype=np.int64),
-            kept_scale=np.ascontiguousarray(
-                KEPT_TANGENT_TOLERANCE
-                * np.sqrt(
-                    np.abs(
-                        np.einsum("nrr->nr", j0_diag)[:, :CONTACT_DOFS, None]
-                        * np.einsum("nkk->nk", j0_diag)[:, None, :CONTACT_DOFS]
-                    )
-                )
-            ),
+            kept_scale=_kept_scale(j0_diag),
             dt_s=float(dt_s),
             beta_r=float(stiffness_beta_s),
             c1=float(self.c1),
@@ -1201,6 +1202,17 @@ class NewmarkSolver:
             self.arrays = self.arrays._replace(energy_floor=np.zeros(0))
         self.arrays.kept_info[2] = basis_start(z)
 
+    def _factor_j0(self, damping_diagonal: FloatArray) -> None:
+        """J0 = c1 M + (1 + c4 β_R) K0 + c4 D from :attr:`mass_band` and
+        :attr:`stiffness_band`, its band factor and the factor's inverse diagonal."""
+        kd = self.mass_band.shape[0] - 1
+        stiffness = (1.0 + self.c4 * self.beta_r) * self.stiffness_band
+        self.j0_band = self.c1 * self.mass_band + stiffness
+        self.j0_band[kd] += self.c4 * damping_diagonal
+        self.factor = band_cholesky(self.j0_band)
+        self.inv_diag = 1.0 / self.factor[:, kd]
+        """1 / diagonal of :attr:`factor`, for :func:`.banded.band_cholesky_solve`."""
+
     def replace_matrices(
         self, mass_band: FloatArray, stiffness_band: FloatArray, damping_diagonal: FloatArray
     ) -> None:
@@ -1220,13 +1232,9 @@ class NewmarkSolver:
         if damping_diagonal.shape != self.damping_diagonal.shape:
             msg = "replace_matrices needs a damping diagonal of the solver's size"
             raise ValueError(msg)
-        kd = mass_band.shape[0] - 1
         self.mass_band = mass_band
         self.stiffness_band = stiffness_band
-        self.j0_band = self.c1 * mass_band + (1.0 + self.c4 * self.beta_r) * stiffness_band
-        self.j0_band[kd] += self.c4 * damping_diagonal
-        self.factor = band_cholesky(self.j0_band)
-        self.inv_diag = 1.0 / self.factor[:, kd]
+        self._factor_j0(damping_diagonal)
         arrays = self.arrays
         np.copyto(arrays.damping, damping_diagonal)
         self.damping_diagonal = arrays.damping
@@ -1236,16 +1244,7 @@ class NewmarkSolver:
         j0_diag, j0_upper = full_blocks(np.ascontiguousarray(self.j0_band.T))
         np.copyto(arrays.j0_diag, j0_diag)
         np.copyto(arrays.j0_upper, j0_upper)
-        np.copyto(
-            arrays.kept_scale,
-            KEPT_TANGENT_TOLERANCE
-            * np.sqrt(
-                np.abs(
-                    np.einsum("nrr->nr", j0_diag)[:, :CONTACT_DOFS, None]
-                    * np.einsum("nkk->nk", j0_diag)[:, None, :CONTACT_DOFS]
-                )
-            ),
-        )
+        np.copyto(arrays.kept_scale, _kept_scale(j0_diag))
         if arrays.energy_floor.size > 0:
             np.copyto(arrays.energy_floor, energy_floor(j0_diag, j0_upper))
         for mine, fresh in zip(arrays.blocks, block_factor(self.factor), strict=True):
