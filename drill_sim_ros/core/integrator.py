@@ -806,12 +806,18 @@ def _correction_bound(
         s = solver.s
         last = k - 1
         d0, d1 = _two_column_weights(s, c, x[dofs[0]], x[dofs[last]])
-        # w = Cᵤ d; energy += wᵀ S w − 2 wᵀ g (g = x on the boundary DOFs)
+        # w = Cᵤ d (each entry once); energy += wᵀ S w − 2 wᵀ g (g = x on the boundary DOFs)
+        w = (
+            c[0, 0] * d0 + c[0, last] * d1,
+            c[1, 0] * d0 + c[1, last] * d1,
+            c[2, 0] * d0 + c[2, last] * d1 if k == 4 else 0.0,
+            c[3, 0] * d0 + c[3, last] * d1 if k == 4 else 0.0,
+        )
         for a in range(k):
-            wa = c[a, 0] * d0 + c[a, last] * d1
+            wa = w[a]
             sw = 0.0
             for b in range(k):
-                sw += s[a, b] * (c[b, 0] * d0 + c[b, last] * d1)
+                sw += s[a, b] * w[b]
             energy += wa * sw - 2.0 * wa * x[dofs[a]]
     if not (energy >= 0.0 and energy < np.inf):
         return np.inf  # NaN, inf or a rounding below zero: no bound, the solve goes on

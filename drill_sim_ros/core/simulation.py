@@ -300,14 +300,13 @@ class Simulation:
         if new is None:
             new = build_model(self.case, shifted_mesh(self._base_mesh, total))
         q2, v2, a2 = map_state(old, new, q, v, a)
-        reference_q = self._reference_q
         mass, damping, stiffness = self._rig_matrices(new)
         k0 = stiffness.copy()
         add_element_band(k0, new.geometric_axial, self._reference_tension)
         self._k0 = k0
         self.solver.replace_matrices(mass, k0, damping)
         k = self._arrays
-        fresh = string_arrays(new, self._reference_tension, reference_q)
+        fresh = string_arrays(new, self._reference_tension, self._reference_q)
         string = k.string
         for name in (
             "axial_force_row", "torque_row", "node_to_chord", "geometric_axial_4",
