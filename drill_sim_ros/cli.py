@@ -32,6 +32,7 @@ from typing import Any
 from drill_sim_ros.commands.common import (
     EXIT_DIVERGED,
     EXIT_INTERRUPTED,
+    EXIT_NOT_COMPLETED,
     EXIT_OK,
     EXIT_USAGE,
 )
@@ -46,6 +47,9 @@ from drill_sim_ros.run.paths import DEFAULT_BAG_DIR, default_bag_path
 __all__ = ["DEFAULT_BAG_DIR", "build_parser", "default_bag_path", "main"]
 
 PROG = "drill-sim"
+DRILL_CAP_M_H = 10.0
+"""``simulate --drill-m`` without ``--duration``: the run may take the time to drill the depth
+at this rate of penetration (m/h), connections included, before it gives up."""
 
 
 def _add_case(p: argparse.ArgumentParser) -> None:
@@ -126,9 +130,18 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument(
         "--duration",
         type=_positive_float,
-        required=True,
+        default=None,
         metavar="S",
-        help="simulated time (s)",
+        help="simulated time (s); with --drill-m the most it may take (default: the time to "
+        f"drill M metres at {DRILL_CAP_M_H:g} m/h)",
+    )
+    sim.add_argument(
+        "--drill-m",
+        type=_positive_float,
+        default=None,
+        metavar="M",
+        help="drill M metres of new hole, making a connection each time the top drive has "
+        "come down a stand (connection.* keys of the case), then stop",
     )
     _add_setpoints(sim)
     bag = sim.add_mutually_exclusive_group()
@@ -313,8 +326,13 @@ def _load(path: str | None) -> Any:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from drill_sim_ros.app.headless import run_headless
+    from drill_sim_ros.core.errors import RigOperationError
     from drill_sim_ros.run.summary import format_summary, summary_to_dict
 
+    if args.duration is None and args.drill_m is None:
+        _err("give --duration S (sim seconds) and/or --drill-m M (metres to drill)")
+        return EXIT_USAGE
+    duration = args.duration if args.duration is not None else args.drill_m / DRILL_CAP_M_H * 3600.0
     case = _load(args.case)
     bag_path: Path | None = None
     if not args.no_bag:
@@ -343,7 +361,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     try:
         summary = run_headless(
             case,
-            args.duration,
+            duration,
             rpm=args.rpm,
             wob_n=_wob_n(args),
             bag_path=bag_path,
@@ -352,7 +370,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             settle_s=args.settle,
             compression=args.compress,
             live=live,
+            drill_m=args.drill_m,
         )
+    except RigOperationError as err:
+        _err(str(err))
+        return EXIT_USAGE
     except SolverDivergedError as err:
         partial = getattr(err, "summary", None)
         where = ""
@@ -375,6 +397,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         if live is not None:
             live.close()
     show(summary)
+    if args.drill_m is not None and summary.drilled_m < args.drill_m:
+        _err(
+            f"drilled {summary.drilled_m:.2f} m of {args.drill_m:g} m in {duration:g} s of sim time"
+        )
+        return EXIT_NOT_COMPLETED
     return EXIT_OK
 
 

@@ -54,7 +54,7 @@ def test_default_case_loads_with_the_paper_values() -> None:
     assert case.source.endswith("default_case.yaml")
     assert case.gravity_m_s2 == 9.81
     assert case.well.hole_diameter_m == 0.165
-    assert case.well.survey.total_depth_m == 2175.0
+    assert case.well.survey.total_depth_m == 2475.0  # planned TD: 300 m below the bit
     # Paper Table 1, with the Young's modulus typo corrected (docs/model.md §2).
     assert case.string.material.youngs_modulus_pa == 2.1e11
     assert case.string.material.shear_modulus_pa == pytest.approx(2.1e11 / 2.6)
@@ -146,7 +146,7 @@ BAD_CASES: list[tuple[str, Any, str, str]] = [
         "string.sections[2].inner_diameter_m",
         "smaller than outer",
     ),
-    ("string.sections[0].length_m", 1700.0, "string.sections", "exceeds"),
+    ("string.sections[0].length_m", 2000.0, "string.sections", "exceeds"),
     ("string.sections[1].name", "drill_pipe", "string.sections[1].name", "duplicate"),
     ("telemetry.points[3].md_m", 3000.0, "telemetry.points[3].md_m", "within the string"),
     ("telemetry.points[0].above_bit_m", -1.0, "telemetry.points[0].above_bit_m", "within"),

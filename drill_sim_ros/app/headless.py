@@ -42,7 +42,12 @@ from drill_sim_ros.bag.messages import (
     TelemetryMessages,
 )
 from drill_sim_ros.bag.writer import TelemetryBagWriter
-from drill_sim_ros.core.errors import BagError, SetpointError, SolverDivergedError
+from drill_sim_ros.core.errors import (
+    BagError,
+    RigOperationError,
+    SetpointError,
+    SolverDivergedError,
+)
 from drill_sim_ros.core.simulation import Simulation
 from drill_sim_ros.run.diagnostics import RealTimeStatus, build_diagnostics
 from drill_sim_ros.run.events import default_settle_s, steps_for_duration, telemetry_decimation
@@ -229,6 +234,7 @@ def run_headless(
     compression: bool = False,
     batches: int = 0,
     live: LiveView | None = None,
+    drill_m: float | None = None,
 ) -> RunSummary:
     """Run a case without ROS, as fast as the solver allows, optionally recording a bag.
 
@@ -249,6 +255,9 @@ def run_headless(
             (``RunSummary.batches``, for batch-means standard errors); 0 = none.
         live: serve the telemetry on this Foxglove live view too (every sample at the
             telemetry rate, the diagnostics) and take setpoints from it; None = none.
+        drill_m: drill this many metres of new hole, making connections as the top drive
+            comes down each stand, and stop there (``duration_s`` is then the most sim time
+            it may take); None = run for ``duration_s``.
 
     Returns:
         The :class:`RunSummary` of the completed run.
@@ -260,7 +269,10 @@ def run_headless(
         BagError: the bag path already exists or cannot be written.
         CaseError, SetpointError: invalid case or setpoints.
         ValueError: non-positive duration or telemetry rate.
+        RigOperationError: ``drill_m`` would drill beyond the planned TD.
     """
+    if drill_m is not None and not (math.isfinite(drill_m) and drill_m > 0.0):
+        raise RigOperationError("drill", f"the depth to drill must be > 0 m, got {drill_m!r}")
     if bag_path is not None:
         bag_path = Path(bag_path)
         if bag_path.exists():
@@ -272,6 +284,15 @@ def run_headless(
         wob_n=float(case.operation.wob_n if wob_n is None else wob_n),
     )
     setup_time_s = time.perf_counter() - t_setup
+    if drill_m is not None:
+        planned = case.well.survey.total_depth_m
+        start = float(sim.bit_state.hole_depth_m)
+        if start + drill_m > planned:
+            reason = (
+                f"{drill_m:g} m below the hole's {start:.2f} m MD would pass the planned TD "
+                f"{planned:g} m MD (well.survey.td_md_m)"
+            )
+            raise RigOperationError("drill", reason)
 
     dt_s = float(sim.dt_s)
     n_steps = steps_for_duration(duration_s, int(sim.dt_ns))
@@ -303,6 +324,8 @@ def run_headless(
         diagnostics_every=diag_every if out.sinks else 0,
         on_diagnostics=out.write_diagnostics,
         window_midpoint_step=settle_step + (n_steps - settle_step) // 2,
+        auto_connect=drill_m is not None,
+        drill_m=drill_m,
     )
     out.run = run
 

@@ -31,7 +31,8 @@ EXIT_WORKER_DIED = 1
 EXIT_NO_NODE = 1
 """``drill-sim setpoint``: no node subscribed to the setpoint topics in time (nothing sent)."""
 EXIT_NOT_COMPLETED = 1
-"""``drill-sim node-bench``: the node did not finish its run cleanly."""
+"""``drill-sim node-bench``: the node did not finish its run cleanly; ``drill-sim simulate
+--drill-m``: the depth was not reached within ``--duration``."""
 EXIT_USAGE = 2
 """Invalid input: argparse errors and any ``DrillSimError`` (one error line, no traceback)."""
 EXIT_DIVERGED = 3

@@ -43,10 +43,12 @@ __all__ = [
     "BIT_SENSOR_NAME",
     "DEFAULT_CASE_NAME",
     "FRICTION_RADII",
+    "MAX_STAND_LENGTH_M",
     "POINT_NAME",
     "SHIPPED_CASES",
     "BitConfig",
     "Case",
+    "ConnectionConfig",
     "ContactConfig",
     "CutterConfig",
     "DampingConfig",
@@ -555,6 +557,31 @@ class TelemetryPointConfig:
 
 
 @dataclass(frozen=True, slots=True)
+class ConnectionConfig:
+    """How a stand is added at the top (docs/model.md §7, "Connections").
+
+    A connection is the driller's routine: pick up off bottom, stop the rotation, set the
+    slips, make up a stand on top, pull the slips, start rotating, zero the WOB off bottom and
+    go back to bottom (the autodriller's start-up again).
+
+    Attributes:
+        stand_length_m: the stand added at each connection (m): a whole number of the top
+            section's joints (default three); made of the top section's pipe.
+        pickup_m: how far the block is raised off bottom before the rotation stops (m).
+        pickup_speed_m_s: the block's speed while picking up (m/s).
+        spin_down_s: how long the string is left to stop turning and to unwind before the
+            slips are set (s).
+        slips_time_s: time in slips, the stand being made up (s).
+    """
+
+    stand_length_m: float = 3 * 9.144
+    pickup_m: float = 1.0
+    pickup_speed_m_s: float = 0.1
+    spin_down_s: float = 10.0
+    slips_time_s: float = 90.0
+
+
+@dataclass(frozen=True, slots=True)
 class Case:
     """A complete, validated simulation case.
 
@@ -574,6 +601,7 @@ class Case:
         solver: time integration.
         operation: initial setpoints.
         telemetry_points: reported points.
+        connection: how a stand is added at the top.
         burst_interval_s: the vibration sub's burst interval (s): each telemetry point's
             RMS, peak and shock counts are logged per interval (:mod:`.vibration_sub`).
         source: file (or label) the case was read from.
@@ -598,6 +626,7 @@ class Case:
     telemetry_points: tuple[TelemetryPointConfig, ...]
     source: str
     burst_interval_s: float = 1.0
+    connection: ConnectionConfig = field(default_factory=ConnectionConfig)
     mapping: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
     base_dir: Path | None = field(default=None, repr=False, compare=False)
 
@@ -1568,7 +1597,53 @@ _TOP_LEVEL_REQUIRED = (
     "operation",
     "telemetry",
 )
-_TOP_LEVEL_OPTIONAL = ("description", "gravity_m_s2")
+_TOP_LEVEL_OPTIONAL = ("description", "gravity_m_s2", "connection")
+
+_CONNECTION_KEYS = (
+    "stand_length_m",
+    "pickup_m",
+    "pickup_speed_m_s",
+    "spin_down_s",
+    "slips_time_s",
+)
+
+#: The longest stand accepted (m): four range-3 joints (API Spec 5DP: 38–45 ft), more than any
+#: derrick racks.
+MAX_STAND_LENGTH_M = 4 * 13.72
+
+
+def _connection(
+    value: object, source: str, string: StringConfig, hoist: HoistConfig
+) -> ConnectionConfig:
+    fields = _Fields(value, source, "connection", (), _CONNECTION_KEYS)
+    top = string.sections[0]
+    joint = top.joint_length_m
+    stand = fields.number(
+        "stand_length_m",
+        gt=0.0,
+        le=MAX_STAND_LENGTH_M,
+        default=3.0 * joint if joint is not None else 3 * 9.144,
+    )
+    if joint is not None:
+        joints = stand / joint
+        if abs(joints - round(joints)) > 1e-6 or round(joints) < 1:
+            msg = (
+                f"must be a whole number of the top section's {joint:g} m joints "
+                f"(section {top.name!r}), got {stand:g} m"
+            )
+            raise fields.error("stand_length_m", msg)
+    return ConnectionConfig(
+        stand_length_m=stand,
+        pickup_m=fields.number("pickup_m", gt=0.0, le=30.0, default=1.0),
+        pickup_speed_m_s=fields.number(
+            "pickup_speed_m_s",
+            gt=0.0,
+            le=hoist.max_block_speed_m_s,
+            default=min(0.1, hoist.max_block_speed_m_s),
+        ),
+        spin_down_s=fields.number("spin_down_s", ge=0.0, le=3600.0, default=10.0),
+        slips_time_s=fields.number("slips_time_s", ge=0.0, le=3600.0, default=90.0),
+    )
 
 
 def case_from_mapping(
@@ -1619,6 +1694,9 @@ def case_from_mapping(
     telemetry_points, burst_interval_s = _telemetry(
         fields.raw("telemetry"), source, total_length, solver.dt_s
     )
+    connection = _connection(
+        fields.raw("connection") if fields.has("connection") else {}, source, string, hoist
+    )
     return Case(
         name=name,
         description=description,
@@ -1636,6 +1714,7 @@ def case_from_mapping(
         operation=operation,
         telemetry_points=telemetry_points,
         burst_interval_s=burst_interval_s,
+        connection=connection,
         source=source,
         mapping=copy.deepcopy(dict(mapping)),
         base_dir=base_dir,
@@ -1693,6 +1772,7 @@ _ADDABLE: dict[tuple[str, ...], tuple[str, ...]] = {
         "tangential_stiffness_ratio",
     ),
     ("operation", "kicks"): ("direction_deg",),
+    ("connection",): _CONNECTION_KEYS,
 }
 # Setting one of these removes the other: a telemetry point has exactly one position.
 _EXCLUSIVE = {"md_m": "above_bit_m", "above_bit_m": "md_m"}

@@ -19,6 +19,7 @@ __all__ = [
     "DrillSimError",
     "MissingDependencyError",
     "NodeParameterError",
+    "RigOperationError",
     "SetpointError",
     "SolverDivergedError",
     "SurveyError",
@@ -105,6 +106,28 @@ class SetpointError(DrillSimError):
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (type(self), (self.name, self.value, self.message))
+
+
+class RigOperationError(DrillSimError):
+    """A rig operation (a connection, drilling to a depth) cannot be done now.
+
+    Args:
+        operation: what was asked (``connection``, ``drill``).
+        reason: why not, in the rig's terms (``the top drive has come down 12.3 m of the
+            27.4 m stand``).
+
+    Attributes:
+        operation: as given.
+        reason: as given.
+    """
+
+    def __init__(self, operation: str, reason: str) -> None:
+        self.operation = operation
+        self.reason = reason
+        super().__init__(f"{operation} refused: {reason}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.operation, self.reason))
 
 
 class SolverDivergedError(DrillSimError):

@@ -55,12 +55,15 @@ class HoistPhase(Enum):
     ZEROING = 1
     TAGGING = 2
     DRILLING = 3
+    TRIPPING = 4
+    """The block moves at the velocity it was given (a connection's pick-up)."""
 
 
 _HOLD = 0.0
 _ZEROING = 1.0
 _TAGGING = 2.0
 _DRILLING = 3.0
+_TRIPPING = 4.0
 
 HS_PHASE = 0
 """Slot: :class:`HoistPhase` code."""
@@ -159,6 +162,8 @@ def hoist_command(
     if phase == _HOLD:
         state[HS_BLOCK_VELOCITY] = 0.0
         return
+    if phase == _TRIPPING:
+        return  # the velocity it was given
     if phase == _ZEROING:
         weight = min(1.0, dt_s / params[_FILTER])
         filtered = state[HS_FILTERED_HOOK_LOAD] + weight * (hook - state[HS_FILTERED_HOOK_LOAD])

@@ -27,7 +27,9 @@ from .bit_kernel import bit_arrays
 from .bit_model import BV_MAX_ANGLE, BitForces, BitKinematics, BitState
 from .bit_selection import make_bit
 from .case import BIT_SENSOR_NAME, Case
+from .connection import lengthened_case, stand_mesh
 from .contact import (
+    SpanPoints,
     contact_arrays,
     contact_commit,
     contact_forces,
@@ -36,12 +38,16 @@ from .contact import (
     friction_lever_m,
     span_points,
 )
-from .errors import SolverDivergedError
+from .errors import CaseError, RigOperationError, SolverDivergedError
 from .fused_step import R_CONTACTS, R_CONVERGED, R_ITERATIONS, R_MAX_CORRECTION, R_RATIO
 from .hoist import (
     HS_BLOCK_POSITION,
+    HS_BLOCK_VELOCITY,
+    HS_FILTERED_HOOK_LOAD,
     HS_HOOK_LOAD,
+    HS_INTEGRAL,
     HS_OFF_BOTTOM_HOOK_LOAD,
+    HS_PHASE,
     HS_STATE_SIZE,
     Hoist,
     HoistArrays,
@@ -51,6 +57,7 @@ from .hoist import (
 from .integrator import MechanicalState, NewmarkSolver, StepReport, newton_failure
 from .kernel_cache import refresh_kernel_cache
 from .kicks import KickLoad, kick_loads
+from .mesh import Mesh
 from .model import DOF_PER_NODE, HALF_BANDWIDTH, FEModel, build_model
 from .off_bottom_bit import OffBottomBit
 from .pdc_bit import PdcBit
@@ -84,6 +91,51 @@ __all__ = ["Simulation", "TelemetryPointInfo"]
 FloatArray = NDArray[np.float64]
 _U0 = 0
 _PHI0 = 3
+
+
+def _copy_arrays(src: object, dst: object, skip: tuple[str, ...] = ()) -> None:
+    """Copy every array of a kernel's named arrays (recursively) into the same-shaped arrays
+    of another instance (scalars and differently shaped arrays are left)."""
+    for name in getattr(src, "_fields", ()):
+        if name in skip:
+            continue
+        a, b = getattr(src, name), getattr(dst, name)
+        if isinstance(a, np.ndarray) and isinstance(b, np.ndarray):
+            if a.shape == b.shape:
+                np.copyto(b, a)
+        elif hasattr(a, "_fields"):
+            _copy_arrays(a, b)
+
+
+_CONTACT_STATE = (
+    "onset_speed_m_s", "elastic_m", "start_m", "trial_m", "normal_force_n", "stuck", "switched",
+    "tangent",
+)  # fmt: skip
+"""The wall contacts' state (the rest of their arrays is the model's)."""
+_SPAN_STATE = (*_CONTACT_STATE, "q_m", "v_m_s", "force_n", "matrix_tangent", "fresh")
+
+
+def _carry_rows(src: object, dst: object, rows: int, names: tuple[str, ...]) -> None:
+    """Copy per-node (or per-DOF) state arrays into a longer string's, ``rows`` nodes further
+    down: the nodes a stand was added above."""
+    for name in names:
+        a, b = getattr(src, name), getattr(dst, name)
+        extra = b.shape[0] - a.shape[0]
+        b[extra:] = a
+
+
+def _carry_spans(src: SpanPoints, dst: SpanPoints, elements: int) -> None:
+    """Copy the between-nodes contacts' state to the longer string's spans on the same
+    elements (their index ``elements`` further down)."""
+    old = {int(e): i for i, e in enumerate(src.element)}
+    pairs = [(i, old[int(e) - elements]) for i, e in enumerate(dst.element)
+             if int(e) - elements in old]  # fmt: skip
+    if not pairs:
+        return
+    new_rows = np.array([p[0] for p in pairs])
+    old_rows = np.array([p[1] for p in pairs])
+    for name in _SPAN_STATE:
+        getattr(dst, name)[new_rows] = getattr(src, name)[old_rows]
 
 
 def _six(values: FloatArray) -> tuple[float, float, float, float, float, float]:
@@ -127,6 +179,8 @@ class Simulation:
 
     Args:
         case: the validated case.
+        mesh: the string's mesh at its start (default: meshed from the case; a connection
+            passes the longer string's, :meth:`add_stand`).
 
     Raises:
         SolverDivergedError: if the static start cannot be found.
@@ -135,10 +189,10 @@ class Simulation:
     state: MechanicalState
     """The mechanical state after the last step; the next step starts from it."""
 
-    def __init__(self, case: Case) -> None:
+    def __init__(self, case: Case, mesh: Mesh | None = None) -> None:
         refresh_kernel_cache()  # before the first kernel call (the model build uses kernels)
         self.case = case
-        self.model: FEModel = build_model(case)
+        self.model: FEModel = build_model(case, mesh)
         model = self.model
         self.dt_s = case.solver.dt_s
         self.dt_ns = case.solver.dt_ns
@@ -175,6 +229,8 @@ class Simulation:
         self.reanchoring = True
         """Whether the mesh follows the string (:meth:`reanchor` as it travels)."""
         self._base_mesh = model.mesh
+        self.connections = 0
+        """Stands added since the start (:meth:`add_stand`)."""
         self._next_anchor: tuple[float, threading.Thread, dict[str, object]] | None = None
         k0 = stiffness.copy()
         add_element_band(k0, model.geometric_axial, reference_tension)
@@ -342,6 +398,128 @@ class Simulation:
         self.anchor_shift_m = total
         self._string_force_fresh = True
         return shift
+
+    @property
+    def string_length_m(self) -> float:
+        """The string's length, top to bit (m): grows by a stand at each connection."""
+        return float(self.model.node_md_m[-1] - self.model.node_md_m[0])
+
+    @property
+    def top_md_m(self) -> float:
+        """How far the string's top has come down since the last connection (or the start)
+        beyond its static stretch (m): the top drive's travel down the derrick."""
+        return self.anchor_shift_m + float(self.state.q[_U0] - self._reference_q[_U0])
+
+    def add_stand(self) -> None:
+        """Make up a stand of the top section's pipe on top of the string.
+
+        The string is in slips (:mod:`.connection`: picked up, not turning, the block
+        holding): the model is rebuilt for the longer string, its nodes below the stand keep
+        their reference MDs and their whole state (motion, wall contacts and their stick, the
+        bit's cut surface, the statistics), the stand hangs straight above them, still, with
+        its static stretch, and the hook takes its weight. Time does not advance.
+
+        Raises:
+            RigOperationError: the top has not come down a stand length yet, or the longer
+                string would not fit the planned well.
+        """
+        stand = self.case.connection.stand_length_m
+        new_shift = self.anchor_shift_m - stand
+        if new_shift < -1e-9:
+            reason = (
+                f"the top drive has come down {max(self.top_md_m, 0.0):.2f} m of the "
+                f"{stand:g} m stand"
+            )
+            raise RigOperationError("connection", reason)
+        try:
+            case = lengthened_case(self.case)
+        except CaseError as err:
+            raise RigOperationError("connection", err.message) from err
+        self._loop.close()
+        fresh = Simulation(case, stand_mesh(self._base_mesh, self.case))
+        fresh.reanchoring = self.reanchoring
+        fresh._compiled = self._compiled
+        if new_shift > 0.0:
+            fresh.reanchor(new_shift)
+        d = DOF_PER_NODE * (fresh.n_nodes - self.n_nodes)
+        j = fresh.n_nodes - self.n_nodes
+        q, v, a = self.state.q, self.state.v, self.state.a
+        q2, v2, a2 = fresh.state.q.copy(), np.zeros(fresh.n_dofs), np.zeros(fresh.n_dofs)
+        q2[d:], v2[d:], a2[d:] = q, v, a
+        # The stand: straight, with the longer string's static stretch above the old top,
+        # turning and sliding with it.
+        ref = fresh._reference_q
+        q2[0:d:DOF_PER_NODE] = q[_U0] + ref[0:d:DOF_PER_NODE] - ref[d]
+        q2[_PHI0:d:DOF_PER_NODE] = q[_PHI0]
+        v2[0:d:DOF_PER_NODE], v2[_PHI0:d:DOF_PER_NODE] = v[_U0], v[_PHI0]
+        fresh.state = MechanicalState(q2, v2, a2)
+        fresh.solver.invalidate()
+        old_k, k = self._arrays, fresh._arrays
+        _carry_rows(old_k.contact, k.contact, j, _CONTACT_STATE)
+        k.contact.start_m[:] = q2.reshape(-1, DOF_PER_NODE)[:, :4]
+        old_span, span = old_k.contact.span, k.contact.span
+        if span.element.size > 0:
+            _carry_spans(old_span, span, j)
+            span.start_q[:] = q2
+            span.start_v[:] = v2
+            span.stale[:] = 1.0
+        _carry_rows(old_k.string, k.string, j, ("imbalance_phase",))
+        _copy_arrays(old_k.bit, k.bit, skip=("md_ref_m",))
+        _copy_arrays(old_k.sub, k.sub)
+        _copy_arrays(old_k.statistics, k.statistics)
+        np.copyto(k.rig.top_drive.state, old_k.rig.top_drive.state)
+        hoist = k.rig.hoist.state
+        np.copyto(hoist, old_k.rig.hoist.state)
+        # The hook holds the stand's weight too (what the string's axial loads gained): the
+        # block where the stand's top hangs with the hook load it had plus that.
+        weight = float(fresh.model.steady_load[0::DOF_PER_NODE].sum()) - float(
+            self.model.steady_load[0::DOF_PER_NODE].sum()
+        )
+        hook = float(hoist[HS_HOOK_LOAD]) + weight
+        hoist[HS_BLOCK_POSITION] = q2[_U0] - hook / self.hoist.stiffness_n_m
+        hoist[HS_HOOK_LOAD] = hook
+        fresh.step_count = self.step_count
+        fresh.total_iterations = self.total_iterations
+        fresh._next_kick = self._next_kick
+        fresh._rpm_setpoint = self._rpm_setpoint
+        fresh._rpm_setpoint_rad_s = self._rpm_setpoint_rad_s
+        fresh._wob_setpoint_n = self._wob_setpoint_n
+        fresh._last_report = self._last_report
+        fresh._contact_count = self._contact_count
+        fresh._bit_forces = None
+        fresh._string_force_fresh = True
+        fresh._stats.refactorizations = self._stats.refactorizations
+        fresh._stats.indefinite_matrices = self._stats.indefinite_matrices
+        fresh.connections = self.connections + 1
+        # Everything that holds this simulation (the run loop, the node) now holds the
+        # longer string.
+        vars(self).clear()
+        vars(self).update(vars(fresh))
+
+    def move_block(self, velocity_m_s: float) -> None:
+        """Move the block at a set velocity from the next step on (downward positive, m/s):
+        the autodriller is off (``TRIPPING``) until :meth:`hold_block` or
+        :meth:`restart_autodriller`."""
+        hoist = self._arrays.rig.hoist.state
+        hoist[HS_PHASE] = float(HoistPhase.TRIPPING.value)
+        hoist[HS_BLOCK_VELOCITY] = float(velocity_m_s)
+
+    def hold_block(self) -> None:
+        """Stop the block and hold it (``HOLD``)."""
+        hoist = self._arrays.rig.hoist.state
+        hoist[HS_PHASE] = float(HoistPhase.HOLD.value)
+        hoist[HS_BLOCK_VELOCITY] = 0.0
+
+    def restart_autodriller(self) -> None:
+        """Start the autodriller's routine again from ``ZEROING`` (off bottom: the hook load
+        becomes the new off-bottom reference once the rotation has settled, then the block
+        tags bottom and the WOB ramps to its setpoint), as after a connection."""
+        hoist = self._arrays.rig.hoist.state
+        hoist[HS_PHASE] = float(HoistPhase.ZEROING.value)
+        hoist[HS_BLOCK_VELOCITY] = 0.0
+        hoist[HS_INTEGRAL] = 0.0
+        hoist[HS_FILTERED_HOOK_LOAD] = hoist[HS_HOOK_LOAD]
+        hoist[HS_OFF_BOTTOM_HOOK_LOAD] = hoist[HS_HOOK_LOAD]
 
     def _prebuild(self, total_m: float) -> None:
         """Build the model of the anchor at ``total_m`` in a background thread: the compiled

@@ -23,7 +23,12 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from drill_sim_ros.bag.writer import TelemetryBagWriter
-from drill_sim_ros.core.errors import NodeParameterError, SetpointError, SolverDivergedError
+from drill_sim_ros.core.errors import (
+    DrillSimError,
+    NodeParameterError,
+    SetpointError,
+    SolverDivergedError,
+)
 from drill_sim_ros.core.simulation import Simulation
 from drill_sim_ros.core.units import NS_PER_S
 from drill_sim_ros.live_view import LiveView, parse_address
@@ -237,10 +242,12 @@ class DrillSimNode(Node):
 
         return callback
 
-    def _scheduled(self, name: str, value: float, refusal: SetpointError | None) -> None:
-        if refusal is not None:
+    def _scheduled(self, name: str, value: float, refusal: DrillSimError | None) -> None:
+        if isinstance(refusal, SetpointError):
             self._warn_refused(refusal, "schedule")
-        else:
+        elif refusal is not None:
+            self.get_logger().warning(f"schedule: {refusal}")
+        elif name != "connection":
             self._show_as_parameter(name)
 
     def _warn_refused(self, err: SetpointError, source: str) -> None:

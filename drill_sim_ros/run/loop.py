@@ -14,7 +14,11 @@ belongs to while Python runs once per batch, not once per step. Events, all on w
 * stationarity: bit-speed reads, statistics checkpoints and (every second) the core's
   interval peak lateral accelerations inside the window
   (:mod:`~drill_sim_ros.run.stationarity`);
-* the stop, after ``stop_after_steps`` steps.
+* connections (:mod:`~drill_sim_ros.core.connection`): each phase change of one in progress
+  and, with ``auto_connect``, a check every :data:`CONNECTION_CHECK_S` whether the top drive
+  has come down far enough for the next one;
+* the stop, after ``stop_after_steps`` steps, or once ``drill_m`` metres of new hole are
+  drilled (checked every :data:`DEPTH_CHECK_S`).
 
 Decimation counts the simulation's own step count (``sim.step_count``, restarted by a reset);
 the run's stamp (:attr:`RunLoop.stamp_ns`) goes on across resets, so time never goes back
@@ -25,13 +29,21 @@ diagnostics.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from drill_sim_ros.core.errors import SetpointError, SolverDivergedError
+from drill_sim_ros.core.connection import ConnectionPhase, ConnectionPlan, plan_connection
+from drill_sim_ros.core.errors import (
+    DrillSimError,
+    RigOperationError,
+    SetpointError,
+    SolverDivergedError,
+)
+from drill_sim_ros.core.hoist import HoistPhase
 from drill_sim_ros.core.setpoints import setpoint_refusal
 from drill_sim_ros.core.statistics import stick_slip_severity
 from drill_sim_ros.core.units import NS_PER_S
@@ -70,6 +82,16 @@ writes what is due at this step and returns the telemetry sample it took, if any
 
 _NO_LIMIT = 1 << 62
 
+CONNECTION_CHECK_S = 1.0
+"""How often (sim s) ``auto_connect`` checks whether the next connection is due: on whole
+steps of the simulation, so it falls on the same step in every consumer."""
+DEPTH_CHECK_S = 0.1
+"""How often (sim s) the hole depth is compared with ``drill_to_md_m``."""
+CONNECTION_MARGIN_M = 0.5
+"""How far beyond a stand plus the pick-up the top drive must have come down before a
+connection starts (m): the moving reference's anchors lie within this of the string's
+travel (``REANCHOR_TRAVEL_M``), and the stand is added at an anchor."""
+
 
 @dataclass(frozen=True, slots=True)
 class Rejection:
@@ -104,10 +126,14 @@ class RunLoop:
         diagnostics_every: steps between sim-time diagnostics (0 = none).
         on_diagnostics: called with the run at those steps.
         on_scheduled_setpoint: called with (name, value, refusal or None) after each setpoint
-            a schedule row applied or tried.
+            a schedule row applied or tried (name ``connection``, value nan, for a
+            connection row).
         max_batch_steps: most steps per compiled call, or None for no bound.
         window_midpoint_step: simulation step of the statistics window's middle, when the end
             is known (a checkpoint there splits the window exactly).
+        auto_connect: make a connection whenever the top drive has come down a stand (plus
+            the pick-up and :data:`CONNECTION_MARGIN_M`) while drilling.
+        drill_m: finish once this many metres of new hole are drilled (m), or None.
         clock: steady clock (ns).
     """
 
@@ -121,9 +147,11 @@ class RunLoop:
         output_every: Sequence[int] = (),
         diagnostics_every: int = 0,
         on_diagnostics: Callable[[RunLoop], None] | None = None,
-        on_scheduled_setpoint: Callable[[str, float, SetpointError | None], None] | None = None,
+        on_scheduled_setpoint: Callable[[str, float, DrillSimError | None], None] | None = None,
         max_batch_steps: int | None = None,
         window_midpoint_step: int | None = None,
+        auto_connect: bool = False,
+        drill_m: float | None = None,
         clock: Callable[[], int] = time.perf_counter_ns,
     ) -> None:
         self.sim = sim
@@ -150,7 +178,7 @@ class RunLoop:
         self.output_ns = 0
         self._wall_start_ns: int | None = None
         self._wall_end_ns: int | None = None
-        self._schedule: list[tuple[int, float | None, float | None]] = []
+        self._schedule: list[tuple[int, float | None, float | None, bool]] = []
         self._settled = self.settle_step == 0
         self._window_start_steps = 0
         dt_s = float(sim.dt_s)
@@ -159,6 +187,20 @@ class RunLoop:
         self._peak_from_step = 0  # simulation step at which the open peak interval began
         self._monitor = StationarityMonitor(round(CHECKPOINT_INTERVAL_S * NS_PER_S / self.dt_ns))
         self._bit_speed = [math.inf, -math.inf, 0.0, 0]  # reads since last taken: min max sum n
+        self.auto_connect = auto_connect
+        self.start_hole_depth_m = float(sim.bit_state.hole_depth_m)
+        """The hole's depth when the run began (m MD)."""
+        self.drill_to_md_m = None if drill_m is None else self.start_hole_depth_m + drill_m
+        """The hole depth at which the run is finished (m MD), or None."""
+        self._connection: ConnectionPlan | None = None
+        self._held_rpm = 0.0  # the rpm setpoint while a connection holds the rotation
+        self._reached_depth = False
+        self.connections = 0
+        """Connections completed (back to drilling) in this run."""
+        self.connection_refusal: RigOperationError | None = None
+        """The last connection that could not be made, and why."""
+        self._connection_check_every = max(1, round(CONNECTION_CHECK_S * NS_PER_S / self.dt_ns))
+        self._depth_check_every = max(1, round(DEPTH_CHECK_S * NS_PER_S / self.dt_ns))
 
     # ------------------------------------------------------------------------------ time
 
@@ -169,7 +211,9 @@ class RunLoop:
 
     @property
     def finished(self) -> bool:
-        """Whether ``stop_after_steps`` steps have been taken."""
+        """Whether ``stop_after_steps`` steps have been taken or ``drill_m`` drilled."""
+        if self._reached_depth:
+            return True
         return self.stop_after_steps is not None and self.steps_done >= self.stop_after_steps
 
     @property
@@ -232,7 +276,10 @@ class RunLoop:
                 refusal is recorded for the diagnostics.
         """
         try:
-            if name == "rpm":
+            if name == "rpm" and self._holds_rotation():
+                self.check_setpoint(name, value, source)
+                self._held_rpm = float(value)  # applied when the connection resumes
+            elif name == "rpm":
                 self.sim.set_setpoints(rpm=value)
             elif name == "wob_n":
                 self.sim.set_setpoints(wob_n=value)
@@ -243,20 +290,31 @@ class RunLoop:
         self.accepted_count += 1
 
     def schedule(self, rows: Iterable[ScheduleRow]) -> None:
-        """Apply setpoints at given run times (sim s from the start; resets do not rewind it).
+        """Apply setpoints (and connections) at given run times (sim s from the start; resets
+        do not rewind it).
 
         Args:
             rows: schedule rows, any order.
         """
         for row in rows:
-            self._schedule.append((round(row.time_s * NS_PER_S), row.rpm, row.wob_n))
+            self._schedule.append(
+                (round(row.time_s * NS_PER_S), row.rpm, row.wob_n, row.connection)
+            )
         self._schedule.sort(key=lambda r: r[0])
 
     def _play_schedule(self) -> None:
         schedule = self._schedule
         stamp = self.stamp_ns
         while schedule and schedule[0][0] <= stamp:
-            _, rpm, wob = schedule.pop(0)
+            _, rpm, wob, connection = schedule.pop(0)
+            if connection:
+                refused: DrillSimError | None = None
+                try:
+                    self.request_connection("schedule")
+                except RigOperationError as err:
+                    refused = err
+                if self._on_scheduled is not None:
+                    self._on_scheduled("connection", math.nan, refused)
             for name, value in (("rpm", rpm), ("wob_n", wob)):
                 if value is None:
                     continue
@@ -267,6 +325,92 @@ class RunLoop:
                     refusal = err
                 if self._on_scheduled is not None:
                     self._on_scheduled(name, value, refusal)
+
+    # ------------------------------------------------------------------------------ connections
+
+    @property
+    def connection_phase(self) -> ConnectionPhase:
+        """Where the connection in progress is (``NONE`` when there is none)."""
+        plan = self._connection
+        if plan is None:
+            return ConnectionPhase.NONE
+        return plan.phase(int(self.sim.step_count))
+
+    def _holds_rotation(self) -> bool:
+        """Whether a connection has the rotation stopped (spin-down and slips)."""
+        return self.connection_phase in (ConnectionPhase.SPIN_DOWN, ConnectionPhase.SLIPS)
+
+    def connection_refusal_reason(self) -> str | None:
+        """Why a connection could not start now, or None when it can."""
+        sim = self.sim
+        if self._connection is not None:
+            return f"a connection is in progress ({self.connection_phase.value})"
+        cfg = sim.case.connection
+        needed = cfg.stand_length_m + cfg.pickup_m + CONNECTION_MARGIN_M
+        top = sim.top_md_m
+        if top < needed:
+            return (
+                f"the top drive has come down {max(top, 0.0):.2f} m; a {cfg.stand_length_m:g} m "
+                f"stand needs {needed:.2f} m (stand + pick-up {cfg.pickup_m:g} m + "
+                f"{CONNECTION_MARGIN_M:g} m)"
+            )
+        planned = sim.case.well.survey.total_depth_m
+        if sim.string_length_m + cfg.stand_length_m > planned:
+            return f"a stand more would not fit the planned well (TD {planned:g} m MD)"
+        return None
+
+    def request_connection(self, source: str) -> None:
+        """Start a connection after the current step (picked up first if on bottom).
+
+        Args:
+            source: who asked (``service``, ``schedule``, ``auto``), kept with a refusal.
+
+        Raises:
+            RigOperationError: it cannot start now (one in progress, the top drive has not
+                come down a stand, the planned well is full); recorded in
+                :attr:`connection_refusal`.
+        """
+        reason = self.connection_refusal_reason()
+        if reason is not None:
+            err = RigOperationError("connection", f"{reason} [{source}]")
+            self.connection_refusal = err
+            raise err
+        sim = self.sim
+        plan = plan_connection(sim.case, int(sim.step_count), float(sim.dt_s))
+        self._connection = plan
+        self._held_rpm = float(sim.rpm_setpoint)
+        sim.move_block(-plan.pickup_speed_m_s)
+
+    def _connection_event(self) -> None:
+        """Act on the connection's phase change at this step."""
+        plan = self._connection
+        if plan is None:
+            return
+        sim = self.sim
+        step = int(sim.step_count)
+        if step == plan.spin_down_step:
+            sim.hold_block()
+            self._held_rpm = float(sim.rpm_setpoint)
+            sim.set_setpoints(rpm=0.0)
+        elif step == plan.slips_step:
+            try:
+                sim.add_stand()
+            except RigOperationError as err:
+                self.connection_refusal = err
+                self._resume(plan)  # nothing added: back to drilling
+        elif step == plan.resume_step:
+            self._resume(plan)
+        elif step > plan.resume_step and sim.hoist_state.phase is HoistPhase.DRILLING:
+            self._connection = None
+            self.connections += 1
+
+    def _resume(self, plan: ConnectionPlan) -> None:
+        """Rotation back on, the autodriller's routine from zeroing (off bottom)."""
+        self.sim.set_setpoints(rpm=self._held_rpm)
+        self.sim.restart_autodriller()
+        step = int(self.sim.step_count)
+        if step < plan.resume_step:  # the stand could not be added: back at once
+            self._connection = dataclasses.replace(plan, resume_step=step)
 
     # ------------------------------------------------------------------------------ stepping
 
@@ -293,6 +437,16 @@ class RunLoop:
                 k = min(k, mid - step)
         if self._schedule:
             k = min(k, steps_until_ns(self._schedule[0][0], self.stamp_ns, self.dt_ns))
+        plan = self._connection
+        if plan is not None:
+            event = plan.next_event_step(step)
+            # after the resume, the return to drilling is watched once per check period
+            k = min(k, event - step if event is not None else
+                    steps_to_multiple(step, self._depth_check_every))  # fmt: skip
+        elif self.auto_connect:
+            k = min(k, steps_to_multiple(step, self._connection_check_every))
+        if self.drill_to_md_m is not None:
+            k = min(k, steps_to_multiple(step, self._depth_check_every))
         if self.stop_after_steps is not None:
             k = min(k, max(1, self.stop_after_steps - self.steps_done))
         return int(k)
@@ -354,6 +508,17 @@ class RunLoop:
             self._window_start_steps = self.steps_done
             self._monitor.restart()
             self._peak_from_step = step
+        if self._connection is not None:
+            self._connection_event()
+        elif (
+            self.auto_connect
+            and step % self._connection_check_every == 0
+            and sim.hoist_state.phase is HoistPhase.DRILLING
+            and self.connection_refusal_reason() is None
+        ):
+            self.request_connection("auto")
+        if self.drill_to_md_m is not None and step % self._depth_check_every == 0:
+            self._reached_depth = sim.bit_state.hole_depth_m >= self.drill_to_md_m
         if self._schedule:
             self._play_schedule()
         sample = None
@@ -387,6 +552,9 @@ class RunLoop:
     def reset(self) -> None:
         """Back to the static initial state; setpoints are kept and the stamp goes on."""
         self.time_offset_ns = self.stamp_ns
+        if self._holds_rotation():
+            self.sim.set_setpoints(rpm=self._held_rpm)
+        self._connection = None
         self.sim.reset()
         self.diverged = None
         self._settled = self.settle_step == 0

@@ -1,16 +1,22 @@
-"""Setpoint schedules: rows (time_s, rpm, wob_n) from CSV or YAML (no ROS).
+"""Setpoint schedules: rows (time_s, rpm, wob_n, op) from CSV or YAML (no ROS).
 
-CSV: a header row naming ``time_s`` and at least one of ``rpm`` (rev/min), ``wob_n`` (N); an
-empty cell keeps that setpoint; ``#`` starts a comment line::
+CSV: a header row naming ``time_s`` and at least one of ``rpm`` (rev/min), ``wob_n`` (N),
+``op``; an empty cell keeps that setpoint; ``#`` starts a comment line::
 
-    time_s,rpm,wob_n
-    0,60,40000
-    12,120,
+    time_s,rpm,wob_n,op
+    0,60,40000,
+    12,120,,
+    600,,,connection
 
 YAML: a list of mappings (or a mapping with key ``schedule`` holding the list)::
 
     - {time_s: 0, rpm: 60, wob_n: 40000}
     - {time_s: 12, rpm: 120}
+    - {time_s: 600, op: connection}
+
+``op: connection`` makes a connection at that time (picked up off bottom first; refused, with
+the reason in the diagnostics, while the top drive has not come down a stand: docs/model.md
+§7 "Connections"); a row may give setpoints and an op together.
 
 Times are seconds from the start of playing (wall time for ``drill-sim setpoint --schedule``,
 sim time for the run loop, :meth:`~drill_sim_ros.run.loop.RunLoop.schedule`); rows are sorted
@@ -31,9 +37,17 @@ import yaml
 
 from drill_sim_ros.core.errors import CaseError
 
-__all__ = ["ScheduleRow", "load_schedule", "parse_schedule_csv", "schedule_from_rows"]
+__all__ = [
+    "OPERATIONS",
+    "ScheduleRow",
+    "load_schedule",
+    "parse_schedule_csv",
+    "schedule_from_rows",
+]
 
-_COLUMNS = ("time_s", "rpm", "wob_n")
+_COLUMNS = ("time_s", "rpm", "wob_n", "op")
+OPERATIONS = ("connection",)
+"""What an ``op`` cell may name."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,11 +58,13 @@ class ScheduleRow:
         time_s: time from the start of playing (s).
         rpm: speed setpoint (rev/min), or None to keep.
         wob_n: WOB setpoint (N), or None to keep.
+        connection: whether the row makes a connection (``op: connection``).
     """
 
     time_s: float
     rpm: float | None
     wob_n: float | None
+    connection: bool = False
 
 
 def _value(raw: object, source: str, key: str, required: bool) -> float | None:
@@ -89,9 +105,17 @@ def schedule_from_rows(rows: Sequence[Mapping[str, object]], source: str) -> lis
             raise CaseError(source, f"{key}.time_s", f"must be >= 0, got {t:g}")
         rpm = _value(row.get("rpm"), source, f"{key}.rpm", False)
         wob = _value(row.get("wob_n"), source, f"{key}.wob_n", False)
-        if rpm is None and wob is None:
-            raise CaseError(source, key, "gives neither rpm nor wob_n")
-        out.append(ScheduleRow(t, rpm, wob))
+        op = row.get("op")
+        if op is not None and not (isinstance(op, str) and op.strip() == ""):
+            if not isinstance(op, str) or op.strip() not in OPERATIONS:
+                msg = f"unknown operation {op!r} (allowed: {', '.join(OPERATIONS)})"
+                raise CaseError(source, f"{key}.op", msg)
+            connection = True
+        else:
+            connection = False
+        if rpm is None and wob is None and not connection:
+            raise CaseError(source, key, "gives neither rpm, wob_n nor op")
+        out.append(ScheduleRow(t, rpm, wob, connection))
     if not out:
         raise CaseError(source, "rows", "the schedule is empty")
     out.sort(key=lambda r: r.time_s)
@@ -104,7 +128,8 @@ def parse_schedule_csv(text: str, source: str = "<csv>") -> list[ScheduleRow]:
     reader = csv.DictReader(io.StringIO("\n".join(lines)))
     header = [h.strip() for h in (reader.fieldnames or [])]
     if "time_s" not in header:
-        raise CaseError(source, "header", f"must name time_s and rpm and/or wob_n, got {header}")
+        msg = f"must name time_s and rpm, wob_n and/or op, got {header}"
+        raise CaseError(source, "header", msg)
     for h in header:
         if h not in _COLUMNS:
             raise CaseError(

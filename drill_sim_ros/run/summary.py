@@ -75,6 +75,10 @@ class RunSummary:
         stationarity: the statistics window's halves compared, or None when it is too short.
         batches: the window cut into equal parts for batch-means standard errors (only when
             asked for: ``drill-sim convergence``), else empty.
+        hole_depth_m: the hole's depth at the end (m MD).
+        drilled_m: new hole drilled in the run (m).
+        string_length_m: the string's length at the end (m): a stand longer per connection.
+        connections: connections made (back to drilling) in the run.
     """
 
     case_name: str
@@ -94,6 +98,10 @@ class RunSummary:
     stop_detail: str = ""
     stationarity: Stationarity | None = None
     batches: tuple[WindowBatch, ...] = ()
+    hole_depth_m: float = math.nan
+    drilled_m: float = 0.0
+    string_length_m: float = math.nan
+    connections: int = 0
 
     @property
     def diverged(self) -> str | None:
@@ -166,6 +174,10 @@ def summarize(
         stop_detail=stop_detail,
         stationarity=run.stationarity(stats),
         batches=run.window_batches(batches, stats) if batches >= 2 else (),
+        hole_depth_m=float(sim.bit_state.hole_depth_m),
+        drilled_m=float(sim.bit_state.hole_depth_m) - run.start_hole_depth_m,
+        string_length_m=float(sim.string_length_m),
+        connections=int(run.connections),
     )
 
 
@@ -238,6 +250,10 @@ def format_summary(summary: RunSummary) -> str:
         f"({st.steps} steps)"
     )
     lines.append(_stationarity_line(summary))
+    lines.append(
+        f"  hole depth {summary.hole_depth_m:.2f} m MD (drilled {summary.drilled_m:.2f} m)   "
+        f"string {summary.string_length_m:.2f} m   connections {summary.connections}"
+    )
     if summary.bag_path is not None:
         lines.append(f"  bag: {summary.bag_path} ({summary.telemetry_samples} telemetry samples)")
     lines.append("")

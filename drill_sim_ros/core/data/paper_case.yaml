@@ -25,7 +25,7 @@ well:
     final_inclination_deg: 90.0     # horizontal
     azimuth_start_deg: 0.0          # north at the kick-off ...
     azimuth_end_deg: 20.0           # ... turning to N20E by the end of build (a 3-D well)
-    td_md_m: 2175.0                 # total depth (m MD) = string length
+    td_md_m: 2475.0                 # planned TD (m MD): 300 m of hole to drill below the bit
     station_spacing_m: 30.0         # survey station spacing (m)
 
 string:
@@ -156,6 +156,13 @@ operation:                          # initial setpoints
   rpm: 60.0
   wob_n: 40000.0
   statistics_start_s: 8.0           # statistics ignore the start-up before this time
+
+connection:                         # adding a stand at the top (docs/model.md 7 "Connections")
+  stand_length_m: 27.432            # 3 joints of the top section's 9.144 m pipe
+  pickup_m: 1.0                     # block raised off bottom before the rotation stops
+  pickup_speed_m_s: 0.1
+  spin_down_s: 10.0                 # rotation stopped, the string left to unwind
+  slips_time_s: 90.0                # in slips while the stand is made up
 
 telemetry:
   burst_interval_s: 1.0             # vibration sub's burst log: RMS, peak, shocks per interval (docs/topics.md)
