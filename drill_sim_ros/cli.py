@@ -143,6 +143,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="drill M metres of new hole, making a connection each time the top drive has "
         "come down a stand (connection.* keys of the case), then stop",
     )
+    sim.add_argument(
+        "--schedule",
+        metavar="FILE",
+        default=None,
+        help="play setpoint rows time_s,rpm,wob_n,op (CSV or YAML, docs/schedules.md) in sim "
+        "time; op: connection makes a connection",
+    )
     _add_setpoints(sim)
     bag = sim.add_mutually_exclusive_group()
     bag.add_argument(
@@ -177,7 +184,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sim.add_argument("--no-progress", action="store_true", help="no progress bar")
     sim.add_argument("--json", action="store_true", help="print the summary as one JSON object")
-    sim.set_defaults(func=_cmd_simulate)
+    sim.set_defaults(func=_cmd_simulate, usage_error=sim.error)
 
     bench = sub.add_parser(
         "bench",
@@ -329,11 +336,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from drill_sim_ros.core.errors import RigOperationError
     from drill_sim_ros.run.summary import format_summary, summary_to_dict
 
-    if args.duration is None and args.drill_m is None:
-        _err("give --duration S (sim seconds) and/or --drill-m M (metres to drill)")
-        return EXIT_USAGE
     duration = args.duration if args.duration is not None else args.drill_m / DRILL_CAP_M_H * 3600.0
     case = _load(args.case)
+    rows: tuple[Any, ...] = ()
+    if args.schedule is not None:
+        from drill_sim_ros.run.schedule import load_schedule
+
+        rows = tuple(load_schedule(args.schedule))
     bag_path: Path | None = None
     if not args.no_bag:
         bag_path = Path(args.bag) if args.bag is not None else default_bag_path()
@@ -371,6 +380,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             compression=args.compress,
             live=live,
             drill_m=args.drill_m,
+            schedule=rows,
         )
     except RigOperationError as err:
         _err(str(err))
@@ -550,6 +560,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(None if argv is None else list(argv))
+        if args.command == "simulate" and args.duration is None and args.drill_m is None:
+            args.usage_error("give --duration S (sim seconds) and/or --drill-m M (metres)")
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
         return int(exc.code) if isinstance(exc.code, int) else EXIT_USAGE
     try:

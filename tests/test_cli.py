@@ -16,6 +16,7 @@ import sys
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -23,7 +24,7 @@ import pytest
 import yaml
 
 from drill_sim_ros import cli
-from drill_sim_ros.core.case import load_case_mapping
+from drill_sim_ros.core.case import ConnectionConfig, load_case_mapping
 from drill_sim_ros.core.errors import BagError, CaseError, SolverDivergedError
 from drill_sim_ros.core.statistics import PointStatistics, RunStatistics, stick_slip_severity
 from drill_sim_ros.core.telemetry import BitSample, PointSample, SurfaceSample, TelemetrySample
@@ -84,6 +85,10 @@ class FakeCase:
     source: str = "fake"
     base_dir: Path | None = None
     mapping: dict[str, Any] | None = field(default_factory=_fake_mapping)
+    well: Any = field(
+        default_factory=lambda: SimpleNamespace(survey=SimpleNamespace(total_depth_m=2475.0))
+    )
+    connection: ConnectionConfig = field(default_factory=ConnectionConfig)
 
 
 def _fake_case() -> Any:
@@ -121,6 +126,8 @@ class FakeSimulation:
         )
         self.setpoints: list[tuple[float | None, float | None]] = []
         self.stat_resets: list[int] = []
+        self.bit_state = SimpleNamespace(hole_depth_m=2175.0)  # never drills
+        self.string_length_m, self.top_md_m = 2175.0, 0.0
         self._reset_window()
         FakeSimulation.instances.append(self)
 

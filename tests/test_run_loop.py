@@ -16,11 +16,13 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 import pytest
 
+from drill_sim_ros.core.case import ConnectionConfig
 from drill_sim_ros.core.errors import SetpointError
 from drill_sim_ros.core.setpoints import check_setpoint
 from drill_sim_ros.core.statistics import PointStatistics, RunStatistics, stick_slip_severity
@@ -28,6 +30,7 @@ from drill_sim_ros.core.telemetry import BitSample, PointSample, SurfaceSample, 
 from drill_sim_ros.run.diagnostics import (
     STATUS_DRILLING,
     STATUS_REAL_TIME,
+    STATUS_RIG,
     STATUS_SETPOINTS,
     STATUS_SOLVER,
     DiagnosticStatus,
@@ -65,6 +68,10 @@ class _Hoist:
 class _Case:
     top_drive: _TopDrive = field(default_factory=_TopDrive)
     hoist: _Hoist = field(default_factory=_Hoist)
+    well: Any = field(
+        default_factory=lambda: SimpleNamespace(survey=SimpleNamespace(total_depth_m=2475.0))
+    )
+    connection: ConnectionConfig = field(default_factory=ConnectionConfig)
 
 
 class StepSim:
@@ -95,6 +102,8 @@ class StepSim:
         self.stat_resets: list[int] = []
         self.applied: list[tuple[int, str, float]] = []
         self.rpm_setpoint, self.wob_setpoint_n = 60.0, 40e3
+        self.bit_state = SimpleNamespace(hole_depth_m=2175.0)
+        self.string_length_m, self.top_md_m = 2175.0, 0.0  # the top drive at the crown
         self.reset_statistics()
 
     @property
@@ -464,7 +473,7 @@ def test_one_diagnostics_layout_for_headless_and_node() -> None:
     headless = build_diagnostics(run, _headless_rt(), 0)
     clock = TickClock(DT_NS, 1.0, 100.0, 1.0, 100, 0)
     node = build_diagnostics(run, clock.real_time_status(0, paused=False), 0)
-    names = [STATUS_REAL_TIME, STATUS_SOLVER, STATUS_DRILLING, STATUS_SETPOINTS]
+    names = [STATUS_REAL_TIME, STATUS_SOLVER, STATUS_DRILLING, STATUS_SETPOINTS, STATUS_RIG]
     assert [s[0] for s in headless] == names == [s[0] for s in node]
     assert list(headless[0][3]) == _REAL_TIME_KEYS
     assert sorted(node[0][3]) == sorted(_REAL_TIME_KEYS + _NODE_REAL_TIME_KEYS)

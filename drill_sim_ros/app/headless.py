@@ -31,6 +31,7 @@ import contextlib
 import math
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -44,6 +45,7 @@ from drill_sim_ros.bag.messages import (
 from drill_sim_ros.bag.writer import TelemetryBagWriter
 from drill_sim_ros.core.errors import (
     BagError,
+    DrillSimError,
     RigOperationError,
     SetpointError,
     SolverDivergedError,
@@ -52,6 +54,7 @@ from drill_sim_ros.core.simulation import Simulation
 from drill_sim_ros.run.diagnostics import RealTimeStatus, build_diagnostics
 from drill_sim_ros.run.events import default_settle_s, steps_for_duration, telemetry_decimation
 from drill_sim_ros.run.loop import RunLoop
+from drill_sim_ros.run.schedule import ScheduleRow
 from drill_sim_ros.run.summary import RunSummary, StopReason, summarize
 
 if TYPE_CHECKING:
@@ -222,6 +225,12 @@ def _apply_live_setpoints(run: RunLoop, live: LiveView) -> None:
             print(f"drill-sim: warning: setpoint refused ({source}): {err}", file=sys.stderr)
 
 
+def _say_refused(name: str, value: float, refusal: DrillSimError | None) -> None:
+    """A schedule row the run refused: said on stderr (the bag's /diagnostics has it too)."""
+    if refusal is not None:
+        print(f"drill-sim: schedule: {refusal}", file=sys.stderr)
+
+
 def run_headless(
     case: Case,
     duration_s: float,
@@ -235,6 +244,7 @@ def run_headless(
     batches: int = 0,
     live: LiveView | None = None,
     drill_m: float | None = None,
+    schedule: Sequence[ScheduleRow] = (),
 ) -> RunSummary:
     """Run a case without ROS, as fast as the solver allows, optionally recording a bag.
 
@@ -258,6 +268,7 @@ def run_headless(
         drill_m: drill this many metres of new hole, making connections as the top drive
             comes down each stand, and stop there (``duration_s`` is then the most sim time
             it may take); None = run for ``duration_s``.
+        schedule: setpoint and connection rows played in sim time (:mod:`..run.schedule`).
 
     Returns:
         The :class:`RunSummary` of the completed run.
@@ -324,10 +335,12 @@ def run_headless(
         diagnostics_every=diag_every if out.sinks else 0,
         on_diagnostics=out.write_diagnostics,
         window_midpoint_step=settle_step + (n_steps - settle_step) // 2,
+        on_scheduled_setpoint=_say_refused,
         auto_connect=drill_m is not None,
         drill_m=drill_m,
     )
     out.run = run
+    run.schedule(schedule)
 
     def summary(stop: StopReason, detail: str = "") -> RunSummary:
         return summarize(

@@ -30,7 +30,8 @@ Field mapping (``docs/topics.md`` holds the same table):
 * ``/drill/bit/depth_of_cut`` ``sensor_msgs/msg/JointState`` as a stamped float array:
   ``name`` = ``["total", "blade_1", …]``, ``position`` = depths of cut (m).
 * ``/drill/bit/state`` ``sensor_msgs/msg/JointState``: ``name`` = ``["on_bottom", "stuck",
-  "rop_m_s", "bit_depth_m", "hole_depth_m"]``, ``position`` = values (booleans as 0 / 1).
+  "rop_m_s", "bit_depth_m", "hole_depth_m", "string_length_m"]``, ``position`` = values
+  (booleans as 0 / 1).
 * ``/drill/surface/wrench`` ``geometry_msgs/msg/WrenchStamped``: ``force.x`` = hook load (N),
   ``force.y`` = surface WOB (N), ``torque.x`` = top-drive torque (N·m); frame ``rig_floor``.
 * ``/drill/surface/twist`` ``geometry_msgs/msg/TwistStamped``: ``angular.x`` = top-drive speed
@@ -109,7 +110,9 @@ WELL_FRAME_ID = "well"
 
 DIAGNOSTICS_HARDWARE_ID = "drill_sim"
 
-BIT_STATE_NAMES: tuple[str, ...] = ("on_bottom", "stuck", "rop_m_s", "bit_depth_m", "hole_depth_m")
+BIT_STATE_NAMES: tuple[str, ...] = (
+    "on_bottom", "stuck", "rop_m_s", "bit_depth_m", "hole_depth_m", "string_length_m",
+)  # fmt: skip
 SETPOINT_NAMES: tuple[str, ...] = ("rpm", "wob_n")
 
 QOS_DEPTH = 10
@@ -373,6 +376,7 @@ class TelemetryMessages:
                         bit.rop_m_s,
                         bit.bit_depth_m,
                         bit.hole_depth_m,
+                        bit.string_length_m,
                     ),
                     dtype=np.float64,
                 ),
@@ -603,7 +607,7 @@ class TelemetryMessages:
             self._joint_state_cdr(
                 stamp, BIT_FRAME_ID, BIT_STATE_NAMES,
                 (1.0 if bit.on_bottom else 0.0, 1.0 if bit.stuck else 0.0, bit.rop_m_s,
-                 bit.bit_depth_m, bit.hole_depth_m),
+                 bit.bit_depth_m, bit.hole_depth_m, bit.string_length_m),
             ),
         )  # fmt: skip
         surface = sample.surface

@@ -39,25 +39,29 @@ def _positive(text: str) -> float:
 
 
 def send_setpoints(
-    rows: list[tuple[float, float | None, float | None]],
+    rows: list[tuple[float, float | None, float | None]]
+    | list[tuple[float, float | None, float | None, bool]],
     *,
     rpm_topic: str = "/drill/setpoint/rpm",
     wob_topic: str = "/drill/setpoint/wob",
+    connection_service: str = "/drill_sim/connection",
     timeout_s: float = 10.0,
     log: Any = None,
 ) -> bool:
     """Publish setpoint rows against a running node.
 
     Args:
-        rows: (time_s, rpm or None, wob_n or None); times in wall s from when the node is found
-            (a one-shot is one row at 0).
+        rows: (time_s, rpm or None, wob_n or None[, connection]); times in wall s from when
+            the node is found (a one-shot is one row at 0); a row with ``connection`` true
+            calls the node's connection service (``std_srvs/Trigger``) and prints its answer.
         rpm_topic: speed setpoint topic (rev/min).
         wob_topic: WOB setpoint topic (N).
-        timeout_s: how long to wait for the node's subscriptions (s).
+        connection_service: the node's ``~/connection`` service.
+        timeout_s: how long to wait for the node's subscriptions and service (s).
         log: callable taking a line, or None for stdout.
 
     Returns:
-        False when no subscriber appeared within the timeout (nothing was sent).
+        False when no subscriber (or service) appeared within the timeout (nothing was sent).
     """
     import rclpy
     from rclpy.context import Context
@@ -66,6 +70,7 @@ def send_setpoints(
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     from rclpy.signals import SignalHandlerOptions
     from std_msgs.msg import Float64
+    from std_srvs.srv import Trigger
 
     say = log or print
     context = Context()
@@ -83,6 +88,13 @@ def send_setpoints(
             pubs["rpm"] = node.create_publisher(Float64, rpm_topic, qos)
         if any(r[2] is not None for r in rows):
             pubs["wob"] = node.create_publisher(Float64, wob_topic, qos)
+        client = None
+        if any(len(r) > 3 and r[3] for r in rows):
+            client = node.create_client(Trigger, connection_service)
+            if not client.wait_for_service(timeout_sec=timeout_s):
+                _err(f"no service {connection_service} after {timeout_s:g} s: is drill_sim_node "
+                     "running with the same ROS_DOMAIN_ID and discovery range?")  # fmt: skip
+                return False
         end = time.monotonic() + timeout_s
         while any(p.get_subscription_count() == 0 for p in pubs.values()):
             if time.monotonic() >= end:
@@ -95,11 +107,21 @@ def send_setpoints(
             time.sleep(0.05)
         time.sleep(0.2)  # let the reliable writer finish matching the reader
         start = time.monotonic()
-        for t, rpm, wob in rows:
+        for row in rows:
+            t, rpm, wob = row[0], row[1], row[2]
             delay = start + t - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
             sent = []
+            if len(row) > 3 and row[3] and client is not None:
+                future = client.call_async(Trigger.Request())
+                rclpy.spin_until_future_complete(node, future, timeout_sec=timeout_s)
+                answer = future.result()
+                if answer is None:
+                    sent.append(f"connection: no answer from {connection_service}")
+                else:
+                    verdict = "started" if answer.success else "refused"
+                    sent.append(f"connection {verdict}: {answer.message}")
             if rpm is not None:
                 pubs["rpm"].publish(Float64(data=float(rpm)))
                 sent.append(f"rpm {rpm:g} rev/min on {rpm_topic}")
@@ -129,16 +151,17 @@ def _cmd_setpoint(args: argparse.Namespace) -> int:
             return EXIT_USAGE
         from drill_sim_ros.run.schedule import load_schedule
 
-        rows = [(r.time_s, r.rpm, r.wob_n) for r in load_schedule(args.schedule)]
+        rows = [(r.time_s, r.rpm, r.wob_n, r.connection) for r in load_schedule(args.schedule)]
     else:
         if args.rpm is None and wob is None:
             _err("give --rpm and/or --wob (or --wob-kn), or --schedule FILE")
             return EXIT_USAGE
-        rows = [(0.0, args.rpm, wob)]
+        rows = [(0.0, args.rpm, wob, False)]
     ok = send_setpoints(
         rows,
         rpm_topic=args.rpm_topic or _in_namespace(args.namespace, "drill/setpoint/rpm"),
         wob_topic=args.wob_topic or _in_namespace(args.namespace, "drill/setpoint/wob"),
+        connection_service=_in_namespace(args.namespace, "drill_sim/connection"),
         timeout_s=args.timeout,
     )
     return EXIT_OK if ok else EXIT_NO_NODE
@@ -179,14 +202,15 @@ def register(subparsers: Any) -> None:
         help="send RPM / WOB setpoints to a running drill_sim_node (one shot or a schedule)",
         description="Publish std_msgs/Float64 setpoints on /drill/setpoint/rpm (rev/min) and "
         "/drill/setpoint/wob (N) once the node subscribes, or play a schedule file (CSV "
-        "time_s,rpm,wob_n or YAML rows) in wall time. Exit 1 when no node is found.",
+        "time_s,rpm,wob_n,op or YAML rows; op: connection calls the node's ~/connection "
+        "service) in wall time. Exit 1 when no node is found.",
     )
     p.add_argument("--rpm", type=_nonnegative, default=None, metavar="R", help="rev/min")
     wob = p.add_mutually_exclusive_group()
     wob.add_argument("--wob", type=_nonnegative, default=None, metavar="N", help="WOB (N)")
     wob.add_argument("--wob-kn", type=_nonnegative, default=None, metavar="KN", help="WOB (kN)")
     p.add_argument(
-        "--schedule", metavar="FILE", default=None, help="CSV / YAML rows time_s,rpm,wob_n"
+        "--schedule", metavar="FILE", default=None, help="CSV / YAML rows time_s,rpm,wob_n,op"
     )
     p.add_argument(
         "--timeout",

@@ -1007,6 +1007,7 @@ class Simulation:
             rop_m_s=self.bit_state.rop_m_s,
             bit_depth_m=kin.md_m,
             hole_depth_m=self.bit_state.hole_depth_m,
+            string_length_m=self.string_length_m,
             sensor=sensor,
         )
         hs = self.hoist_state

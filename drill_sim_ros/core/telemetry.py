@@ -7,6 +7,7 @@ read the solver's arrays directly. SI units throughout, angles in rad, stamps in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 __all__ = [
@@ -77,6 +78,8 @@ class BitSample:
         rop_m_s: rate of penetration of the rock surface (m/s).
         bit_depth_m: current measured depth of the bit (m).
         hole_depth_m: current measured depth of the hole bottom (m).
+        string_length_m: the string's length, top to bit (m): a stand longer after each
+            connection.
         sensor: the bit's own vibration-sub channels, as a point named ``bit`` in the frame
             ``borehole_bit``: its anti-aliased acceleration, rotation rates and lateral
             offset in its hole (the bit free within its gauge clearance), the gauge pads'
@@ -95,6 +98,7 @@ class BitSample:
     rop_m_s: float
     bit_depth_m: float
     hole_depth_m: float
+    string_length_m: float = math.nan
     sensor: PointSample | None = None
 
 

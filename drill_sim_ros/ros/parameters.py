@@ -203,6 +203,13 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
         "'' = bags/run_<UTC timestamp>.",
     ),
     ParameterSpec(
+        "auto_connect",
+        "bool",
+        False,
+        "Make a connection (a stand added at the top) each time the top drive has come down a "
+        "stand while drilling; else only on the ~/connection service or a schedule row.",
+    ),
+    ParameterSpec(
         "duration_s",
         "double",
         0.0,

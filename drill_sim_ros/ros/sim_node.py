@@ -26,6 +26,7 @@ from drill_sim_ros.bag.writer import TelemetryBagWriter
 from drill_sim_ros.core.errors import (
     DrillSimError,
     NodeParameterError,
+    RigOperationError,
     SetpointError,
     SolverDivergedError,
 )
@@ -157,6 +158,7 @@ class DrillSimNode(Node):
             output_every=self.output.step_decimations,
             on_scheduled_setpoint=self._scheduled,
             max_batch_steps=MAX_BATCH_STEPS,
+            auto_connect=bool(p["auto_connect"]),
         )
         self.dt_ns = self.run.dt_ns
         self.clock = TickClock(
@@ -175,6 +177,7 @@ class DrillSimNode(Node):
             )
         for name, action in (("reset", self.reset), ("pause", self.pause), ("resume", self.resume)):
             self.create_service(Trigger, f"~/{name}", self._trigger(action))
+        self.create_service(Trigger, "~/connection", self._connection_service)
         self.add_pre_set_parameters_callback(self._pre_set_parameters)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self._timer = self.create_timer(
@@ -291,6 +294,23 @@ class DrillSimNode(Node):
             return response
 
         return callback
+
+    def _connection_service(self, request: Any, response: Any) -> Any:
+        """``~/connection``: start a connection (picked up off bottom first), or say why not."""
+        try:
+            self.run.request_connection("service")
+        except RigOperationError as err:
+            self.get_logger().warning(str(err))
+            response.success, response.message = False, err.reason
+            return response
+        cfg = self.sim.case.connection
+        response.success = True
+        response.message = (
+            f"connection started at t = {self.stamp_ns / NS_PER_S:.3f} s: picking up "
+            f"{cfg.pickup_m:g} m, a {cfg.stand_length_m:g} m stand, {cfg.slips_time_s:g} s in slips"
+        )
+        self.get_logger().info(response.message)
+        return response
 
     def reset(self) -> str:
         """Back to the static initial state; the stamps keep counting from the current time."""

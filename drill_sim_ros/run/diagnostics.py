@@ -36,6 +36,7 @@ __all__ = [
     "SSI_WARN",
     "STATUS_DRILLING",
     "STATUS_REAL_TIME",
+    "STATUS_RIG",
     "STATUS_SETPOINTS",
     "STATUS_SOLVER",
     "DiagnosticStatus",
@@ -50,6 +51,7 @@ STATUS_REAL_TIME = "drill_sim: real time"
 STATUS_SOLVER = "drill_sim: solver"
 STATUS_DRILLING = "drill_sim: drilling"
 STATUS_SETPOINTS = "drill_sim: setpoints"
+STATUS_RIG = "drill_sim: rig"
 
 REJECTION_WARN_S = 10.0
 """How long (wall s) a rejected setpoint keeps the setpoints status at WARN."""
@@ -196,7 +198,7 @@ def _setpoints(run: RunLoop, now_ns: int) -> DiagnosticStatus:
 def build_diagnostics(
     run: RunLoop, real_time: RealTimeStatus, now_ns: int
 ) -> list[DiagnosticStatus]:
-    """The four statuses of the run now.
+    """The five statuses of the run now.
 
     Reading the drilling statistics starts a new period for ``stick_slip_severity_window``.
     When the solver has diverged and its state can no longer be read, the solver status
@@ -208,7 +210,9 @@ def build_diagnostics(
         now_ns: steady clock now (ns), for how long a rejection stays WARN.
 
     Returns:
-        ``[real time, solver, drilling, setpoints]`` as ``(name, level, message, values)``.
+        ``[real time, solver, drilling, setpoints, rig]`` as ``(name, level, message,
+        values)``; the rig's: the hole and string, the connection in progress and the last one
+        refused (WARN for :data:`REJECTION_WARN_S` after it).
     """
     real = _real_time(run, real_time)
     try:
@@ -218,4 +222,28 @@ def build_diagnostics(
             raise
         # The diverged state may be unusable: still record the error.
         return [real, (STATUS_SOLVER, 2, f"diverged: {run.diverged}", {})]
-    return [real, solver, drilling, _setpoints(run, now_ns)]
+    return [real, solver, drilling, _setpoints(run, now_ns), _rig(run, now_ns)]
+
+
+def _rig(run: RunLoop, now_ns: int) -> DiagnosticStatus:
+    sim = run.sim
+    bit = sim.bit_state
+    phase = run.connection_phase
+    values = {
+        "hole_depth_m": f"{bit.hole_depth_m:.4f}",
+        "planned_td_m": f"{sim.case.well.survey.total_depth_m:g}",
+        "string_length_m": f"{sim.string_length_m:.3f}",
+        "top_drive_travel_m": f"{sim.top_md_m:.3f}",
+        "stand_length_m": f"{sim.case.connection.stand_length_m:g}",
+        "connection": phase.value,
+        "connections": str(run.connections),
+        "auto_connect": str(run.auto_connect).lower(),
+    }
+    refusal = run.connection_refusal
+    if refusal is not None:
+        values["last_connection_refused"] = refusal.reason
+        if now_ns - run.connection_refusal_wall_ns < REJECTION_WARN_S * NS_PER_S:
+            return (STATUS_RIG, 1, f"connection refused: {refusal.reason}", values)
+    if phase.value != "none":
+        return (STATUS_RIG, 0, f"connection: {phase.value}", values)
+    return (STATUS_RIG, 0, "ok", values)

@@ -199,6 +199,8 @@ class RunLoop:
         """Connections completed (back to drilling) in this run."""
         self.connection_refusal: RigOperationError | None = None
         """The last connection that could not be made, and why."""
+        self.connection_refusal_wall_ns = 0
+        """Steady-clock time of that refusal (ns)."""
         self._connection_check_every = max(1, round(CONNECTION_CHECK_S * NS_PER_S / self.dt_ns))
         self._depth_check_every = max(1, round(DEPTH_CHECK_S * NS_PER_S / self.dt_ns))
 
@@ -374,6 +376,7 @@ class RunLoop:
         if reason is not None:
             err = RigOperationError("connection", f"{reason} [{source}]")
             self.connection_refusal = err
+            self.connection_refusal_wall_ns = self._clock()
             raise err
         sim = self.sim
         plan = plan_connection(sim.case, int(sim.step_count), float(sim.dt_s))
@@ -397,6 +400,7 @@ class RunLoop:
                 sim.add_stand()
             except RigOperationError as err:
                 self.connection_refusal = err
+                self.connection_refusal_wall_ns = self._clock()
                 self._resume(plan)  # nothing added: back to drilling
         elif step == plan.resume_step:
             self._resume(plan)
