@@ -93,6 +93,7 @@ def make_sample(step: int) -> TelemetrySample:
         rop_m_s=0.0025 + 1e-6 * s,
         bit_depth_m=4990.0 + 1e-4 * s,
         hole_depth_m=4990.1 + 1e-4 * s,
+        string_length_m=4950.0 + 27.432 * (s // 5),
         sensor=PointSample(
             name="bit",
             frame_id="borehole_bit",
@@ -213,6 +214,7 @@ def check_sample_messages(messages: dict[str, Any], sample: TelemetrySample) -> 
         bit.rop_m_s,
         bit.bit_depth_m,
         bit.hole_depth_m,
+        bit.string_length_m,
     ]
 
     surface_wrench = messages[TOPIC_SURFACE_WRENCH]

@@ -28,6 +28,7 @@ def _sample(names: list[str], blades: int, time_ns: int) -> TelemetrySample:
         depth_of_cut_per_blade_m=tuple(0.004 + 1e-4 * b for b in range(blades)), wob_n=39_800.0,
         tob_n_m=2_650.0, on_bottom=True, stuck=False, rop_m_s=0.0174, bit_depth_m=2175.9,
         hole_depth_m=2176.0,
+        string_length_m=2175.0,
     )  # fmt: skip
     surface = SurfaceSample(
         top_drive_speed_rad_s=6.283, top_drive_torque_n_m=6_300.0, hook_load_n=255_000.0,

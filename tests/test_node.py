@@ -482,6 +482,11 @@ def test_pause_resume_reset(node_session: Callable[..., Any]) -> None:
     assert node.stamp_ns >= before  # the timeline goes on across the reset
     assert node.sim.rpm_setpoint == 80.0
     assert probe.spin_until(lambda: node.sim.step_count > 100, 10.0)
+    # a connection before the top drive has come down a stand: refused, with the reason
+    response = probe.call("/drill_sim/connection")
+    assert not response.success
+    assert "the top drive has come down" in response.message and "stand" in response.message
+    assert node.run.connection_refusal is not None
 
 
 def test_well_path_is_latched_and_string_shape_published(node_session: Callable[..., Any]) -> None:

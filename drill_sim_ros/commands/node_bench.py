@@ -56,6 +56,7 @@ def run_node_bench(
     step_worker: bool = False,
     sample_every_s: float = SAMPLE_EVERY_S,
     on_sample: Any = None,
+    connections: bool = True,
 ) -> dict[str, Any]:
     """Run the node in-process for ``duration_s`` of sim time and return its counters.
 
@@ -70,13 +71,16 @@ def run_node_bench(
         sample_every_s: wall time between samples of the resident memory and the real-time
             factor of the interval (the soak's record).
         on_sample: called with each sample (a dict) as it is taken, or None.
+        connections: the node's ``auto_connect`` (a connection whenever the top drive has
+            come down a stand: a long run drills with connections as a rig does).
 
     Returns:
         :meth:`DrillSimNode.bench_summary` plus ``case``, ``wall_limit_s``, ``busy_wait``,
         ``step_worker``,
         the process's CPU time over the run's wall time (``process_cpu_s``,
         ``process_wall_s``, ``cpu_share_of_core``: 1.0 is one core busy all the time), the
-        samples (``samples``: wall s, sim s, RSS MiB, interval RTF) and
+        samples (``samples``: wall s, sim s, RSS MiB, interval RTF, hole depth m, connections)
+        and
         ``memory_growth_after_first_sample`` (fraction).
     """
     from drill_sim_ros.ros.session import NodeSession
@@ -88,6 +92,7 @@ def run_node_bench(
         "duration_s": float(duration_s),
         "busy_wait": bool(busy_wait),
         "step_worker": bool(step_worker),
+        "auto_connect": bool(connections),
     }
     if record_path is not None:
         params.update({"record": True, "bag_path": record_path})
@@ -114,6 +119,8 @@ def run_node_bench(
                 "sim_s": sim_s,
                 "rss_mb": _rss_mb(),
                 "interval_rtf": (sim_s - last_sim) / (now - last_wall),
+                "hole_depth_m": float(node.sim.bit_state.hole_depth_m),
+                "connections": float(node.run.connections),
             }
             samples.append(sample)
             if on_sample is not None:
@@ -124,6 +131,8 @@ def run_node_bench(
         result = session.node.bench_summary()
         result["busy_wait"] = bool(busy_wait)
         result["step_worker"] = bool(step_worker)
+        result["connections"] = int(node.run.connections)
+        result["hole_depth_m"] = float(node.sim.bit_state.hole_depth_m)
         result["process_cpu_s"] = cpu_s
         result["process_wall_s"] = wall_s
         result["cpu_share_of_core"] = cpu_s / wall_s if wall_s > 0.0 else float("nan")
@@ -144,7 +153,8 @@ def _cmd_node_bench(args: argparse.Namespace) -> int:
     def show(sample: dict[str, float]) -> None:
         print(
             f"  wall {sample['wall_s']:8.1f} s  sim {sample['sim_s']:8.1f} s  RSS "
-            f"{sample['rss_mb']:7.1f} MiB  RTF (interval) {sample['interval_rtf']:.3f}",
+            f"{sample['rss_mb']:7.1f} MiB  RTF (interval) {sample['interval_rtf']:.3f}  hole "
+            f"{sample['hole_depth_m']:.2f} m  connections {sample['connections']:.0f}",
             flush=True,
         )
 
@@ -158,6 +168,7 @@ def _cmd_node_bench(args: argparse.Namespace) -> int:
         step_worker=args.step_worker,
         sample_every_s=args.sample_every,
         on_sample=show,
+        connections=not args.no_connections,
     )
     r = result
     print(
@@ -230,6 +241,11 @@ def register(subparsers: Any) -> None:
         "--msg-config", metavar="FILE", default=None, help="msg_config (default: package's)"
     )
     p.add_argument("--record", metavar="DIR", default=None, help="also record a bag to DIR")
+    p.add_argument(
+        "--no-connections",
+        action="store_true",
+        help="no connections (the node's auto_connect off): the top drive comes down forever",
+    )
     p.add_argument(
         "--sample-every",
         type=_positive,

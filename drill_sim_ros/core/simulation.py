@@ -228,6 +228,9 @@ class Simulation:
         """How far the reference MDs have moved down the well since the start (m)."""
         self.reanchoring = True
         """Whether the mesh follows the string (:meth:`reanchor` as it travels)."""
+        self.anchor_phase_m = 0.0
+        """Offset of the anchors' lattice along the well (m, in [0, REANCHOR_TRAVEL_M)):
+        where the re-anchoring happens, which a run's statistics must not depend on."""
         self._base_mesh = model.mesh
         self.connections = 0
         """Stands added since the start (:meth:`add_stand`)."""
@@ -438,6 +441,9 @@ class Simulation:
         self._loop.close()
         fresh = Simulation(case, stand_mesh(self._base_mesh, self.case))
         fresh.reanchoring = self.reanchoring
+        # the anchors' lattice stays where it was along the string (the reference MDs are now
+        # measured from the stand's top)
+        fresh.anchor_phase_m = (self.anchor_phase_m - stand) % REANCHOR_TRAVEL_M
         fresh._compiled = self._compiled
         if new_shift > 0.0:
             fresh.reanchor(new_shift)
@@ -824,10 +830,24 @@ class Simulation:
             n_steps -= piece
             travel = self.travel_since_anchor_m
             if self.reanchoring and abs(travel) >= REANCHOR_TRAVEL_M:
-                # Anchors on a lattice of REANCHOR_TRAVEL_M: where they fall does not depend
-                # on when the travel was checked; the next one down the well is prebuilt.
-                self.reanchor(REANCHOR_TRAVEL_M * math.trunc(travel / REANCHOR_TRAVEL_M))
-                self._prebuild(self.anchor_shift_m + REANCHOR_TRAVEL_M)
+                self._reanchor_on_lattice(travel)
+
+    def _reanchor_on_lattice(self, travel_m: float) -> None:
+        """Re-anchor at the lattice point (spacing REANCHOR_TRAVEL_M, offset
+        :attr:`anchor_phase_m`) the string has passed last, and prebuild the next one down.
+
+        Where the anchors fall does not depend on when the travel was checked; the string is
+        re-anchored once it has travelled REANCHOR_TRAVEL_M from its anchor (a hysteresis of a
+        whole spacing: an axial vibration about a lattice point does not re-anchor)."""
+        step = REANCHOR_TRAVEL_M
+        phase = self.anchor_phase_m
+        at = self.anchor_shift_m + travel_m
+        cells = (at - phase) / step
+        target = phase + step * (math.floor(cells) if travel_m > 0.0 else math.ceil(cells))
+        if target < 0.0:
+            return  # the top would rise above the rig floor: keep the frames where they are
+        self.reanchor(target - self.anchor_shift_m)
+        self._prebuild(self.anchor_shift_m + step)
 
     @property
     def travel_since_anchor_m(self) -> float:
