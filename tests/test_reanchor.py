@@ -191,3 +191,44 @@ def test_a_string_slid_down_the_well_stays_near_its_static_equilibrium(reanchori
     else:
         assert sim.travel_since_anchor_m > 10.0
         assert rows[2][1] > 0.15 and rows[2][1] > 1.5 * rows[0][1]
+
+
+def _tripping_statistics(phase_m: float, reanchoring: bool = True) -> tuple[np.ndarray, float]:
+    """Ten 1.5 s windows' RMS lateral acceleration per point (m/s²) of a 20 s run that rotates
+    at 60 rpm while it is lowered at 0.2 m/s from 5 m off bottom (3 m of travel: six anchors),
+    and the anchor shift it ended at."""
+    case = override_case(
+        load_case(), {"hoist.off_bottom_m": 5.0, "hoist.tag_speed_m_s": 0.2}, "trip"
+    )
+    sim = Simulation(case)
+    sim.anchor_phase_m = phase_m
+    sim.reanchoring = reanchoring
+    sim.advance(round(5.0 / sim.dt_s))
+    rows = []
+    for _ in range(10):
+        sim.reset_statistics()
+        sim.advance(round(1.5 / sim.dt_s))
+        stats = sim.statistics()
+        assert stats.nonconverged_steps == 0
+        rows.append([float(np.hypot(*p.rms_acceleration_m_s2[1:3])) for p in stats.points])
+    return np.array(rows), sim.anchor_shift_m
+
+
+def test_a_runs_statistics_do_not_depend_on_where_the_anchors_fall() -> None:
+    """The anchors' lattice shifted by half its spacing (0.25 m): every point's RMS lateral
+    acceleration agrees within three standard errors of the difference (batch means of ten
+    1.5 s windows: the run's own noise; measured when written: |z| ≤ 0.19 at every point).
+    The test's power: the same run without re-anchoring (the fixed frames' false force of
+    3 m of travel) is off by more than four at the build (measured: md1530 0.98 against
+    0.29 m/s², z = 5.2; md1000 z = 3.0)."""
+    a, shift_a = _tripping_statistics(0.0)
+    b, shift_b = _tripping_statistics(0.25)
+    assert shift_a == pytest.approx(3.0) and shift_b == pytest.approx(3.25)
+
+    def z(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        se = np.sqrt(x.var(0, ddof=1) / len(x) + y.var(0, ddof=1) / len(y))
+        return np.abs(x.mean(0) - y.mean(0)) / se
+
+    assert (z(a, b) < 3.0).all(), z(a, b)
+    fixed, _ = _tripping_statistics(0.0, reanchoring=False)
+    assert z(a, fixed).max() > 4.0, z(a, fixed)
