@@ -168,29 +168,53 @@ def test_a_rigid_slide_is_the_static_string_after_reanchoring() -> None:
     assert lateral < 1e-3 * false[1]
 
 
-@pytest.mark.parametrize("reanchoring", [True, False])
-def test_a_string_slid_down_the_well_stays_near_its_static_equilibrium(reanchoring: bool) -> None:
-    """12 m of frictionless slide at 0.2 m/s (a trip into the hole), off bottom, no rotation:
-    with re-anchoring the wall force total stays within 3 % of the static string's where it
-    is and the bending moments within 10 % RMS, without growing (measured when written:
-    ±0.2–1.8 % and 4–8 %, the slide's own vibration); without, the bending deviation grows
-    with the travel (measured 9.6 % at 6 m, 18 % at 12 m)."""
-    sim = Simulation(_slide_case())
+def _slide(total_m: float, reanchoring: bool, check_every_s: float) -> list[tuple[float, ...]]:
+    """A frictionless string lowered ``total_m`` down the well off bottom without rotation,
+    the block started as a driller starts a trip (speed ramped over 20 s to 0.5 m/s, then
+    held): (top-drive travel m, wall total vs static − 1, RMS bending deviation) every
+    ``check_every_s`` of sim time, against the static string where it is."""
+    case = override_case(
+        load_case(),
+        {"operation.rpm": 0.0, "hoist.off_bottom_m": total_m + 5.0,
+         "contact.mu_static": 0.0, "contact.mu_kinetic": 0.0},
+        "slide",
+    )  # fmt: skip
+    sim = Simulation(case)
     sim.reanchoring = reanchoring
-    rows = []
-    for _ in range(3):
-        sim.advance(round(20.0 / sim.dt_s))
-        rows.append(_against_static(sim))
+    piece = round(0.05 / sim.dt_s)  # the block's speed set every 0.05 s
+    per_check = round(check_every_s / 0.05)
+    rows: list[tuple[float, ...]] = []
+    k = 0
+    while sim.top_md_m < total_m:
+        sim.move_block(0.5 * min(1.0, k * 0.05 / 20.0))
+        sim.advance(piece)
+        k += 1
+        if k % per_check == 0:
+            rows.append((sim.top_md_m, *_against_static(sim)))
     assert sim.statistics().nonconverged_steps == 0
-    if reanchoring:
-        assert sim.anchor_shift_m > 10.0
-        for wall, bending in rows:
-            assert abs(wall) < 0.03
-            assert bending < 0.10
-        assert rows[2][1] < 2.0 * rows[0][1] + 0.02  # no growth beyond the vibration
-    else:
-        assert sim.travel_since_anchor_m > 10.0
-        assert rows[2][1] > 0.15 and rows[2][1] > 1.5 * rows[0][1]
+    return rows
+
+
+def test_a_string_slid_30_m_down_the_build_stays_on_its_static_equilibrium() -> None:
+    """30 m of frictionless slide along the default well's build (a trip into the hole: off
+    bottom, no rotation, 0.5 m/s after a 20 s start): every 10 s the wall-force total is
+    within 1 % of the static string's where the string is and the RMS bending-moment
+    deviation within 1 %, without growing (measured when written: wall total within
+    ±0.07 %, bending 0.4–0.9 %: the slide's own small vibration)."""
+    rows = _slide(30.0, True, 10.0)
+    assert rows[-1][0] > 28.0 and len(rows) >= 6
+    for _travel, wall, bending in rows:
+        assert abs(wall) < 0.01
+        assert bending < 0.01
+    assert rows[-1][2] < 2.0 * rows[1][2]  # no growth
+
+
+def test_without_the_moving_reference_the_slide_drifts_off_its_static_equilibrium() -> None:
+    """The same slide in the start's fixed frames: the bending deviation grows with the
+    travel (measured when written: 4 % at 2.5 m, 17 % at 10 m) — what the moving reference
+    takes away."""
+    rows = _slide(10.0, False, 10.0)
+    assert rows[-1][2] > 0.10 and rows[-1][2] > 2.0 * rows[0][2]
 
 
 def _tripping_statistics(phase_m: float, reanchoring: bool = True) -> tuple[np.ndarray, float]:
@@ -214,13 +238,19 @@ def _tripping_statistics(phase_m: float, reanchoring: bool = True) -> tuple[np.n
     return np.array(rows), sim.anchor_shift_m
 
 
-def test_a_runs_statistics_do_not_depend_on_where_the_anchors_fall() -> None:
+def test_a_runs_statistics_do_not_depend_on_where_the_anchors_fall(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     """The anchors' lattice shifted by half its spacing (0.25 m): every point's RMS lateral
     acceleration agrees within three standard errors of the difference (batch means of ten
-    1.5 s windows: the run's own noise; measured when written: |z| ≤ 0.19 at every point).
-    The test's power: the same run without re-anchoring (the fixed frames' false force of
-    3 m of travel) is off by more than four at the build (measured: md1530 0.98 against
-    0.29 m/s², z = 5.2; md1000 z = 3.0)."""
+    1.5 s windows: the run's own noise). The test's power: anchors that kick the string — the
+    fixed frames' force of the travel not taken back between anchors, so that each anchor
+    removes half a metre's worth (0.5 kN at the kick-off) in one step, as before the slide
+    force was — are seen at the build by more than four standard errors (measured when
+    written: z ≤ 0.04 between the phases; md1530 0.31 against 0.98 m/s², z = 5.2, with
+    kicking anchors)."""
+    from drill_sim_ros.core import simulation, string_forces
+
     a, shift_a = _tripping_statistics(0.0)
     b, shift_b = _tripping_statistics(0.25)
     assert shift_a == pytest.approx(3.0) and shift_b == pytest.approx(3.25)
@@ -230,5 +260,11 @@ def test_a_runs_statistics_do_not_depend_on_where_the_anchors_fall() -> None:
         return np.abs(x.mean(0) - y.mean(0)) / se
 
     assert (z(a, b) < 3.0).all(), z(a, b)
-    fixed, _ = _tripping_statistics(0.0, reanchoring=False)
-    assert z(a, fixed).max() > 4.0, z(a, fixed)
+
+    def none(model: object, tension: np.ndarray) -> np.ndarray:
+        return np.zeros(6 * (tension.size + 1))
+
+    monkeypatch.setattr(string_forces, "slide_force", none)
+    monkeypatch.setattr(simulation, "slide_force", none)
+    kicked, _ = _tripping_statistics(0.0)
+    assert z(a, kicked).max() > 4.0, z(a, kicked)

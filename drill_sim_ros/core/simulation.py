@@ -66,7 +66,7 @@ from .rig_loop import RigArrays, RigLoop, begin_step, end_step
 from .setpoints import check_setpoint
 from .static_equilibrium import StaticSolution, add_element_band, solve_static
 from .statistics import RunStatistics, StatisticsAccumulator
-from .string_forces import string_arrays, string_forces
+from .string_forces import slide_force, string_arrays, string_forces
 from .string_loads import section_load_map, section_loads
 from .telemetry import BIT_FRAME_ID, BitSample, PointSample, SurfaceSample, TelemetrySample
 from .top_drive import (
@@ -226,8 +226,7 @@ class Simulation:
         measured beyond): the same about every anchor."""
         self.anchor_shift_m = 0.0
         """How far the reference MDs have moved down the well since the start (m)."""
-        self.reanchoring = True
-        """Whether the mesh follows the string (:meth:`reanchor` as it travels)."""
+        self._reanchoring = True
         self.anchor_phase_m = 0.0
         """Offset of the anchors' lattice along the well (m, in [0, REANCHOR_TRAVEL_M)):
         where the re-anchoring happens, which a run's statistics must not depend on."""
@@ -369,9 +368,11 @@ class Simulation:
         string = k.string
         for name in (
             "axial_force_row", "torque_row", "node_to_chord", "geometric_axial_4",
-            "geometric_torque_4", "steady_load_n", "reference_bending",
+            "geometric_torque_4", "steady_load_n", "reference_bending", "slide_force_n",
         ):  # fmt: skip
             np.copyto(getattr(string, name), getattr(fresh, name))
+        if not self._reanchoring:
+            string.slide_force_n[:] = 0.0
         contact = k.contact
         np.copyto(contact.clearance_m, new.clearance_m)
         np.copyto(contact.start_m, q2.reshape(-1, DOF_PER_NODE)[:, :4])
@@ -401,6 +402,26 @@ class Simulation:
         self.anchor_shift_m = total
         self._string_force_fresh = True
         return shift
+
+    @property
+    def reanchoring(self) -> bool:
+        """Whether the reference moves with the string: the mesh re-anchored as it travels
+        (:meth:`reanchor`) and, between anchors, the fixed frames' force of the travel since
+        the anchor taken back (docs/model.md §7). False keeps the fixed reference of the
+        start (the tests' contrast)."""
+        return self._reanchoring
+
+    @reanchoring.setter
+    def reanchoring(self, value: bool) -> None:
+        self._reanchoring = bool(value)
+        self._set_slide_force()
+
+    def _set_slide_force(self) -> None:
+        string = self._arrays.string
+        if self._reanchoring:
+            string.slide_force_n[:] = slide_force(self.model, self._reference_tension)
+        else:
+            string.slide_force_n[:] = 0.0
 
     @property
     def string_length_m(self) -> float:

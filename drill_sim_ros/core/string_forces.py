@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .banded import FAST
-from .model import FEModel
+from .model import DOF_PER_NODE, FEModel, band_matvec
 
 __all__ = [
     "PHASE_MAX_ROTATION_RAD",
@@ -395,6 +395,11 @@ class StringArrays(NamedTuple):
         imbalance_phase: state of :func:`imbalance_forcing` (n_nodes, 4).
         reference_bending: (n_el, 2) bending measures at the static state
             (:func:`bending_measures`), from which the axial and twist reactions are measured.
+        slide_force_n: (n,) the fixed frames' elastic force of a uniform axial travel of 1 m
+            (N/m, N·m/m): what the string's linear stiffness (with its reference tension)
+            makes of every node's axial DOF moved by the same amount along the curved well
+            (:func:`slide_force`), taken back as the string travels (docs/model.md §7).
+        reference_u_m: (n_nodes,) the static axial displacements the travel is measured from.
     """
 
     axial_force_row: FloatArray
@@ -411,6 +416,32 @@ class StringArrays(NamedTuple):
     torque_n_m: FloatArray
     imbalance_phase: FloatArray
     reference_bending: FloatArray
+    slide_force_n: FloatArray
+    reference_u_m: FloatArray
+
+
+def slide_force(model: FEModel, reference_tension_n: FloatArray) -> FloatArray:
+    """The string's elastic force (n,) when every node's axial DOF is moved by 1 m (N/m).
+
+    In the node frames at fixed reference MDs a uniform slide along the curved well is not a
+    rigid motion: the element stiffness turns the axial DOFs into the chords and gives a
+    lateral force that a real slide does not have (up to 1 kN per metre at the kick-off).
+    It is linear in the travel; re-anchoring removes it at each anchor, and between anchors
+    the string's force takes back travel × this vector.
+
+    Args:
+        model: the assembled model (its stiffness without the hook).
+        reference_tension_n: element tension in the linear stiffness (N).
+    """
+    unit = np.zeros(model.n_dofs)
+    unit[0::DOF_PER_NODE] = 1.0
+    force = band_matvec(model.stiffness_band, unit)
+    local = np.zeros(2 * DOF_PER_NODE)
+    local[0] = local[DOF_PER_NODE] = 1.0
+    geometric = np.einsum("e,eij,j->ei", reference_tension_n, model.geometric_axial, local)
+    for e in range(model.n_elements):
+        force[DOF_PER_NODE * e : DOF_PER_NODE * (e + 2)] += geometric[e]
+    return force
 
 
 def string_arrays(
@@ -432,7 +463,8 @@ def string_arrays(
         m.axial_force_row, m.torque_row, reference_tension_n, m.node_to_chord,
         m.geometric_axial_4, m.geometric_torque_4, m.polar_inertia_kg_m, m.imbalance_mass_m,
         m.steady_load, np.zeros(m.n_dofs), np.zeros(m.n_elements), np.zeros(m.n_elements),
-        fresh_phase(m.n_nodes), reference,
+        fresh_phase(m.n_nodes), reference, slide_force(m, reference_tension_n),
+        np.ascontiguousarray(reference_q[0::DOF_PER_NODE], dtype=np.float64),
     )  # fmt: skip
 
 
@@ -461,3 +493,13 @@ def string_forces(
         s.imbalance_phase, True, force, s.axial_force_n, s.torque_n_m, s.reference_bending,
         REACTIONS_IN_RUNS,
     )  # fmt: skip
+    # The moving reference between anchors: the fixed frames' force of the travel since the
+    # anchor, taken back (its tangent, rank one and of order 1/n, is left out of the matrix).
+    ref = s.reference_u_m
+    travel = 0.0
+    for i in range(ref.size):
+        travel += q[6 * i] - ref[i]
+    travel /= ref.size
+    slide = s.slide_force_n
+    for i in range(force.size):
+        force[i] += travel * slide[i]
