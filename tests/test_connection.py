@@ -45,7 +45,7 @@ def _lowered(overrides: dict[str, object] | None = None) -> Simulation:
     case = override_case(
         load_case(),
         {"hoist.off_bottom_m": _LOWERED_M + 0.05, "connection.slips_time_s": 5.0,
-         **(overrides or {})},
+         "connection.pickup_m": 0.3, "connection.spin_down_s": 3.0, **(overrides or {})},
         "connection test",
     )  # fmt: skip
     sim = Simulation(case)
@@ -143,7 +143,7 @@ def test_adding_a_stand_moves_nothing_below_it_and_the_hook_takes_its_weight() -
 
 def test_a_connection_picks_up_stops_adds_a_stand_and_drills_on() -> None:
     sim = _lowered()
-    loop = RunLoop(sim, auto_connect=True, stop_after_steps=round(70.0 / sim.dt_s))
+    loop = RunLoop(sim, auto_connect=True, stop_after_steps=round(32.0 / sim.dt_s))
     phases = []
     while not loop.finished:
         loop.advance(max_steps=round(0.5 / sim.dt_s))

@@ -233,6 +233,7 @@ class Simulation:
         self._base_mesh = model.mesh
         self.connections = 0
         """Stands added since the start (:meth:`add_stand`)."""
+        self._next_stand: tuple[float, threading.Thread, dict[str, object]] | None = None
         self._next_anchor: tuple[float, threading.Thread, dict[str, object]] | None = None
         k0 = stiffness.copy()
         add_element_band(k0, model.geometric_axial, reference_tension)
@@ -455,19 +456,15 @@ class Simulation:
                 f"{stand:g} m stand"
             )
             raise RigOperationError("connection", reason)
-        try:
-            case = lengthened_case(self.case)
-        except CaseError as err:
-            raise RigOperationError("connection", err.message) from err
+        fresh = self._take_prepared_stand()
+        if fresh is None:
+            fresh = self._longer_simulation(new_shift)
         self._loop.close()
-        fresh = Simulation(case, stand_mesh(self._base_mesh, self.case))
         fresh.reanchoring = self.reanchoring
         # the anchors' lattice stays where it was along the string (the reference MDs are now
         # measured from the stand's top)
         fresh.anchor_phase_m = (self.anchor_phase_m - stand) % REANCHOR_TRAVEL_M
         fresh._compiled = self._compiled
-        if new_shift > 0.0:
-            fresh.reanchor(new_shift)
         d = DOF_PER_NODE * (fresh.n_nodes - self.n_nodes)
         j = fresh.n_nodes - self.n_nodes
         q, v, a = self.state.q, self.state.v, self.state.a
@@ -522,6 +519,56 @@ class Simulation:
         # longer string.
         vars(self).clear()
         vars(self).update(vars(fresh))
+
+    def _longer_simulation(self, shift_m: float) -> Simulation:
+        """A simulation of the string with a stand more, its reference at ``shift_m``.
+
+        Raises:
+            RigOperationError: the longer string does not fit the planned well.
+        """
+        try:
+            case = lengthened_case(self.case)
+        except CaseError as err:
+            raise RigOperationError("connection", err.message) from err
+        fresh = Simulation(case, stand_mesh(self._base_mesh, self.case))
+        if shift_m > 0.0:
+            fresh.reanchor(shift_m)
+        return fresh
+
+    def prepare_stand(self) -> None:
+        """Build the longer string's simulation in a background thread, for the
+        :meth:`add_stand` that follows (a connection's spin-down, while the block holds):
+        the compiled loop runs without the GIL, so the rebuild is done while the string
+        stops turning."""
+        shift = self.anchor_shift_m - self.case.connection.stand_length_m
+        if shift < -1e-9:
+            return
+        box: dict[str, object] = {}
+
+        def work() -> None:
+            try:
+                box["fresh"] = self._longer_simulation(shift)
+            except Exception as exc:  # built (and raised) again in the foreground
+                box["error"] = exc
+
+        thread = threading.Thread(target=work, name="drill-sim-stand", daemon=True)
+        thread.start()
+        self._next_stand = (self.anchor_shift_m, thread, box)
+
+    def _take_prepared_stand(self) -> Simulation | None:
+        """The simulation :meth:`prepare_stand` built (waiting for it) if the anchor is still
+        the one it was built for, else None."""
+        pending = self._next_stand
+        self._next_stand = None
+        if pending is None:
+            return None
+        pending[1].join()
+        fresh = pending[2].get("fresh")
+        if pending[0] != self.anchor_shift_m or not isinstance(fresh, Simulation):
+            if isinstance(fresh, Simulation):
+                fresh.close_worker()
+            return None
+        return fresh
 
     def move_block(self, velocity_m_s: float) -> None:
         """Move the block at a set velocity from the next step on (downward positive, m/s):

@@ -395,6 +395,7 @@ class RunLoop:
             sim.hold_block()
             self._held_rpm = float(sim.rpm_setpoint)
             sim.set_setpoints(rpm=0.0)
+            sim.prepare_stand()  # built while the string stops turning
         elif step == plan.slips_step:
             try:
                 sim.add_stand()
