@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import time
@@ -35,6 +36,52 @@ def _rss_mb() -> float:
     except (OSError, ValueError, IndexError):
         return float("nan")
     return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+FIRST_LAST_SAMPLES = 20
+"""Drilling intervals compared at the start and the end of a soak (20 minutes each)."""
+
+
+def _lateral_sums(stats: Any) -> dict[str, float]:
+    """The statistics window's sum over steps of each point's squared lateral acceleration
+    ((m/s²)², from its RMS × steps), and the steps."""
+    out = {"steps": float(stats.steps)}
+    for p in stats.points:
+        ay, az = p.rms_acceleration_m_s2[1], p.rms_acceleration_m_s2[2]
+        out[p.name] = (ay * ay + az * az) * stats.steps
+    return out
+
+
+def first_and_last(samples: list[dict[str, float]], count: int) -> dict[str, Any]:
+    """Each point's interval RMS lateral acceleration over the first and the last ``count``
+    drilling intervals (the first interval, the start-up, left out): mean, standard error of
+    the mean over the intervals, and their difference in standard errors.
+
+    Returns:
+        point → {first, first_se, last, last_se, z}; empty when there are fewer than
+        ``2 count`` drilling intervals.
+    """
+    drilling = [s for s in samples[1:] if s.get("drilling", 0.0) > 0.5]
+    if len(drilling) < 2 * count:
+        return {}
+    first, last = drilling[:count], drilling[-count:]
+    out: dict[str, Any] = {}
+    for key in first[0]:
+        if not key.startswith("rms_lateral_m_s2_"):
+            continue
+        a = [s[key] for s in first if key in s]
+        b = [s[key] for s in last if key in s]
+        if len(a) < 2 or len(b) < 2:
+            continue
+        ma, mb = sum(a) / len(a), sum(b) / len(b)
+        va = sum((x - ma) ** 2 for x in a) / (len(a) - 1) / len(a)
+        vb = sum((x - mb) ** 2 for x in b) / (len(b) - 1) / len(b)
+        se = math.sqrt(va + vb)
+        out[key.removeprefix("rms_lateral_m_s2_")] = {
+            "first": ma, "first_se": math.sqrt(va), "last": mb, "last_se": math.sqrt(vb),
+            "z": abs(ma - mb) / se if se > 0.0 else math.nan,
+        }  # fmt: skip
+    return out
 
 
 def memory_growth(samples: list[dict[str, float]]) -> float:
@@ -107,6 +154,8 @@ def run_node_bench(
         samples: list[dict[str, float]] = []
         last_wall, last_sim = wall0, 0.0
         node = session.node
+        sums = _lateral_sums(node.sim.statistics())
+        made = 0  # connections completed by the last sample
         while not node.done and time.perf_counter() - wall0 < limit:
             left = limit - (time.perf_counter() - wall0)
             session.spin(timeout_s=min(sample_every_s, left))
@@ -122,6 +171,22 @@ def run_node_bench(
                 "hole_depth_m": float(node.sim.bit_state.hole_depth_m),
                 "connections": float(node.run.connections),
             }
+            # the interval's RMS lateral acceleration per point (from the statistics window's
+            # running sums); an interval with a connection in it is not drilling
+            now_sums = _lateral_sums(node.sim.statistics())
+            steps = now_sums["steps"] - sums["steps"]
+            for name, value in now_sums.items():
+                if name != "steps" and steps > 0:
+                    sample[f"rms_lateral_m_s2_{name}"] = math.sqrt(
+                        max(value - sums.get(name, 0.0), 0.0) / steps
+                    )
+            sample["drilling"] = float(
+                steps > 0
+                and node.run.connections == made
+                and node.run.connection_phase.value == "none"
+                and bool(node.sim.bit_forces.on_bottom)
+            )
+            sums, made = now_sums, node.run.connections
             samples.append(sample)
             if on_sample is not None:
                 on_sample(sample)
@@ -141,6 +206,7 @@ def run_node_bench(
         result["completed"] = bool(session.node.done and session.node.exit_code == 0)
         result["samples"] = samples
         result["memory_growth_after_first_sample"] = memory_growth(samples)
+        result["first_and_last_drilling"] = first_and_last(samples, FIRST_LAST_SAMPLES)
     finally:
         session.close()
     return result
@@ -203,6 +269,12 @@ def _cmd_node_bench(args: argparse.Namespace) -> int:
             f"memory: {r['samples'][0]['rss_mb']:.1f} MiB at the first sample, growth after it "
             f"{100 * growth:+.1f} %; interval RTF min "
             f"{min(s['interval_rtf'] for s in r['samples']):.3f}"
+        )
+    for name, c in r["first_and_last_drilling"].items():
+        print(
+            f"  RMS lateral {name}: first {FIRST_LAST_SAMPLES} drilling intervals "
+            f"{c['first']:.3f} ± {c['first_se']:.3f}, last {c['last']:.3f} ± {c['last_se']:.3f} "
+            f"m/s² (difference {c['z']:.1f} standard errors)"
         )
     print(json.dumps(r, allow_nan=True))
     return EXIT_OK if r["completed"] else EXIT_NOT_COMPLETED
