@@ -204,3 +204,19 @@ def test_simulate_drill_m_drills_that_far_and_refuses_to_pass_the_planned_td() -
     summary = json.loads(out.getvalue().strip().splitlines()[-1])
     assert 0.05 <= summary["drilled_m"] < 0.06  # checked every 0.1 s at ≈ 0.1 m/h·s
     assert summary["connections"] == 0 and summary["string_length_m"] == 2175.0
+
+
+def test_at_the_planned_td_the_driller_picks_up_and_holds() -> None:
+    """A well planned 8 cm below the starting hole (TD 2175.53 m MD; the static string's bit
+    hangs at 2175.43 m, 2 cm off bottom): once the hole reaches it the block picks up
+    ``connection.pickup_m`` and holds; no connection is possible there."""
+    case = override_case(load_case(), {"well.survey.td_md_m": 2175.53}, "td")
+    sim = Simulation(case)
+    loop = RunLoop(sim, stop_after_steps=round(24.0 / sim.dt_s))
+    loop.advance()
+    assert loop.at_planned_td
+    assert sim.hoist_state.phase is HoistPhase.HOLD
+    sample = sim.sample(peek=True)
+    assert sample.bit.hole_depth_m >= 2175.53 and not sample.bit.on_bottom
+    reason = loop.connection_refusal_reason()
+    assert reason is not None and "planned TD" in reason

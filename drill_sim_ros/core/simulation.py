@@ -355,9 +355,12 @@ class Simulation:
         q, v, a = self.state.q, self.state.v, self.state.a
         shift = self.travel_since_anchor_m if shift_m is None else float(shift_m)
         total = self.anchor_shift_m + shift
-        new = self._take_prebuilt(total)
+        new, built_at = self._take_prebuilt(total)
         if new is None:
             new = build_model(self.case, shifted_mesh(self._base_mesh, total))
+        else:  # the prebuilt anchor, where it was built (the same to round-off)
+            total = built_at
+            shift = total - self.anchor_shift_m
         q2, v2, a2 = map_state(old, new, q, v, a)
         mass, damping, stiffness = self._rig_matrices(new)
         k0 = stiffness.copy()
@@ -515,10 +518,12 @@ class Simulation:
         fresh._stats.refactorizations = self._stats.refactorizations
         fresh._stats.indefinite_matrices = self._stats.indefinite_matrices
         fresh.connections = self.connections + 1
-        # Everything that holds this simulation (the run loop, the node) now holds the
-        # longer string.
+        # This object becomes the longer string's simulation, so that everything that holds
+        # it (the run loop, the node, the output) goes on with the same object.
         vars(self).clear()
         vars(self).update(vars(fresh))
+        # back to bottom next: the anchor below, built while the string is in slips
+        self.prebuild_anchor(+1)
 
     def _longer_simulation(self, shift_m: float) -> Simulation:
         """A simulation of the string with a stand more, its reference at ``shift_m``.
@@ -612,22 +617,35 @@ class Simulation:
         thread.start()
         self._next_anchor = (total_m, thread, box)
 
-    def _take_prebuilt(self, total_m: float) -> FEModel | None:
-        """The prebuilt model of the anchor at ``total_m`` (waiting for it), else None."""
+    def prebuild_anchor(self, direction: int) -> None:
+        """Build the model of the next anchor down (``direction`` +1) or up (−1) the well in
+        the background, for a re-anchoring that is coming (a connection's pick-up goes up,
+        its return to bottom down); one at a time, the last asked for kept."""
+        total = self.anchor_shift_m + REANCHOR_TRAVEL_M * (1.0 if direction > 0 else -1.0)
+        if self._reanchoring and total >= 0.0:
+            self._prebuild(total)
+
+    def _take_prebuilt(self, total_m: float) -> tuple[FEModel | None, float]:
+        """The prebuilt model of the anchor at ``total_m`` (waiting for it) and the shift it
+        was built at, else (None, ``total_m``)."""
         pending = self._next_anchor
         self._next_anchor = None
-        if pending is None or pending[0] != total_m:
-            return None
+        if pending is None or abs(pending[0] - total_m) > 1e-9:
+            return None, total_m
         pending[1].join()
         model = pending[2].get("model")
-        return model if isinstance(model, FEModel) else None
+        return (model, pending[0]) if isinstance(model, FEModel) else (None, total_m)
 
     def _point_info(self, name: str, md_m: float) -> TelemetryPointInfo:
         node = self.model.mesh.nearest_node(md_m)
         return TelemetryPointInfo(name, float(self.model.node_md_m[node]), node, f"borehole_{name}")
 
     def reset(self) -> None:
-        """Return to the static initial state (setpoints are kept; the kicks are armed again)."""
+        """Return to the static initial state (setpoints are kept; the kicks are armed again).
+
+        After connections it is the current, longer string's static start (hanging with its
+        top at the rig floor, its bit the stands' length deeper than at the run's start).
+        """
         if self.anchor_shift_m != 0.0:
             self.reanchor(-self.anchor_shift_m)  # back to the start's reference MDs
         self._next_kick = 0

@@ -239,7 +239,12 @@ def _rig(run: RunLoop, now_ns: int) -> DiagnosticStatus:
         "connections": str(run.connections),
         "auto_connect": str(run.auto_connect).lower(),
     }
+    if run.at_planned_td:
+        values["at_planned_td"] = "true"
     refusal = run.connection_refusal
+    if run.at_planned_td:
+        planned = sim.case.well.survey.total_depth_m
+        return (STATUS_RIG, 1, f"at the planned TD ({planned:g} m MD): picked up", values)
     if refusal is not None:
         values["last_connection_refused"] = refusal.reason
         if now_ns - run.connection_refusal_wall_ns < REJECTION_WARN_S * NS_PER_S:

@@ -201,6 +201,9 @@ class RunLoop:
         """The last connection that could not be made, and why."""
         self.connection_refusal_wall_ns = 0
         """Steady-clock time of that refusal (ns)."""
+        self.at_planned_td = False
+        """Whether the hole has reached the planned TD (the block then picks up and holds)."""
+        self._td_hold_step: int | None = None
         self._connection_check_every = max(1, round(CONNECTION_CHECK_S * NS_PER_S / self.dt_ns))
         self._depth_check_every = max(1, round(DEPTH_CHECK_S * NS_PER_S / self.dt_ns))
 
@@ -347,6 +350,9 @@ class RunLoop:
         sim = self.sim
         if self._connection is not None:
             return f"a connection is in progress ({self.connection_phase.value})"
+        if self.at_planned_td:
+            planned = sim.case.well.survey.total_depth_m
+            return f"the hole is at its planned TD ({planned:g} m MD)"
         cfg = sim.case.connection
         needed = cfg.stand_length_m + cfg.pickup_m + CONNECTION_MARGIN_M
         top = sim.top_md_m
@@ -383,6 +389,7 @@ class RunLoop:
         self._connection = plan
         self._held_rpm = float(sim.rpm_setpoint)
         sim.move_block(-plan.pickup_speed_m_s)
+        sim.prebuild_anchor(-1)  # the pick-up goes up the well: the anchor above
 
     def _connection_event(self) -> None:
         """Act on the connection's phase change at this step."""
@@ -408,6 +415,26 @@ class RunLoop:
         elif step > plan.resume_step and sim.hoist_state.phase is HoistPhase.DRILLING:
             self._connection = None
             self.connections += 1
+
+    def _check_planned_td(self, step: int) -> None:
+        """At the planned TD the driller stops: the block picks up ``connection.pickup_m``
+        (the autodriller off) and holds; checked at each batch's end."""
+        sim = self.sim
+        if self._td_hold_step is not None:
+            if step >= self._td_hold_step:
+                sim.hold_block()
+                self._td_hold_step = None
+            return
+        if self.at_planned_td or self._connection is not None:
+            return
+        if sim.bit_state.hole_depth_m < sim.case.well.survey.total_depth_m:
+            return
+        if sim.hoist_state.phase is not HoistPhase.DRILLING:
+            return
+        plan = plan_connection(sim.case, step, float(sim.dt_s))
+        self.at_planned_td = True
+        self._td_hold_step = plan.spin_down_step
+        sim.move_block(-plan.pickup_speed_m_s)
 
     def _resume(self, plan: ConnectionPlan) -> None:
         """Rotation back on, the autodriller's routine from zeroing (off bottom)."""
@@ -443,6 +470,8 @@ class RunLoop:
         if self._schedule:
             k = min(k, steps_until_ns(self._schedule[0][0], self.stamp_ns, self.dt_ns))
         plan = self._connection
+        if self._td_hold_step is not None:
+            k = min(k, max(1, self._td_hold_step - step))
         if plan is not None:
             event = plan.next_event_step(step)
             # after the resume, the return to drilling is watched once per check period
@@ -524,6 +553,7 @@ class RunLoop:
             self.request_connection("auto")
         if self.drill_to_md_m is not None and step % self._depth_check_every == 0:
             self._reached_depth = sim.bit_state.hole_depth_m >= self.drill_to_md_m
+        self._check_planned_td(step)
         if self._schedule:
             self._play_schedule()
         sample = None
@@ -560,6 +590,8 @@ class RunLoop:
         if self._holds_rotation():
             self.sim.set_setpoints(rpm=self._held_rpm)
         self._connection = None
+        self.at_planned_td = False
+        self._td_hold_step = None
         self.sim.reset()
         self.diverged = None
         self._settled = self.settle_step == 0
