@@ -107,6 +107,12 @@ def _copy_arrays(src: object, dst: object, skip: tuple[str, ...] = ()) -> None:
             _copy_arrays(a, b)
 
 
+_CARRIED = (
+    "step_count", "total_iterations", "_next_kick", "_rpm_setpoint", "_rpm_setpoint_rad_s",
+    "_wob_setpoint_n", "_last_report", "_contact_count",
+)  # fmt: skip
+"""What a simulation keeps when it becomes the longer string's (:meth:`Simulation.add_stand`)."""
+
 _CONTACT_STATE = (
     "onset_speed_m_s", "elastic_m", "start_m", "trial_m", "normal_force_n", "stuck", "switched",
     "tangent",
@@ -505,14 +511,8 @@ class Simulation:
         hook = float(hoist[HS_HOOK_LOAD]) + weight
         hoist[HS_BLOCK_POSITION] = q2[_U0] - hook / self.hoist.stiffness_n_m
         hoist[HS_HOOK_LOAD] = hook
-        fresh.step_count = self.step_count
-        fresh.total_iterations = self.total_iterations
-        fresh._next_kick = self._next_kick
-        fresh._rpm_setpoint = self._rpm_setpoint
-        fresh._rpm_setpoint_rad_s = self._rpm_setpoint_rad_s
-        fresh._wob_setpoint_n = self._wob_setpoint_n
-        fresh._last_report = self._last_report
-        fresh._contact_count = self._contact_count
+        for name in _CARRIED:  # time, counters, setpoints, the last step's report
+            setattr(fresh, name, getattr(self, name))
         fresh._bit_forces = None
         fresh._string_force_fresh = True
         fresh._stats.refactorizations = self._stats.refactorizations
