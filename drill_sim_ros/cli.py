@@ -117,7 +117,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog=PROG,
         description="Finite-element drillstring simulator: headless runs, benchmarks, "
         "time-step convergence and case files.",
-        epilog="exit codes: 0 ok, 2 invalid input, 3 solver diverged, 130 interrupted",
+        epilog="exit codes: 0 ok, 1 not completed (simulate --drill-m: the depth not reached; "
+        "node-bench), 2 invalid input, 3 solver diverged, 130 interrupted",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
