@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -91,6 +92,36 @@ __all__ = ["Simulation", "TelemetryPointInfo"]
 FloatArray = NDArray[np.float64]
 _U0 = 0
 _PHI0 = 3
+
+
+class _Background:
+    """One build run in a daemon thread (the compiled loop releases the GIL meanwhile), its
+    result taken later, waiting for it; a failure is dropped (the work is then done again in
+    the foreground, which raises it).
+
+    Args:
+        at_m: the anchor shift the work is for (m).
+        name: the thread's name.
+        work: what to build.
+    """
+
+    def __init__(self, at_m: float, name: str, work: Callable[[], object]) -> None:
+        self.at_m = at_m
+        self._box: dict[str, object] = {}
+
+        def run() -> None:
+            try:
+                self._box["result"] = work()
+            except Exception as exc:  # redone (and raised) in the foreground
+                self._box["error"] = exc
+
+        self._thread = threading.Thread(target=run, name=name, daemon=True)
+        self._thread.start()
+
+    def result(self) -> object | None:
+        """What the work built (after it has finished), or None when it failed."""
+        self._thread.join()
+        return self._box.get("result")
 
 
 def _copy_arrays(src: object, dst: object, skip: tuple[str, ...] = ()) -> None:
@@ -239,8 +270,8 @@ class Simulation:
         self._base_mesh = model.mesh
         self.connections = 0
         """Stands added since the start (:meth:`add_stand`)."""
-        self._next_stand: tuple[float, threading.Thread, dict[str, object]] | None = None
-        self._next_anchor: tuple[float, threading.Thread, dict[str, object]] | None = None
+        self._next_stand: _Background | None = None
+        self._next_anchor: _Background | None = None
         k0 = stiffness.copy()
         add_element_band(k0, model.geometric_axial, reference_tension)
         self._k0 = k0
@@ -474,8 +505,8 @@ class Simulation:
         # measured from the stand's top)
         fresh.anchor_phase_m = (self.anchor_phase_m - stand) % REANCHOR_TRAVEL_M
         fresh._compiled = self._compiled
-        d = DOF_PER_NODE * (fresh.n_nodes - self.n_nodes)
-        j = fresh.n_nodes - self.n_nodes
+        j = fresh.n_nodes - self.n_nodes  # the stand's nodes
+        d = DOF_PER_NODE * j
         q, v, a = self.state.q, self.state.v, self.state.a
         q2, v2, a2 = fresh.state.q.copy(), np.zeros(fresh.n_dofs), np.zeros(fresh.n_dofs)
         q2[d:], v2[d:], a2[d:] = q, v, a
@@ -548,17 +579,9 @@ class Simulation:
         shift = self.anchor_shift_m - self.case.connection.stand_length_m
         if shift < -1e-9:
             return
-        box: dict[str, object] = {}
-
-        def work() -> None:
-            try:
-                box["fresh"] = self._longer_simulation(shift)
-            except Exception as exc:  # built (and raised) again in the foreground
-                box["error"] = exc
-
-        thread = threading.Thread(target=work, name="drill-sim-stand", daemon=True)
-        thread.start()
-        self._next_stand = (self.anchor_shift_m, thread, box)
+        self._next_stand = _Background(
+            self.anchor_shift_m, "drill-sim-stand", lambda: self._longer_simulation(shift)
+        )
 
     def _take_prepared_stand(self) -> Simulation | None:
         """The simulation :meth:`prepare_stand` built (waiting for it) if the anchor is still
@@ -567,11 +590,11 @@ class Simulation:
         self._next_stand = None
         if pending is None:
             return None
-        pending[1].join()
-        fresh = pending[2].get("fresh")
-        if pending[0] != self.anchor_shift_m or not isinstance(fresh, Simulation):
-            if isinstance(fresh, Simulation):
-                fresh.close_worker()
+        fresh = pending.result()
+        if not isinstance(fresh, Simulation):
+            return None
+        if pending.at_m != self.anchor_shift_m:
+            fresh.close_worker()
             return None
         return fresh
 
@@ -604,18 +627,10 @@ class Simulation:
         """Build the model of the anchor at ``total_m`` in a background thread: the compiled
         loop runs without the GIL, so the rebuild (the bulk of a re-anchoring) is done while
         the string travels towards it."""
-        box: dict[str, object] = {}
         mesh = shifted_mesh(self._base_mesh, total_m)
-
-        def work() -> None:
-            try:
-                box["model"] = build_model(self.case, mesh)
-            except Exception as exc:  # rebuilt in the foreground, which raises it
-                box["error"] = exc
-
-        thread = threading.Thread(target=work, name="drill-sim-reanchor", daemon=True)
-        thread.start()
-        self._next_anchor = (total_m, thread, box)
+        self._next_anchor = _Background(
+            total_m, "drill-sim-reanchor", lambda: build_model(self.case, mesh)
+        )
 
     def prebuild_anchor(self, direction: int) -> None:
         """Build the model of the next anchor down (``direction`` +1) or up (−1) the well in
@@ -630,11 +645,10 @@ class Simulation:
         was built at, else (None, ``total_m``)."""
         pending = self._next_anchor
         self._next_anchor = None
-        if pending is None or abs(pending[0] - total_m) > 1e-9:
+        if pending is None or abs(pending.at_m - total_m) > 1e-9:
             return None, total_m
-        pending[1].join()
-        model = pending[2].get("model")
-        return (model, pending[0]) if isinstance(model, FEModel) else (None, total_m)
+        model = pending.result()
+        return (model, pending.at_m) if isinstance(model, FEModel) else (None, total_m)
 
     def _point_info(self, name: str, md_m: float) -> TelemetryPointInfo:
         node = self.model.mesh.nearest_node(md_m)
