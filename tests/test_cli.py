@@ -139,6 +139,8 @@ class FakeSimulation:
         md = np.linspace(0.0, 1000.0, self.n_nodes)
         return np.column_stack([np.zeros_like(md), np.zeros_like(md), md])
 
+    well_path_key = (0, 0)  # never drills: the path is written once
+
     def set_setpoints(self, rpm: float | None = None, wob_n: float | None = None) -> None:
         self.setpoints.append((rpm, wob_n))
 
@@ -490,6 +492,22 @@ def test_headless_bag_200_samples_per_topic(fake_sim: type[FakeSimulation], tmp_
     text = format_summary(summary)
     for needle in ("real-time factor", "md1000", "near_bit", "ROP (m/h)", "stick-slip"):
         assert needle in text
+
+
+def test_headless_writes_the_well_path_again_as_the_hole_deepens(
+    fake_sim: type[FakeSimulation], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The well path is the hole drilled so far: written at the start and again at the first
+    sample after ``Simulation.well_path_key`` changes (here every 2000 steps = 0.4 s)."""
+    from drill_sim_ros.app.headless import run_headless
+    from drill_sim_ros.bag.messages import TOPIC_WELL_PATH
+
+    monkeypatch.setattr(
+        fake_sim, "well_path_key", property(lambda self: (0, self.step_count // 2000))
+    )
+    bag = tmp_path / "run"
+    run_headless(_fake_case(), 1.0, bag_path=bag, telemetry_rate_hz=200.0, progress=False)
+    assert _read_bag(bag)[TOPIC_WELL_PATH] == [0, 400_000_000, 800_000_000]
 
 
 def test_headless_settle_and_no_bag(fake_sim: type[FakeSimulation]) -> None:

@@ -143,6 +143,7 @@ def test_adding_a_stand_moves_nothing_below_it_and_the_hook_takes_its_weight() -
 
 def test_a_connection_picks_up_stops_adds_a_stand_and_drills_on() -> None:
     sim = _lowered()
+    key = sim.well_path_key
     loop = RunLoop(sim, auto_connect=True, stop_after_steps=round(32.0 / sim.dt_s))
     phases = []
     while not loop.finished:
@@ -163,6 +164,13 @@ def test_a_connection_picks_up_stops_adds_a_stand_and_drills_on() -> None:
     assert last.bit.hole_depth_m > phases[0][2].bit.hole_depth_m
     assert sim.rpm_setpoint == 60.0
     assert sim.statistics().nonconverged_steps == 0
+    # the well path is sent again and is the hole: from the rig floor to its bottom
+    assert sim.well_path_key != key
+    survey = sim.case.well.survey
+    path = sim.well_path_ned_m()
+    np.testing.assert_allclose(path[0], survey.position_ned_m(0.0), atol=1e-9)
+    np.testing.assert_allclose(path[-1], survey.position_ned_m(last.bit.hole_depth_m), atol=1e-9)
+    assert np.all(np.linalg.norm(np.diff(path, axis=0), axis=1) > 0.0)  # MDs increase
 
 
 def test_a_schedule_row_can_make_a_connection() -> None:

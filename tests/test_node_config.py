@@ -337,3 +337,37 @@ def test_tick_clock_stops_counting_wall_time_where_the_last_step_was_due() -> No
     assert clock.bench(3950, True, 2_000 * ms)["wall_time_s"] == pytest.approx(0.9875)
     clock.resume(2_500 * ms, 3950)  # a resume after the end does not count again
     assert clock.meter.total(3_000 * ms) == pytest.approx(1.0)
+
+
+def test_the_node_sends_the_well_path_again_when_the_hole_or_the_string_changes() -> None:
+    """``/drill/well_path`` (transient local) is sent at start and again at the first sample
+    after ``Simulation.well_path_key`` changes (a connection, a metre of new hole); its
+    message ends at the hole bottom. Publishers are stand-ins: no ROS context."""
+    from drill_sim_ros.core.case import load_case
+    from drill_sim_ros.core.simulation import Simulation
+    from drill_sim_ros.ros.publishers import TelemetryOutput
+
+    sent: list[str] = []
+
+    class _Publisher:
+        def __init__(self, topic: str) -> None:
+            self.topic_name = "/" + topic
+
+        def publish(self, raw: bytes) -> None:
+            sent.append(self.topic_name)
+
+    class _Node:
+        def create_publisher(self, _cls: Any, topic: str, _qos: Any) -> _Publisher:
+            return _Publisher(topic)
+
+    sim = Simulation(load_case())
+    output = TelemetryOutput(_Node(), load_msg_config(None), sim, publish_clock=False)
+    output.publish_well_path(sim)
+    output.after_step(sim)  # step 0: a sample is due, the key is unchanged
+    assert sent.count("/drill/well_path") == 1
+    sim.connections += 1  # what a stand added does to the key
+    output.after_step(sim)
+    assert sent.count("/drill/well_path") == 2
+    path = sim.well_path_ned_m()
+    survey = sim.case.well.survey
+    assert path[-1] == pytest.approx(survey.position_ned_m(sim.bit_state.hole_depth_m))

@@ -158,6 +158,7 @@ class _HeadlessOutput:
         self.run: RunLoop | None = None
         self._last_bar = 0
         self._last_diag = (0, 0)  # (sim ns, wall ns) at the previous diagnostics
+        self._well_path_key: tuple[int, int] | None = None
 
     @property
     def periods(self) -> tuple[int, ...]:
@@ -181,6 +182,8 @@ class _HeadlessOutput:
             sample = sim.sample()
             for sink in self.sinks:
                 sink.write_sample(sample)
+            if sim.well_path_key != self._well_path_key:
+                self.write_well_path(sim)
         bar = self.bar
         if bar is not None and (done % self.progress_every == 0 or done == self.n_steps):
             bar.update((done - self._last_bar) * sim.dt_s)
@@ -192,6 +195,13 @@ class _HeadlessOutput:
                 f"RTF {(done * sim.dt_s / wall) if wall > 0 else math.nan:.3g}", refresh=False
             )
         return sample
+
+    def write_well_path(self, sim: Simulation) -> None:
+        """Write the hole drilled so far (again after each connection and each
+        ``WELL_PATH_STEP_M`` of new hole)."""
+        self._well_path_key = sim.well_path_key
+        for sink in self.sinks:
+            sink.write_well_path(int(sim.time_ns), sim.well_path_ned_m())
 
     def write_diagnostics(self, run: RunLoop) -> None:
         """Write the diagnostics of the run now into the bag (and the live view)."""
@@ -355,8 +365,7 @@ def run_headless(
 
     try:
         with writer if writer is not None else contextlib.nullcontext():
-            for sink in out.sinks:
-                sink.write_well_path(int(sim.time_ns), sim.well_path_ned_m())
+            out.write_well_path(sim)
             try:
                 run.advance()
             except SolverDivergedError:

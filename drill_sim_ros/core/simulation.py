@@ -204,6 +204,8 @@ spacing of the anchors' lattice: 1/20 of a 10 m element (docs/model.md §7, "Lon
 moving reference")."""
 REANCHOR_CHECK_STEPS = 400
 """At most this many steps between two checks of the travel (0.1 s at the default step)."""
+WELL_PATH_STEP_M = 1.0
+"""New hole after which the well path is sent again (m): :attr:`Simulation.well_path_key`."""
 
 
 class Simulation:
@@ -1160,8 +1162,22 @@ class Simulation:
         )
 
     def well_path_ned_m(self) -> FloatArray:
-        """Hole-axis positions at the node MDs (n_nodes, 3), NED (m)."""
-        return self.model.node_position_ned_m.copy()
+        """The hole drilled so far (m, NED; (k, 3)): its axis from the rig floor (MD 0) to the
+        hole bottom, through the node MDs between them."""
+        bottom = float(self.bit_state.hole_depth_m)
+        md = self.model.node_md_m
+        inner = md[(md > 0.0) & (md < bottom)]
+        path: FloatArray = self.case.well.survey.position_ned_m(
+            np.concatenate(([0.0], inner, [bottom]))
+        )
+        return path
+
+    @property
+    def well_path_key(self) -> tuple[int, int]:
+        """Changes when :meth:`well_path_ned_m` is to be sent again: at each connection, each
+        :data:`WELL_PATH_STEP_M` of new hole and a reset (the outputs compare it after each
+        sample)."""
+        return (self.connections, math.floor(self.bit_state.hole_depth_m / WELL_PATH_STEP_M))
 
     def string_shape_ned_m(self) -> FloatArray:
         """Current pipe-centre positions (n_nodes, 3), NED (m)."""

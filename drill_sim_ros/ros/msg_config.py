@@ -19,7 +19,8 @@ File layout::
 
 Rates are in **simulation** time (solver-step decimation: ``round(1 / (rate · dt))`` steps per
 message), except ``diagnostics``, which is paced by wall time so it keeps coming while the node
-is paused or the solver is slow. ``well_path`` has no rate (published once, transient local).
+is paused or the solver is slow. ``well_path`` has no rate (sent at start, after each connection
+and each metre of new hole; transient local).
 
 Everything is validated when the file is loaded (:func:`load_msg_config`) and against the solver
 step (:meth:`MsgConfig.check_rates`); errors are :class:`~drill_sim_ros.core.errors.CaseError`

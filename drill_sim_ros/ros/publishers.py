@@ -218,6 +218,7 @@ class TelemetryOutput:
         self.clock_route = single("clock", publish_clock)
         self.shape_route = single("string_shape")
         self.well_path_route = single("well_path")
+        self._well_path_key: tuple[int, int] | None = None
         self.diagnostics_route = single("diagnostics")
         diag = config.channel("diagnostics")
         self.diagnostics_rate_hz = float(diag.rate_hz) if diag is not None and diag.rate_hz else 0.0
@@ -327,6 +328,8 @@ class TelemetryOutput:
                 self._last_burst = burst
                 for route in self._burst_routes:
                     self._emit_raw(route, encoded[route.build_key][1], stamp)
+            if self.well_path_route is not None and sim.well_path_key != self._well_path_key:
+                self.publish_well_path(sim, time_offset_ns)
         stamp_ns = sim.time_ns + time_offset_ns
         clock = self.clock_route
         if clock is not None and step % clock.decimation == 0:
@@ -337,10 +340,12 @@ class TelemetryOutput:
         return sample
 
     def publish_well_path(self, sim: Simulation, time_offset_ns: int = 0) -> None:
-        """Publish (and record) the well path once (transient local)."""
+        """Publish (and record) the hole drilled so far (transient local: a late subscriber
+        gets the latest); :meth:`after_step` sends it again as the hole deepens."""
         route = self.well_path_route
         if route is None:
             return
+        self._well_path_key = sim.well_path_key
         stamp_ns = sim.time_ns + time_offset_ns
         self._emit(route, self.messages.well_path(stamp_ns, sim.well_path_ned_m()), stamp_ns)
 
