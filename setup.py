@@ -83,6 +83,8 @@ setup(
             "pyarrow",
             "pytest",
             "pytest-cov",
+            # the test command runs on two workers (one per core of the reference machine)
+            "pytest-xdist",
             "ruff",
             "mypy",
             "types-PyYAML",

@@ -19,5 +19,18 @@ echo "== ruff"
 "$PYTHON" -m ruff check drill_sim_ros tests scripts
 echo "== mypy"
 "$PYTHON" -m mypy drill_sim_ros
-echo "== pytest (ROS_DOMAIN_ID=${ROS_DOMAIN_ID}, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
-"$PYTHON" -m pytest --cov=drill_sim_ros --cov-report=term-missing:skip-covered "$@"
+# Two workers (pytest-xdist; one per core of the 2-core reference machine), a test file's
+# tests on one worker; each worker draws its ROS domains from a block of its own
+# (tests/conftest.py). TEST_WORKERS=1 runs in this process; COVERAGE=1 adds the coverage
+# report (it slows the Python-heavy tests by about a third).
+WORKERS="${TEST_WORKERS:-2}"
+EXTRA=()
+if [[ "${WORKERS}" != "1" ]]; then
+  EXTRA+=(-n "${WORKERS}" --dist loadfile)
+fi
+if [[ "${COVERAGE:-0}" == "1" ]]; then
+  EXTRA+=(--cov=drill_sim_ros --cov-report=term-missing:skip-covered)
+fi
+echo "== pytest (${WORKERS} worker(s); ROS_DOMAIN_ID=${ROS_DOMAIN_ID} in a single process," \
+  "discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
+"$PYTHON" -m pytest "${EXTRA[@]}" "$@"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -13,6 +14,27 @@ from numpy.typing import NDArray
 
 from drill_sim_ros.core.case import Case, apply_overrides, case_from_mapping, load_case_mapping
 from drill_sim_ros.core.kernel_cache import refresh_kernel_cache
+
+
+def xdist_worker() -> int:
+    """This pytest-xdist worker's number (``gw1`` → 1); 0 in a run without workers."""
+    name = os.environ.get("PYTEST_XDIST_WORKER", "")
+    return int(name[2:]) if name.startswith("gw") and name[2:].isdigit() else 0
+
+
+ROS_DOMAINS_PER_WORKER = 30
+"""Each test worker draws its tests' ROS domains from a block of its own (100 + 30 w …), so
+tests running side by side on the workers never share a DDS domain."""
+
+
+def worker_ros_domain(k: int) -> int:
+    """The ``k``-th ROS domain of this worker's block (k wraps within the block; ≤ 219)."""
+    return 100 + ROS_DOMAINS_PER_WORKER * (xdist_worker() % 4) + k % ROS_DOMAINS_PER_WORKER
+
+
+if "PYTEST_XDIST_WORKER" in os.environ:
+    # a context a test opens without a domain fixture is on its worker's own domain too
+    os.environ["ROS_DOMAIN_ID"] = str(60 + xdist_worker() % 4)
 
 # Tests call kernels directly, not only through a Simulation (which refreshes the cache itself):
 # drop compiled kernels whose sources changed before any test runs them.

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import worker_ros_domain
 from mcap.reader import make_reader
 
 from drill_sim_ros.bag.writer import TelemetryBagWriter
@@ -32,9 +33,10 @@ STEPS = 100  # 2 s
 
 
 def ros_env(domain: int) -> dict[str, str]:
+    """The environment of a subprocess on the ``domain``-th ROS domain of this test worker."""
     env = dict(os.environ)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["ROS_DOMAIN_ID"] = str(domain)
+    env["ROS_DOMAIN_ID"] = str(worker_ros_domain(domain))
     env.pop("ROS_STATIC_PEERS", None)
     return env
 
@@ -114,7 +116,7 @@ def record_while_playing(
 
 @pytest.mark.parametrize(
     ("rate", "domain", "stop"),
-    [(1.0, 71, signal.SIGINT), (2.0, 72, signal.SIGTERM)],
+    [(1.0, 28, signal.SIGINT), (2.0, 29, signal.SIGTERM)],
 )
 def test_record_while_playing_keeps_payloads_and_timing(
     tmp_path: Path, rate: float, domain: int, stop: signal.Signals
@@ -151,7 +153,7 @@ def test_play_loses_nothing_to_a_subscriber_already_running(tmp_path: Path) -> N
     recorder already running: every message of every topic arrives, the first ones included
     (the player waits for discovery to settle, ``--discovery``; before, the first 0.7–0.9 s
     were lost)."""
-    source, recorded = record_while_playing(tmp_path, 75, 1.0, "header", signal.SIGINT, ())
+    source, recorded = record_while_playing(tmp_path, 25, 1.0, "header", signal.SIGINT, ())
     want, got = by_topic(source), by_topic(recorded)
     assert set(got) == set(want)
     for topic, messages in want.items():
@@ -214,7 +216,7 @@ def test_play_discovery_waits_longer_while_counts_are_uneven(
 
 
 def test_recorded_log_times_are_the_header_stamps(tmp_path: Path) -> None:
-    source, recorded = record_while_playing(tmp_path, 73, 2.0, "header", signal.SIGINT)
+    source, recorded = record_while_playing(tmp_path, 23, 2.0, "header", signal.SIGINT)
     want, got = by_topic(source), by_topic(recorded)
     for topic, messages in want.items():
         # log time = stamp, bytes equal
@@ -223,7 +225,7 @@ def test_recorded_log_times_are_the_header_stamps(tmp_path: Path) -> None:
 
 def test_record_refuses_an_existing_bag(tmp_path: Path) -> None:
     bag = small_bag(tmp_path / "bag")
-    env = ros_env(74)
+    env = ros_env(24)
     proc = subprocess.run(
         [*DRILL_SIM, "record", str(bag), "--duration", "1"],
         cwd=ROOT,

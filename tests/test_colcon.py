@@ -11,6 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from conftest import worker_ros_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = "drill_sim_ros"
@@ -120,7 +121,7 @@ def test_installed_node_runs_with_the_installed_msg_config(install_prefix: Path)
     env["PYTHONPATH"] = f"{site}{os.pathsep}{env.get('PYTHONPATH', '')}"
     env["AMENT_PREFIX_PATH"] = str(install_prefix)
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["ROS_DOMAIN_ID"] = str(100 + os.getpid() % 100)
+    env["ROS_DOMAIN_ID"] = str(worker_ros_domain(27))
     result = subprocess.run(
         [
             sys.executable,

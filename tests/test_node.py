@@ -1,7 +1,7 @@
 """The ROS 2 node: setpoints, rejection, parameters, /clock and stamps, real-time tracking,
 services, SIGTERM with a bag, transient-local well path.
 
-Every test runs on its own ``ROS_DOMAIN_ID`` (100–199) with
+Every test runs on its own ``ROS_DOMAIN_ID`` (from its worker's block, conftest.py) with
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. Most run the node in-process (a probe node in the
 same context and executor subscribes / publishes); the exit-code and SIGTERM tests start
 ``drill_sim_node`` as a subprocess. A short-string case keeps them fast.
@@ -25,6 +25,7 @@ import yaml
 
 rclpy = pytest.importorskip("rclpy")
 
+from conftest import worker_ros_domain  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
@@ -37,13 +38,13 @@ from drill_sim_ros.ros.session import NodeSession  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
-_DOMAINS = itertools.count(100 + (os.getpid() % 5) * 20)
+_DOMAINS = itertools.count()
 NODE_EXE = Path(sys.executable).parent / "drill_sim_node"
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _next_domain() -> int:
-    return 100 + (next(_DOMAINS) - 100) % 100
+    return worker_ros_domain(next(_DOMAINS))
 
 
 @pytest.fixture(autouse=True)
@@ -499,7 +500,12 @@ def test_well_path_is_latched_and_string_shape_published(node_session: Callable[
     probe.spin_for(0.5)
     late = probe.subscribe("/drill/well_path", PathMsg, transient_local=True)
     assert probe.spin_until(lambda: len(late) == 1 and len(shape) > 0, 10.0)
-    assert len(late[0].poses) == node.sim.n_nodes
+    # the hole drilled so far: the rig floor, the node MDs, the hole bottom (below the bit)
+    poses = late[0].poses
+    bottom = node.sim.case.well.survey.position_ned_m(node.sim.bit_state.hole_depth_m)
+    assert len(poses) == node.sim.n_nodes + 1
+    assert (poses[0].pose.position.x, poses[0].pose.position.z) == (0.0, 0.0)
+    assert poses[-1].pose.position.z == pytest.approx(bottom[2], abs=1e-6)
     assert late[0].header.frame_id == "well"
     marker = shape[-1].markers[0]
     assert marker.type == Marker.LINE_STRIP

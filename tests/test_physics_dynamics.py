@@ -207,9 +207,10 @@ def test_chord_kernel_equals_dense_node_frame_formulation(physics_case) -> None:
 
 def test_axial_and_torque_couplings_are_the_gradient_of_their_energy(physics_case) -> None:
     """With the reactions the string's geometric couplings are conservative: the force is
-    −∇U with U = Σ_e [ΔN_e (β_e − β₀,e) + T_e (τ_e − τ₀,e)], ΔN = row_N·q − N_ref,
-    T = row_T·q, β = ½ q_eᵀ K_G,e q_e, τ = ½ q_eᵀ K_T,e q_e (the Green strain's u'·½ v'²
-    term and its torque counterpart; docs/model.md §3). Without the reactions the axial side
+    −∇U with U = Σ_e [ΔN_e (β_e − β₀,e) + ½ k_e (β_e − β₀,e)² + T_e (τ_e − τ₀,e)],
+    ΔN = row_N·q − N_ref, k = EA/L, T = row_T·q, β = ½ q_eᵀ K_G,e q_e,
+    τ = ½ q_eᵀ K_T,e q_e (the Green strain's axial energy ½ k (s + β − β₀)² less its linear
+    part, and the torque counterpart; docs/model.md §3). Without the reactions the axial side
     never pays for the lateral work, and the closed work of a cycle is not zero.
 
     Reference: central differences of U along random directions (h = 1e-6 of q's scale;
@@ -232,6 +233,12 @@ def test_axial_and_torque_couplings_are_the_gradient_of_their_energy(physics_cas
     )
     idx = 6 * np.arange(ne)[:, None] + np.arange(12)[None, :]
     zeros = np.zeros(n)
+    # EA/L of each element: its tension row on one end's translations is EA/L times the chord
+    k_axial = np.linalg.norm(model.axial_force_row[:, 0:3], axis=1)
+    section = model.mesh.sections[0]
+    assert k_axial[0] == pytest.approx(
+        section.youngs_modulus_pa * section.area_m2 / model.element_length_m[0], rel=1e-9
+    )
 
     def energy(x: np.ndarray) -> float:
         xe = x[idx]
@@ -239,8 +246,13 @@ def test_axial_and_torque_couplings_are_the_gradient_of_their_energy(physics_cas
         torque = np.einsum("ek,ek->e", model.torque_row, xe)
         beta = 0.5 * np.einsum("ei,eij,ej->e", xe, model.geometric_axial, xe)
         tau = 0.5 * np.einsum("ei,eij,ej->e", xe, model.geometric_torque, xe)
+        bend = beta - reference[:, 0]
         return float(
-            np.sum((tension - n_ref) * (beta - reference[:, 0]) + torque * (tau - reference[:, 1]))
+            np.sum(
+                (tension - n_ref) * bend
+                + 0.5 * k_axial * bend**2
+                + torque * (tau - reference[:, 1])
+            )
         )
 
     def force(x: np.ndarray, reactions: bool) -> np.ndarray:
@@ -405,36 +417,51 @@ def test_low_wall_friction_does_not_buckle_the_hwdp_spans() -> None:
     """The default string at 60 rpm / 60 kN with almost no wall friction (μ 0.02 / 0.01: the
     WOB reaches the HWDP undiminished, ~90 kN of compression in stick-slip) runs 32 s with
     bounded wall forces (its HWDP on 9.144 m joints, each with a contact point at its middle:
-    4.6 m between contacts). The rule of docs/model.md §2 itself, on the string without tool
-    joints (the pipe body on the wall, 10 m HWDP joints): with contact at the nodes only a
-    10 m span (pinned Euler load 88 kN) buckles through the wall and the run diverges before
-    32 s (measured at 26.8 s, and 27.5 s since the bit's stick damping of the tool-joint round).
+    4.6 m between contacts) and every span's middle on its side of the wall (within its
+    contact's compliance: 7 mm when written). The rule of docs/model.md §2 itself, on the string
+    without tool joints (the pipe body on the wall, 10 m HWDP joints): with contact at the
+    nodes only a 10 m span (pinned Euler load 88 kN) buckles through the wall, its middle
+    ending more than 10 cm beyond it (166 mm when written; the run diverged at 26.8 s while
+    the axial side did not take the bent span's shortening, §3).
     Reference: Euler's pinned column, π²EI/L².
     """
     from drill_sim_ros.core.case import apply_overrides, case_from_mapping, load_case_mapping
-    from drill_sim_ros.core.errors import SolverDivergedError
+    from drill_sim_ros.core.contact import span_points
 
-    def run(between_nodes: str, *, tool_joints: bool = True) -> float:
+    def run(between_nodes: str, *, tool_joints: bool = True) -> tuple[float, float]:
+        """(largest wall force in the last 16 s (N), how far the middles of the spans the
+        ``auto`` rule picks went beyond the wall at most, sampled every 0.1 s (m))."""
         mapping = load_case_mapping(None)
         if not tool_joints:
             for sec in mapping["string"]["sections"]:
                 sec.pop("tool_joint_diameter_m", None)
                 sec.pop("joint_length_m", None)
-        mapping = apply_overrides(
-            mapping,
-            {
-                "contact.mu_static": 0.02,
-                "contact.mu_kinetic": 0.01,
-                "operation.wob_n": 60e3,
-                "contact.between_nodes": between_nodes,
-            },
+        change = {"contact.mu_static": 0.02, "contact.mu_kinetic": 0.01, "operation.wob_n": 60e3}
+        sim = Simulation(
+            case_from_mapping(
+                apply_overrides(mapping, {**change, "contact.between_nodes": between_nodes}),
+                f"low-mu-{between_nodes}",
+            )
         )
-        sim = Simulation(case_from_mapping(mapping, f"low-mu-{between_nodes}"))
-        sim.advance(round(16.0 / sim.dt_s))
-        sim.reset_statistics()
-        sim.advance(round(16.0 / sim.dt_s))
-        return sim.statistics().max_contact_force_n
+        auto = case_from_mapping(
+            apply_overrides(mapping, {**change, "contact.between_nodes": "auto"}), "auto"
+        )
+        points = span_points(sim.model, auto)
+        idx = 6 * points.element[:, None] + np.arange(12)[None, :]
+        beyond = -np.inf
+        for k in range(320):
+            if k == 160:
+                sim.reset_statistics()
+            sim.advance(round(0.1 / sim.dt_s))
+            local = np.einsum("kij,kj->ki", points.interpolation, sim.state.q[idx])
+            lateral = local[:, 1:3] - points.offset_m
+            gap = np.hypot(lateral[:, 0], lateral[:, 1]) - points.clearance_m
+            beyond = max(beyond, float(gap.max()))
+        assert sim.statistics().nonconverged_steps == 0
+        return sim.statistics().max_contact_force_n, beyond
 
-    assert run("auto") < 2e5  # bounded: tens of kN
-    with pytest.raises(SolverDivergedError):
-        run("none", tool_joints=False)
+    force, beyond = run("auto")
+    assert force < 2e5  # bounded: tens of kN
+    assert beyond < 0.015
+    _, through = run("none", tool_joints=False)
+    assert through > 0.10

@@ -35,15 +35,13 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 
-REACTIONS_IN_RUNS = False
-"""Whether runs apply the axial and twist reactions of :func:`string_nonlinear_forces`.
-
-Not yet: they are measured from the static state, and the string's axial travel as it drills
-(metres) turns each element's chord by κ·u against its node frames; the von Kármán measure
-½ pᵀ K_G p is not invariant to that rotation, so its reaction grows as u² (≈ 115 kN per 4 m
-element after 6.5 m of travel in the 4°/30 m build) and the default case diverged after
-260–280 s at 120 rpm / 40 kN and 60 rpm / 60 kN. They need the moving reference (the mesh
-re-anchored as the string slides down the well) first; docs/model.md §3."""
+REACTIONS_IN_RUNS = True
+"""Whether runs apply the axial and twist reactions of :func:`string_nonlinear_forces` (and
+with them the Green strain's tension of the bending), making the axial–lateral coupling
+conservative both ways (docs/model.md §3). They are measured from the anchor's static state;
+the mesh re-anchored as the string slides keeps the chords' rotation against the node frames
+small (§7). False gives the one-way coupling (the lateral side feels the axial vibration, the
+axial side does not pay for it)."""
 
 PHASE_RESYNC_ROTATIONS = 256
 """Rotations of a node's stored (cos φ, sin φ) before they are evaluated afresh (round-off)."""
@@ -241,14 +239,18 @@ def string_nonlinear_forces(
     f_b = S K_G (ΔN S p_b − ρJ Ω v_a) + T K_Tᵀ p_a (4 products instead of 6: measured
     11.8 µs against 16.7 µs for the default case).
 
-    With ``reactions`` the couplings are made conservative: they are the gradients of the
-    energies ΔN (β − β₀) and T (τ − τ₀) with the bending measures β = ½ pᵀ K_G p and
-    τ = p_aᵀ K_T p_b (:func:`bending_measures`; β₀, τ₀ at the static state), so besides the
-    lateral forces ΔN K_G p and T K_T p the element's axial DOFs take (β − β₀) · row_N and
-    its twist DOFs (τ − τ₀) · row_T — the shortening of a bent pipe that changes its tension
-    (the Green strain's u' · ½ v'² term) and its torque counterpart. Without them the lateral
-    side feels the axial vibration and the axial side never pays for it: a non-reciprocal
-    coupling (docs/model.md §3). Runs do not apply them yet (:data:`REACTIONS_IN_RUNS`).
+    With ``reactions`` the couplings are conservative: they are the gradients of the energy
+    ΔN (β − β₀) + ½ k (β − β₀)² + T (τ − τ₀) with the bending measures β = ½ pᵀ K_G p (the
+    bent chord's extra length) and τ = p_aᵀ K_T p_b (:func:`bending_measures`; β₀, τ₀ at the
+    static state) and k = EA/L — the Green strain's axial energy ½ k (s + β − β₀)² of the
+    element's stretch s, less what the linear stiffness already holds. So the tension is
+    N + k (β − β₀), the lateral forces are that ΔN times K_G p plus T K_T p, the element's axial
+    DOFs take (β − β₀) · row_N and its twist DOFs (τ − τ₀) · row_T: the shortening of a bent
+    pipe that changes its tension, and its torque counterpart. Without the quartic term
+    ½ k (β − β₀)² the energy is unbounded below (a span could lower it by bending further
+    against a stretch: measured, struck collars rolling round the hole blew up 4.5 s after
+    the blow); without the reactions the lateral side feels the axial vibration and the axial
+    side never pays for it, a non-reciprocal coupling (docs/model.md §3).
 
     Args:
         q: displacements (n,).
@@ -266,11 +268,12 @@ def string_nonlinear_forces(
             evaluated from scratch.
         include_gyroscopic: whether to apply the gyroscopic term.
         force: external force vector (n,), accumulated into.
-        axial_force_n: output element tension (N).
+        axial_force_n: output element tension (N), with ``reactions`` the bending's part
+            k (β − β₀) included.
         torque_n_m: output element torque (N·m).
         reference_bending: (n_el, 2) the bending measures β₀, τ₀ at the static state.
-        reactions: apply the axial and twist reactions (False: the static solve, whose
-            equilibrium is the reference).
+        reactions: apply the axial and twist reactions and the bending's tension (False:
+            the static solve, whose equilibrium is the reference, and the one-way coupling).
     """
     n_el = axial_force_row.shape[0]
     fa = np.empty(4)
@@ -286,8 +289,6 @@ def string_nonlinear_forces(
             tension += axial_force_row[e, 6 + k] * q[base + 6 + k]
             torque += torque_row[e, 3 + k] * q[base + 3 + k]
             torque += torque_row[e, 9 + k] * q[base + 9 + k]
-        axial_force_n[e] = tension
-        torque_n_m[e] = torque
         dn = tension - reference_axial_force_n[e]
         # chord-frame bending-plane DOFs: p_a = (v1, θz1, v2, θz2), p_b = (w1, θy1, w2, θy2)
         pa0, pa1, pb0, pb1, va0, va1, vb0, vb1 = _chord_plane_dofs(
@@ -296,6 +297,23 @@ def string_nonlinear_forces(
         pa2, pa3, pb2, pb3, va2, va3, vb2, vb3 = _chord_plane_dofs(
             node_to_chord[e, 1], q, vel, base + 6
         )
+        kg = geometric_axial_4[e]
+        kt = geometric_torque_4[e]
+        d_quad = 0.0
+        d_cross = 0.0
+        if reactions:
+            quad, cross = _bending_measures(kg, kt, pa0, pa1, pa2, pa3, pb0, pb1, pb2, pb3)
+            d_quad = quad - reference_bending[e, 0]
+            d_cross = cross - reference_bending[e, 1]
+            # the Green strain's tension of the bending: EA/L times the bent chord's extra
+            # length (|row_N| on one end's translations is EA/L)
+            k_axial = math.sqrt(
+                axial_force_row[e, 0] ** 2 + axial_force_row[e, 1] ** 2 + axial_force_row[e, 2] ** 2
+            )
+            tension += k_axial * d_quad
+            dn += k_axial * d_quad
+        axial_force_n[e] = tension
+        torque_n_m[e] = torque
         spin = 0.5 * (vel[base + 3] + vel[base + 9]) if include_gyroscopic else 0.0
         rj = polar_inertia_kg_m[e] * spin
         # x_a = ΔN p_a + ρJ Ω S v_b, x_b = ΔN S p_b − ρJ Ω v_a
@@ -307,8 +325,6 @@ def string_nonlinear_forces(
         xb1 = -dn * pb1 - rj * va1
         xb2 = dn * pb2 - rj * va2
         xb3 = -dn * pb3 - rj * va3
-        kg = geometric_axial_4[e]
-        kt = geometric_torque_4[e]
         for i in range(4):
             ga = kg[i, 0] * xa0 + kg[i, 1] * xa1 + kg[i, 2] * xa2 + kg[i, 3] * xa3
             gb = kg[i, 0] * xb0 + kg[i, 1] * xb1 + kg[i, 2] * xb2 + kg[i, 3] * xb3
@@ -317,9 +333,6 @@ def string_nonlinear_forces(
             fa[i] = ga + torque * ta
             fb[i] = (gb if i % 2 == 0 else -gb) + torque * tb
         if reactions:
-            quad, cross = _bending_measures(kg, kt, pa0, pa1, pa2, pa3, pb0, pb1, pb2, pb3)
-            d_quad = quad - reference_bending[e, 0]
-            d_cross = cross - reference_bending[e, 1]
             for k in range(3):
                 force[base + k] -= axial_force_row[e, k] * d_quad
                 force[base + 6 + k] -= axial_force_row[e, 6 + k] * d_quad
