@@ -111,6 +111,26 @@ COMMAND_MODULES = (
 (rclpy, dask) only inside its command functions, so ``drill-sim --help`` stays fast."""
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: the package version and the solver's target (made only when asked:
+    reading it loads numba)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, help=kwargs.get("help"))
+
+    def __call__(self, parser: argparse.ArgumentParser, *_: Any) -> None:
+        from importlib.metadata import PackageNotFoundError, version
+
+        from drill_sim_ros.core.kernel_cache import codegen_target
+
+        try:
+            number = version("drill_sim_ros")
+        except PackageNotFoundError:  # run from a checkout that is not installed
+            number = "unknown"
+        print(f"{PROG} {number}\nsolver target: {codegen_target()}")
+        parser.exit(0)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``drill-sim`` argument parser."""
     parser = argparse.ArgumentParser(
@@ -119,6 +139,11 @@ def build_parser() -> argparse.ArgumentParser:
         "time-step convergence and case files.",
         epilog="exit codes: 0 ok, 1 not completed (simulate --drill-m: the depth not reached; "
         "node-bench), 2 invalid input, 3 solver diverged, 130 interrupted",
+    )
+    parser.add_argument(
+        "--version",
+        action=_VersionAction,
+        help="print the version and the instruction-set target the solver is compiled for",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
@@ -471,6 +496,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             else ""
         )
     )
+    print(f"solver target: {result['target']}")
     worst = result["stationarity_worst"]
     if result["stationary"] is not None and worst is not None:
         verdict = "yes" if result["stationary"] else "NO"

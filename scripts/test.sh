@@ -21,16 +21,24 @@ echo "== mypy"
 "$PYTHON" -m mypy drill_sim_ros
 # Two workers (pytest-xdist; one per core of the 2-core reference machine), a test file's
 # tests on one worker; each worker draws its ROS domains from a block of its own
-# (tests/conftest.py). TEST_WORKERS=1 runs in this process; COVERAGE=1 adds the coverage
+# (tests/conftest.py). Then the tests marked `timing` (they measure wall or CPU time) alone in
+# one process. TEST_WORKERS=1 runs everything in one process; COVERAGE=1 adds the coverage
 # report (it slows the Python-heavy tests by about a third).
 WORKERS="${TEST_WORKERS:-2}"
-EXTRA=()
-if [[ "${WORKERS}" != "1" ]]; then
-  EXTRA+=(-n "${WORKERS}" --dist loadfile)
-fi
+COV=()
 if [[ "${COVERAGE:-0}" == "1" ]]; then
-  EXTRA+=(--cov=drill_sim_ros --cov-report=term-missing:skip-covered)
+  COV+=(--cov=drill_sim_ros --cov-report=term-missing:skip-covered)
 fi
-echo "== pytest (${WORKERS} worker(s); ROS_DOMAIN_ID=${ROS_DOMAIN_ID} in a single process," \
-  "discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
-"$PYTHON" -m pytest "${EXTRA[@]}" "$@"
+if [[ "${WORKERS}" == "1" ]]; then
+  echo "== pytest (one process; ROS_DOMAIN_ID=${ROS_DOMAIN_ID}, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
+  "$PYTHON" -m pytest "${COV[@]}" "$@"
+  exit 0
+fi
+echo "== pytest, ${WORKERS} workers (discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE}; each worker its own ROS domains)"
+DRILL_SIM_TESTS_TIMING=skip "$PYTHON" -m pytest -n "${WORKERS}" --dist loadfile "${COV[@]}" "$@"
+echo "== pytest, the timing tests alone (ROS_DOMAIN_ID=${ROS_DOMAIN_ID})"
+rc=0
+DRILL_SIM_TESTS_TIMING=only "$PYTHON" -m pytest "$@" || rc=$?
+if [[ "${rc}" != "0" && "${rc}" != "5" ]]; then  # 5: the caller's selection has none of them
+  exit "${rc}"
+fi

@@ -1,6 +1,12 @@
 """Shared helpers for the physics tests (tests/test_physics_*.py); the kernel cache check."""
 
+# ruff: noqa: I001 (the package is imported before numpy, below)
+
 from __future__ import annotations
+
+# First: the package fixes numba's, numpy's and OpenBLAS's instruction-set baseline before
+# numpy loads (drill_sim_ros/core/instruction_set.py), as every command of it does.
+import drill_sim_ros  # noqa: F401
 
 import os
 import shutil
@@ -30,6 +36,25 @@ tests running side by side on the workers never share a DDS domain."""
 def worker_ros_domain(k: int) -> int:
     """The ``k``-th ROS domain of this worker's block (k wraps within the block; ≤ 219)."""
     return 100 + ROS_DOMAINS_PER_WORKER * (xdist_worker() % 4) + k % ROS_DOMAINS_PER_WORKER
+
+
+TIMING_ENV = "DRILL_SIM_TESTS_TIMING"
+"""``skip``: leave out the tests marked ``timing``; ``only``: run just those. The test command
+(scripts/test.sh) runs the rest on two workers, then these alone: a test that measures wall
+or CPU time must not share the cores with another test."""
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Keep or leave out the ``timing`` tests as :data:`TIMING_ENV` says."""
+    mode = os.environ.get(TIMING_ENV, "")
+    if mode not in ("skip", "only"):
+        return
+    timed = [item.get_closest_marker("timing") is not None for item in items]
+    keep = [item for item, t in zip(items, timed, strict=True) if t == (mode == "only")]
+    dropped = [item for item, t in zip(items, timed, strict=True) if t != (mode == "only")]
+    if dropped:
+        config.hook.pytest_deselected(items=dropped)
+        items[:] = keep
 
 
 if "PYTEST_XDIST_WORKER" in os.environ:

@@ -114,6 +114,7 @@ def record_while_playing(
     return source, recorded
 
 
+@pytest.mark.timing
 @pytest.mark.parametrize(
     ("rate", "domain", "stop"),
     [(1.0, 28, signal.SIGINT), (2.0, 29, signal.SIGTERM)],

@@ -340,6 +340,7 @@ def test_two_rigs_in_two_namespaces_follow_their_own_setpoints(small: dict[str, 
             session.close()
 
 
+@pytest.mark.timing
 def test_busy_wait_is_an_option_and_sleeping_uses_less_cpu(small: dict[str, str]) -> None:
     """The node sleeps between ticks by default (``busy_wait`` false) and polls with
     ``busy_wait: true``; node-bench measures the process's CPU over the wall time, and with
@@ -362,6 +363,7 @@ def test_busy_wait_is_an_option_and_sleeping_uses_less_cpu(small: dict[str, str]
     assert sleeping["cpu_share_of_core"] < polling["cpu_share_of_core"] - 0.3
 
 
+@pytest.mark.timing
 def test_node_bench_samples_memory_and_rtf_for_the_soak(small: dict[str, str]) -> None:
     """``--sample-every``: the soak's record — each sample's wall and sim time, resident
     memory and the interval's RTF (≈ 1 at RTF 1), and the growth after the first sample."""
@@ -452,6 +454,7 @@ def test_clock_is_monotonic_and_headers_carry_sim_time(node_session: Callable[..
 
 
 @pytest.mark.slow
+@pytest.mark.timing
 @pytest.mark.parametrize("factor", [1.0, 0.5])
 def test_sim_time_tracks_wall_time(
     node_session: Callable[..., Any], small: dict[str, str], factor: float

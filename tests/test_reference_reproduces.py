@@ -8,7 +8,8 @@ indicator by indicator. When the physics changes on purpose, the bags are regene
 README's commands and committed with the change (bags/README.md says how).
 
 Byte identity holds on the code-generation target that made the bags (``bags/codegen.txt``:
-CPU, instruction-set features, numba / llvmlite, libc — :func:`codegen_target`). On another
+the instruction-set baseline numba, numpy and OpenBLAS run on, numba / llvmlite, libc —
+:func:`codegen_target`), on any machine of it whatever its CPU model. On another
 target the fastmath kernels round differently in the last bits, and the run's contact and
 stick events amplify that to O(1) within about two seconds (measured between two CPUs: 1e-15
 at the start, 1e-9 of the signal at 1 s, 3 % at 2 s). There the test checks what still
@@ -102,7 +103,10 @@ def test_numbers_walk_every_field() -> None:
 
 def test_the_bags_record_their_codegen_target() -> None:
     line = (BAGS / "codegen.txt").read_text(encoding="utf-8").strip()
-    assert len(line.split()) == 9, line  # machine, cpu, features, numba v, llvmlite v, libc v
+    # machine, numba's CPU, numpy's dispatch, OpenBLAS's core, numba / llvmlite / libc versions
+    pattern = r"\S+ numba \S+ numpy \S+ openblas \S+ numba \S+ llvmlite \S+ \S+ \S+"
+    assert re.fullmatch(pattern, line), line
+    assert "host:" not in line  # made on a baseline, so any machine of it reproduces them
 
 
 def test_every_reference_bag_has_a_command() -> None:

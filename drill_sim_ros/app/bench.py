@@ -22,6 +22,7 @@ import statistics as _stats
 import time
 from typing import TYPE_CHECKING, Any
 
+from drill_sim_ros.core.kernel_cache import codegen_target
 from drill_sim_ros.core.simulation import Simulation
 from drill_sim_ros.run.stationarity import compare_windows
 
@@ -92,7 +93,9 @@ def run_bench(
         ``nonconverged_fraction`` (median), ``nonconverged_fraction_max``,
         ``nonconverged_steps_max`` and ``max_correction_ratio`` (largest over the repeats);
         ``threads`` (the loop's: 2 with a step worker) and ``worker_task_fraction`` (the
-        share of the timed steps whose K0 product the worker did; 0 with one thread).
+        share of the timed steps whose K0 product the worker did; 0 with one thread);
+        ``target``: the instruction-set target the kernels run on
+        (:func:`~drill_sim_ros.core.kernel_cache.codegen_target`).
 
     Raises:
         ValueError: if ``duration_s`` is not positive or ``repeats`` < 1.
@@ -172,6 +175,7 @@ def run_bench(
         "max_correction_ratio": max(ratios),
         "threads": int(sim.threads),
         "worker_task_fraction": worker_tasks / (n_steps * repeats),
+        "target": codegen_target(),
         **_stationarity(windows if settle_steps > 0 else []),
     }
 

@@ -58,24 +58,31 @@ def refresh_kernel_cache() -> None:
 def codegen_target() -> str:
     """What the compiled kernels' round-off depends on, besides the sources: one line.
 
-    numba compiles for the host CPU (its name and instruction-set features: vector width, FMA)
-    with LLVM, and the kernels use fastmath (reassociation, contraction), so two machines of
-    different CPUs, or two numba / llvmlite versions, may round differently — and a chaotic
-    run amplifies a last-bit difference to O(1) within seconds (docs/model.md §7). Runs on
-    the same target reproduce bit for bit (``tests/test_reference_reproduces.py`` uses this).
+    The kernels use fastmath (reassociation, contraction), so the code LLVM makes for its
+    target CPU (vector width, FMA) decides how they round, and numpy's SIMD loops and OpenBLAS
+    pick kernels by CPU too; a chaotic run amplifies a last-bit difference to O(1) within
+    seconds (docs/model.md §7). The package fixes them to an instruction-set baseline
+    (:mod:`.instruction_set`); runs on the same baseline, numba / llvmlite and libc reproduce
+    bit for bit (``tests/test_reference_reproduces.py`` uses this).
 
     Returns:
-        ``"<machine> <cpu name> <features digest> numba <v> llvmlite <v> <libc> <v>"``.
+        ``"<machine> numba <cpu name> numpy <dispatch> openblas <core> numba <v> llvmlite <v>
+        <libc> <v>"``; compiling for the host (``DRILL_SIM_ISA=host``), the cpu name is
+        ``host:<name>`` with a digest of its features.
     """
     import llvmlite
     import llvmlite.binding as llvm
     import numba
 
-    features = llvm.get_host_cpu_features().flatten()
-    digest = hashlib.sha1(features.encode()).hexdigest()[:12]
+    from .instruction_set import describe_baseline
+
+    target = describe_baseline()
+    if " host:" in target:
+        features = llvm.get_host_cpu_features().flatten()
+        target += " " + hashlib.sha1(features.encode()).hexdigest()[:12]
     libc, libc_version = platform.libc_ver()
     return (
-        f"{platform.machine()} {llvm.get_host_cpu_name()} {digest} numba {numba.__version__} "
+        f"{platform.machine()} {target} numba {numba.__version__} "
         f"llvmlite {llvmlite.__version__} {libc or 'libc'} {libc_version or '?'}"
     )
 
