@@ -525,23 +525,24 @@ def test_sizes_no_rig_has_are_refused_before_anything_is_built(
 
 
 @pytest.mark.parametrize(
-    ("dotted", "value", "words"),
+    ("dotted", "value", "bound", "why"),
     [
         # values no rig has that loaded before these bounds (a mutation fuzz of the default
         # case); each refusal says the bound and its reason
-        ("contact.mu_static", 1e30, "<= 1.5 (steel on rock or casing measures 0.1-0.6"),
-        ("well.survey.build_rate_deg_per_30m", 1e30, "<= 300 (a short-radius well's 3°/ft"),
-        ("contact.stiffness_n_m", 1e308, "<= 1e+11 (harder than the steel pipe's own"),
-        ("solver.newmark_gamma", 1e5, "<= 1 (γ < ½ amplifies every mode"),
-        ("solver.newmark_gamma", 0.4, ">= 0.5 (γ < ½ amplifies every mode"),
-        ("solver.newmark_beta", 1.0 / 6.0, ">= 0.25 (unconditionally stable needs 2β ≥ γ"),
-        ("string.sections[0].joint_length_m", 1e308, "<= 15 (API range 3 pipe"),
+        ("contact.mu_static", 1e30, "<= 1.5", "steel on rock or casing measures 0.1-0.6"),
+        ("well.survey.build_rate_deg_per_30m", 1e30, "<= 300", "a short-radius well's 3°/ft"),
+        ("contact.stiffness_n_m", 1e308, "<= 1e+11", "harder than the steel pipe's own"),
+        ("solver.newmark_gamma", 1e5, "<= 1", "γ < ½ amplifies every mode"),
+        ("solver.newmark_gamma", 0.4, ">= 0.5", "γ < ½ amplifies every mode"),
+        ("solver.newmark_beta", 1.0 / 6.0, ">= 0.25", "unconditionally stable needs 2β ≥ γ"),
+        ("string.sections[0].joint_length_m", 1e308, "<= 15", "API range 3 pipe"),
     ],
 )
 def test_values_no_rig_has_are_refused_with_their_reason(
-    dotted: str, value: float, words: str
+    dotted: str, value: float, bound: str, why: str
 ) -> None:
     with pytest.raises(CaseError) as info:
         case_from_mapping(_set(_raw(), dotted, value), SOURCE)
     assert info.value.key == dotted
-    assert words in info.value.message, info.value.message
+    message = info.value.message
+    assert message.startswith(f"must be {bound}, got {value:g} (") and why in message, message

@@ -844,8 +844,19 @@ class _Fields:
         lt: float | None = None,
         le: float | None = None,
         default: float | None = None,
+        why: str = "",
     ) -> float:
-        """A finite real (int or float, never bool) within the given bounds."""
+        """A finite real (int or float, never bool) within the given bounds.
+
+        Args:
+            name: the key.
+            gt, ge, lt, le: the bounds (None: none).
+            default: the value when the key is absent (None: required).
+            why: the bounds' reason, said with a refusal.
+
+        Raises:
+            CaseError: naming the key, the value, the bound and its reason.
+        """
         if name not in self.mapping and default is not None:
             return default
         value = self.mapping[name]
@@ -861,7 +872,10 @@ class _Fields:
             (le, le is None or number <= le, "<= {}"),
         ):
             if not ok:
-                raise self.error(name, f"must be {words.format(bound)}, got {number:g}")
+                reason = f" ({why})" if why else ""
+                raise self.error(
+                    name, f"must be {words.format(f'{bound:g}')}, got {number:g}{reason}"
+                )
         return number
 
     def integer(
@@ -927,7 +941,12 @@ def _survey(value: object, source: str, key: str, base_dir: Path | None) -> Surv
         kop = fields.number("kop_md_m", ge=0.0)
         return build_and_turn_survey(
             kop,
-            fields.number("build_rate_deg_per_30m", gt=0.0),
+            fields.number(
+                "build_rate_deg_per_30m",
+                gt=0.0,
+                le=MAX_BUILD_RATE_DEG_PER_30M,
+                why="a short-radius well's 3°/ft, radius ≈ 6 m, is the tightest drilled",
+            ),
             fields.number("final_inclination_deg", gt=0.0, le=180.0),
             fields.number("azimuth_start_deg"),
             fields.number("azimuth_end_deg"),
@@ -997,7 +1016,10 @@ def _section(value: object, source: str, key: str) -> SectionConfig:
                 f"{max(outer, contact):g} m (outer / contact diameter), got {joint_od:g}"
             )
             raise fields.error("tool_joint_diameter_m", msg)
-        joint_length = fields.number("joint_length_m", gt=0.0)
+        joint_length = fields.number(
+            "joint_length_m", gt=0.0, le=MAX_JOINT_LENGTH_M,
+            why="API range 3 pipe, the longest joints, is 11.6-13.7 m",
+        )  # fmt: skip
     return SectionConfig(
         name=name,
         length_m=fields.number("length_m", gt=0.0),
@@ -1155,14 +1177,22 @@ def _contact(value: object, source: str) -> ContactConfig:
             "tangential_stiffness_ratio",
         ),
     )
-    mu_static = fields.number("mu_static", ge=0.0)
+    mu_static = fields.number(
+        "mu_static", ge=0.0, le=MAX_FRICTION,
+        why="steel on rock or casing measures 0.1-0.6 (torque-and-drag friction factors)",
+    )  # fmt: skip
     gauge = (
         fields.number("bit_gauge_clearance_m", ge=0.0, lt=0.05)
         if fields.has("bit_gauge_clearance_m")
         else 0.0
     )
     return ContactConfig(
-        stiffness_n_m=fields.number("stiffness_n_m", gt=0.0),
+        stiffness_n_m=fields.number(
+            "stiffness_n_m",
+            gt=0.0,
+            le=MAX_CONTACT_STIFFNESS_N_M,
+            why="harder than the steel pipe's own radial stiffness against a rock wall",
+        ),
         restitution=fields.number("restitution", gt=0.0, le=1.0),
         mu_static=mu_static,
         mu_kinetic=fields.number("mu_kinetic", ge=0.0, le=mu_static),
@@ -1390,6 +1420,20 @@ MAX_DT_S = 1.0e-2
 MAX_MD_M = 2.0e4
 """Deepest survey a case may give (m)."""
 
+MAX_BUILD_RATE_DEG_PER_30M = 300.0
+"""Tightest build a case may give (°/30 m): a short-radius well's 3°/ft (radius ≈ 6 m)."""
+
+MAX_JOINT_LENGTH_M = 15.0
+"""Longest joint a case may give (m): API range 3 pipe is 11.6–13.7 m."""
+
+MAX_CONTACT_STIFFNESS_N_M = 1.0e11
+"""Stiffest wall a case may give (N/m): 500× the default 2×10⁸, beyond a steel pipe's own radial
+stiffness against rock (≈ 10⁹–10¹⁰ N/m)."""
+
+MAX_FRICTION = 1.5
+"""Largest friction coefficient a case may give (-): steel on rock or casing measures 0.1–0.6
+(torque-and-drag friction factors; Johancsik et al., SPE 11380, 1984)."""
+
 MIN_STATION_SPACING_M = 0.1
 """Finest spacing of a build-and-turn survey's stations (m)."""
 
@@ -1454,10 +1498,20 @@ def _solver(value: object, source: str) -> SolverConfig:
     nanoseconds = dt_to_ns(dt_s)
     if nanoseconds is None:
         raise fields.error("dt_s", f"must be a whole number of nanoseconds, got {dt_s!r} s")
+    gamma = fields.number(
+        "newmark_gamma", ge=0.5, le=1.0,
+        why="γ < ½ amplifies every mode; above 1 no scheme in use damps that much",
+    )  # fmt: skip
     return SolverConfig(
         dt_s=nanoseconds * 1e-9,
-        newmark_gamma=fields.number("newmark_gamma", gt=0.0),
-        newmark_beta=fields.number("newmark_beta", gt=0.0),
+        newmark_gamma=gamma,
+        newmark_beta=fields.number(
+            "newmark_beta",
+            ge=0.5 * gamma,
+            le=1.0,
+            why="unconditionally stable needs 2β ≥ γ: the string's axial and contact modes "
+            "are far above 1/dt",
+        ),
         max_iterations=fields.integer("max_iterations", ge=1),
         tolerance=fields.number("tolerance", gt=0.0),
         jacobian=cast(
