@@ -317,8 +317,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     case = sub.add_parser(
         "case",
-        help="list the shipped cases, dump one, or check a case file",
-        description="List the shipped cases, print one's YAML, or validate a case file.",
+        help="list the shipped cases, dump one, check a case file or print it resolved",
+        description="List the shipped cases, print one's YAML, validate a case file, or print "
+        "it whole (keys a case file omits take the default case's values).",
     )
     what = case.add_mutually_exclusive_group(required=True)
     what.add_argument("--list", action="store_true", help="name the shipped cases, one a line")
@@ -331,6 +332,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     what.add_argument(
         "--check", metavar="NAME|FILE", help="validate a case file; prints one OK line"
+    )
+    what.add_argument(
+        "--resolved",
+        metavar="NAME|FILE",
+        help="validate a case file and print it whole: the keys it omits filled from the "
+        "default (field) case",
     )
     case.set_defaults(func=_cmd_case)
     for module_name in COMMAND_MODULES:
@@ -564,6 +571,15 @@ def _cmd_case(args: argparse.Namespace) -> int:
             )  # fmt: skip
         text = default_case_text(args.dump)
         sys.stdout.write(text if text.endswith("\n") else text + "\n")
+        return EXIT_OK
+    if args.resolved is not None:
+        import yaml
+
+        from drill_sim_ros.core.case import load_case_mapping
+
+        _load(args.resolved)  # refused here when it does not validate
+        mapping = load_case_mapping(args.resolved)
+        sys.stdout.write(yaml.safe_dump(mapping, sort_keys=False, allow_unicode=True))
         return EXIT_OK
     case = _load(args.check)
     length = sum(float(s.length_m) for s in case.string.sections)

@@ -546,3 +546,44 @@ def test_values_no_rig_has_are_refused_with_their_reason(
     assert info.value.key == dotted
     message = info.value.message
     assert message.startswith(f"must be {bound}, got {value:g} (") and why in message, message
+
+
+def test_a_case_file_may_omit_keys_the_default_case_fills(tmp_path: Path) -> None:
+    """A case file gives what differs from the default (field) case: the keys it omits take
+    the default's values, a list (the string's sections) and a mapping of another ``type``
+    (a survey of stations) are taken whole, and ``drill-sim case --resolved`` prints the
+    whole case, which loads to the same case."""
+    import contextlib
+    import io
+
+    from drill_sim_ros.cli import main
+    from drill_sim_ros.core.case import load_case
+
+    partial = tmp_path / "my_well.yaml"
+    partial.write_text(
+        "contact: {mu_static: 0.4, mu_kinetic: 0.3}\n"
+        "well:\n  survey:\n    type: stations\n    stations:\n"
+        "      - {md_m: 0.0, inclination_deg: 0.0, azimuth_deg: 0.0}\n"
+        "      - {md_m: 3000.0, inclination_deg: 0.0, azimuth_deg: 0.0}\n",
+        encoding="utf-8",
+    )
+    case = load_case(partial)
+    default = load_case(None)
+    assert case.name == "my_well" and case.description == ""
+    assert (case.contact.mu_static, case.contact.restitution) == (0.4, default.contact.restitution)
+    assert case.well.hole_diameter_m == default.well.hole_diameter_m
+    assert case.well.survey.total_depth_m == pytest.approx(
+        3000.0
+    )  # the stations, not the default's
+    assert case.string == default.string
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["case", "--resolved", str(partial)]) == 0
+    whole = tmp_path / "whole.yaml"
+    whole.write_text(out.getvalue(), encoding="utf-8")
+    assert "restitution" in out.getvalue()
+    again = load_case(whole)
+    assert (again.name, again.contact, again.string, again.solver, again.bit) == (
+        case.name, case.contact, case.string, case.solver, case.bit
+    )  # fmt: skip
+    assert again.well.survey.total_depth_m == case.well.survey.total_depth_m

@@ -75,6 +75,7 @@ __all__ = [
     "override_case",
     "parse_telemetry_points",
     "shipped_case_name",
+    "with_defaults",
 ]
 
 SHIPPED_CASES: dict[str, tuple[str, str]] = {
@@ -738,8 +739,36 @@ def _parse_yaml(text: str, source: str) -> dict[str, Any]:
     return data
 
 
+def with_defaults(mapping: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
+    """``mapping`` with every key it omits taken from ``defaults`` (a new mapping).
+
+    Mappings merge key by key; a list is taken whole (a string's sections, a survey's
+    stations); a mapping with a ``type`` (the survey, the bit) is merged only with a default of
+    the same type, else taken whole. Nothing is validated here.
+
+    Args:
+        mapping: the case file's mapping.
+        defaults: the shipped default case's mapping.
+    """
+    merged: dict[str, Any] = copy.deepcopy(mapping)
+    for key, default in defaults.items():
+        if key not in merged:
+            merged[key] = copy.deepcopy(default)
+            continue
+        given = merged[key]
+        if (
+            isinstance(given, dict)
+            and isinstance(default, dict)
+            and given.get("type") == default.get("type")
+        ):
+            merged[key] = with_defaults(given, default)
+    return merged
+
+
 def load_case_mapping(path: str | Path | None = None) -> dict[str, Any]:
-    """Read a case file as a raw YAML mapping (not validated).
+    """Read a case file as a raw YAML mapping (not validated), the keys it omits filled from
+    the default case (:func:`with_defaults`; its description is not taken, and an unnamed case
+    is named after its file).
 
     Args:
         path: case file, a shipped case's name (:data:`SHIPPED_CASES`), or None for the
@@ -763,7 +792,11 @@ def load_case_mapping(path: str | Path | None = None) -> dict[str, Any]:
         raise CaseError(source, "<file>", "no such file") from exc
     except (OSError, UnicodeDecodeError) as exc:
         raise CaseError(source, "<file>", f"cannot read: {exc}") from exc
-    return _parse_yaml(text, source)
+    defaults = _parse_yaml(default_case_text(DEFAULT_CASE_NAME), _default_source())
+    # the case's own words are not the default's: unnamed, it is named after its file
+    defaults.pop("description", None)
+    defaults["name"] = Path(path).stem
+    return with_defaults(_parse_yaml(text, source), defaults)
 
 
 def load_case(path: str | Path | None = None) -> Case:
