@@ -60,6 +60,16 @@ def _add_case(p: argparse.ArgumentParser) -> None:
         help="a shipped case (field, paper: 'drill-sim case --list') or a case YAML file "
         "(default: field)",
     )
+    p.add_argument(
+        "--set",
+        dest="sets",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one case key (dotted, e.g. contact.mu_static=0.4 or "
+        "string.sections[0].length_m=1500; the value is read as YAML); repeatable; checked "
+        "by the same rules as a case file",
+    )
 
 
 def _add_window_settle(parser: argparse.ArgumentParser) -> None:
@@ -358,10 +368,39 @@ def _wob_n(args: argparse.Namespace) -> float | None:
     return None if args.wob is None else float(args.wob)
 
 
-def _load(path: str | None) -> Any:
+def _load(path: str | None, sets: Sequence[str] = ()) -> Any:
+    """The case of ``--case`` with the ``--set KEY=VALUE`` overrides applied and validated.
+
+    Raises:
+        CaseError: naming the file's or the override's key (``--set`` itself when an
+            override is not ``KEY=VALUE`` or its value is not YAML).
+    """
     from drill_sim_ros.core.case import load_case
 
-    return load_case(path)
+    if not sets:
+        return load_case(path)
+    import yaml
+
+    from drill_sim_ros.core.case import (
+        apply_overrides,
+        case_from_mapping,
+        load_case_mapping,
+        shipped_case_name,
+    )
+
+    overrides: dict[str, Any] = {}
+    for text in sets:
+        key, sep, value = text.partition("=")
+        if not sep or not key.strip():
+            raise CaseError("<command line>", "--set", f"must be KEY=VALUE, got {text!r}")
+        try:
+            overrides[key.strip()] = yaml.safe_load(value)
+        except yaml.YAMLError as exc:
+            raise CaseError("<command line>", "--set", f"{key}: not a YAML value: {exc}") from exc
+    source = f"{path or 'field'} --set {' '.join(sets)}"
+    mapping = apply_overrides(load_case_mapping(path), overrides)
+    base_dir = None if path is None or shipped_case_name(path) is not None else Path(path).parent
+    return case_from_mapping(mapping, source, base_dir=base_dir)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -370,7 +409,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from drill_sim_ros.run.summary import format_summary, summary_to_dict
 
     duration = args.duration if args.duration is not None else args.drill_m / DRILL_CAP_M_H * 3600.0
-    case = _load(args.case)
+    case = _load(args.case, args.sets)
     rows: tuple[Any, ...] = ()
     if args.schedule is not None:
         from drill_sim_ros.run.schedule import load_schedule
@@ -452,7 +491,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     from drill_sim_ros.app.bench import run_bench
     from drill_sim_ros.core.case_scaling import scale_string_length
 
-    case = _load(args.case)
+    case = _load(args.case, args.sets)
     if args.scale_length is not None:
         case = scale_string_length(case, args.scale_length)
     if args.threads is not None:
@@ -518,7 +557,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _cmd_convergence(args: argparse.Namespace) -> int:
     from drill_sim_ros.app.convergence import format_convergence, run_convergence
 
-    case = _load(args.case)
+    case = _load(args.case, args.sets)
     dt = float(case.solver.dt_ns) * 1e-9 if args.dt is None else args.dt
     dts = tuple(dt / 2.0**k for k in range(args.levels))
     report = run_convergence(

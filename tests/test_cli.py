@@ -876,3 +876,26 @@ def test_convergence_refuses_a_window_outside_the_run(fake_sim: type[FakeSimulat
             run_convergence(_fake_case(), 0.2, settle_s=settle)
         assert info.value.key == "settle_s"
     assert fake_sim.instances == []
+
+
+def test_set_overrides_one_case_key_through_the_case_rules(
+    fake_sim: type[FakeSimulation], capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--set KEY=VALUE`` (repeatable; the value read as YAML) changes one key of the case
+    of ``--case`` and is checked as a case file's value is: an unknown key, a value out of its
+    bounds and a malformed override exit 2 with the key named."""
+    from drill_sim_ros.cli import main
+
+    argv = ["bench", "--duration", "0.001", "--set", "contact.mu_static=0.35",
+            "--set", "contact.mu_kinetic=0.25"]  # fmt: skip
+    assert main(argv) == 0
+    contact = fake_sim.instances[-1].case.contact
+    assert (contact.mu_static, contact.mu_kinetic) == (0.35, 0.25)
+    capsys.readouterr()
+    for bad, words in (
+        ("contact.mu_statik=0.2", "contact.mu_statik: unknown key path"),
+        ("contact.mu_static=5", "contact.mu_static: must be <= 1.5, got 5"),
+        ("nonsense", "--set: must be KEY=VALUE"),
+    ):
+        assert main(["simulate", "--duration", "0.01", "--no-bag", "--set", bad]) == 2
+        assert words in capsys.readouterr().err
