@@ -379,24 +379,15 @@ def _load(path: str | None, sets: Sequence[str] = ()) -> Any:
 
     if not sets:
         return load_case(path)
-    import yaml
-
     from drill_sim_ros.core.case import (
         apply_overrides,
         case_from_mapping,
         load_case_mapping,
+        parse_overrides,
         shipped_case_name,
     )
 
-    overrides: dict[str, Any] = {}
-    for text in sets:
-        key, sep, value = text.partition("=")
-        if not sep or not key.strip():
-            raise CaseError("<command line>", "--set", f"must be KEY=VALUE, got {text!r}")
-        try:
-            overrides[key.strip()] = yaml.safe_load(value)
-        except yaml.YAMLError as exc:
-            raise CaseError("<command line>", "--set", f"{key}: not a YAML value: {exc}") from exc
+    overrides = parse_overrides(sets, "<command line>", "--set")
     source = f"{path or 'field'} --set {' '.join(sets)}"
     mapping = apply_overrides(load_case_mapping(path), overrides)
     base_dir = None if path is None or shipped_case_name(path) is not None else Path(path).parent

@@ -371,3 +371,22 @@ def test_the_node_sends_the_well_path_again_when_the_hole_or_the_string_changes(
     path = sim.well_path_ned_m()
     survey = sim.case.well.survey
     assert path[-1] == pytest.approx(survey.position_ned_m(sim.bit_state.hole_depth_m))
+
+
+def test_case_set_overrides_case_keys_through_the_case_rules() -> None:
+    """The node's ``case_set`` parameter: ``KEY=VALUE`` items separated by ``;``, read as
+    ``drill-sim --set`` reads them and checked by the case's own rules (no ROS context)."""
+    from drill_sim_ros.ros.node_case import build_case
+
+    config = load_msg_config(None)
+    case = build_case("", config, case_set="contact.mu_static=0.4; contact.mu_kinetic=0.3;")
+    assert (case.contact.mu_static, case.contact.mu_kinetic) == (0.4, 0.3)
+    assert build_case("", config).contact.mu_static == 0.3  # the field case's
+    for bad, key in (
+        ("contact.mu_static=5", "contact.mu_static"),
+        ("contact.mu_statik=0.2", "contact.mu_statik"),
+        ("mu", "case_set"),
+    ):
+        with pytest.raises(CaseError) as info:
+            build_case("", config, case_set=bad)
+        assert info.value.key == key

@@ -73,6 +73,7 @@ __all__ = [
     "load_case",
     "load_case_mapping",
     "override_case",
+    "parse_overrides",
     "parse_telemetry_points",
     "shipped_case_name",
     "with_defaults",
@@ -763,6 +764,30 @@ def with_defaults(mapping: dict[str, Any], defaults: dict[str, Any]) -> dict[str
         ):
             merged[key] = with_defaults(given, default)
     return merged
+
+
+def parse_overrides(items: Sequence[str], source: str, key: str) -> dict[str, Any]:
+    """``KEY=VALUE`` texts (the value read as YAML) as an override mapping for
+    :func:`apply_overrides`: what ``--set`` and the node's ``case_set`` parameter give.
+
+    Args:
+        items: the texts, ``contact.mu_static=0.4``.
+        source: where they came from (``<command line>``, ``<parameters>``).
+        key: the option or parameter that gave them, named in a refusal.
+
+    Raises:
+        CaseError: an item that is not ``KEY=VALUE`` or whose value is not YAML.
+    """
+    overrides: dict[str, Any] = {}
+    for text in items:
+        name, sep, value = text.partition("=")
+        if not sep or not name.strip():
+            raise CaseError(source, key, f"must be KEY=VALUE, got {text!r}")
+        try:
+            overrides[name.strip()] = yaml.safe_load(value)
+        except yaml.YAMLError as exc:
+            raise CaseError(source, key, f"{name.strip()}: not a YAML value ({exc})") from exc
+    return overrides
 
 
 def load_case_mapping(path: str | Path | None = None) -> dict[str, Any]:

@@ -115,6 +115,13 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
         "case", "string", "", "A shipped case (field, paper) or a case YAML file; '' = field."
     ),
     ParameterSpec(
+        "case_set",
+        "string",
+        "",
+        "Case keys to override, KEY=VALUE items separated by ';' "
+        "(contact.mu_static=0.4;operation.wob_n=50000), checked as a case file's; '' = none.",
+    ),
+    ParameterSpec(
         "msg_config",
         "string",
         "",

@@ -131,8 +131,9 @@ class DrillSimNode(Node):
         self.duration_s = float(p["duration_s"])
         self.msg_config = load_msg_config(p["msg_config"] or None)
         self.case = case = build_case(
-            str(p["case"]), self.msg_config, float(p["dt_s"]), bool(p["step_worker"])
-        )
+            str(p["case"]), self.msg_config, float(p["dt_s"]), bool(p["step_worker"]),
+            str(p["case_set"]),
+        )  # fmt: skip
         t0 = time.perf_counter()
         self.sim = sim = Simulation(case)
         self.setup_time_s = time.perf_counter() - t0
