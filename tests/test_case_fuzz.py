@@ -6,7 +6,8 @@ loads it: every number of the case with each extreme in turn, then seeded random
 to three changes. Every one must either load or raise :class:`CaseError` naming a key;
 nothing else (no untyped exception, no hang: each load is timed). The seed and count are
 fixed, so a failure reproduces; ``DRILL_SIM_FUZZ_COUNT=100000`` runs a longer search (1e5
-draws: none failed when written, ≈ 45 s).
+draws: none failed when written, ≈ 45 s). The same for ``--set KEY=VALUE`` (the node's
+``case_set`` uses its parser): random keys, mistyped ones and YAML texts, malformed included.
 """
 
 from __future__ import annotations
@@ -97,3 +98,45 @@ def test_mutated_cases_load_or_are_refused_naming_a_key() -> None:
                 _mutate(mapping, path, rng)
         refused += _load(mapping)
     assert refused > FUZZ_COUNT // 2  # the mutations do reach the validator
+
+
+SET_TEXTS = (
+    "inf", "-.inf", ".nan", "1e308", "-1e308", "1e-300", "0", "-1", "1", "1e30", "x", "''",
+    "'1e3'", "[]", "[1.0]", "{}", "null", "true", "{a: 1}", "[unclosed", ": :", "\t",
+)  # fmt: skip
+"""Values as typed after ``--set KEY=`` (YAML text), the malformed ones included."""
+
+
+def _dotted(path: tuple[Any, ...]) -> str:
+    text = ""
+    for part in path:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text
+
+
+def test_set_overrides_fuzzed_load_or_are_refused_naming_a_key() -> None:
+    """``--set KEY=VALUE`` (and the node's ``case_set``, the same parser) with a random case
+    key — or a mistyped one — and a random YAML text: the case loads, or the refusal is a
+    :class:`CaseError` naming the key or ``--set``; never another exception, never slow."""
+    from drill_sim_ros.cli import _load as load_with_sets
+
+    base = load_case_mapping(None)
+    keys = [_dotted(p) for p in _leaves(base) if p]
+    rng = random.Random(FUZZ_SEED + 1)
+    refused = 0
+    count = max(200, FUZZ_COUNT // 4)
+    for _ in range(count):
+        key = rng.choice(keys)
+        if rng.random() < 0.1:
+            key = key.replace(".", rng.choice(("..", ".x", "")), 1) or "x"
+        items = [f"{key}={rng.choice(SET_TEXTS)}"]
+        if rng.random() < 0.05:
+            items = [rng.choice(("=", "x", "", "=1", "a.b="))]
+        start = time.perf_counter()
+        try:
+            load_with_sets(None, items)
+        except CaseError as err:
+            assert err.key, err
+            refused += 1
+        assert time.perf_counter() - start < SLOW_LOAD_S
+    assert refused > count // 2
