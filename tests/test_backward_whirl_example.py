@@ -39,8 +39,9 @@ def test_struck_collars_whirl_backward_with_enough_friction_and_settle_without()
     assert rough.contact_fraction > 0.5 and rough.whirl_coverage == 1.0
     rolling_hz = 2.0 * 0.0605 / 0.022  # 120 rpm x R / c: the rolling limit, 5.5 Hz
     assert 0.5 * rolling_hz < rough.whirl.frequency_hz < rolling_hz
-    # default friction: off the wall again within 4 s, its free orbit only precessing (0.19 Hz
-    # when written), nowhere near rolling round the hole
+    # default friction: off the wall again within 4 s, its free orbit only precessing (0.21 Hz
+    # one-way, 0.52–0.54 Hz with the axial–lateral reactions when written), nowhere near
+    # rolling round the hole at 5.5 Hz
     smooth = _whirl(0.3, 0.2)["collar_mid"]
     assert smooth.contact_fraction < 0.05
-    assert smooth.whirl.frequency_hz < 0.1 * rolling_hz, smooth.whirl
+    assert smooth.whirl.frequency_hz < 0.2 * rolling_hz, smooth.whirl

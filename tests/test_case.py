@@ -549,10 +549,11 @@ def test_values_no_rig_has_are_refused_with_their_reason(
 
 
 def test_a_case_file_may_omit_keys_the_default_case_fills(tmp_path: Path) -> None:
-    """A case file gives what differs from the default (field) case: the keys it omits take
-    the default's values, a list (the string's sections) and a mapping of another ``type``
-    (a survey of stations) are taken whole, and ``drill-sim case --resolved`` prints the
-    whole case, which loads to the same case."""
+    """A case file gives what differs from the default (field) case: the required keys it
+    omits take the default's values, an optional one keeps its own default (the struck-collar
+    example, written before, loads as it did), a list (the string's sections) and a mapping of
+    another ``type`` (a survey of stations) are taken whole, and ``drill-sim case --resolved``
+    prints the whole case, which loads to the same case."""
     import contextlib
     import io
 
@@ -576,6 +577,10 @@ def test_a_case_file_may_omit_keys_the_default_case_fills(tmp_path: Path) -> Non
         3000.0
     )  # the stations, not the default's
     assert case.string == default.string
+    assert case.contact.bit_gauge_clearance_m == 0.0  # optional: its own default, not field's
+    assert default.contact.bit_gauge_clearance_m > 0.0
+    example = Path(__file__).resolve().parents[1] / "docs" / "examples" / "backward_whirl.yaml"
+    assert load_case_mapping(example) == yaml.safe_load(example.read_text(encoding="utf-8"))
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
         assert main(["case", "--resolved", str(partial)]) == 0

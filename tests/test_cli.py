@@ -557,7 +557,7 @@ def test_cli_simulate_divergence_exit_3(
     tmp_path: Path,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
+    monkeypatch.setattr(cli, "_load", lambda path, sets=(): _fake_case())
     fake_sim.diverge_at_step = 100
     bag = tmp_path / "div"
     code = cli.main(["simulate", "--duration", "1", "--bag", str(bag), "--no-progress"])
@@ -576,7 +576,7 @@ def test_cli_simulate_interrupt_exit_130(
     tmp_path: Path,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
+    monkeypatch.setattr(cli, "_load", lambda path, sets=(): _fake_case())
     original = FakeSimulation.step
 
     def interrupted(self: FakeSimulation) -> None:
@@ -599,7 +599,7 @@ def test_cli_simulate_json(
     monkeypatch: pytest.MonkeyPatch,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
+    monkeypatch.setattr(cli, "_load", lambda path, sets=(): _fake_case())
     code = cli.main(["simulate", "--duration", "0.2", "--no-bag", "--json", "--rpm", "120"])
     assert code == 0
     out = json.loads(capsys.readouterr().out)
@@ -612,7 +612,7 @@ def test_cli_bench_last_line_json(
     monkeypatch: pytest.MonkeyPatch,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
+    monkeypatch.setattr(cli, "_load", lambda path, sets=(): _fake_case())
     assert cli.main(["bench", "--duration", "0.1", "--repeats", "3", "--settle", "0"]) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
     result = json.loads(last)
@@ -640,7 +640,7 @@ def test_cli_bench_says_whether_its_windows_are_stationary(
     """Consecutive windows after a settle are compared first against last, as a run's
     halves (the fake's lateral acceleration steps from one window to the next: stationary
     within 5 % or not, the worst metric named)."""
-    monkeypatch.setattr(cli, "_load", lambda path: _fake_case())
+    monkeypatch.setattr(cli, "_load", lambda path, sets=(): _fake_case())
     assert cli.main(["bench", "--duration", "0.1", "--repeats", "2", "--settle", "0.1"]) == 0
     out = capsys.readouterr().out
     result = json.loads(out.strip().splitlines()[-1])

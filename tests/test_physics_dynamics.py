@@ -418,15 +418,16 @@ def test_low_wall_friction_does_not_buckle_the_hwdp_spans() -> None:
     WOB reaches the HWDP undiminished, ~90 kN of compression in stick-slip) runs 32 s with
     bounded wall forces (its HWDP on 9.144 m joints, each with a contact point at its middle:
     4.6 m between contacts) and every span's middle on its side of the wall (within its
-    contact's compliance: 7 mm when written). The rule of docs/model.md §2 itself, on the string
-    without tool joints (the pipe body on the wall, 10 m HWDP joints): with contact at the
-    nodes only a 10 m span (pinned Euler load 88 kN) buckles through the wall, its middle
-    ending more than 10 cm beyond it (166 mm when written; the run diverged at 26.8 s while
-    the axial side did not take the bent span's shortening, §3).
+    contact's compliance). The rule of docs/model.md §2 itself, on the string without tool
+    joints (the pipe body on the wall, 10 m HWDP joints): with contact at the nodes only a
+    10 m span (pinned Euler load 88 kN) buckles through the wall — the run diverges (26.8 s
+    when written, the one-way coupling of runs) or, with the axial–lateral reactions on (§3),
+    its middle ends more than 10 cm beyond the wall (166 mm when written).
     Reference: Euler's pinned column, π²EI/L².
     """
     from drill_sim_ros.core.case import apply_overrides, case_from_mapping, load_case_mapping
     from drill_sim_ros.core.contact import span_points
+    from drill_sim_ros.core.errors import SolverDivergedError
 
     def run(between_nodes: str, *, tool_joints: bool = True) -> tuple[float, float]:
         """(largest wall force in the last 16 s (N), how far the middles of the spans the
@@ -463,5 +464,8 @@ def test_low_wall_friction_does_not_buckle_the_hwdp_spans() -> None:
     force, beyond = run("auto")
     assert force < 2e5  # bounded: tens of kN
     assert beyond < 0.015
-    _, through = run("none", tool_joints=False)
+    try:
+        _, through = run("none", tool_joints=False)
+    except SolverDivergedError:  # buckled through the wall and on (the one-way coupling)
+        through = math.inf
     assert through > 0.10

@@ -75,8 +75,8 @@ __all__ = [
     "override_case",
     "parse_overrides",
     "parse_telemetry_points",
+    "resolve_case_mapping",
     "shipped_case_name",
-    "with_defaults",
 ]
 
 SHIPPED_CASES: dict[str, tuple[str, str]] = {
@@ -740,30 +740,69 @@ def _parse_yaml(text: str, source: str) -> dict[str, Any]:
     return data
 
 
-def with_defaults(mapping: dict[str, Any], defaults: dict[str, Any]) -> dict[str, Any]:
-    """``mapping`` with every key it omits taken from ``defaults`` (a new mapping).
+MAX_FILLED_KEYS = 400
+"""Most keys the default case may fill in one case file (it has about 170)."""
 
-    Mappings merge key by key; a list is taken whole (a string's sections, a survey's
-    stations); a mapping with a ``type`` (the survey, the bit) is merged only with a default of
-    the same type, else taken whole. Nothing is validated here.
+
+def _dotted_get(mapping: Any, dotted: str) -> tuple[bool, Any]:
+    """(found, value) at a dotted key without list indices (``contact.mu_static``)."""
+    node = mapping
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return False, None
+        node = node[part]
+    return True, node
+
+
+def resolve_case_mapping(
+    mapping: dict[str, Any], source: str, base_dir: Path | None = None
+) -> tuple[dict[str, Any], Case]:
+    """A case file's mapping with every **required** key it omits taken from the default
+    (field) case, and its validated case.
+
+    A required key the file leaves out takes the default case's value; an optional key keeps
+    its own default (what the file meant when it was written); a key inside a list (a string
+    section, a survey station) or under a mapping of another ``type`` than the default's (a
+    survey of stations) is never filled — those are given whole. An unnamed case is named after
+    its file; the default's description is not taken.
 
     Args:
-        mapping: the case file's mapping.
-        defaults: the shipped default case's mapping.
+        mapping: the file's parsed mapping.
+        source: the file (for messages).
+        base_dir: where a CSV survey path is relative to.
+
+    Returns:
+        (the mapping with the filled keys, the validated case).
+
+    Raises:
+        CaseError: the first refusal that a default cannot answer.
     """
-    merged: dict[str, Any] = copy.deepcopy(mapping)
-    for key, default in defaults.items():
-        if key not in merged:
-            merged[key] = copy.deepcopy(default)
-            continue
-        given = merged[key]
-        if (
-            isinstance(given, dict)
-            and isinstance(default, dict)
-            and given.get("type") == default.get("type")
-        ):
-            merged[key] = with_defaults(given, default)
-    return merged
+    defaults = _parse_yaml(default_case_text(DEFAULT_CASE_NAME), _default_source())
+    defaults.pop("description", None)
+    defaults["name"] = Path(source).stem
+    current = copy.deepcopy(mapping)
+    for _ in range(MAX_FILLED_KEYS):
+        try:
+            return current, case_from_mapping(current, source, base_dir=base_dir)
+        except CaseError as err:
+            key = err.key
+            if err.message != "missing required key" or "[" in key:
+                raise
+            found, value = _dotted_get(defaults, key)
+            parent_key = key.rpartition(".")[0]
+            _, parent = _dotted_get(current, parent_key) if parent_key else (True, current)
+            _, default_parent = (
+                _dotted_get(defaults, parent_key) if parent_key else (True, defaults)
+            )
+            if (
+                not found
+                or not isinstance(parent, dict)
+                or not isinstance(default_parent, dict)
+                or parent.get("type") != default_parent.get("type")
+            ):
+                raise
+            parent[key.rpartition(".")[2]] = copy.deepcopy(value)
+    raise CaseError(source, "<file>", f"more than {MAX_FILLED_KEYS} keys left out")
 
 
 def parse_overrides(items: Sequence[str], source: str, key: str) -> dict[str, Any]:
@@ -791,9 +830,9 @@ def parse_overrides(items: Sequence[str], source: str, key: str) -> dict[str, An
 
 
 def load_case_mapping(path: str | Path | None = None) -> dict[str, Any]:
-    """Read a case file as a raw YAML mapping (not validated), the keys it omits filled from
-    the default case (:func:`with_defaults`; its description is not taken, and an unnamed case
-    is named after its file).
+    """Read a case file as a YAML mapping: a shipped case as it is (not validated), a file
+    with the required keys it omits filled from the default case (:func:`resolve_case_mapping`,
+    which validates it).
 
     Args:
         path: case file, a shipped case's name (:data:`SHIPPED_CASES`), or None for the
@@ -804,7 +843,7 @@ def load_case_mapping(path: str | Path | None = None) -> dict[str, Any]:
 
     Raises:
         CaseError: key ``<file>`` if the file is missing, unreadable, not YAML or not a
-            mapping.
+            mapping; a file's first refusal the default case cannot answer.
     """
     shipped = shipped_case_name(path)
     if shipped is not None or path is None:
@@ -817,11 +856,8 @@ def load_case_mapping(path: str | Path | None = None) -> dict[str, Any]:
         raise CaseError(source, "<file>", "no such file") from exc
     except (OSError, UnicodeDecodeError) as exc:
         raise CaseError(source, "<file>", f"cannot read: {exc}") from exc
-    defaults = _parse_yaml(default_case_text(DEFAULT_CASE_NAME), _default_source())
-    # the case's own words are not the default's: unnamed, it is named after its file
-    defaults.pop("description", None)
-    defaults["name"] = Path(path).stem
-    return with_defaults(_parse_yaml(text, source), defaults)
+    base_dir = Path(path).resolve().parent
+    return resolve_case_mapping(_parse_yaml(text, source), source, base_dir)[0]
 
 
 def load_case(path: str | Path | None = None) -> Case:
