@@ -464,3 +464,19 @@ def test_a_relative_override_needs_a_number_in_the_base_case() -> None:
     with pytest.raises(SweepError) as info:
         spec_from_mapping(data, "s.yaml")
     assert info.value.key == "points[0].overrides.contact.between_nodes"
+
+
+def test_studies_set_overrides_the_case_every_point_starts_from() -> None:
+    """``drill-sim studies --set KEY=VALUE``: the override reaches every point of the paper
+    studies' sweep through its ``base_overrides``; a bad key or value is refused naming it."""
+    from drill_sim_ros.core.errors import SweepError
+    from drill_sim_ros.sweep.spec import load_spec, paper_studies_path
+
+    spec = load_spec(paper_studies_path(), base_overrides={"contact.mu_static": 0.4})
+    assert spec.points and {p.case_mapping["contact"]["mu_static"] for p in spec.points} == {0.4}
+    for bad, words in (
+        ({"contact.mu_statik": 0.4}, "contact.mu_statik"),
+        ({"contact.mu_static": 5}, "contact.mu_static: must be <= 1.5"),
+    ):
+        with pytest.raises(SweepError, match=words):
+            load_spec(paper_studies_path(), base_overrides=bad)

@@ -103,6 +103,15 @@ def register(subparsers: Any) -> None:
         "(default: the sweep's, field); use its own --sweep-dir and --out",
     )
     p.add_argument(
+        "--set",
+        dest="sets",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one key of the case every point starts from (dotted; the value read "
+        "as YAML); repeatable; use its own --sweep-dir and --out",
+    )
+    p.add_argument(
         "--skip-run",
         action="store_true",
         help="run nothing: draw from the results already in --sweep-dir",
@@ -129,7 +138,10 @@ def _cmd_studies(args: argparse.Namespace) -> int:
         _err(str(exc))
         return EXIT_USAGE
     try:
-        spec = load_spec(paper_studies_path(), base_case=args.case)
+        from drill_sim_ros.core.case import parse_overrides
+
+        extra = parse_overrides(args.sets, "<command line>", "--set")
+        spec = load_spec(paper_studies_path(), base_case=args.case, base_overrides=extra)
         if args.duration is not None:
             changes: dict[str, Any] = {"duration_s": float(args.duration)}
             settle = spec.run.settle_s

@@ -219,13 +219,19 @@ def paper_studies_path() -> Path:
     return Path(str(resources.files("drill_sim_ros").joinpath(PAPER_STUDIES_RESOURCE)))
 
 
-def load_spec(path: str | Path, base_case: str | None = None) -> SweepSpec:
+def load_spec(
+    path: str | Path,
+    base_case: str | None = None,
+    base_overrides: Mapping[str, Any] | None = None,
+) -> SweepSpec:
     """Read and validate a sweep file.
 
     Args:
         path: the sweep YAML file.
         base_case: replaces the file's ``base_case`` (a shipped case's name, ``default`` or a
             case file, relative to the current directory); None keeps the file's.
+        base_overrides: dotted case key → value applied to every point after the file's own
+            ``base_overrides`` (``drill-sim studies --set``); None adds none.
 
     Returns:
         The validated :class:`SweepSpec`.
@@ -250,6 +256,8 @@ def load_spec(path: str | Path, base_case: str | None = None) -> SweepSpec:
     if base_case is not None:
         data["base_case"] = base_case
         base_dir = Path.cwd()
+    if base_overrides:
+        data["base_overrides"] = {**(data.get("base_overrides") or {}), **base_overrides}
     return spec_from_mapping(data, source, base_dir=base_dir, default_name=Path(path).stem)
 
 
