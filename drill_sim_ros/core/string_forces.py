@@ -35,13 +35,15 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 
-REACTIONS_IN_RUNS = True
+REACTIONS_IN_RUNS = False
 """Whether runs apply the axial and twist reactions of :func:`string_nonlinear_forces` (and
-with them the Green strain's tension of the bending), making the axial–lateral coupling
-conservative both ways (docs/model.md §3). They are measured from the anchor's static state;
-the mesh re-anchored as the string slides keeps the chords' rotation against the node frames
-small (§7). False gives the one-way coupling (the lateral side feels the axial vibration, the
-axial side does not pay for it)."""
+with them the Green strain's bending tension), making the axial–lateral coupling conservative
+both ways. Off: with them on, the default case at 120 rpm / 40 kN drifts — between 300–600 s
+and 600–900 s the bit's RMS lateral acceleration falls 29–36 %, md1840's 40 %, the stick-slip
+severity 14–17 %, in both members of an ensemble — while with the one-way coupling the bit's
+statistics held over an hour of drilling; the cause is not found (docs/model.md §3). Runs
+have the one-way coupling: the lateral side feels the axial vibration, the axial side does
+not pay for it."""
 
 PHASE_RESYNC_ROTATIONS = 256
 """Rotations of a node's stored (cos φ, sin φ) before they are evaluated afresh (round-off)."""
