@@ -35,6 +35,7 @@ from drill_sim_ros.commands.common import (
     EXIT_NOT_COMPLETED,
     EXIT_OK,
     EXIT_USAGE,
+    add_set_argument,
 )
 from drill_sim_ros.commands.common import error as _err
 from drill_sim_ros.commands.common import nonnegative_float as _nonnegative_float
@@ -60,16 +61,7 @@ def _add_case(p: argparse.ArgumentParser) -> None:
         help="a shipped case (field, paper: 'drill-sim case --list') or a case YAML file "
         "(default: field)",
     )
-    p.add_argument(
-        "--set",
-        dest="sets",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one case key (dotted, e.g. contact.mu_static=0.4 or "
-        "string.sections[0].length_m=1500; the value is read as YAML); repeatable; checked "
-        "by the same rules as a case file",
-    )
+    add_set_argument(p, "one case key")
 
 
 def _add_window_settle(parser: argparse.ArgumentParser) -> None:

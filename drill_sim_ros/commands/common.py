@@ -77,6 +77,26 @@ def positive_int(text: str) -> int:
     return value
 
 
+def add_set_argument(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--set KEY=VALUE`` (repeatable, into ``args.sets``): one case key overridden, the
+    value read as YAML, checked by the case's rules (``core.case.parse_overrides``).
+
+    Args:
+        parser: the subcommand's parser.
+        what: which case it overrides, for the help ("one case key", ...).
+    """
+    parser.add_argument(
+        "--set",
+        dest="sets",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help=f"override {what} (dotted, e.g. contact.mu_static=0.4 or "
+        "string.sections[0].length_m=1500; the value read as YAML); repeatable; checked by "
+        "the same rules as a case file",
+    )
+
+
 def error(message: str, prog: str = "drill-sim") -> None:
     """Print the one-line error every command uses: ``<prog>: error: <message>``.
 

@@ -31,6 +31,7 @@ from drill_sim_ros.commands.common import (
     EXIT_OK,
     EXIT_POINTS_FAILED,
     EXIT_USAGE,
+    add_set_argument,
     run_sweep_reporting,
 )
 from drill_sim_ros.commands.common import error as _err
@@ -102,15 +103,7 @@ def register(subparsers: Any) -> None:
         help="the case the studies vary: a shipped case (field, paper) or a case file "
         "(default: the sweep's, field); use its own --sweep-dir and --out",
     )
-    p.add_argument(
-        "--set",
-        dest="sets",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one key of the case every point starts from (dotted; the value read "
-        "as YAML); repeatable; use its own --sweep-dir and --out",
-    )
+    add_set_argument(p, "one key of the case every point starts from (own --sweep-dir, --out)")
     p.add_argument(
         "--skip-run",
         action="store_true",
