@@ -84,18 +84,21 @@ def test_a_step_too_large_diverges_with_a_typed_error_and_keeps_the_steps_before
     compiled: bool,
 ) -> None:
     """docs/model.md (convergence study): the frozen-matrix iteration diverges at dt ≳ 4e-4 s;
-    far beyond it the compiled loop and the Python path both stop with SolverDivergedError."""
+    ten times beyond it the compiled loop and the Python path both stop with
+    SolverDivergedError (at 0.132 s when written). At 2e-3 s whether and when a run diverges
+    is a chaotic outcome (it ran 10 s with 865 of 5000 steps reported unconverged on one
+    target and diverged on another), so the test takes a step where nothing survives."""
     from drill_sim_ros.core.errors import SolverDivergedError
 
     mapping = scale_case_mapping(load_case_mapping(None), 0.4)
-    mapping["solver"]["dt_s"] = 2.0e-3
+    mapping["solver"]["dt_s"] = 4.0e-3
     sim = Simulation(case_from_mapping(mapping, "coarse"))
     if not compiled:
         sim.use_python_path()
     with pytest.raises(SolverDivergedError) as info:
-        sim.advance(5000)
+        sim.advance(2500)
     assert 0.0 < info.value.time_s <= 10.0
-    assert sim.step_count < 5000
+    assert sim.step_count < 2500
     assert info.value.time_s == pytest.approx((sim.step_count + 1) * sim.dt_s)
     assert np.isfinite(sim.state.q).all()
 
